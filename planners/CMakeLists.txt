@@ -1,0 +1,2 @@
+add_subdirectory(cito)
+add_subdirectory(solve)

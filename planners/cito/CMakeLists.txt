@@ -1,0 +1,12 @@
+# footfall_cito: the CITO core. Plain C++ (Eigen, Ipopt, NLopt); no DDS.
+add_library(footfall_cito
+  src/problem.cc
+  src/mpcc.cc
+  src/complementarity.cc
+  src/stationarity.cc
+  src/ipopt_solver.cc
+  src/nlopt_solver.cc
+  src/models/complementarity_exercise.cc
+)
+target_include_directories(footfall_cito PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt)

@@ -1,0 +1,136 @@
+#pragma once
+/// @file complementarity.h
+/// @brief The three numerical treatments of complementarity (59.3), each a
+/// homotopy of ordinary NLPs solved by an NlpSolver, each stage warm-started
+/// from the last:
+///  - ComplementarityRelaxation:  a b <= eps, eps: 1e-1 -> 1e-6 (59.3.1, Scholtes; Posa 2014)
+///  - FischerBurmeisterSmoothing: sqrt(a^2 + b^2 + sigma^2) - a - b = 0, sigma -> 1e-3 (59.3.2)
+///  - AugmentedLagrangianComplementarity: cost mu c + rho/2 c^2, c = a b,
+///    mu <- mu + rho c, rho <- 10 rho when c falls by less than 4x (59.3.3)
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "footfall/cito/mpcc.h"
+#include "footfall/cito/solver.h"
+
+namespace footfall::cito {
+
+enum class ComplementarityMethod { kRelaxation, kFischerBurmeister, kAugmentedLagrangian };
+/// "relax", "fb", "alm".
+std::string ToString(ComplementarityMethod m);
+/// Parses "relax" | "fb" | "alm"; throws std::invalid_argument otherwise.
+ComplementarityMethod ParseComplementarityMethod(const std::string& s);
+
+/// @brief Continuation schedules; every default is the one the tests and benchmarks use.
+struct ContinuationOptions {
+  double relax_initial = 1e-1;   ///< first eps of a b <= eps
+  double relax_final = 1e-7;     ///< last eps (below the 1e-6 tolerance: the row holds only to constr_viol_tol)
+  double relax_factor = 0.1;     ///< eps_{k+1} = factor eps_k
+  double fb_initial = 1e-1;      ///< first sigma; at a solution a b = sigma^2 / 2
+  double fb_final = 1e-3;
+  double fb_factor = 0.1;
+  double alm_rho_initial = 1.0;
+  double alm_rho_factor = 10.0;
+  double alm_decrease_required = 0.25;  ///< rho grows unless c_k <= 0.25 c_{k-1}
+  int alm_max_outer = 15;
+  double complementarity_tolerance = 1e-6;  ///< a solve succeeds only if max |a b| <= this
+};
+
+/// One NLP solve of the homotopy.
+struct MpccStage {
+  double parameter = 0.0;  ///< eps, sigma or rho
+  SolveStatus status = SolveStatus::kError;
+  int iterations = 0;
+  double objective = 0.0;
+  double complementarity = 0.0;
+  double solve_time_s = 0.0;
+};
+
+struct MpccResult {
+  SolveStatus status = SolveStatus::kError;
+  std::string message;
+  std::string method;
+  PrimalDual solution;
+  double objective = 0.0;  ///< f(x) of the MPCC (without penalty terms)
+  double complementarity_violation = 0.0;
+  double constraint_violation = 0.0;
+  int iterations = 0;  ///< summed over stages
+  double solve_time_s = 0.0;
+  std::vector<MpccStage> stages;
+};
+
+/// Progress of a homotopy: the stage and its parameter, plus the NLP iteration.
+struct MpccProgress {
+  int stage = 0;
+  double parameter = 0.0;
+  IterationInfo iteration;
+  double complementarity = 0.0;  ///< max |a b| at iteration.x
+};
+using MpccProgressCallback = std::function<bool(const MpccProgress&)>;
+
+/// @brief Solves an Mpcc by one complementarity method.
+class ComplementarityStrategy {
+ public:
+  explicit ComplementarityStrategy(ContinuationOptions options) : options_(options) {}
+  virtual ~ComplementarityStrategy() = default;
+  virtual ComplementarityMethod method() const = 0;
+  /// Solves from `start` (x only, or x and duals).
+  MpccResult Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start, const SolverOptions& nlp,
+                   const MpccProgressCallback& progress = {}) const;
+
+ protected:
+  /// The homotopy's parameters, in order.
+  virtual std::vector<double> Schedule() const = 0;
+  /// Adds the complementarity treatment to a copy of the NLP; returns a setter for the parameter.
+  virtual std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const = 0;
+  /// Called after each stage (ALM updates multipliers and penalty); returns false to stop.
+  virtual bool AfterStage(const Mpcc&, const Eigen::VectorXd&, std::vector<double>&) const { return true; }
+
+  ContinuationOptions options_;
+};
+
+/// Scholtes relaxation a b <= eps with continuation (59.3.1).
+class ComplementarityRelaxation final : public ComplementarityStrategy {
+ public:
+  using ComplementarityStrategy::ComplementarityStrategy;
+  ComplementarityMethod method() const override { return ComplementarityMethod::kRelaxation; }
+
+ protected:
+  std::vector<double> Schedule() const override;
+  std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
+};
+
+/// Smoothed Fischer–Burmeister psi_sigma(a, b) = 0 with sigma continuation (59.3.2).
+class FischerBurmeisterSmoothing final : public ComplementarityStrategy {
+ public:
+  using ComplementarityStrategy::ComplementarityStrategy;
+  ComplementarityMethod method() const override { return ComplementarityMethod::kFischerBurmeister; }
+
+ protected:
+  std::vector<double> Schedule() const override;
+  std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
+};
+
+/// Augmented Lagrangian outer loop on c = a b (59.3.3).
+class AugmentedLagrangianComplementarity final : public ComplementarityStrategy {
+ public:
+  using ComplementarityStrategy::ComplementarityStrategy;
+  ComplementarityMethod method() const override { return ComplementarityMethod::kAugmentedLagrangian; }
+
+ protected:
+  std::vector<double> Schedule() const override;
+  std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
+  bool AfterStage(const Mpcc& mpcc, const Eigen::VectorXd& x, std::vector<double>& schedule) const override;
+
+ private:
+  struct State;
+  mutable std::shared_ptr<State> state_;
+};
+
+std::unique_ptr<ComplementarityStrategy> MakeStrategy(ComplementarityMethod m,
+                                                      const ContinuationOptions& options = {});
+
+}  // namespace footfall::cito

@@ -1,0 +1,115 @@
+#pragma once
+/// @file local_function.h
+/// @brief A small vector function of a few NLP variables, with its derivatives.
+///
+/// The CITO NLP (59.2.1) is a sum of many such blocks: one time-stepping
+/// dynamics block per knot, one complementarity block per contact pair, ... .
+/// Each block knows only its own math; the Problem stitches the local
+/// Jacobians and Hessians into the global sparse matrices (59.2.3), in the
+/// spirit of ifopt's ConstraintSet::FillJacobianBlock.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "footfall/cito/autodiff.h"
+
+namespace footfall::cito {
+
+/// @brief y = f(x_local), x_local = x[vars], with dense local derivatives.
+class LocalFunction {
+ public:
+  LocalFunction(std::string name, int rows, std::vector<int> vars)
+      : name_(std::move(name)), rows_(rows), vars_(std::move(vars)) {}
+  virtual ~LocalFunction() = default;
+
+  const std::string& name() const { return name_; }
+  /// Number of outputs.
+  int rows() const { return rows_; }
+  /// Number of local inputs.
+  int cols() const { return static_cast<int>(vars_.size()); }
+  /// Global indices of the inputs, in local order.
+  const std::vector<int>& vars() const { return vars_; }
+
+  /// y (dim rows) at x (dim cols).
+  virtual void Evaluate(const double* x, double* y) const = 0;
+  /// y and the Jacobian J (rows x cols, column-major) at x.
+  virtual void Jacobian(const double* x, double* y, double* J) const = 0;
+  /// H = sum_i w_i d^2 y_i / dx^2 (cols x cols, column-major, symmetric).
+  virtual void Hessian(const double* x, const double* w, double* H) const = 0;
+
+ private:
+  std::string name_;
+  int rows_;
+  std::vector<int> vars_;
+};
+
+/// @brief A LocalFunction whose derivatives come from forward-mode AD.
+/// @tparam F functor with `template <class T> void operator()(const T* x, T* y) const`
+///           valid for T in {double, AD1, AD2}.
+template <class F>
+class AutoDiffFunction final : public LocalFunction {
+ public:
+  AutoDiffFunction(std::string name, int rows, std::vector<int> vars, F f)
+      : LocalFunction(std::move(name), rows, std::move(vars)), f_(std::move(f)) {
+    if (cols() > kMaxLocalVars) throw std::invalid_argument(this->name() + ": too many local variables");
+  }
+
+  const F& functor() const { return f_; }
+  F& functor() { return f_; }
+
+  void Evaluate(const double* x, double* y) const override { f_(x, y); }
+
+  void Jacobian(const double* x, double* y, double* J) const override {
+    const int n = cols(), m = rows();
+    AD1 xa[kMaxLocalVars];
+    for (int i = 0; i < n; ++i) xa[i] = AD1(x[i], n, i);
+    ad1_out_.resize(m);
+    f_(xa, ad1_out_.data());
+    for (int r = 0; r < m; ++r) {
+      y[r] = ad1_out_[r].value();
+      const auto& d = ad1_out_[r].derivatives();
+      if (d.size() == 0) {
+        for (int c = 0; c < n; ++c) J[r + c * m] = 0.0;
+      } else {
+        for (int c = 0; c < n; ++c) J[r + c * m] = d[c];
+      }
+    }
+  }
+
+  void Hessian(const double* x, const double* w, double* H) const override {
+    const int n = cols(), m = rows();
+    ad2_in_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      AD2& xi = ad2_in_[i];
+      xi.value() = AD1(x[i], n, i);
+      xi.derivatives() = DerivativeVector2::Constant(n, AD1(0.0, DerivativeVector::Zero(n)));
+      xi.derivatives()[i] = AD1(1.0, DerivativeVector::Zero(n));
+    }
+    ad2_out_.resize(m);
+    f_(ad2_in_.data(), ad2_out_.data());
+    for (int k = 0; k < n * n; ++k) H[k] = 0.0;
+    for (int r = 0; r < m; ++r) {
+      if (w[r] == 0.0) continue;
+      const auto& d = ad2_out_[r].derivatives();
+      for (int i = 0; i < d.size(); ++i) {
+        const auto& dd = d[i].derivatives();
+        for (int j = 0; j < dd.size(); ++j) H[i + j * n] += w[r] * dd[j];
+      }
+    }
+  }
+
+ private:
+  F f_;
+  // Scratch buffers: blocks are evaluated by one thread at a time per Problem.
+  mutable std::vector<AD1> ad1_out_;
+  mutable std::vector<AD2> ad2_in_, ad2_out_;
+};
+
+/// Builds a shared AutoDiffFunction.
+template <class F>
+std::shared_ptr<LocalFunction> MakeAutoDiff(std::string name, int rows, std::vector<int> vars, F f) {
+  return std::make_shared<AutoDiffFunction<F>>(std::move(name), rows, std::move(vars), std::move(f));
+}
+
+}  // namespace footfall::cito

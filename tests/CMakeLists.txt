@@ -1,0 +1,9 @@
+include(GoogleTest)
+
+function(footfall_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE footfall_cito GTest::gtest_main ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+footfall_test(mpcc_test)
