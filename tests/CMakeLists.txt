@@ -7,3 +7,4 @@ function(footfall_test name)
 endfunction()
 
 footfall_test(mpcc_test)
+footfall_test(nlopt_solver_test PkgConfig::IPOPT)

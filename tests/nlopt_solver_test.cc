@@ -181,7 +181,9 @@ TEST(NloptSolver, InequalityAndBoundsWithStartOutsideBounds) {
     bool first = true;
     const SolveResult r =
         MakeNloptSolver()->Solve(p, start, Options(alg), [&](const IterationInfo& info) {
-          if (first) EXPECT_LE(info.x[1], 0.5);  // clipped start
+          if (first) {
+            EXPECT_LE(info.x[1], 0.5);  // clipped start
+          }
           first = false;
           return true;
         });

@@ -372,6 +372,72 @@ TEST(PlanarRigidBody, CrbaMatchesRnea) {
   }
 }
 
+TEST(PlanarRigidBody, MassMatrixAndBiasMatchesSeparateCalls) {
+  std::mt19937 rng(12);
+  for (const NamedModel& nm : AllModels()) {
+    const PlanarRigidBodyModel& model = nm.model;
+    const int n = model.nq();
+    const VectorXd q = RandomQ(model, rng);
+    const VectorXd v = RandomV(model, rng);
+    MatrixXd M;
+    VectorXd h;
+    model.MassMatrixAndBias(q, v, M, h);
+    EXPECT_LT(RelErr(M, Mass(model, q)), 1e-15) << nm.name;
+    EXPECT_LT(RelErr(h, BiasD(model, q, v)), 1e-15) << nm.name;
+    // Same with AD1, derivatives included.
+    Eigen::MatrixX<AD1> M1, M1s;
+    Eigen::VectorX<AD1> h1, h1s;
+    const Eigen::VectorX<AD1> qa = SeedAD1(q, 0, 2 * n), va = SeedAD1(v, n, 2 * n);
+    model.MassMatrixAndBias(qa, va, M1, h1);
+    model.MassMatrix(qa, M1s);
+    model.Bias(qa, va, h1s);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_LT((Gradient(h1(i), 2 * n) - Gradient(h1s(i), 2 * n)).norm(), 1e-13) << nm.name;
+      for (int j = 0; j < n; ++j) {
+        EXPECT_LT((Gradient(M1(i, j), 2 * n) - Gradient(M1s(i, j), 2 * n)).norm(), 1e-13)
+            << nm.name;
+      }
+    }
+  }
+}
+
+TEST(PlanarRigidBody, AutoDiffAcceptsConstantInputs) {
+  // Constants (empty derivative vectors) mixed with seeded variables: q and a constant,
+  // v seeded. Every output must carry nd derivatives; d tau / d v must match FD.
+  std::mt19937 rng(13);
+  for (const NamedModel& nm : AllModels()) {
+    const PlanarRigidBodyModel& model = nm.model;
+    const int n = model.nq();
+    const VectorXd q = RandomQ(model, rng);
+    const VectorXd v = RandomV(model, rng);
+    const VectorXd a = RandomV(model, rng);
+    Eigen::VectorX<AD1> tau;
+    model.InverseDynamics(Constant<AD1>(q), SeedAD1(v, 0, n), Constant<AD1>(a), tau);
+    MatrixXd J_ad(n, n);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(tau(i).derivatives().size(), n);
+      J_ad.row(i) = tau(i).derivatives().transpose();
+    }
+    const MatrixXd J_fd = FdJacobian(
+        [&](const VectorXd& w) -> VectorXd { return InvDyn(model, q, w, a); }, v);
+    EXPECT_LT(RelErr(J_ad, J_fd), 1e-7) << nm.name;
+    // All-constant q: nd = 0, outputs carry no derivatives.
+    Eigen::MatrixX<AD1> M;
+    model.MassMatrix(Constant<AD1>(q), M);
+    EXPECT_EQ(M(0, n - 1).derivatives().size(), 0);
+    // A partly seeded q (only the base pitch is a variable).
+    Eigen::VectorX<AD1> qp = Constant<AD1>(q);
+    qp(2) = AD1(q(2), 3, 1);
+    const Eigen::Matrix<AD1, 2, 1> p = model.PointPosition<AD1>(qp, model.num_bodies() - 1,
+                                                                Vector2d(0.1, -0.2));
+    ASSERT_EQ(p(0).derivatives().size(), 3);
+    const MatrixXd J = model.PointJacobian<double>(q, model.num_bodies() - 1, Vector2d(0.1, -0.2));
+    EXPECT_NEAR(p(0).derivatives()(1), J(0, 2), 1e-14);
+    EXPECT_NEAR(p(1).derivatives()(1), J(1, 2), 1e-14);
+    EXPECT_EQ(p(0).derivatives()(0), 0.0);
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // 4. Energy conservation
 
@@ -585,11 +651,11 @@ TEST(PlanarRigidBody, SecondDerivativesWithAD2MatchFiniteDifferences) {
     const auto m_grad = grad([&](const Eigen::VectorX<AD1>& qa, const Eigen::VectorX<AD1>&) {
       Eigen::MatrixX<AD1> mm;
       model.MassMatrix(qa, mm);
-      return AD1(mm(2, n - 1));
+      return AD1(mm(2, 3));
     });
     // M2 was seeded with nx derivatives for q only (v part of its derivatives is zero).
-    EXPECT_LT(RelErr(HessianOf(M2(2, n - 1), nx), FdJacobian(m_grad, x)), 1e-7) << nm.name;
-    EXPECT_GT(HessianOf(M2(2, n - 1), nx).norm(), 1e-3) << nm.name;  // non-trivial
+    EXPECT_LT(RelErr(HessianOf(M2(2, 3), nx), FdJacobian(m_grad, x)), 1e-7) << nm.name;
+    EXPECT_GT(HessianOf(M2(2, 3), nx).norm(), 1e-3) << nm.name;  // non-trivial
   }
 }
 

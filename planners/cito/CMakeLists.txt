@@ -7,6 +7,10 @@ add_library(footfall_cito
   src/ipopt_solver.cc
   src/nlopt_solver.cc
   src/models/complementarity_exercise.cc
+  src/models/bouncing_ball.cc
+  src/models/planar_hopper.cc
+  src/cito_problem.cc
+  src/validation.cc
 )
 target_include_directories(footfall_cito PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt)

@@ -82,7 +82,12 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
   for (size_t k = 0; k < schedule.size(); ++k) {
     set_parameter(problem, schedule[k]);
     SolverOptions opt = nlp_options;
-    if (k > 0) opt.warm_start_duals = current.has_duals();
+    const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
+    if (!last) opt.tolerance = std::max(opt.tolerance, options_.intermediate_tolerance);
+    if (k > 0) {
+      opt.warm_start_duals = options_.warm_start_duals && current.has_duals();
+      opt.mu_init = options_.warm_mu_init;
+    }
     ProgressCallback cb;
     if (progress) {
       cb = [&, k](const IterationInfo& it) {

@@ -156,6 +156,11 @@ class IpoptSolver final : public NlpSolver {
       out.message = "problem not finalized";
       return out;
     }
+    if (start.x.size() != problem.num_variables()) {
+      out.message = "start point has " + std::to_string(start.x.size()) + " entries, problem has " +
+                    std::to_string(problem.num_variables());
+      return out;
+    }
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->RethrowNonIpoptException(false);
     auto& o = *app->Options();
@@ -166,6 +171,10 @@ class IpoptSolver final : public NlpSolver {
     o.SetNumericValue("constr_viol_tol", opt.constraint_tolerance);
     o.SetNumericValue("max_cpu_time", opt.max_cpu_seconds);
     o.SetStringValue("linear_solver", "mumps");
+    // MUMPS allocates its workspace anew at every factorization; the default
+    // 1000% headroom made page faults a large part of each iteration on
+    // these small KKT systems (measured: 1.69 s -> 1.19 s on the ball).
+    o.SetIntegerValue("mumps_mem_percent", 5);
     o.SetStringValue("hessian_approximation", opt.exact_hessian ? "exact" : "limited-memory");
     if (opt.mu_init > 0) o.SetNumericValue("mu_init", opt.mu_init);
     if (opt.warm_start_duals && start.has_duals()) {

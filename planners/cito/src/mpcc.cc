@@ -49,6 +49,7 @@ void Mpcc::AddComplementarity(const std::string& name, int a, int b) {
 
 int Mpcc::AddLiftedSlack(const std::string& name, std::shared_ptr<LocalFunction> f, double initial) {
   const int s = nlp_.AddVariableSet(name, 1, 0.0, kInf, initial);
+  slacks_.emplace_back(s, f);
   nlp_.AddConstraint(std::make_shared<SlackDifference>(std::move(f), s), 0.0, 0.0);
   return s;
 }
@@ -66,4 +67,17 @@ double Mpcc::MaxComplementarityViolation(const double* x) const {
   return v;
 }
 
+}  // namespace footfall::cito
+
+namespace footfall::cito {
+void Mpcc::InitializeSlacks(Eigen::VectorXd& x) const {
+  std::vector<double> local;
+  for (const auto& [s, f] : slacks_) {
+    local.resize(f->cols());
+    for (int i = 0; i < f->cols(); ++i) local[i] = x[f->vars()[i]];
+    double y = 0.0;
+    f->Evaluate(local.data(), &y);
+    x[s] = std::isfinite(y) ? std::max(y, 0.0) : 0.0;
+  }
+}
 }  // namespace footfall::cito

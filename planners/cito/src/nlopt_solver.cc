@@ -31,6 +31,8 @@ namespace {
 constexpr int kMaxDenseVariables = 2000;
 /// Feasibility accepted after NLopt reports a roundoff-limited stop.
 constexpr double kRoundoffFeasibility = 1e-6;
+/// Floor of ftol_rel for the AUGLAG subproblems (below it f differences are roundoff).
+constexpr double kMinSubproblemFtolRel = 1e-14;
 
 /// One NLopt inequality row: sign * (g[row] - bound) <= 0.
 struct InequalityRow {
@@ -67,10 +69,13 @@ class DenseAdapter {
   int num_equalities() const { return static_cast<int>(eq_rows_.size()); }
   int num_inequalities() const { return static_cast<int>(ineq_rows_.size()); }
   void set_opt(nlopt::opt* opt) { opt_ = opt; }
+  /// Hard cap on objective evaluations (NLopt's AUGLAG overshoots maxeval by one).
+  void set_max_evaluations(int m) { max_evaluations_ = m; }
 
   int evaluations() const { return evaluations_; }
   bool cancelled() const { return cancelled_; }
   bool diverged() const { return diverged_; }
+  bool evaluation_limit_hit() const { return evaluation_limit_hit_; }
   const std::string& error() const { return error_; }
 
   // --- C-style callbacks (data = DenseAdapter*) ---
@@ -97,6 +102,11 @@ class DenseAdapter {
 
   double EvalObjective(unsigned n, const double* x, double* grad) {
     if (stopped()) return HUGE_VAL;
+    if (max_evaluations_ > 0 && evaluations_ >= max_evaluations_) {
+      evaluation_limit_hit_ = true;
+      Stop();
+      return HUGE_VAL;
+    }
     try {
       ++evaluations_;
       const double f = p_.Cost(x);
@@ -189,7 +199,7 @@ class DenseAdapter {
     }
   }
 
-  bool stopped() const { return cancelled_ || diverged_ || !error_.empty(); }
+  bool stopped() const { return cancelled_ || diverged_ || evaluation_limit_hit_ || !error_.empty(); }
   // Values handed back once the solve is being stopped (NLopt may still call in).
   static void FillStopped(unsigned m, double* result, unsigned n, double* grad) {
     std::fill(result, result + m, 0.0);
@@ -222,6 +232,8 @@ class DenseAdapter {
   bool values_valid_ = false, jac_valid_ = false;
 
   int evaluations_ = 0;
+  int max_evaluations_ = 0;
+  bool evaluation_limit_hit_ = false;
   bool cancelled_ = false;
   bool diverged_ = false;
   std::string error_;
@@ -301,6 +313,7 @@ class NloptSolver final : public NlpSolver {
     }
 
     DenseAdapter adapter(problem, progress);
+    adapter.set_max_evaluations(opt.max_iterations);
     const double ctol = opt.constraint_tolerance > 0 ? opt.constraint_tolerance : 0.0;
     const double tol = opt.tolerance > 0 ? opt.tolerance : 0.0;
 
@@ -327,10 +340,14 @@ class NloptSolver final : public NlpSolver {
       if (opt.max_iterations > 0) o.set_maxeval(opt.max_iterations);
       if (opt.max_cpu_seconds > 0) o.set_maxtime(opt.max_cpu_seconds);
       if (auglag) {
-        // L-BFGS on the bound-constrained augmented Lagrangian subproblems.
+        // L-BFGS handles the bound constraints of the subproblems itself (measured: active
+        // bounds in HS071 and box-constrained test problems are met exactly) and needs fewer
+        // evaluations than SLSQP as subsolver. Its ftol_rel is tol^2, not tol: near a
+        // minimizer f changes quadratically in x, so ftol_rel = tol would stop each
+        // subproblem with an x error of ~sqrt(tol) (1e-5 on HS071 at tol = 1e-8).
         nlopt::opt local(nlopt::LD_LBFGS, static_cast<unsigned>(n));
         local.set_xtol_rel(tol);
-        local.set_ftol_rel(tol);
+        local.set_ftol_rel(std::max(tol * tol, kMinSubproblemFtolRel));
         o.set_local_optimizer(local);
       }
       if (n == 0) {
@@ -375,12 +392,16 @@ class NloptSolver final : public NlpSolver {
     } else if (adapter.diverged() || !std::isfinite(out.objective)) {
       out.status = SolveStatus::kDiverged;
       out.message = "objective or its gradient is not finite";
+    } else if (adapter.evaluation_limit_hit()) {
+      out.status = SolveStatus::kMaxIter;
+      out.message = "nlopt maxeval reached";
     } else if (roundoff) {
       out.status = viol <= kRoundoffFeasibility ? SolveStatus::kAcceptable : SolveStatus::kError;
       out.message = exception_message;
     } else if (!have_result) {
       out.status = SolveStatus::kError;
-      out.message = exception_message.empty() ? "nlopt failure" : exception_message;
+      out.message = (exception_message.empty() ? std::string("nlopt failure") : exception_message) +
+                    " (constraint violation " + std::to_string(viol) + ")";
     } else {
       switch (res) {
         case nlopt::SUCCESS:
@@ -396,7 +417,6 @@ class NloptSolver final : public NlpSolver {
       }
       out.message = std::string("nlopt ") + ResultName(res);
     }
-    (void)f;
     return out;
   }
 };

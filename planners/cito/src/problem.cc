@@ -225,8 +225,10 @@ void Problem::HessianValues(const double* x, double sigma, const double* lambda,
 
 double Problem::ConstraintViolation(const double* x) const {
   double v = 0.0;
-  for (int i = 0; i < num_variables(); ++i)
+  for (int i = 0; i < num_variables(); ++i) {
+    if (!std::isfinite(x[i])) return kInf;
     v = std::max({v, x_lower_[i] - x[i], x[i] - x_upper_[i]});
+  }
   std::vector<double> g(num_constraints());
   Constraints(x, g.data());
   for (int r = 0; r < num_constraints(); ++r) {

@@ -11,9 +11,10 @@
 /// The derivative vectors have a fixed maximum size so that no operation
 /// allocates on the heap.
 
-#include <unsupported/Eigen/AutoDiff>
-
+// clang-format off
 #include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>  // needs Eigen/Core first
+// clang-format on
 
 namespace footfall::cito {
 

@@ -37,6 +37,11 @@ struct ContinuationOptions {
   double alm_decrease_required = 0.25;  ///< rho grows unless c_k <= 0.25 c_{k-1}
   int alm_max_outer = 15;
   double complementarity_tolerance = 1e-6;  ///< a solve succeeds only if max |a b| <= this
+  /// Barrier parameter for the warm-started stages (each starts close to its solution).
+  double warm_mu_init = 1e-5;
+  bool warm_start_duals = true;  ///< pass the previous stage's multipliers on
+  /// NLP tolerance of the intermediate stages: only the last stage needs a tight answer.
+  double intermediate_tolerance = 1e-4;
 };
 
 /// One NLP solve of the homotopy.

@@ -9,6 +9,7 @@
 /// spirit of ifopt's ConstraintSet::FillJacobianBlock.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,10 +18,18 @@
 namespace footfall::cito {
 
 /// @brief y = f(x_local), x_local = x[vars], with dense local derivatives.
+///
+/// Requirements (Problem finds the sparsity pattern by probing the AD
+/// derivatives at random points): f is smooth and does not branch on the
+/// values of its inputs, and `vars` holds no index twice.
 class LocalFunction {
  public:
   LocalFunction(std::string name, int rows, std::vector<int> vars)
-      : name_(std::move(name)), rows_(rows), vars_(std::move(vars)) {}
+      : name_(std::move(name)), rows_(rows), vars_(std::move(vars)) {
+    for (size_t i = 0; i < vars_.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (vars_[i] == vars_[j]) throw std::invalid_argument(name_ + ": variable listed twice");
+  }
   virtual ~LocalFunction() = default;
 
   const std::string& name() const { return name_; }

@@ -41,12 +41,16 @@ class Mpcc {
 
   const std::vector<ComplementarityPair>& pairs() const { return pairs_; }
 
+  /// Sets every lifted slack of x to max(f(x), 0), in order of creation.
+  void InitializeSlacks(Eigen::VectorXd& x) const;
+
   /// max_i max(|a_i b_i|, -a_i, -b_i) at x.
   double MaxComplementarityViolation(const double* x) const;
 
  private:
   Problem nlp_;
   std::vector<ComplementarityPair> pairs_;
+  std::vector<std::pair<int, std::shared_ptr<LocalFunction>>> slacks_;
 };
 
 /// @brief f(x) - s as a LocalFunction over (vars(f), s): the lifting row.

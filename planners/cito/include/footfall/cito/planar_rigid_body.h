@@ -47,7 +47,101 @@
 #include <type_traits>
 #include <vector>
 
+#include "footfall/cito/autodiff.h"
+
 namespace footfall::cito {
+
+namespace planar_rigid_body_detail {
+
+/// @brief Derivative-size bookkeeping for double and (nested) Eigen::AutoDiffScalar.
+///
+/// Eigen's AutoDiffScalar treats an empty derivative vector as "constant", but mixing
+/// such a constant inside a compound expression with a non-empty one trips a size
+/// assertion. All scalars of one evaluation are therefore made "coherent": every
+/// derivative vector, at every nesting level, has the same size nd.
+template <class T>
+struct Coherence {
+  static int Size(const T&) { return 0; }
+  static bool Is(const T&, int) { return true; }
+  static void Fix(T&, int) {}
+  static T Constant(double value, int) { return T(value); }
+};
+
+template <class DerType>
+struct Coherence<Eigen::AutoDiffScalar<DerType>> {
+  using AD = Eigen::AutoDiffScalar<DerType>;
+  using Inner = typename AD::Scalar;
+  static int Size(const AD& x) {
+    const int outer = static_cast<int>(x.derivatives().size());
+    const int inner = Coherence<Inner>::Size(x.value());
+    return outer > inner ? outer : inner;
+  }
+  static bool Is(const AD& x, int nd) {
+    if (x.derivatives().size() != nd || !Coherence<Inner>::Is(x.value(), nd)) return false;
+    for (int i = 0; i < nd; ++i) {
+      if (!Coherence<Inner>::Is(x.derivatives()(i), nd)) return false;
+    }
+    return true;
+  }
+  static void Fix(AD& x, int nd) {
+    Coherence<Inner>::Fix(x.value(), nd);
+    const int size = static_cast<int>(x.derivatives().size());
+    if (size == 0) {
+      x.derivatives().resize(nd);
+      for (int i = 0; i < nd; ++i) x.derivatives()(i) = Coherence<Inner>::Constant(0.0, nd);
+    } else if (size != nd) {
+      throw std::invalid_argument("PlanarRigidBodyModel: inconsistent derivative sizes");
+    } else {
+      for (int i = 0; i < nd; ++i) Coherence<Inner>::Fix(x.derivatives()(i), nd);
+    }
+  }
+  static AD Constant(double value, int nd) {
+    AD r;
+    r.value() = Coherence<Inner>::Constant(value, nd);
+    r.derivatives().resize(nd);
+    for (int i = 0; i < nd; ++i) r.derivatives()(i) = Coherence<Inner>::Constant(0.0, nd);
+    return r;
+  }
+};
+
+/// @brief Read-only view of an input vector whose scalars all have nd derivatives; copies
+/// (and zero-pads constants) only when the input is not already coherent.
+template <class T>
+class CoherentVector {
+ public:
+  CoherentVector(const Eigen::Ref<const Eigen::VectorX<T>>& x, int nd) : ref_(x) {
+    for (Eigen::Index i = 0; i < x.size() && !copied_; ++i) {
+      if (!Coherence<T>::Is(x(i), nd)) copied_ = true;
+    }
+    if (copied_) {
+      copy_ = x;
+      for (Eigen::Index i = 0; i < x.size(); ++i) Coherence<T>::Fix(copy_(i), nd);
+    }
+  }
+  const T& operator()(Eigen::Index i) const { return copied_ ? copy_(i) : ref_.data()[i]; }
+
+ private:
+  const Eigen::Ref<const Eigen::VectorX<T>>& ref_;
+  Eigen::VectorX<T> copy_;
+  bool copied_ = false;
+};
+
+/// Largest derivative size found in the given vectors.
+template <class T, class... Rest>
+int DerivativeSize(const Eigen::Ref<const Eigen::VectorX<T>>& x, const Rest&... rest) {
+  int nd = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const int s = Coherence<T>::Size(x(i));
+    if (s > nd) nd = s;
+  }
+  if constexpr (sizeof...(Rest) > 0) {
+    const int r = DerivativeSize<T>(rest...);
+    if (r > nd) nd = r;
+  }
+  return nd;
+}
+
+}  // namespace planar_rigid_body_detail
 
 /// @brief Joint type connecting a planar body to its parent.
 enum class PlanarJoint {
@@ -77,7 +171,14 @@ struct PlanarBody {
 /// Templates: for functions with an output argument, `T` is deduced from that output
 /// (e.g. `Eigen::MatrixX<AD1> M; model.MassMatrix(q_ad, M);`); for functions returning a
 /// value, give `T` explicitly (e.g. `model.PointPosition<AD1>(q_ad, 0, p)`). Inputs are
-/// `Eigen::Ref` so any `Eigen::VectorX<T>` (or a contiguous segment of one) can be passed.
+/// `Eigen::Ref`, so any `Eigen::VectorX<T>` (or a contiguous segment of one) can be passed.
+///
+/// Autodiff inputs may mix seeded variables and constants (empty derivative vectors);
+/// internally every scalar is padded to the common derivative size, and all outputs carry
+/// derivative vectors of that size (zeros for constant entries).
+///
+/// Cost per call is a few small std::vector allocations for scratch data (one entry per
+/// joint) plus the outputs; nothing else allocates.
 class PlanarRigidBodyModel {
  public:
   /// Pose of one body in world for drawing: (x, z, θ) of the body-frame origin and angle.
@@ -94,9 +195,10 @@ class PlanarRigidBodyModel {
       throw std::invalid_argument("PlanarRigidBodyModel: base mass and inertia must be > 0");
     }
     // Floating base = prismatic x, prismatic z (massless), revolute (carries the base).
-    joints_.push_back(Joint{-1, false, {0, 0}, {1, 0}, 0, {0, 0}, 0});
-    joints_.push_back(Joint{0, false, {0, 0}, {0, 1}, 0, {0, 0}, 0});
-    joints_.push_back(Joint{1, true, {0, 0}, {0, 0}, base_mass, base_com, base_inertia});
+    joints_.push_back(Joint{-1, Kind::kBaseX, {0, 0}, {1, 0}, 0, {0, 0}, 0});
+    joints_.push_back(Joint{0, Kind::kBaseZ, {0, 0}, {0, 1}, 0, {0, 0}, 0});
+    joints_.push_back(Joint{1, Kind::kRevolute, {0, 0}, {0, 0}, base_mass, base_com,
+                            base_inertia});
     base_.name = "base";
     base_.mass = base_mass;
     base_.com = base_com;
@@ -106,7 +208,7 @@ class PlanarRigidBodyModel {
 
   /// Appends a body. Its parent must already exist (-1 = base), so bodies are stored in
   /// topological order. Returns the body index (0-based among added bodies); the body's
-  /// joint coordinate is q[3 + index].
+  /// joint coordinate is q[3 + index]. A prismatic axis is normalized.
   int AddBody(const PlanarBody& body) {
     if (body.parent < -1 || body.parent >= num_bodies()) {
       throw std::invalid_argument("PlanarRigidBodyModel::AddBody: parent of '" + body.name +
@@ -117,9 +219,9 @@ class PlanarRigidBodyModel {
     }
     Joint j;
     j.parent = JointOfBody(body.parent);
-    j.revolute = body.joint == PlanarJoint::kRevolute;
+    j.kind = body.joint == PlanarJoint::kRevolute ? Kind::kRevolute : Kind::kPrismatic;
     j.origin = body.joint_origin;
-    if (!j.revolute) {
+    if (j.kind == Kind::kPrismatic) {
       const double n = body.prismatic_axis.norm();
       if (!(n > 0)) throw std::invalid_argument("PlanarRigidBodyModel::AddBody: zero axis");
       j.axis = body.prismatic_axis / n;
@@ -129,14 +231,14 @@ class PlanarRigidBodyModel {
     j.inertia = body.inertia;
     joints_.push_back(j);
     bodies_.push_back(body);
-    if (!j.revolute) bodies_.back().prismatic_axis = j.axis;
+    if (j.kind == Kind::kPrismatic) bodies_.back().prismatic_axis = j.axis;
     UpdateDerivedData();
     return num_bodies() - 1;
   }
 
-  /// Number of generalized coordinates: 3 + number of bodies. nv == nq.
+  /// Number of generalized coordinates: 3 + number of bodies.
   int nq() const { return static_cast<int>(joints_.size()); }
-  /// Number of generalized velocities (== nq()).
+  /// Number of generalized velocities (== nq(), v = dq/dt).
   int nv() const { return nq(); }
   /// Number of added bodies (the base not included).
   int num_bodies() const { return static_cast<int>(bodies_.size()); }
@@ -149,38 +251,16 @@ class PlanarRigidBodyModel {
 
   /// Joint-space mass matrix by the composite-rigid-body algorithm (Featherstone §6.2).
   /// @param q  configuration, size nq
-  /// @param M  output, nq x nq, symmetric positive definite (if every body has inertia)
+  /// @param M  output, nq x nq, symmetric, positive definite if every body has inertia
   template <class T>
   void MassMatrix(const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q,
                   Eigen::MatrixX<T>& M) const {
     CheckSize(q.size(), "q");
-    const int n = nq();
-    std::vector<Frame<T>> fr(n);
-    Kinematics<T>(q, fr);
-    // Composite inertias: children have larger indices than their parents.
-    for (int k = n - 1; k >= 0; --k) {
-      const int p = joints_[k].parent;
-      if (p >= 0) {
-        fr[p].hx += fr[k].hx;
-        fr[p].hz += fr[k].hz;
-        fr[p].rot += fr[k].rot;
-      }
-    }
-    M.resize(n, n);
-    M.setZero();
-    for (int k = 0; k < n; ++k) {
-      const Frame<T>& f = fr[k];
-      const double m = composite_mass_[k];
-      // F = I^c_k S_k (planar spatial force).
-      const T Fn = f.rot * f.sw + f.hz * f.sx - f.hx * f.sz;
-      const T Fx = m * f.sx + f.sw * f.hz;
-      const T Fz = m * f.sz - f.sw * f.hx;
-      M(k, k) = f.sw * Fn + f.sx * Fx + f.sz * Fz;
-      for (int j = joints_[k].parent; j >= 0; j = joints_[j].parent) {
-        M(j, k) = fr[j].sw * Fn + fr[j].sx * Fx + fr[j].sz * Fz;
-        M(k, j) = M(j, k);
-      }
-    }
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
+    const Input<T> qc(q, nd);
+    std::vector<Frame<T>> fr(nq());
+    Kinematics<T>(qc, nd, fr);
+    Crba<T>(fr, nd, M);
   }
 
   /// Bias forces h = C(q, v)·v + g(q) by the RNEA with zero acceleration (gravity along -z).
@@ -191,10 +271,31 @@ class PlanarRigidBodyModel {
   void Bias(const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q,
             const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& v,
             Eigen::VectorX<T>& h) const {
-    Rnea<T>(q, v, nullptr, h);
+    CheckSize(q.size(), "q");
+    CheckSize(v.size(), "v");
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
+    const Input<T> qc(q, nd), vc(v, nd);
+    std::vector<Frame<T>> fr(nq());
+    Kinematics<T>(qc, nd, fr);
+    Rnea<T>(fr, vc, nullptr, nd, h);
   }
 
-  /// Inverse dynamics tau = M(q)·a + h(q, v) by the RNEA (Featherstone §5.3).
+  /// MassMatrix and Bias together, sharing one kinematics pass (cheaper than both calls).
+  template <class T>
+  void MassMatrixAndBias(const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q,
+                         const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& v,
+                         Eigen::MatrixX<T>& M, Eigen::VectorX<T>& h) const {
+    CheckSize(q.size(), "q");
+    CheckSize(v.size(), "v");
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
+    const Input<T> qc(q, nd), vc(v, nd);
+    std::vector<Frame<T>> fr(nq());
+    Kinematics<T>(qc, nd, fr);
+    Rnea<T>(fr, vc, nullptr, nd, h);  // before Crba, which overwrites the link inertias
+    Crba<T>(fr, nd, M);
+  }
+
+  /// Inverse dynamics tau = M(q)·a + h(q, v) by the RNEA (Featherstone §5.3, Table 5.1).
   /// @param q    configuration, size nq
   /// @param v    generalized velocity, size nv
   /// @param a    generalized acceleration, size nv
@@ -204,8 +305,14 @@ class PlanarRigidBodyModel {
                        const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& v,
                        const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& a,
                        Eigen::VectorX<T>& tau) const {
+    CheckSize(q.size(), "q");
+    CheckSize(v.size(), "v");
     CheckSize(a.size(), "a");
-    Rnea<T>(q, v, &a, tau);
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v, a);
+    const Input<T> qc(q, nd), vc(v, nd), ac(a, nd);
+    std::vector<Frame<T>> fr(nq());
+    Kinematics<T>(qc, nd, fr);
+    Rnea<T>(fr, vc, &ac, nd, tau);
   }
 
   /// World position (x, z) of a point fixed in a body.
@@ -217,8 +324,10 @@ class PlanarRigidBodyModel {
       const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q, int body,
       const Eigen::Vector2d& p_body) const {
     CheckSize(q.size(), "q");
-    const Link<T> f = ChainPose<T>(q, JointOfBodyChecked(body), nullptr);
-    return Apply(f, p_body);
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
+    const Input<T> qc(q, nd);
+    const Link<T> f = ChainPose<T>(qc, JointOfBodyChecked(body), nd, nullptr);
+    return Apply<T>(f, p_body, nd);
   }
 
   /// Jacobian of PointPosition with respect to q: 2 x nq. Since v = dq/dt it also maps
@@ -228,16 +337,18 @@ class PlanarRigidBodyModel {
       const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q, int body,
       const Eigen::Vector2d& p_body) const {
     CheckSize(q.size(), "q");
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
+    const Input<T> qc(q, nd);
     const int k_body = JointOfBodyChecked(body);
     Eigen::Matrix<T, 2, Eigen::Dynamic> J(2, nq());
-    J.setZero();
-    const Link<T> f = ChainPose<T>(q, k_body, &J);  // writes the linear part of S_k
-    const Eigen::Matrix<T, 2, 1> r = Apply(f, p_body);
-    // Revolute column: S_k.lin + ω × r = (-j_z + r_z, j_x - r_x).
-    for (int k : chains_[k_body]) {
-      if (joints_[k].revolute) {
-        J(0, k) += r(1);
-        J(1, k) -= r(0);
+    J.setConstant(Const<T>(0.0, nd));
+    const Link<T> f = ChainPose<T>(qc, k_body, nd, &J);  // writes the linear part of S_a
+    const Eigen::Matrix<T, 2, 1> r = Apply<T>(f, p_body, nd);
+    // Revolute column: S_a.lin + ω × r = (r_z - j_z, j_x - r_x), j = joint position.
+    for (int a : chains_[k_body]) {
+      if (joints_[a].kind == Kind::kRevolute) {
+        J(0, a) += r(1);
+        J(1, a) -= r(0);
       }
     }
     return J;
@@ -249,22 +360,15 @@ class PlanarRigidBodyModel {
                   const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& v) const {
     CheckSize(q.size(), "q");
     CheckSize(v.size(), "v");
-    const int n = nq();
-    std::vector<Frame<T>> fr(n);
-    Kinematics<T>(q, fr);
-    T twice_ke(0.0);
-    for (int k = 0; k < n; ++k) {
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
+    const Input<T> qc(q, nd), vc(v, nd);
+    std::vector<Frame<T>> fr(nq());
+    Kinematics<T>(qc, nd, fr);
+    T twice_ke = Const<T>(0.0, nd);
+    for (int k = 0; k < nq(); ++k) {
       Frame<T>& f = fr[k];
-      const int p = joints_[k].parent;
-      f.vw = f.sw * v(k);
-      f.vx = f.sx * v(k);
-      f.vz = f.sz * v(k);
-      if (p >= 0) {
-        f.vw += fr[p].vw;
-        f.vx += fr[p].vx;
-        f.vz += fr[p].vz;
-      }
-      if (joints_[k].mass > 0 || joints_[k].inertia > 0) {
+      Velocity<T>(fr, k, vc(k), nd);
+      if (HasInertia(k)) {
         // v·(I v) = ω (J ω + hz vx − hx vz) + vx (m vx + ω hz) + vz (m vz − ω hx).
         const double m = joints_[k].mass;
         twice_ke += f.rot * f.vw * f.vw + 2.0 * f.vw * (f.hz * f.vx - f.hx * f.vz) +
@@ -278,36 +382,50 @@ class PlanarRigidBodyModel {
   template <class T>
   T PotentialEnergy(const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q) const {
     CheckSize(q.size(), "q");
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
+    const Input<T> qc(q, nd);
     std::vector<Frame<T>> fr(nq());
-    Kinematics<T>(q, fr);
-    T sum_hz(0.0);
-    for (const Frame<T>& f : fr) sum_hz += f.hz;
+    Kinematics<T>(qc, nd, fr);
+    T sum_hz = Const<T>(0.0, nd);
+    for (int k = 0; k < nq(); ++k) {
+      if (HasInertia(k)) sum_hz += fr[k].hz;
+    }
     return gravity_ * sum_hz;
   }
 
   /// World pose (x, z, θ) of every body frame for drawing: entry 0 is the base, entry
-  /// 1 + i is added body i. Size 1 + num_bodies().
+  /// 1 + i is added body i. Size 1 + num_bodies(). (A revolute body's frame origin is
+  /// its joint, so connecting parent and child origins draws the stick figure.)
   std::vector<Pose2d> BodyPoses(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     CheckSize(q.size(), "q");
     const int n = nq();
+    const Input<double> qc(q, 0);
     std::vector<Frame<double>> fr(n);
-    Kinematics<double>(q, fr);
+    Kinematics<double>(qc, 0, fr);
     std::vector<double> angle(n, 0.0);
     std::vector<Pose2d> poses;
     poses.reserve(1 + num_bodies());
     for (int k = 0; k < n; ++k) {
       const int p = joints_[k].parent;
-      angle[k] = (p >= 0 ? angle[p] : 0.0) + (joints_[k].revolute ? q(k) : 0.0);
+      angle[k] = (p >= 0 ? angle[p] : 0.0) + (joints_[k].kind == Kind::kRevolute ? q(k) : 0.0);
       if (k >= 2) poses.emplace_back(fr[k].x, fr[k].z, angle[k]);
     }
     return poses;
   }
 
  private:
+  template <class T>
+  using Input = planar_rigid_body_detail::CoherentVector<T>;
+
+  /// Joint kinds of the internal tree. The motion subspace S_k (world coordinates,
+  /// reference point = world origin) is (0; 1, 0), (0; 0, 1), (1; -j_z, j_x) with j the
+  /// joint position, and (0; R_parent·axis), respectively.
+  enum class Kind { kBaseX, kBaseZ, kRevolute, kPrismatic };
+
   /// One 1-DoF joint of the internal tree (joint k drives q[k]) and the link it moves.
   struct Joint {
     int parent = -1;                    // parent joint, -1 = world
-    bool revolute = true;
+    Kind kind = Kind::kRevolute;
     Eigen::Vector2d origin{0, 0};       // joint position in the parent frame
     Eigen::Vector2d axis{0, 0};         // unit axis in the parent frame (prismatic)
     double mass = 0;
@@ -315,24 +433,33 @@ class PlanarRigidBodyModel {
     double inertia = 0;                 // about the COM
   };
 
-  /// World pose of a link and the motion subspace of its joint.
+  /// World pose of a link and the linear part of its joint's motion subspace. The angular
+  /// part of S_k is 1 for revolute joints and 0 otherwise.
   template <class T>
   struct Link {
-    T c, s;          // cos, sin of the link angle
-    T x, z;          // link-frame origin in world
-    T sw, sx, sz;    // motion subspace S_k (world coordinates, reference point = origin)
+    T c, s;    // cos, sin of the link angle
+    T x, z;    // link-frame origin in world
+    T sx, sz;  // linear part of S_k
   };
 
   /// Per-joint world-frame quantities (scratch, one per joint and call).
   template <class T>
   struct Frame : Link<T> {
     T hx, hz, rot;   // link inertia about the world origin: m·c_world, J_com + m|c_world|²
-    T vw, vx, vz;    // spatial velocity
+    T vw, vx, vz;    // spatial velocity (ω; velocity of the body point at the world origin)
+    T qx, qz;        // linear part of S_k·qd_k
     T aw, ax, az;    // spatial acceleration
-    T fn, fx, fz;    // spatial force
+    T fn, fx, fz;    // spatial force (moment about +y at the world origin; force)
   };
 
-  int JointOfBody(int body) const { return body + 3; }
+  /// Constant of type T with nd zero derivatives (at every nesting level).
+  template <class T>
+  static T Const(double value, int nd) {
+    return planar_rigid_body_detail::Coherence<T>::Constant(value, nd);
+  }
+
+  bool HasInertia(int k) const { return joints_[k].mass > 0 || joints_[k].inertia > 0; }
+  static int JointOfBody(int body) { return body + 3; }
   int JointOfBodyChecked(int body) const {
     if (body < -1 || body >= num_bodies()) {
       throw std::out_of_range("PlanarRigidBodyModel: body index out of range");
@@ -361,79 +488,114 @@ class PlanarRigidBodyModel {
     }
   }
 
-  /// Pose of link k given its parent's pose (identity when p == nullptr) and S_k.
+  /// (x, z) = R(θ)·p for the link's rotation, skipping products with zero components.
   template <class T>
-  void ComposeJoint(const Link<T>* p, int k, const T& qk, Link<T>& f) const {
-    using std::cos;
-    using std::sin;
-    const Joint& j = joints_[k];
-    T jx, jz;  // joint origin in world
-    if (p != nullptr) {
-      jx = p->x + p->c * j.origin.x() + p->s * j.origin.y();
-      jz = p->z - p->s * j.origin.x() + p->c * j.origin.y();
+  static void Rotate(const Link<T>& f, const Eigen::Vector2d& p, int nd, T& x, T& z) {
+    if (p.x() != 0 && p.y() != 0) {
+      x = f.c * p.x() + f.s * p.y();
+      z = f.c * p.y() - f.s * p.x();
+    } else if (p.x() != 0) {
+      x = f.c * p.x();
+      z = f.s * (-p.x());
+    } else if (p.y() != 0) {
+      x = f.s * p.y();
+      z = f.c * p.y();
     } else {
-      jx = T(j.origin.x());
-      jz = T(j.origin.y());
-    }
-    if (j.revolute) {
-      const T cq = cos(qk);
-      const T sq = sin(qk);
-      if (p != nullptr) {
-        f.c = p->c * cq - p->s * sq;
-        f.s = p->s * cq + p->c * sq;
-      } else {
-        f.c = cq;
-        f.s = sq;
-      }
-      f.x = jx;
-      f.z = jz;
-      f.sw = T(1.0);
-      f.sx = -jz;
-      f.sz = jx;
-    } else {
-      if (p != nullptr) {
-        f.c = p->c;
-        f.s = p->s;
-        f.sx = p->c * j.axis.x() + p->s * j.axis.y();
-        f.sz = p->c * j.axis.y() - p->s * j.axis.x();
-      } else {
-        f.c = T(1.0);
-        f.s = T(0.0);
-        f.sx = T(j.axis.x());
-        f.sz = T(j.axis.y());
-      }
-      f.sw = T(0.0);
-      f.x = jx + qk * f.sx;
-      f.z = jz + qk * f.sz;
+      x = Const<T>(0.0, nd);
+      z = x;
     }
   }
 
   /// World position of a body-frame point given the link pose.
   template <class T>
-  static Eigen::Matrix<T, 2, 1> Apply(const Link<T>& f, const Eigen::Vector2d& p) {
-    Eigen::Matrix<T, 2, 1> r;
-    r(0) = f.x + f.c * p.x() + f.s * p.y();
-    r(1) = f.z - f.s * p.x() + f.c * p.y();
+  static Eigen::Matrix<T, 2, 1> Apply(const Link<T>& f, const Eigen::Vector2d& p, int nd) {
+    Eigen::Matrix<T, 2, 1> r(f.x, f.z);
+    if (p.x() != 0 || p.y() != 0) {
+      T dx, dz;
+      Rotate<T>(f, p, nd, dx, dz);
+      r(0) += dx;
+      r(1) += dz;
+    }
     return r;
+  }
+
+  /// Links 0..2 of the floating base: prismatic along world x, along world z, revolute.
+  template <class T>
+  void BaseLink(int k, const Input<T>& q, int nd, Link<T>& f) const {
+    using std::cos;
+    using std::sin;
+    const T zero = Const<T>(0.0, nd);
+    const T one = Const<T>(1.0, nd);
+    f.x = q(0);
+    if (k == 0) {
+      f.z = zero;
+      f.sx = one;
+      f.sz = zero;
+    } else {
+      f.z = q(1);
+      if (k == 1) {
+        f.sx = zero;
+        f.sz = one;
+      } else {
+        f.sx = -q(1);
+        f.sz = q(0);
+      }
+    }
+    if (k == 2) {
+      f.c = cos(q(2));
+      f.s = sin(q(2));
+    } else {
+      f.c = one;
+      f.s = zero;
+    }
+  }
+
+  /// Pose of link k >= 3 and the linear part of S_k, given its parent link p.
+  template <class T>
+  void ComposeJoint(const Link<T>& p, int k, const T& qk, int nd, Link<T>& f) const {
+    using std::cos;
+    using std::sin;
+    const Joint& j = joints_[k];
+    // Joint position in world: p + R_p·origin.
+    const Eigen::Matrix<T, 2, 1> jw = Apply<T>(p, j.origin, nd);
+    if (j.kind == Kind::kRevolute) {
+      const T cq = cos(qk);
+      const T sq = sin(qk);
+      f.c = p.c * cq - p.s * sq;  // R(θ_p + q) = R(θ_p) R(q)
+      f.s = p.s * cq + p.c * sq;
+      f.x = jw(0);
+      f.z = jw(1);
+      f.sx = -jw(1);
+      f.sz = jw(0);
+    } else {
+      f.c = p.c;
+      f.s = p.s;
+      Rotate<T>(p, j.axis, nd, f.sx, f.sz);  // world axis
+      f.x = jw(0) + qk * f.sx;
+      f.z = jw(1) + qk * f.sz;
+    }
   }
 
   /// Poses, motion subspaces and world inertias of all links.
   template <class T>
-  void Kinematics(const Eigen::Ref<const Eigen::VectorX<T>>& q, std::vector<Frame<T>>& fr) const {
+  void Kinematics(const Input<T>& q, int nd, std::vector<Frame<T>>& fr) const {
     for (int k = 0; k < nq(); ++k) {
-      const int p = joints_[k].parent;
       Frame<T>& f = fr[k];
-      ComposeJoint<T>(p >= 0 ? &fr[p] : nullptr, k, q(k), f);
+      if (k < 3) {
+        BaseLink<T>(k, q, nd, f);
+      } else {
+        ComposeJoint<T>(fr[joints_[k].parent], k, q(k), nd, f);
+      }
       const Joint& j = joints_[k];
-      if (j.mass > 0 || j.inertia > 0) {
-        const Eigen::Matrix<T, 2, 1> cw = Apply(f, j.com);
+      if (HasInertia(k)) {
+        const Eigen::Matrix<T, 2, 1> cw = Apply<T>(f, j.com, nd);
         f.hx = j.mass * cw(0);
         f.hz = j.mass * cw(1);
         f.rot = j.inertia + j.mass * (cw(0) * cw(0) + cw(1) * cw(1));
       } else {
-        f.hx = T(0.0);
-        f.hz = T(0.0);
-        f.rot = T(0.0);
+        f.hx = Const<T>(0.0, nd);
+        f.hz = f.hx;
+        f.rot = f.hx;
       }
     }
   }
@@ -441,90 +603,186 @@ class PlanarRigidBodyModel {
   /// Pose of link k composed along its ancestor chain only. If J != nullptr, writes the
   /// linear part (sx, sz) of S_a into column a of J for every ancestor a (k included).
   template <class T>
-  Link<T> ChainPose(const Eigen::Ref<const Eigen::VectorX<T>>& q, int k,
+  Link<T> ChainPose(const Input<T>& q, int k, int nd,
                     Eigen::Matrix<T, 2, Eigen::Dynamic>* J) const {
     Link<T> buf[2];  // alternate between parent and child to avoid copies
-    int cur = 0;
-    const Link<T>* parent = nullptr;
-    for (int a : chains_[k]) {
-      Link<T>& f = buf[cur];
-      ComposeJoint<T>(parent, a, q(a), f);
-      if (J != nullptr) {
-        (*J)(0, a) = f.sx;
-        (*J)(1, a) = f.sz;
-      }
-      parent = &f;
-      cur = 1 - cur;
+    BaseLink<T>(2, q, nd, buf[0]);
+    if (J != nullptr) {
+      (*J)(0, 0) = Const<T>(1.0, nd);
+      (*J)(1, 1) = (*J)(0, 0);
+      (*J)(0, 2) = buf[0].sx;
+      (*J)(1, 2) = buf[0].sz;
     }
-    return *parent;
+    int cur = 0;
+    for (int a : chains_[k]) {
+      if (a < 3) continue;
+      ComposeJoint<T>(buf[cur], a, q(a), nd, buf[1 - cur]);
+      cur = 1 - cur;
+      if (J != nullptr) {
+        (*J)(0, a) = buf[cur].sx;
+        (*J)(1, a) = buf[cur].sz;
+      }
+    }
+    return buf[cur];
   }
 
-  /// RNEA in world coordinates; a == nullptr means zero acceleration.
+  /// S_k · (n; fx, fz).
   template <class T>
-  void Rnea(const Eigen::Ref<const Eigen::VectorX<T>>& q,
-            const Eigen::Ref<const Eigen::VectorX<T>>& v,
-            const Eigen::Ref<const Eigen::VectorX<T>>* a, Eigen::VectorX<T>& tau) const {
-    CheckSize(q.size(), "q");
-    CheckSize(v.size(), "v");
+  T SDot(const Frame<T>& f, int k, const T& n, const T& fx, const T& fz) const {
+    switch (joints_[k].kind) {
+      case Kind::kBaseX:
+        return fx;
+      case Kind::kBaseZ:
+        return fz;
+      case Kind::kRevolute:
+        return n + f.sx * fx + f.sz * fz;
+      case Kind::kPrismatic:
+        break;
+    }
+    return f.sx * fx + f.sz * fz;
+  }
+
+  /// v_k = v_parent + S_k qd_k (also stores the linear part of S_k qd_k).
+  template <class T>
+  void Velocity(std::vector<Frame<T>>& fr, int k, const T& qd, int nd) const {
+    Frame<T>& f = fr[k];
+    const Kind kind = joints_[k].kind;
+    if (kind == Kind::kBaseX) {  // the first joint: v_parent = 0
+      f.qx = qd;
+      f.qz = Const<T>(0.0, nd);
+      f.vw = f.qz;
+      f.vx = qd;
+      f.vz = f.qz;
+      return;
+    }
+    const Frame<T>& p = fr[joints_[k].parent];
+    if (kind == Kind::kBaseZ) {
+      f.qx = Const<T>(0.0, nd);
+      f.qz = qd;
+      f.vw = p.vw;
+      f.vx = p.vx;
+      f.vz = p.vz + qd;
+      return;
+    }
+    f.qx = f.sx * qd;
+    f.qz = f.sz * qd;
+    f.vw = kind == Kind::kRevolute ? T(p.vw + qd) : p.vw;
+    f.vx = p.vx + f.qx;
+    f.vz = p.vz + f.qz;
+  }
+
+  /// CRBA from the kinematics; overwrites the link inertias with composite inertias.
+  template <class T>
+  void Crba(std::vector<Frame<T>>& fr, int nd, Eigen::MatrixX<T>& M) const {
     const int n = nq();
-    std::vector<Frame<T>> fr(n);
-    Kinematics<T>(q, fr);
+    // Composite inertias: children have larger indices than their parents.
+    for (int k = n - 1; k > 0; --k) {
+      Frame<T>& p = fr[joints_[k].parent];
+      p.hx += fr[k].hx;
+      p.hz += fr[k].hz;
+      p.rot += fr[k].rot;
+    }
+    const T zero = Const<T>(0.0, nd);
+    M.resize(n, n);
+    M.setConstant(zero);
+    T Fn = zero, Fx = zero, Fz = zero;
+    for (int k = 0; k < n; ++k) {
+      const Frame<T>& f = fr[k];
+      const double m = composite_mass_[k];
+      // F = I^c_k S_k with I (ω; vx, vz) = (J ω + hz vx − hx vz ; m vx + ω hz, m vz − ω hx).
+      switch (joints_[k].kind) {
+        case Kind::kBaseX:
+          Fn = f.hz;
+          Fx = Const<T>(m, nd);
+          Fz = zero;
+          break;
+        case Kind::kBaseZ:
+          Fn = -f.hx;
+          Fx = zero;
+          Fz = Const<T>(m, nd);
+          break;
+        case Kind::kRevolute:
+          Fn = f.rot + f.hz * f.sx - f.hx * f.sz;
+          Fx = m * f.sx + f.hz;
+          Fz = m * f.sz - f.hx;
+          break;
+        case Kind::kPrismatic:
+          Fn = f.hz * f.sx - f.hx * f.sz;
+          Fx = m * f.sx;
+          Fz = m * f.sz;
+          break;
+      }
+      // M(j, k) = S_j · F for j = k and every ancestor j of k.
+      M(k, k) = SDot<T>(f, k, Fn, Fx, Fz);
+      for (int j = joints_[k].parent; j >= 0; j = joints_[j].parent) {
+        M(j, k) = SDot<T>(fr[j], j, Fn, Fx, Fz);
+        M(k, j) = M(j, k);
+      }
+    }
+  }
+
+  /// RNEA from the kinematics in world coordinates; a == nullptr means zero acceleration.
+  template <class T>
+  void Rnea(std::vector<Frame<T>>& fr, const Input<T>& v, const Input<T>* a, int nd,
+            Eigen::VectorX<T>& tau) const {
+    const int n = nq();
     // Forward pass: v_k = v_p + S_k qd_k, a_k = a_p + S_k qdd_k + v_k × (S_k qd_k),
     // with v_root = 0 and a_root = -a_gravity = (0; 0, g).
     for (int k = 0; k < n; ++k) {
       Frame<T>& f = fr[k];
-      const int p = joints_[k].parent;
-      const T sqw = f.sw * v(k);  // S_k qd_k
-      const T sqx = f.sx * v(k);
-      const T sqz = f.sz * v(k);
-      if (p >= 0) {
-        const Frame<T>& fp = fr[p];
-        f.vw = fp.vw + sqw;
-        f.vx = fp.vx + sqx;
-        f.vz = fp.vz + sqz;
-        // Motion cross product (planar): m × m' = (0; ω S v' − ω' S v), S(a) = (a_z, −a_x).
-        f.aw = fp.aw;
-        f.ax = fp.ax + f.vw * sqz - sqw * f.vz;
-        f.az = fp.az - f.vw * sqx + sqw * f.vx;
+      const Kind kind = joints_[k].kind;
+      Velocity<T>(fr, k, v(k), nd);
+      if (kind == Kind::kBaseX) {
+        f.aw = Const<T>(0.0, nd);
+        f.ax = a != nullptr ? (*a)(k) : f.aw;
+        f.az = Const<T>(gravity_, nd);
+      } else if (kind == Kind::kBaseZ) {
+        // v_1 × (S_1 qd_1) = 0 because the base translation does not rotate.
+        const Frame<T>& p = fr[joints_[k].parent];
+        f.aw = p.aw;
+        f.ax = p.ax;
+        f.az = a != nullptr ? T(p.az + (*a)(k)) : p.az;
       } else {
-        f.vw = sqw;
-        f.vx = sqx;
-        f.vz = sqz;
-        f.aw = T(0.0);  // v_k × (S_k qd_k) = 0 for the first joint
-        f.ax = T(0.0);
-        f.az = T(gravity_);
+        const Frame<T>& p = fr[joints_[k].parent];
+        // Planar motion cross product m × m' = (0; ω S v' − ω' S v), S(a) = (a_z, −a_x),
+        // with m = v_k and m' = S_k qd_k = (qd or 0; qx, qz).
+        f.aw = p.aw;
+        f.ax = p.ax + f.vw * f.qz;
+        f.az = p.az - f.vw * f.qx;
+        if (kind == Kind::kRevolute) {
+          f.ax -= v(k) * f.vz;
+          f.az += v(k) * f.vx;
+        }
+        if (a != nullptr) {
+          const T& qdd = (*a)(k);
+          if (kind == Kind::kRevolute) f.aw += qdd;
+          f.ax += f.sx * qdd;
+          f.az += f.sz * qdd;
+        }
       }
-      if (a != nullptr) {
-        const T& qdd = (*a)(k);
-        f.aw += f.sw * qdd;
-        f.ax += f.sx * qdd;
-        f.az += f.sz * qdd;
-      }
-      const Joint& j = joints_[k];
-      if (j.mass > 0 || j.inertia > 0) {
-        const double m = j.mass;
-        // I a and I v: (J ω + hz vx − hx vz ; m vx + ω hz, m vz − ω hx).
+      if (HasInertia(k)) {
+        const double m = joints_[k].mass;
+        // f = I a + v ×* (I v), I (ω; vx, vz) = (J ω + hz vx − hx vz ; m vx + ω hz, m vz − ω hx).
         const T in = f.rot * f.aw + f.hz * f.ax - f.hx * f.az;
         const T ix = m * f.ax + f.aw * f.hz;
         const T iz = m * f.az - f.aw * f.hx;
-        const T mn = f.rot * f.vw + f.hz * f.vx - f.hx * f.vz;
-        const T mx = m * f.vx + f.vw * f.hz;
-        const T mz = m * f.vz - f.vw * f.hx;
-        // Force cross product (planar): v ×* f = (vz fx − vx fz ; ω fz, −ω fx).
+        const T mx = m * f.vx + f.vw * f.hz;  // linear momentum; the angular part of I v
+        const T mz = m * f.vz - f.vw * f.hx;  // does not enter v ×* (I v) in the plane
+        // Planar force cross product: v ×* f = (vz fx − vx fz ; ω fz, −ω fx).
         f.fn = in + f.vz * mx - f.vx * mz;
         f.fx = ix + f.vw * mz;
         f.fz = iz - f.vw * mx;
       } else {
-        f.fn = T(0.0);
-        f.fx = T(0.0);
-        f.fz = T(0.0);
+        f.fn = Const<T>(0.0, nd);
+        f.fx = f.fn;
+        f.fz = f.fn;
       }
     }
     // Backward pass: tau_k = S_k · f_k, f_p += f_k.
     tau.resize(n);
     for (int k = n - 1; k >= 0; --k) {
-      Frame<T>& f = fr[k];
-      tau(k) = f.sw * f.fn + f.sx * f.fx + f.sz * f.fz;
+      const Frame<T>& f = fr[k];
+      tau(k) = SDot<T>(f, k, f.fn, f.fx, f.fz);
       const int p = joints_[k].parent;
       if (p >= 0) {
         fr[p].fn += f.fn;

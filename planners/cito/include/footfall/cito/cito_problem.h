@@ -1,0 +1,99 @@
+#pragma once
+/// @file cito_problem.h
+/// @brief The CITO transcription of 59.2.1 as an Mpcc.
+///
+/// Decision variables: x_0..x_N = (q, v), u_0..u_{N-1}, contact impulses
+/// lambda_n, lambda_t at every knot for every potential contact, friction
+/// multipliers, and the lifted slacks of the complementarity pairs.
+/// Constraints (one small class per idea, see cito_blocks.h):
+///  - TimeSteppingDynamics: Stewart–Trinkle semi-implicit Euler (59.2.2)
+///      M(q_k)(v_{k+1} - v_k) = h_s (B u_k - h(q_k, v_k)) + J_c(q_k)^T (n lambda_n + t lambda_t)
+///      q_{k+1} = q_k + h_s v_{k+1}
+///  - NonPenetration: phi(q_{k+1}) >= 0, lambda_n >= 0, 0 <= phi ⊥ lambda_n >= 0
+///  - FrictionCone + MaximumDissipation (59.2.4), either the cone (exact in
+///    the plane) or the Stewart–Trinkle polyhedral LCP form.
+///  - boundary conditions, joint and input limits.
+/// Costs: effort, goal tracking, launch effort, force-rate smoothing (anti-chattering, 59 troubleshooting).
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "footfall/cito/models/contact_model.h"
+#include "footfall/cito/mpcc.h"
+#include "footfall/cito/plan.h"
+#include "footfall/cito/terrain.h"
+
+namespace footfall::cito {
+
+enum class FrictionModel { kCone, kPyramid };
+
+/// @brief Cost weights; each term is documented with its formula.
+struct CostWeights {
+  Eigen::VectorXd effort;     ///< w_a: sum_k h_s sum_a w_a u_{k,a}^2 (nu entries; empty = none)
+  double goal = 0.0;          ///< w_goal sum_i (q_{N,i} - q_goal,i)^2 over given q_goal entries
+  Eigen::VectorXd q_goal;     ///< nq, NaN = not tracked
+  double force_rate = 0.0;    ///< w sum_k (lambda_{k+1} - lambda_k)^2 (normal and tangential)
+  double launch = 0.0;        ///< w |v_0|^2 (only useful when v_0 is free, e.g. a thrown ball)
+  /// w sum h_s m^2 (friction multipliers: sliding speed gamma / zeta, beta): they are free
+  /// while a contact is open, and a flat direction slows the interior point method.
+  double friction_multiplier = 1e-3;
+};
+
+/// @brief Everything that defines one CITO instance besides the model.
+struct CitoSpec {
+  std::string model;
+  Terrain terrain;
+  int steps = 20;       ///< N (knots 0..N)
+  double dt = 0.05;     ///< h_s, the time step
+  double mu = 0.7;      ///< friction coefficient
+  FrictionModel friction = FrictionModel::kCone;
+  Eigen::VectorXd q_initial, v_initial;  ///< nq each; NaN = free
+  Eigen::VectorXd v_initial_bound;       ///< |v_0,i| <= bound where v_0,i is free (nq; default 10)
+  Eigen::VectorXd q_final, v_final;      ///< nq each; NaN = free
+  double final_tolerance = 0.0;          ///< |q_N - q_final| <= tol (0: equality)
+  /// Per contact: [x_min, x_max] that contact must lie in at the last knot (NaN pair = free).
+  std::vector<std::pair<double, double>> final_contact_x;
+  CostWeights weights;
+};
+
+/// @brief Builds the Mpcc of a CitoSpec and maps between its vector and a Plan.
+class CitoTranscription {
+ public:
+  CitoTranscription(std::shared_ptr<const ContactModel> model, CitoSpec spec);
+
+  const Mpcc& mpcc() const { return mpcc_; }
+  const ContactModel& model() const { return *model_; }
+  const CitoSpec& spec() const { return spec_; }
+
+  /// Interpolated guess: q linear from initial to final, v by differences,
+  /// weight-supporting normal impulses (gravity-compensation prior, 59 troubleshooting).
+  Eigen::VectorXd InitialGuess() const;
+  /// Guess from a plan of the same model and N (a warm start); throws std::invalid_argument otherwise.
+  Eigen::VectorXd GuessFromPlan(const Plan& plan) const;
+  /// Trajectory of a solution vector (status, costs and checks are filled by the caller).
+  Plan ExtractPlan(const Eigen::VectorXd& x) const;
+
+  // Offsets of knot k's blocks in the decision vector.
+  int q_index(int k) const { return q_ + k * nq_; }
+  int v_index(int k) const { return v_ + k * nq_; }
+  int u_index(int k) const { return u_ + k * nu_; }
+  int lambda_n_index(int k) const { return ln_ + k * nc_; }
+  int lambda_t_index(int k) const { return lt_ + k * nc_; }
+
+ private:
+  void AddVariables();
+  void AddDynamics();
+  void AddContacts();
+  void AddBoundaryConditions();
+  void AddCosts();
+
+  std::shared_ptr<const ContactModel> model_;
+  CitoSpec spec_;
+  Mpcc mpcc_;
+  int nq_, nu_, nc_, N_;
+  int q_ = 0, v_ = 0, u_ = 0, ln_ = 0, lt_ = 0, friction_ = 0;  // variable-set offsets
+};
+
+}  // namespace footfall::cito

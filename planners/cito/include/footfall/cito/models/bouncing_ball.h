@@ -1,0 +1,67 @@
+#pragma once
+/// @file bouncing_ball.h
+/// @brief A 2D ball (point mass of radius r, coordinates x, z), unactuated.
+/// It is thrown: the initial velocity is a decision variable, and the
+/// optimizer discovers when it lands and how it slides (Posa 2014's falling
+/// bodies, 59.4). Time stepping is inelastic (no restitution, 59.2.2).
+
+#include <map>
+#include <string>
+
+#include "footfall/cito/models/contact_model.h"
+
+namespace footfall::cito {
+
+/// @brief Point-mass ball with one contact point at its bottom.
+class BouncingBall final : public ContactModelBase<BouncingBall> {
+ public:
+  struct Parameters {
+    double mass = 1.0;    ///< kg
+    double radius = 0.1;  ///< m
+    double gravity = 9.81;
+  };
+  explicit BouncingBall(Parameters p) : p_(p) {}
+
+  std::string name() const override { return "bouncing_ball"; }
+  int nq() const override { return 2; }
+  int nu() const override { return 0; }
+  int num_contacts() const override { return 1; }
+  std::vector<std::string> coordinate_names() const override { return {"x", "z"}; }
+  std::vector<std::string> input_names() const override { return {}; }
+  Eigen::MatrixXd InputMatrix() const override { return Eigen::MatrixXd::Zero(2, 0); }
+  Eigen::VectorXd q_lower() const override { return Eigen::Vector2d(-1e3, -1e3); }
+  Eigen::VectorXd q_upper() const override { return Eigen::Vector2d(1e3, 1e3); }
+  Eigen::VectorXd u_lower() const override { return Eigen::VectorXd(0); }
+  Eigen::VectorXd u_upper() const override { return Eigen::VectorXd(0); }
+  double total_mass() const override { return p_.mass; }
+  std::vector<Segment> Draw(const double* q) const override;
+  const Parameters& parameters() const { return p_; }
+
+  template <class T>
+  void MassMatrixT(const T*, MatX<T>& M) const {
+    M = MatX<T>::Zero(2, 2);
+    M(0, 0) = p_.mass;
+    M(1, 1) = p_.mass;
+  }
+  template <class T>
+  void BiasT(const T*, const T*, VecX<T>& h) const {
+    h = VecX<T>::Zero(2);
+    h[1] = p_.mass * p_.gravity;
+  }
+  template <class T>
+  void ContactPointT(const T* q, int, T* p) const {
+    p[0] = q[0];
+    p[1] = q[1] - p_.radius;
+  }
+  template <class T>
+  void ContactJacobianT(const T*, int, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+    J = Eigen::Matrix<T, 2, Eigen::Dynamic>::Zero(2, 2);
+    J(0, 0) = 1.0;
+    J(1, 1) = 1.0;
+  }
+
+ private:
+  Parameters p_;
+};
+
+}  // namespace footfall::cito

@@ -1,0 +1,79 @@
+#pragma once
+/// @file planar_hopper.h
+/// @brief Planar one-legged hopper (exercises 59.2a and 59.X): floating body
+/// (x, z, pitch), a hip (revolute, leg angle) and a prismatic leg, driven by a
+/// hip torque and a leg force, with one foot contact point.
+///
+/// q = (x, z, pitch, hip, leg) (m, m, rad, rad, m); u = (hip torque N m, leg force N).
+/// The foot is at base + R(pitch + hip) (0, -leg): standing upright, z = leg.
+
+#include <map>
+#include <string>
+
+#include "footfall/cito/models/contact_model.h"
+#include "footfall/cito/planar_rigid_body.h"
+
+namespace footfall::cito {
+
+/// @brief One-legged hopper on the planar rigid-body module.
+class PlanarHopper final : public ContactModelBase<PlanarHopper> {
+ public:
+  struct Parameters {
+    double body_mass = 10.0;      ///< kg
+    double body_inertia = 0.4;    ///< kg m^2 about the body COM
+    double thigh_mass = 1.0;      ///< kg, rotates with the hip
+    double thigh_com = 0.15;      ///< m below the hip
+    double thigh_inertia = 0.02;  ///< kg m^2
+    double foot_mass = 0.5;       ///< kg, slides with the leg
+    double foot_inertia = 0.002;  ///< kg m^2
+    double leg_min = 0.35, leg_max = 0.75;   ///< m
+    double hip_min = -1.2, hip_max = 1.2;    ///< rad
+    double pitch_min = -1.0, pitch_max = 1.0;  ///< rad (no somersaults)
+    double hip_torque_max = 60.0;  ///< N m
+    double leg_force_max = 600.0;  ///< N
+    double gravity = 9.81;
+  };
+  explicit PlanarHopper(Parameters p);
+
+  std::string name() const override { return "planar_hopper"; }
+  int nq() const override { return 5; }
+  int nu() const override { return 2; }
+  int num_contacts() const override { return 1; }
+  std::vector<std::string> coordinate_names() const override { return {"x", "z", "pitch", "hip", "leg"}; }
+  std::vector<std::string> input_names() const override { return {"hip_torque", "leg_force"}; }
+  Eigen::MatrixXd InputMatrix() const override;
+  Eigen::VectorXd q_lower() const override;
+  Eigen::VectorXd q_upper() const override;
+  Eigen::VectorXd u_lower() const override;
+  Eigen::VectorXd u_upper() const override;
+  double total_mass() const override { return rbd_.total_mass(); }
+  std::vector<Segment> Draw(const double* q) const override;
+  const Parameters& parameters() const { return p_; }
+  const PlanarRigidBodyModel& rigid_body_model() const { return rbd_; }
+
+  template <class T>
+  void MassMatrixT(const T* q, MatX<T>& M) const {
+    rbd_.MassMatrix<T>(Eigen::Map<const VecX<T>>(q, 5), M);
+  }
+  template <class T>
+  void BiasT(const T* q, const T* v, VecX<T>& h) const {
+    rbd_.Bias<T>(Eigen::Map<const VecX<T>>(q, 5), Eigen::Map<const VecX<T>>(v, 5), h);
+  }
+  template <class T>
+  void ContactPointT(const T* q, int, T* p) const {
+    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, 5), foot_, {0.0, 0.0});
+    p[0] = f[0];
+    p[1] = f[1];
+  }
+  template <class T>
+  void ContactJacobianT(const T* q, int, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+    J = rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, 5), foot_, {0.0, 0.0});
+  }
+
+ private:
+  Parameters p_;
+  PlanarRigidBodyModel rbd_;
+  int thigh_ = -1, foot_ = -1;
+};
+
+}  // namespace footfall::cito

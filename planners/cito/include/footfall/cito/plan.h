@@ -1,0 +1,79 @@
+#pragma once
+/// @file plan.h
+/// @brief A solved contact plan: the trajectory and the numbers that judge it.
+///
+/// Impulses, not forces: lambda_k acts over the step k -> k+1 (59.2.2);
+/// divide by dt for the average contact force.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace footfall::cito {
+
+/// @brief State, input and contact impulses at knot k.
+struct Knot {
+  double t = 0.0;
+  Eigen::VectorXd q, v;        ///< nq each
+  Eigen::VectorXd u;           ///< nu; zero at the last knot
+  Eigen::VectorXd lambda_n;    ///< normal impulse per contact over step k -> k+1 (zero at the last knot)
+  Eigen::VectorXd lambda_t;    ///< tangential impulse per contact
+  Eigen::VectorXd phi;         ///< signed distance per contact at q_k
+};
+
+/// @brief Physical validity recomputed from the trajectory alone (see validation.h).
+struct PlanCheck {
+  double dynamics_residual = 0.0;          ///< max |time-stepping residual| (N s and m)
+  double complementarity_violation = 0.0;  ///< max |phi(q_{k+1}) lambda_n|, max-dissipation products
+  double penetration = 0.0;                ///< max(0, -phi)
+  double friction_violation = 0.0;         ///< max(0, |lambda_t| - mu lambda_n, lambda_t v_t)
+  double negative_normal_impulse = 0.0;    ///< max(0, -lambda_n)
+  bool valid = false;                      ///< every number within the tolerances below
+};
+
+/// Tolerances a plan must meet to be valid.
+struct PlanTolerances {
+  double dynamics = 1e-6;
+  double complementarity = 1e-6;
+  double penetration = 1e-6;
+  double friction = 1e-6;
+};
+
+/// One continuation stage of the solve.
+struct PlanStage {
+  double parameter = 0.0;
+  std::string status;
+  int iterations = 0;
+  double objective = 0.0;
+  double complementarity = 0.0;
+  double solve_time_s = 0.0;
+};
+
+/// @brief Everything `footfall-solve` writes to plan.json.
+struct Plan {
+  std::string model;
+  std::string status;  ///< solved | acceptable | infeasible | max_iter | diverged | error
+  std::string message;
+  std::string strategy;
+  std::string solver;
+  double cost = 0.0;
+  double dt = 0.0;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+  double solver_complementarity = 0.0;  ///< as the solver saw it (lifted pairs); for comparison only
+  PlanCheck check;                      ///< recomputed independently
+  std::vector<PlanStage> stages;
+  std::string stationarity;             ///< S | M | C | W | undecided | "" (not analysed)
+  int biactive_pairs = -1;
+  std::vector<Knot> trajectory;
+};
+
+/// JSON text of a plan (full double precision).
+std::string PlanToJson(const Plan& plan, int indent = 1);
+/// Parses a plan; throws std::runtime_error naming the missing or bad field.
+Plan PlanFromJson(const std::string& text);
+/// Writes atomically (temporary file + rename); throws std::runtime_error naming the file.
+void WritePlanFile(const Plan& plan, const std::string& path);
+Plan ReadPlanFile(const std::string& path);
+
+}  // namespace footfall::cito

@@ -1,0 +1,295 @@
+#include "footfall/cito/cito_problem.h"
+
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "footfall/cito/cito_blocks.h"
+
+namespace footfall::cito {
+
+namespace {
+constexpr double kGravity = 9.81;
+constexpr double kContactGuessDistance = 0.02;  // m
+
+std::vector<int> Range(int first, int count) {
+  std::vector<int> v(count);
+  std::iota(v.begin(), v.end(), first);
+  return v;
+}
+
+std::vector<int> Concat(std::initializer_list<std::vector<int>> parts) {
+  std::vector<int> v;
+  for (const auto& p : parts) v.insert(v.end(), p.begin(), p.end());
+  return v;
+}
+}  // namespace
+
+CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, CitoSpec spec)
+    : model_(std::move(model)), spec_(std::move(spec)) {
+  nq_ = model_->nq();
+  nu_ = model_->nu();
+  nc_ = model_->num_contacts();
+  N_ = spec_.steps;
+  if (N_ <= 0) throw std::invalid_argument("steps must be positive");
+  if (!(spec_.dt > 0.0)) throw std::invalid_argument("dt must be positive");
+  if (spec_.q_initial.size() != nq_ || spec_.v_initial.size() != nq_ || spec_.q_final.size() != nq_ ||
+      spec_.v_final.size() != nq_)
+    throw std::invalid_argument("boundary conditions must have nq entries");
+  if (spec_.v_initial_bound.size() != nq_) spec_.v_initial_bound = Eigen::VectorXd::Constant(nq_, 10.0);
+  AddVariables();
+  AddDynamics();
+  AddContacts();
+  AddBoundaryConditions();
+  AddCosts();
+}
+
+void CitoTranscription::AddVariables() {
+  Problem& p = mpcc_.nlp();
+  q_ = p.AddVariableSet("q", (N_ + 1) * nq_);
+  v_ = p.AddVariableSet("v", (N_ + 1) * nq_);
+  u_ = p.AddVariableSet("u", N_ * nu_);
+  ln_ = p.AddVariableSet("lambda_n", N_ * nc_, 0.0, kInf);
+  lt_ = p.AddVariableSet("lambda_t", N_ * nc_);
+  const Eigen::VectorXd ql = model_->q_lower(), qu = model_->q_upper();
+  const Eigen::VectorXd ul = model_->u_lower(), uu = model_->u_upper();
+  for (int k = 0; k <= N_; ++k) {
+    p.x_lower().segment(q_index(k), nq_) = ql;
+    p.x_upper().segment(q_index(k), nq_) = qu;
+  }
+  for (int k = 0; k < N_; ++k) {
+    p.x_lower().segment(u_index(k), nu_) = ul;
+    p.x_upper().segment(u_index(k), nu_) = uu;
+  }
+}
+
+void CitoTranscription::AddDynamics() {
+  Problem& p = mpcc_.nlp();
+  const Eigen::MatrixXd B = model_->InputMatrix();
+  for (int k = 0; k < N_; ++k) {
+    const auto vars = Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(v_index(k + 1), nq_),
+                              Range(u_index(k), nu_), Range(lambda_n_index(k), nc_),
+                              Range(lambda_t_index(k), nc_)});
+    p.AddConstraint(MakeAutoDiff("TimeSteppingDynamics[" + std::to_string(k) + "]", nq_, vars,
+                                 TimeSteppingDynamics{model_.get(), &spec_.terrain, B, spec_.dt}),
+                    0.0, 0.0);
+    p.AddConstraint(
+        MakeAutoDiff("SemiImplicitEuler[" + std::to_string(k) + "]", nq_,
+                     Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_), Range(v_index(k + 1), nq_)}),
+                     SemiImplicitEuler{nq_, spec_.dt}),
+        0.0, 0.0);
+  }
+}
+
+void CitoTranscription::AddContacts() {
+  Problem& p = mpcc_.nlp();
+  const double mu = spec_.mu;
+  const bool pyramid = spec_.friction == FrictionModel::kPyramid;
+  // Friction multipliers: cone -> gamma (sliding speed); pyramid -> beta+, beta-, zeta.
+  const int per_contact = pyramid ? 3 : 1;
+  friction_ = p.AddVariableSet(pyramid ? "beta_zeta" : "gamma", N_ * nc_ * per_contact, 0.0, kInf);
+  for (int k = 0; k < N_; ++k) {
+    const std::string knot = "[" + std::to_string(k) + "]";
+    const auto q1 = Range(q_index(k + 1), nq_);
+    const auto v1 = Range(v_index(k + 1), nq_);
+    for (int c = 0; c < nc_; ++c) {
+      const int ln = lambda_n_index(k) + c, lt = lambda_t_index(k) + c;
+      const int f0 = friction_ + (k * nc_ + c) * per_contact;
+      const std::string tag = knot + "[" + std::to_string(c) + "]";
+      // NonPenetration: 0 <= phi(q_{k+1}) ⊥ lambda_n >= 0 (59.2.1); the lifted slack's
+      // bound is the non-penetration constraint itself.
+      const int phi = mpcc_.AddLiftedSlack(
+          "phi" + tag, MakeAutoDiff("phi" + tag, 1, q1, ContactDistance{model_.get(), &spec_.terrain, c}));
+      mpcc_.AddComplementarity("NonPenetration" + tag, phi, ln);
+      auto sliding = [&](int zeta, double sign, const std::string& name) {
+        return mpcc_.AddLiftedSlack(
+            name, MakeAutoDiff(name, 1, Concat({q1, v1, {zeta}}),
+                               SlidingVelocity{model_.get(), &spec_.terrain, c, sign}));
+      };
+      if (!pyramid) {
+        // FrictionCone + MaximumDissipation, planar cone (exact, 59.2.4a): with
+        // faces p± = mu lambda_n ± lambda_t and sliding speed gamma,
+        //   0 <= p+ ⊥ gamma + v_t >= 0,   0 <= p- ⊥ gamma - v_t >= 0,
+        // i.e. |lambda_t| <= mu lambda_n, and when sliding the force is on the
+        // cone, opposite to v_t (gamma = |v_t|).
+        const int gamma = f0;
+        for (double sign : {1.0, -1.0}) {
+          const std::string s = sign > 0 ? "+" : "-";
+          Eigen::Vector2d coef(mu, sign);
+          const int face = mpcc_.AddLiftedSlack(
+              "FrictionCone" + s + tag, MakeAutoDiff("FrictionCone" + s + tag, 1, {ln, lt}, LinearForm{coef}));
+          const int slide = sliding(gamma, sign, "MaximumDissipation" + s + tag);
+          mpcc_.AddComplementarity("MaximumDissipation" + s + tag, face, slide);
+        }
+      } else {
+        // Stewart–Trinkle polyhedral cone, d = 2 directions ±t (59.2.4):
+        //   lambda_t = beta+ - beta-,  0 <= beta± ⊥ zeta ± v_t >= 0,
+        //   0 <= zeta ⊥ mu lambda_n - beta+ - beta- >= 0.
+        const int bp = f0, bm = f0 + 1, zeta = f0 + 2;
+        p.AddConstraint(MakeAutoDiff("PolyhedralFriction" + tag, 1, {lt, bp, bm},
+                                     LinearForm{Eigen::Vector3d(1.0, -1.0, 1.0)}),
+                        0.0, 0.0);
+        mpcc_.AddComplementarity("MaximumDissipation+" + tag, bp, sliding(zeta, 1.0, "Sliding+" + tag));
+        mpcc_.AddComplementarity("MaximumDissipation-" + tag, bm, sliding(zeta, -1.0, "Sliding-" + tag));
+        const int slack = mpcc_.AddLiftedSlack(
+            "FrictionCone" + tag,
+            MakeAutoDiff("FrictionCone" + tag, 1, {ln, bp, bm}, LinearForm{Eigen::Vector3d(mu, -1.0, -1.0)}));
+        mpcc_.AddComplementarity("FrictionCone" + tag, zeta, slack);
+      }
+    }
+  }
+}
+
+void CitoTranscription::AddBoundaryConditions() {
+  Problem& p = mpcc_.nlp();
+  auto fix = [&](int index, double value, double tol) {
+    p.x_lower()[index] = value - tol;
+    p.x_upper()[index] = value + tol;
+  };
+  for (int i = 0; i < nq_; ++i) {
+    if (std::isfinite(spec_.q_initial[i])) fix(q_index(0) + i, spec_.q_initial[i], 0.0);
+    if (std::isfinite(spec_.v_initial[i]))
+      fix(v_index(0) + i, spec_.v_initial[i], 0.0);
+    else
+      fix(v_index(0) + i, 0.0, spec_.v_initial_bound[i]);
+    if (std::isfinite(spec_.q_final[i])) fix(q_index(N_) + i, spec_.q_final[i], spec_.final_tolerance);
+    if (std::isfinite(spec_.v_final[i])) fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
+  }
+  for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
+    const auto [lo, hi] = spec_.final_contact_x[c];
+    if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+    p.AddConstraint(MakeAutoDiff("FinalFoothold[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
+                                 ContactAbscissa{model_.get(), c}),
+                    std::isfinite(lo) ? lo : -kInf, std::isfinite(hi) ? hi : kInf);
+  }
+}
+
+void CitoTranscription::AddCosts() {
+  Problem& p = mpcc_.nlp();
+  const CostWeights& w = spec_.weights;
+  if (w.effort.size() == nu_ && nu_ > 0 && w.effort.maxCoeff() > 0.0) {
+    for (int k = 0; k < N_; ++k)
+      p.AddCost(MakeAutoDiff("Effort[" + std::to_string(k) + "]", 1, Range(u_index(k), nu_),
+                             WeightedSquares{spec_.dt * w.effort, Eigen::VectorXd::Zero(nu_)}));
+  }
+  if (w.goal > 0.0 && w.q_goal.size() == nq_) {
+    std::vector<int> vars;
+    std::vector<double> ref;
+    for (int i = 0; i < nq_; ++i)
+      if (std::isfinite(w.q_goal[i])) {
+        vars.push_back(q_index(N_) + i);
+        ref.push_back(w.q_goal[i]);
+      }
+    if (!vars.empty())
+      p.AddCost(MakeAutoDiff("GoalTracking", 1, vars,
+                             WeightedSquares{Eigen::VectorXd::Constant(vars.size(), w.goal),
+                                             Eigen::Map<Eigen::VectorXd>(ref.data(), ref.size())}));
+  }
+  if (w.launch > 0.0)
+    p.AddCost(MakeAutoDiff("LaunchEffort", 1, Range(v_index(0), nq_),
+                           WeightedSquares{Eigen::VectorXd::Constant(nq_, w.launch), Eigen::VectorXd::Zero(nq_)}));
+  if (w.friction_multiplier > 0.0 && nc_ > 0) {
+    const auto& set = p.variable_set(spec_.friction == FrictionModel::kPyramid ? "beta_zeta" : "gamma");
+    const int per_knot = set.size / N_;
+    for (int k = 0; k < N_; ++k)
+      p.AddCost(MakeAutoDiff("FrictionMultiplierRegularization[" + std::to_string(k) + "]", 1,
+                             Range(set.offset + k * per_knot, per_knot),
+                             WeightedSquares{Eigen::VectorXd::Constant(per_knot, spec_.dt * w.friction_multiplier),
+                                             Eigen::VectorXd::Zero(per_knot)}));
+  }
+  if (w.force_rate > 0.0 && nc_ > 0) {
+    for (int k = 0; k + 1 < N_; ++k) {
+      p.AddCost(MakeAutoDiff("ForceRateSmoothing.n[" + std::to_string(k) + "]", 1,
+                             Concat({Range(lambda_n_index(k), nc_), Range(lambda_n_index(k + 1), nc_)}),
+                             ImpulseRate{nc_, w.force_rate}));
+      p.AddCost(MakeAutoDiff("ForceRateSmoothing.t[" + std::to_string(k) + "]", 1,
+                             Concat({Range(lambda_t_index(k), nc_), Range(lambda_t_index(k + 1), nc_)}),
+                             ImpulseRate{nc_, w.force_rate}));
+    }
+  }
+}
+
+Eigen::VectorXd CitoTranscription::InitialGuess() const {
+  const Problem& p = mpcc_.nlp();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_variables());
+  Eigen::VectorXd q0 = spec_.q_initial, q1 = spec_.q_final;
+  for (int i = 0; i < nq_; ++i) {
+    if (!std::isfinite(q0[i])) q0[i] = 0.5 * (p.x_lower()[q_index(0) + i] + p.x_upper()[q_index(0) + i]);
+    if (!std::isfinite(q0[i])) q0[i] = 0.0;
+    if (!std::isfinite(q1[i])) q1[i] = q0[i];
+  }
+  for (int k = 0; k <= N_; ++k) {
+    const double s = static_cast<double>(k) / N_;
+    x.segment(q_index(k), nq_) = (1.0 - s) * q0 + s * q1;
+  }
+  for (int k = 1; k <= N_; ++k)
+    x.segment(v_index(k), nq_) = (x.segment(q_index(k), nq_) - x.segment(q_index(k - 1), nq_)) / spec_.dt;
+  for (int i = 0; i < nq_; ++i)
+    x[v_index(0) + i] = std::isfinite(spec_.v_initial[i]) ? spec_.v_initial[i] : x[v_index(1) + i];
+  if (nc_ > 0) {
+    // Gravity-compensation prior (59 troubleshooting table): contacts that the
+    // guess puts on the ground carry the weight; airborne ones carry nothing.
+    const double weight_impulse = model_->total_mass() * kGravity * spec_.dt / nc_;
+    for (int k = 0; k < N_; ++k)
+      for (int c = 0; c < nc_; ++c) {
+        double pt[2];
+        model_->ContactPoint(x.data() + q_index(k + 1), c, pt);
+        const double phi = spec_.terrain.SignedDistance(pt[0], pt[1]);
+        x[lambda_n_index(k) + c] = phi < kContactGuessDistance ? weight_impulse : 0.0;
+      }
+  }
+  x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  mpcc_.InitializeSlacks(x);
+  return x;
+}
+
+Eigen::VectorXd CitoTranscription::GuessFromPlan(const Plan& plan) const {
+  if (static_cast<int>(plan.trajectory.size()) != N_ + 1)
+    throw std::invalid_argument("warm start has " + std::to_string(plan.trajectory.size()) +
+                                " knots, the problem has " + std::to_string(N_ + 1));
+  if (!plan.model.empty() && plan.model != model_->name())
+    throw std::invalid_argument("warm start is for model '" + plan.model + "', the problem is '" +
+                                model_->name() + "'");
+  Eigen::VectorXd x = InitialGuess();
+  for (int k = 0; k <= N_; ++k) {
+    const Knot& kn = plan.trajectory[k];
+    if (kn.q.size() != nq_ || kn.v.size() != nq_)
+      throw std::invalid_argument("warm start knot " + std::to_string(k) + " has the wrong state size");
+    x.segment(q_index(k), nq_) = kn.q;
+    x.segment(v_index(k), nq_) = kn.v;
+    if (k < N_) {
+      if (kn.u.size() == nu_) x.segment(u_index(k), nu_) = kn.u;
+      if (kn.lambda_n.size() == nc_) x.segment(lambda_n_index(k), nc_) = kn.lambda_n;
+      if (kn.lambda_t.size() == nc_) x.segment(lambda_t_index(k), nc_) = kn.lambda_t;
+    }
+  }
+  const Problem& p = mpcc_.nlp();
+  x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  mpcc_.InitializeSlacks(x);
+  return x;
+}
+
+Plan CitoTranscription::ExtractPlan(const Eigen::VectorXd& x) const {
+  Plan plan;
+  plan.model = model_->name();
+  plan.dt = spec_.dt;
+  plan.trajectory.resize(N_ + 1);
+  for (int k = 0; k <= N_; ++k) {
+    Knot& kn = plan.trajectory[k];
+    kn.t = k * spec_.dt;
+    kn.q = x.segment(q_index(k), nq_);
+    kn.v = x.segment(v_index(k), nq_);
+    kn.u = k < N_ ? Eigen::VectorXd(x.segment(u_index(k), nu_)) : Eigen::VectorXd::Zero(nu_);
+    kn.lambda_n = k < N_ ? Eigen::VectorXd(x.segment(lambda_n_index(k), nc_)) : Eigen::VectorXd::Zero(nc_);
+    kn.lambda_t = k < N_ ? Eigen::VectorXd(x.segment(lambda_t_index(k), nc_)) : Eigen::VectorXd::Zero(nc_);
+    kn.phi.resize(nc_);
+    for (int c = 0; c < nc_; ++c) {
+      double pt[2];
+      model_->ContactPoint(kn.q.data(), c, pt);
+      kn.phi[c] = spec_.terrain.SignedDistance(pt[0], pt[1]);
+    }
+  }
+  return plan;
+}
+
+}  // namespace footfall::cito

@@ -1,0 +1,56 @@
+#include "footfall/cito/models/planar_hopper.h"
+
+#include <cmath>
+
+namespace footfall::cito {
+
+PlanarHopper::PlanarHopper(Parameters p) : p_(p), rbd_(p.body_mass, {0.0, 0.0}, p.body_inertia, p.gravity) {
+  PlanarBody thigh;
+  thigh.name = "thigh";
+  thigh.parent = -1;
+  thigh.joint = PlanarJoint::kRevolute;
+  thigh.mass = p.thigh_mass;
+  thigh.com = {0.0, -p.thigh_com};
+  thigh.inertia = p.thigh_inertia;
+  thigh_ = rbd_.AddBody(thigh);
+  PlanarBody foot;
+  foot.name = "foot";
+  foot.parent = thigh_;
+  foot.joint = PlanarJoint::kPrismatic;
+  foot.prismatic_axis = {0.0, -1.0};
+  foot.mass = p.foot_mass;
+  foot.inertia = p.foot_inertia;
+  foot_ = rbd_.AddBody(foot);
+}
+
+Eigen::MatrixXd PlanarHopper::InputMatrix() const {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(5, 2);
+  B(3, 0) = 1.0;  // hip torque drives the leg angle (and reacts on the body)
+  B(4, 1) = 1.0;  // leg force extends the leg
+  return B;
+}
+
+Eigen::VectorXd PlanarHopper::q_lower() const {
+  Eigen::VectorXd v(5);
+  v << -1e3, -1e3, p_.pitch_min, p_.hip_min, p_.leg_min;
+  return v;
+}
+Eigen::VectorXd PlanarHopper::q_upper() const {
+  Eigen::VectorXd v(5);
+  v << 1e3, 1e3, p_.pitch_max, p_.hip_max, p_.leg_max;
+  return v;
+}
+Eigen::VectorXd PlanarHopper::u_lower() const { return -u_upper(); }
+Eigen::VectorXd PlanarHopper::u_upper() const { return Eigen::Vector2d(p_.hip_torque_max, p_.leg_force_max); }
+
+std::vector<Segment> PlanarHopper::Draw(const double* q) const {
+  const double c = std::cos(q[2]), s = std::sin(q[2]);
+  auto body = [&](double px, double pz) { return Eigen::Vector2d(q[0] + c * px + s * pz, q[1] - s * px + c * pz); };
+  const double hw = 0.18, hh = 0.07;
+  const Eigen::Vector2d a = body(-hw, -hh), b = body(hw, -hh), d = body(hw, hh), e = body(-hw, hh);
+  double foot[2];
+  ContactPoint(q, 0, foot);
+  return {{a, b, 2.0}, {b, d, 2.0}, {d, e, 2.0}, {e, a, 2.0}, {Eigen::Vector2d(q[0], q[1]), {foot[0], foot[1]}, 3.0}};
+}
+
+}  // namespace footfall::cito

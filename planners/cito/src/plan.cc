@@ -1,0 +1,307 @@
+/// @file plan.cc
+/// @brief plan.json: writing and reading a solved contact plan (plan.h).
+///
+/// Layout (one object, keys in this order):
+///   model, status, message, strategy, solver, cost, dt, iterations, solve_time_s,
+///   solver_complementarity,
+///   complementarity_violation, dynamics_residual, penetration, friction_violation,
+///   negative_normal_impulse, valid            (PlanCheck, flattened so a person reads it directly)
+///   stationarity, biactive_pairs,
+///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
+///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi}].
+/// Doubles are written in shortest round-trip form; NaN and +-inf (which JSON cannot
+/// hold) are written as null and read back as NaN.
+
+#include "footfall/cito/plan.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace footfall::cito {
+namespace {
+
+using OJson = nlohmann::ordered_json;  // keeps the field order above for readers
+using Json = nlohmann::json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------------------
+// Writing
+
+OJson Number(double x) { return std::isfinite(x) ? OJson(x) : OJson(nullptr); }
+
+OJson Numbers(const Eigen::VectorXd& v) {
+  OJson a = OJson::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(Number(v[i]));
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading. Every error is "plan: <path>: <what>".
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error("plan: " + path + ": " + what);
+}
+
+std::string Join(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+const char* TypeName(const Json& j) { return j.type_name(); }
+
+double ToDouble(const Json& j, const std::string& path) {
+  if (j.is_null()) return kNaN;
+  if (!j.is_number()) Fail(path, std::string("expected a number, got ") + TypeName(j));
+  return j.get<double>();
+}
+
+int ToInt(const Json& j, const std::string& path) {
+  if (j.is_number_integer()) {
+    const auto x = j.get<long long>();
+    if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+      Fail(path, "integer out of range");
+    return static_cast<int>(x);
+  }
+  if (j.is_number_float()) {
+    const double x = j.get<double>();
+    if (std::floor(x) == x && std::abs(x) <= std::numeric_limits<int>::max()) return static_cast<int>(x);
+  }
+  Fail(path, std::string("expected an integer, got ") + TypeName(j));
+}
+
+Eigen::VectorXd ToVector(const Json& j, const std::string& path) {
+  if (!j.is_array()) Fail(path, std::string("expected an array of numbers, got ") + TypeName(j));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (size_t i = 0; i < j.size(); ++i) {
+    const Json& e = j[i];
+    if (e.is_null()) {
+      v[static_cast<Eigen::Index>(i)] = kNaN;
+    } else if (e.is_number()) {
+      v[static_cast<Eigen::Index>(i)] = e.get<double>();
+    } else {
+      Fail(path, "expected an array of numbers, element " + std::to_string(i) + " is " + TypeName(e));
+    }
+  }
+  return v;
+}
+
+/// Field `key` of object `obj` (whose path is `parent`), or nullptr when absent.
+const Json* Field(const Json& obj, const std::string& parent, const char* key, bool required) {
+  auto it = obj.find(key);
+  if (it == obj.end()) {
+    if (required) Fail(Join(parent, key), "missing required field");
+    return nullptr;
+  }
+  return &*it;
+}
+
+void ReadDouble(const Json& obj, const std::string& parent, const char* key, bool required, double& out) {
+  if (const Json* j = Field(obj, parent, key, required)) out = ToDouble(*j, Join(parent, key));
+}
+
+void ReadInt(const Json& obj, const std::string& parent, const char* key, int& out) {
+  if (const Json* j = Field(obj, parent, key, false)) out = ToInt(*j, Join(parent, key));
+}
+
+void ReadString(const Json& obj, const std::string& parent, const char* key, bool required, std::string& out) {
+  if (const Json* j = Field(obj, parent, key, required)) {
+    if (!j->is_string()) Fail(Join(parent, key), std::string("expected a string, got ") + TypeName(*j));
+    out = j->get<std::string>();
+  }
+}
+
+void ReadBool(const Json& obj, const std::string& parent, const char* key, bool& out) {
+  if (const Json* j = Field(obj, parent, key, false)) {
+    if (!j->is_boolean()) Fail(Join(parent, key), std::string("expected true or false, got ") + TypeName(*j));
+    out = j->get<bool>();
+  }
+}
+
+void ReadVector(const Json& obj, const std::string& parent, const char* key, bool required, Eigen::VectorXd& out) {
+  if (const Json* j = Field(obj, parent, key, required)) out = ToVector(*j, Join(parent, key));
+}
+
+const Json& ExpectArray(const Json& j, const std::string& path) {
+  if (!j.is_array()) Fail(path, std::string("expected an array, got ") + TypeName(j));
+  return j;
+}
+
+void ExpectObject(const Json& j, const std::string& path) {
+  if (!j.is_object()) Fail(path, std::string("expected an object, got ") + TypeName(j));
+}
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+}  // namespace
+
+std::string PlanToJson(const Plan& plan, int indent) {
+  OJson j = OJson::object();
+  j["model"] = plan.model;
+  j["status"] = plan.status;
+  j["message"] = plan.message;
+  j["strategy"] = plan.strategy;
+  j["solver"] = plan.solver;
+  j["cost"] = Number(plan.cost);
+  j["dt"] = Number(plan.dt);
+  j["iterations"] = plan.iterations;
+  j["solve_time_s"] = Number(plan.solve_time_s);
+  j["solver_complementarity"] = Number(plan.solver_complementarity);
+  j["complementarity_violation"] = Number(plan.check.complementarity_violation);
+  j["dynamics_residual"] = Number(plan.check.dynamics_residual);
+  j["penetration"] = Number(plan.check.penetration);
+  j["friction_violation"] = Number(plan.check.friction_violation);
+  j["negative_normal_impulse"] = Number(plan.check.negative_normal_impulse);
+  j["valid"] = plan.check.valid;
+  j["stationarity"] = plan.stationarity;
+  j["biactive_pairs"] = plan.biactive_pairs;
+
+  OJson stages = OJson::array();
+  for (const auto& s : plan.stages) {
+    OJson e = OJson::object();
+    e["parameter"] = Number(s.parameter);
+    e["status"] = s.status;
+    e["iterations"] = s.iterations;
+    e["objective"] = Number(s.objective);
+    e["complementarity"] = Number(s.complementarity);
+    e["solve_time_s"] = Number(s.solve_time_s);
+    stages.push_back(std::move(e));
+  }
+  j["stages"] = std::move(stages);
+
+  OJson traj = OJson::array();
+  for (const auto& k : plan.trajectory) {
+    OJson e = OJson::object();
+    e["t"] = Number(k.t);
+    e["q"] = Numbers(k.q);
+    e["v"] = Numbers(k.v);
+    e["u"] = Numbers(k.u);
+    e["lambda_n"] = Numbers(k.lambda_n);
+    e["lambda_t"] = Numbers(k.lambda_t);
+    e["phi"] = Numbers(k.phi);
+    traj.push_back(std::move(e));
+  }
+  j["trajectory"] = std::move(traj);
+  // Invalid UTF-8 in a message must not make the plan unwritable.
+  return j.dump(indent, ' ', false, OJson::error_handler_t::replace);
+}
+
+Plan PlanFromJson(const std::string& text) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw std::runtime_error(std::string("plan: not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw std::runtime_error(std::string("plan: expected a JSON object at the top level, got ") + j.type_name());
+
+  Plan p;
+  ReadString(j, "", "model", false, p.model);
+  ReadString(j, "", "status", true, p.status);
+  ReadString(j, "", "message", false, p.message);
+  ReadString(j, "", "strategy", false, p.strategy);
+  ReadString(j, "", "solver", false, p.solver);
+  ReadDouble(j, "", "cost", false, p.cost);
+  ReadDouble(j, "", "dt", true, p.dt);
+  ReadInt(j, "", "iterations", p.iterations);
+  ReadDouble(j, "", "solve_time_s", false, p.solve_time_s);
+  ReadDouble(j, "", "solver_complementarity", false, p.solver_complementarity);
+  ReadDouble(j, "", "complementarity_violation", false, p.check.complementarity_violation);
+  ReadDouble(j, "", "dynamics_residual", false, p.check.dynamics_residual);
+  ReadDouble(j, "", "penetration", false, p.check.penetration);
+  ReadDouble(j, "", "friction_violation", false, p.check.friction_violation);
+  ReadDouble(j, "", "negative_normal_impulse", false, p.check.negative_normal_impulse);
+  ReadBool(j, "", "valid", p.check.valid);
+  ReadString(j, "", "stationarity", false, p.stationarity);
+  ReadInt(j, "", "biactive_pairs", p.biactive_pairs);
+
+  if (const Json* stages = Field(j, "", "stages", false)) {
+    ExpectArray(*stages, "stages");
+    for (size_t i = 0; i < stages->size(); ++i) {
+      const std::string path = "stages[" + std::to_string(i) + "]";
+      const Json& e = (*stages)[i];
+      ExpectObject(e, path);
+      PlanStage s;
+      ReadDouble(e, path, "parameter", false, s.parameter);
+      ReadString(e, path, "status", false, s.status);
+      ReadInt(e, path, "iterations", s.iterations);
+      ReadDouble(e, path, "objective", false, s.objective);
+      ReadDouble(e, path, "complementarity", false, s.complementarity);
+      ReadDouble(e, path, "solve_time_s", false, s.solve_time_s);
+      p.stages.push_back(std::move(s));
+    }
+  }
+
+  const Json& traj = ExpectArray(*Field(j, "", "trajectory", true), "trajectory");
+  p.trajectory.reserve(traj.size());
+  for (size_t i = 0; i < traj.size(); ++i) {
+    const std::string path = "trajectory[" + std::to_string(i) + "]";
+    const Json& e = traj[i];
+    ExpectObject(e, path);
+    Knot k;
+    ReadDouble(e, path, "t", true, k.t);
+    ReadVector(e, path, "q", true, k.q);
+    ReadVector(e, path, "v", true, k.v);
+    ReadVector(e, path, "u", false, k.u);
+    ReadVector(e, path, "lambda_n", false, k.lambda_n);
+    ReadVector(e, path, "lambda_t", false, k.lambda_t);
+    ReadVector(e, path, "phi", false, k.phi);
+    if (!p.trajectory.empty()) {
+      const Knot& k0 = p.trajectory.front();
+      if (k.q.size() != k0.q.size())
+        Fail(path + ".q", "has " + std::to_string(k.q.size()) + " entries, trajectory[0].q has " +
+                              std::to_string(k0.q.size()));
+      if (k.v.size() != k0.v.size())
+        Fail(path + ".v", "has " + std::to_string(k.v.size()) + " entries, trajectory[0].v has " +
+                              std::to_string(k0.v.size()));
+    }
+    p.trajectory.push_back(std::move(k));
+  }
+  return p;
+}
+
+void WritePlanFile(const Plan& plan, const std::string& path) {
+  const std::string text = PlanToJson(plan) + "\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write plan file '" + path + "': cannot open '" + tmp + "': " + ErrnoText());
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      const std::string err = ErrnoText();
+      out.close();
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write plan file '" + path + "': write to '" + tmp + "' failed: " + err);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = ErrnoText();
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write plan file '" + path + "': rename from '" + tmp + "' failed: " + err);
+  }
+}
+
+Plan ReadPlanFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read plan file '" + path + "': " + ErrnoText());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw std::runtime_error("cannot read plan file '" + path + "': read failed: " + ErrnoText());
+  try {
+    return PlanFromJson(ss.str());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("cannot read plan file '" + path + "': " + e.what());
+  }
+}
+
+}  // namespace footfall::cito

@@ -1,0 +1,743 @@
+/// @file svg.cc
+/// @brief The motion picture of a plan (svg.h): scene with stick frames and contact paths,
+/// phi(t) and lambda_n(t)/dt with the contact phases shaded.
+///
+/// Every number that reaches the SVG text passes through Coord() or Text(), and every
+/// point through a finiteness test, so NaN/inf in a plan never produce invalid markup.
+
+#include "footfall/cito/svg.h"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace footfall::cito {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr const char* kFont = "Helvetica, Arial, sans-serif";
+constexpr int kMaxContactsDrawn = 64;
+
+bool Finite(double x) { return std::isfinite(x); }
+bool Finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+/// Fixed-point text of a finite number (locale independent; never "-0").
+std::string Fixed(double x, int decimals) {
+  if (!Finite(x)) return "0";
+  if (std::abs(x) < 0.5 * std::pow(10.0, -decimals)) x = 0.0;
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) return "0";
+  return std::string(buf, r.ptr);
+}
+
+/// A pixel coordinate.
+std::string Coord(double x) { return Fixed(x, 2); }
+
+/// A value for a person to read: 4 significant digits, "n/a" when not finite.
+std::string Text(double x, int significant = 4) {
+  if (!Finite(x)) return "n/a";
+  if (x == 0.0) return "0";
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, significant);
+  if (r.ec != std::errc()) return "n/a";
+  return std::string(buf, r.ptr);
+}
+
+/// Text content or attribute value, XML-escaped; control characters XML 1.0 cannot hold
+/// become '?'.
+std::string Escape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default:
+        if (u < 0x20 && ch != '\t' && ch != '\n' && ch != '\r')
+          out += '?';
+        else if (ch == '\n' || ch == '\r' || ch == '\t')
+          out += ' ';
+        else
+          out += ch;
+    }
+  }
+  return out;
+}
+
+/// Drops bytes that cannot be UTF-8 so that the SVG stays well-formed.
+std::string ValidUtf8(const std::string& s) {
+  std::string out;
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= s.size();
+    for (int k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 0x2;
+    if (ok) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
+  return out;
+}
+
+std::string Xml(const std::string& s) { return Escape(ValidUtf8(s)); }
+
+struct Rgb {
+  double r, g, b;
+};
+
+std::string Hex(const Rgb& c) {
+  auto byte = [](double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 255.0))); };
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
+  return buf;
+}
+
+/// Early (blue) to late (red), through a muted purple.
+std::string TimeColor(double f) {
+  f = Finite(f) ? std::clamp(f, 0.0, 1.0) : 0.0;
+  const Rgb a{40, 90, 200}, m{140, 70, 160}, b{205, 40, 35};
+  const Rgb& lo = f < 0.5 ? a : m;
+  const Rgb& hi = f < 0.5 ? m : b;
+  const double s = f < 0.5 ? 2.0 * f : 2.0 * f - 1.0;
+  return Hex({lo.r + s * (hi.r - lo.r), lo.g + s * (hi.g - lo.g), lo.b + s * (hi.b - lo.b)});
+}
+
+/// Per-contact colours (ColorBrewer Dark2): distinct from the blue-red time gradient.
+const char* ContactColor(int c) {
+  static constexpr std::array<const char*, 8> kColors = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a",
+                                                         "#66a61e", "#e6ab02", "#a6761d", "#666666"};
+  return kColors[static_cast<size_t>(c) % kColors.size()];
+}
+
+struct Range {
+  double lo = kInf, hi = -kInf;
+  void Add(double x) {
+    if (Finite(x)) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  }
+  bool empty() const { return !(lo <= hi); }
+  double span() const { return empty() ? 0.0 : hi - lo; }
+};
+
+/// Widens a range that is empty or a single value so that it can be mapped to pixels.
+Range Padded(Range r, double rel_pad, double fallback_lo, double fallback_hi) {
+  if (r.empty()) return {fallback_lo, fallback_hi};
+  double span = r.hi - r.lo;
+  if (!(span > 1e-12 * std::max(1.0, std::abs(r.hi)))) {
+    const double w = std::max(1e-3, 0.1 * std::abs(r.hi));
+    return {r.lo - w, r.hi + w};
+  }
+  return {r.lo - rel_pad * span, r.hi + rel_pad * span};
+}
+
+struct Ticks {
+  std::vector<double> values;
+  double step = 1.0;
+};
+
+/// About `target` round values (1, 2, 5 x 10^k apart) within [lo, hi].
+Ticks NiceTicks(double lo, double hi, int target = 5) {
+  Ticks t;
+  if (!(Finite(lo) && Finite(hi) && hi > lo)) return t;
+  const double raw = (hi - lo) / std::max(1, target);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double r = raw / mag;
+  t.step = (r < 1.5 ? 1.0 : r < 3.0 ? 2.0 : r < 7.0 ? 5.0 : 10.0) * mag;
+  if (!(Finite(t.step) && t.step > 0.0)) return t;
+  const double first = std::ceil(lo / t.step - 1e-9);
+  for (int i = 0; i < 60; ++i) {
+    double v = (first + i) * t.step;
+    if (v > hi + 1e-9 * t.step) break;
+    if (std::abs(v) < 1e-9 * t.step) v = 0.0;
+    t.values.push_back(v);
+  }
+  return t;
+}
+
+/// Tick label: as many decimals as the step needs.
+std::string TickLabel(double v, double step) {
+  const double big = std::max(std::abs(v), step);
+  if (big >= 1e5 || step < 1e-4) return Text(v, 3);
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  return Fixed(v, decimals);
+}
+
+/// Appends <polyline>s through the points, broken wherever a point is not finite.
+void Polylines(std::string& out, const std::vector<Eigen::Vector2d>& pts, const std::string& attrs) {
+  std::string run;
+  int n = 0;
+  auto flush = [&] {
+    if (n >= 2) out += "<polyline points=\"" + run + "\" " + attrs + "/>\n";
+    run.clear();
+    n = 0;
+  };
+  for (const auto& p : pts) {
+    if (!Finite(p)) {
+      flush();
+      continue;
+    }
+    if (n > 0) run += ' ';
+    run += Coord(p.x()) + "," + Coord(p.y());
+    ++n;
+  }
+  flush();
+}
+
+void Line(std::string& out, double x1, double y1, double x2, double y2, const std::string& attrs) {
+  if (!(Finite(x1) && Finite(y1) && Finite(x2) && Finite(y2))) return;
+  out += "<line x1=\"" + Coord(x1) + "\" y1=\"" + Coord(y1) + "\" x2=\"" + Coord(x2) + "\" y2=\"" + Coord(y2) +
+         "\" " + attrs + "/>\n";
+}
+
+void Rect(std::string& out, double x, double y, double w, double h, const std::string& attrs) {
+  if (!(Finite(x) && Finite(y) && Finite(w) && Finite(h)) || w < 0 || h < 0) return;
+  out += "<rect x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\" width=\"" + Coord(w) + "\" height=\"" + Coord(h) +
+         "\" " + attrs + "/>\n";
+}
+
+void Label(std::string& out, double x, double y, const std::string& text, const std::string& attrs = "") {
+  if (!(Finite(x) && Finite(y))) return;
+  out += "<text x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\"" + (attrs.empty() ? "" : " " + attrs) + ">" +
+         Xml(text) + "</text>\n";
+}
+
+/// Rotated (reading upwards) axis label centred at (x, y).
+void VerticalLabel(std::string& out, double x, double y, const std::string& text) {
+  out += "<text transform=\"translate(" + Coord(x) + "," + Coord(y) +
+         ") rotate(-90)\" text-anchor=\"middle\" font-size=\"12\">" + Xml(text) + "</text>\n";
+}
+
+/// Rough width of a text in px at the given font size (for laying out legends).
+double TextWidth(const std::string& s, double font_size) {
+  size_t chars = 0;
+  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;  // count UTF-8 code points
+  return 0.56 * font_size * static_cast<double>(chars);
+}
+
+std::string SvgOpen(double w, double h) {
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + Fixed(w, 0) + "\" height=\"" +
+         Fixed(h, 0) + "\" viewBox=\"0 0 " + Fixed(w, 0) + " " + Fixed(h, 0) + "\" font-family=\"" + kFont +
+         "\">\n";
+}
+
+std::string EmptySvg(const Plan& plan, const SvgOptions& options) {
+  const std::string head = options.title.empty() ? (plan.model.empty() ? std::string("plan") : plan.model)
+                                                 : options.title;
+  std::string out = SvgOpen(360, 64);
+  out += "<title>" + Xml(head + ": empty plan") + "</title>\n";
+  out += "<rect x=\"0\" y=\"0\" width=\"360\" height=\"64\" fill=\"#ffffff\"/>\n";
+  Label(out, 12, 26, head, "font-size=\"14\" font-weight=\"bold\"");
+  Label(out, 12, 48, "empty plan (no knots); status " + (plan.status.empty() ? std::string("-") : plan.status),
+        "font-size=\"12\" fill=\"#555555\"");
+  out += "</svg>";
+  return out;
+}
+
+/// Text(x) followed by a unit, or just "n/a".
+std::string WithUnit(double x, int significant, const std::string& unit) {
+  return Finite(x) ? Text(x, significant) + " " + unit : std::string("n/a");
+}
+
+std::string OrDash(const std::string& s) { return s.empty() ? std::string("-") : s; }
+
+/// A time plot: value(c, k) per contact as a line (steps: piecewise constant over k -> k+1).
+struct TimeAxis {
+  double t0, t1, x0, width;
+  double X(double t) const { return x0 + (t - t0) / (t1 - t0) * width; }
+};
+
+struct PlotBox {
+  double top, height;
+  Range y;
+  double Y(double v) const { return top + (y.hi - v) / (y.hi - y.lo) * height; }
+};
+
+void AxisFrameAndTicks(std::string& out, const TimeAxis& ax, const PlotBox& box, bool time_labels,
+                       const std::string& y_label, double y_label_x) {
+  // Grid and y ticks.
+  out += "<g font-size=\"11\" fill=\"#333333\">\n";
+  const Ticks yt = NiceTicks(box.y.lo, box.y.hi, 4);
+  for (double v : yt.values) {
+    const double y = box.Y(v);
+    Line(out, ax.x0, y, ax.x0 + ax.width, y,
+         v == 0.0 ? "stroke=\"#888888\" stroke-width=\"1\"" : "stroke=\"#e4e4e4\" stroke-width=\"1\"");
+    Line(out, ax.x0 - 4, y, ax.x0, y, "stroke=\"#333333\" stroke-width=\"1\"");
+    Label(out, ax.x0 - 7, y + 4, TickLabel(v, yt.step), "text-anchor=\"end\"");
+  }
+  const Ticks tt = NiceTicks(ax.t0, ax.t1, 8);
+  for (double t : tt.values) {
+    const double x = ax.X(t);
+    Line(out, x, box.top, x, box.top + box.height, "stroke=\"#eeeeee\" stroke-width=\"1\"");
+    Line(out, x, box.top + box.height, x, box.top + box.height + 4, "stroke=\"#333333\" stroke-width=\"1\"");
+    if (time_labels) Label(out, x, box.top + box.height + 17, TickLabel(t, tt.step), "text-anchor=\"middle\"");
+  }
+  out += "</g>\n";
+  Rect(out, ax.x0, box.top, ax.width, box.height, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
+  VerticalLabel(out, y_label_x, box.top + 0.5 * box.height, y_label);
+}
+
+}  // namespace
+
+std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain,
+                            const SvgOptions& options) {
+  const auto& traj = plan.trajectory;
+  if (traj.empty()) return EmptySvg(plan, options);
+  const int N = static_cast<int>(traj.size());
+  const int nq = model.nq();
+
+  int nc = std::max(0, model.num_contacts());
+  for (const auto& k : traj) nc = std::max({nc, static_cast<int>(k.lambda_n.size()), static_cast<int>(k.phi.size())});
+  nc = std::min(nc, kMaxContactsDrawn);
+  const int nc_model = std::clamp(model.num_contacts(), 0, nc);
+
+  // ---------------------------------------------------------------- data in world units
+  std::vector<bool> q_ok(N, false);
+  for (int k = 0; k < N; ++k) q_ok[k] = traj[k].q.size() == nq && nq > 0 && traj[k].q.allFinite();
+
+  // Contact points p[c][k] (NaN where unavailable).
+  const Eigen::Vector2d nan2(kNaN, kNaN);
+  std::vector<std::vector<Eigen::Vector2d>> cp(nc, std::vector<Eigen::Vector2d>(N, nan2));
+  Range wx, wz;
+  for (int k = 0; k < N; ++k) {
+    if (!q_ok[k]) continue;
+    for (int c = 0; c < nc_model; ++c) {
+      double p[2] = {kNaN, kNaN};
+      try {
+        model.ContactPoint(traj[k].q.data(), c, p);
+      } catch (...) {
+        continue;
+      }
+      cp[c][k] = Eigen::Vector2d(p[0], p[1]);
+      if (Finite(cp[c][k])) {
+        wx.Add(p[0]);
+        wz.Add(p[1]);
+      }
+    }
+  }
+
+  // Stick frames at evenly spaced knots that have a usable q.
+  std::vector<int> usable;
+  for (int k = 0; k < N; ++k)
+    if (q_ok[k]) usable.push_back(k);
+  std::vector<int> frames;
+  const int max_frames = std::max(0, options.max_frames);
+  if (!usable.empty() && max_frames > 0) {
+    const int n = std::min<int>(max_frames, static_cast<int>(usable.size()));
+    for (int i = 0; i < n; ++i) {
+      const size_t idx = n == 1 ? 0 : static_cast<size_t>(std::lround(i * (usable.size() - 1.0) / (n - 1.0)));
+      if (frames.empty() || frames.back() != usable[idx]) frames.push_back(usable[idx]);
+    }
+  }
+  std::vector<std::vector<Segment>> frame_segments(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    try {
+      frame_segments[i] = model.Draw(traj[frames[i]].q.data());
+    } catch (...) {
+      frame_segments[i].clear();
+    }
+    for (const auto& s : frame_segments[i])
+      if (Finite(s.from) && Finite(s.to)) {
+        wx.Add(s.from.x());
+        wx.Add(s.to.x());
+        wz.Add(s.from.y());
+        wz.Add(s.to.y());
+      }
+  }
+
+  // Times.
+  Range tr;
+  for (const auto& k : traj) tr.Add(k.t);
+  const double dt = plan.dt;
+  const bool have_dt = Finite(dt) && dt > 0.0;
+  Range tplot = tr;
+  if (!tr.empty() && !(tr.span() > 0.0)) tplot = {tr.lo - (have_dt ? dt : 0.5), tr.hi + (have_dt ? dt : 0.5)};
+  if (tplot.empty()) tplot = {0.0, 1.0};
+
+  // Impulses, forces and contact phases.
+  double lambda_max = 0.0;
+  for (const auto& k : traj)
+    for (Eigen::Index c = 0; c < std::min<Eigen::Index>(k.lambda_n.size(), nc); ++c)
+      if (Finite(k.lambda_n[c])) lambda_max = std::max(lambda_max, k.lambda_n[c]);
+  const double threshold = 1e-6 * lambda_max;
+  auto active = [&](int c, int k) {
+    const auto& ln = traj[k].lambda_n;
+    return lambda_max > 0.0 && c < ln.size() && Finite(ln[c]) && ln[c] > threshold;
+  };
+  auto force = [&](int c, int k) {
+    const auto& ln = traj[k].lambda_n;
+    if (c >= ln.size() || !Finite(ln[c])) return kNaN;
+    return have_dt ? ln[c] / dt : ln[c];
+  };
+  // phi from the plan, or recomputed from q and the terrain where the plan has none.
+  auto phi = [&](int c, int k) {
+    const auto& ph = traj[k].phi;
+    if (c < ph.size()) return Finite(ph[c]) ? ph[c] : kNaN;
+    if (c < nc_model && Finite(cp[c][k])) {
+      const double d = terrain.SignedDistance(cp[c][k].x(), cp[c][k].y());
+      return Finite(d) ? d : kNaN;
+    }
+    return kNaN;
+  };
+
+  // ---------------------------------------------------------------- layout
+  const double W = std::max(320, options.width);
+  const double ml = 74, mr = 24;
+  const double pw = W - ml - mr;
+  const double title_y = 24, info1_y = 44, info2_y = 61;
+  const double scene_legend_y = 84;
+  const double scene_top = 96;
+
+  // Scene range in metres, equal scale.
+  Range sx = wx, sz = wz;
+  sz.Add(0.0);
+  if (sx.empty()) sx = {-0.5, 0.5};
+  if (sz.empty()) sz = {0.0, 0.5};
+  double base = std::max(sx.span(), sz.span());
+  if (!(base > 1e-9)) base = 0.5;
+  const double margin = 0.05 * base;
+  const double margin_z = 0.1 * sz.span() + 0.02 * base;
+  double x0 = sx.lo - margin, x1 = sx.hi + margin;
+  // Terrain heights over the motion (and a little beyond).
+  auto height = [&](double x) {
+    double h = kNaN, dh = kNaN;
+    terrain.HeightAndSlope<double>(x, h, dh);
+    return h;
+  };
+  Range hz;
+  for (int i = 0; i <= 200; ++i) hz.Add(height(x0 + (x1 - x0) * i / 200.0));
+  for (const auto& b : terrain.boxes())
+    if (b.x_max > x0 && b.x_min < x1) hz.Add(height(0.5 * (std::max(b.x_min, x0) + std::min(b.x_max, x1))));
+  double z0 = std::min(sz.lo, hz.empty() ? 0.0 : hz.lo) - std::max(margin_z, 0.04 * base);
+  double z1 = std::max(sz.hi, hz.empty() ? 0.0 : hz.hi) + margin_z;
+  const double max_scene_h = 0.5 * W, min_scene_h = 130.0;
+  double scale = std::min(pw / (x1 - x0), max_scene_h / (z1 - z0));
+  if (!(Finite(scale) && scale > 0.0)) scale = 100.0;
+  // Fill the width (centred) and at least the minimum height (mostly below the motion,
+  // where the ground is).
+  {
+    const double extra_x = pw / scale - (x1 - x0);
+    x0 -= 0.5 * extra_x;
+    x1 += 0.5 * extra_x;
+    const double extra_z = min_scene_h / scale - (z1 - z0);
+    if (extra_z > 0.0) {
+      z0 -= 0.6 * extra_z;
+      z1 += 0.4 * extra_z;
+    }
+  }
+  const double scene_h = (z1 - z0) * scale;
+  auto SX = [&](double x) { return ml + (x - x0) * scale; };
+  auto SZ = [&](double z) { return scene_top + (z1 - z) * scale; };
+  auto SP = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(SX(p.x()), SZ(p.y())); };
+  const double scene_bottom = scene_top + scene_h;
+
+  const double plot_h = std::clamp(0.16 * W, 100.0, 190.0);
+  const double legend_y = scene_bottom + 48;
+  const double phi_top = legend_y + 14;
+  const double force_top = phi_top + plot_h + 14;
+  const double H = force_top + plot_h + 46;
+
+  std::string out = SvgOpen(W, H);
+  const std::string heading =
+      options.title.empty() ? OrDash(plan.model) + ": " + OrDash(plan.status) : options.title;
+  out += "<title>" + Xml(heading) + "</title>\n";
+  out += "<defs>\n<clipPath id=\"footfall-scene-clip\"><rect x=\"" + Coord(ml) + "\" y=\"" + Coord(scene_top) +
+         "\" width=\"" + Coord(pw) + "\" height=\"" + Coord(scene_h) + "\"/></clipPath>\n";
+  out += "<linearGradient id=\"footfall-time-gradient\" x1=\"0\" y1=\"0\" x2=\"1\" y2=\"0\">";
+  for (int i = 0; i <= 4; ++i)
+    out += "<stop offset=\"" + Fixed(i / 4.0, 2) + "\" stop-color=\"" + TimeColor(i / 4.0) + "\"/>";
+  out += "</linearGradient>\n</defs>\n";
+  Rect(out, 0, 0, W, H, "fill=\"#ffffff\"");
+
+  // ---------------------------------------------------------------- header
+  Label(out, ml, title_y, heading, "font-size=\"17\" font-weight=\"bold\"");
+  {
+    const bool good = plan.status == "solved" || plan.status == "acceptable";
+    std::string line1 = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(info1_y) + "\" font-size=\"12\" fill=\"#333333\">";
+    line1 += "model " + Xml(OrDash(plan.model)) + " \xc2\xb7 status <tspan font-weight=\"bold\" fill=\"" +
+             std::string(good ? "#1a7f37" : "#c62828") + "\">" + Xml(OrDash(plan.status)) + "</tspan>";
+    line1 += Xml(" \xc2\xb7 strategy " + OrDash(plan.strategy) + " \xc2\xb7 solver " + OrDash(plan.solver) +
+                 " \xc2\xb7 cost " + Text(plan.cost, 6) + " \xc2\xb7 " + std::to_string(plan.iterations) +
+                 " iterations \xc2\xb7 solve time " + WithUnit(plan.solve_time_s, 3, "s"));
+    line1 += "</text>\n";
+    out += line1;
+    const auto& ck = plan.check;
+    std::string line2 = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(info2_y) + "\" font-size=\"12\" fill=\"#333333\">";
+    line2 += Xml("check: complementarity violation " + Text(ck.complementarity_violation, 3) +
+                 " \xc2\xb7 dynamics residual " + Text(ck.dynamics_residual, 3) + " \xc2\xb7 penetration " +
+                 Text(ck.penetration, 3) + " \xc2\xb7 friction " + Text(ck.friction_violation, 3) + " \xc2\xb7 ");
+    line2 += std::string("<tspan font-weight=\"bold\" fill=\"") + (ck.valid ? "#1a7f37\">valid" : "#c62828\">not valid") +
+             "</tspan>";
+    line2 += Xml(" \xc2\xb7 " + std::to_string(N) + " knots, dt " + WithUnit(dt, 4, "s"));
+    line2 += "</text>\n";
+    out += line2;
+  }
+
+  // ---------------------------------------------------------------- scene legend
+  {
+    double x = ml;
+    const double y = scene_legend_y;
+    std::string t0s = "frames: t = " + WithUnit(frames.empty() ? kNaN : traj[frames.front()].t, 4, "s");
+    Label(out, x, y + 4, t0s, "font-size=\"12\"");
+    x += TextWidth(t0s, 12) + 6;
+    Rect(out, x, y - 5, 70, 10, "fill=\"url(#footfall-time-gradient)\" stroke=\"#999999\" stroke-width=\"0.5\"");
+    x += 76;
+    std::string t1s = WithUnit(frames.empty() ? kNaN : traj[frames.back()].t, 4, "s") + " (" +
+                      std::to_string(frames.size()) + " of " + std::to_string(N) + " knots)";
+    Label(out, x, y + 4, t1s, "font-size=\"12\"");
+    x += TextWidth(t1s, 12) + 18;
+    Line(out, x, y, x + 22, y, "stroke=\"#555555\" stroke-width=\"1.2\"");
+    x += 26;
+    Label(out, x, y + 4, "contact path", "font-size=\"12\"");
+    x += TextWidth("contact path", 12) + 16;
+    out += "<circle cx=\"" + Coord(x + 4) + "\" cy=\"" + Coord(y) + "\" r=\"3\" fill=\"#555555\"/>\n";
+    x += 12;
+    Label(out, x, y + 4, "contact active (on the ground)", "font-size=\"12\"");
+  }
+
+  // ---------------------------------------------------------------- scene
+  out += "<g clip-path=\"url(#footfall-scene-clip)\">\n";
+  {
+    // Terrain: uniform samples plus extra ones around each rounded box edge.
+    std::vector<double> xs;
+    for (int i = 0; i <= 400; ++i) xs.push_back(x0 + (x1 - x0) * i / 400.0);
+    const double w = terrain.edge_width();
+    for (const auto& b : terrain.boxes())
+      for (double e : {b.x_min, b.x_max})
+        for (int j = -12; j <= 12; ++j) {
+          const double x = e + 0.5 * j * w;
+          if (Finite(x) && x > x0 && x < x1) xs.push_back(x);
+        }
+    std::sort(xs.begin(), xs.end());
+    std::vector<Eigen::Vector2d> profile;
+    std::string poly;
+    for (double x : xs) {
+      const double h = height(x);
+      if (!Finite(h)) continue;
+      const Eigen::Vector2d p(SX(x), SZ(h));
+      if (!Finite(p)) continue;
+      profile.push_back(p);
+      poly += Coord(p.x()) + "," + Coord(p.y()) + " ";
+    }
+    if (profile.size() >= 2) {
+      const double bottom = scene_bottom + 2;
+      out += "<polygon points=\"" + Coord(profile.front().x()) + "," + Coord(bottom) + " " + poly +
+             Coord(profile.back().x()) + "," + Coord(bottom) + "\" fill=\"#dddddd\" stroke=\"none\"/>\n";
+      Polylines(out, profile, "fill=\"none\" stroke=\"#777777\" stroke-width=\"1.2\"");
+    }
+  }
+  // Stick frames: the middle ones faint, then first and last strong on top.
+  auto draw_frame = [&](size_t i, bool strong) {
+    const int k = frames[i];
+    const double f = tr.span() > 0.0 && Finite(traj[k].t) ? (traj[k].t - tr.lo) / tr.span()
+                     : frames.size() > 1                 ? static_cast<double>(i) / (frames.size() - 1.0)
+                                                         : 0.0;
+    out += "<g stroke=\"" + TimeColor(f) + "\" stroke-linecap=\"round\" opacity=\"" + (strong ? "1" : "0.45") + "\">\n";
+    for (const auto& s : frame_segments[i]) {
+      if (!(Finite(s.from) && Finite(s.to))) continue;
+      const double rel = Finite(s.width) && s.width > 0.0 ? std::min(s.width, 20.0) : 2.0;
+      const Eigen::Vector2d a = SP(s.from), b = SP(s.to);
+      Line(out, a.x(), a.y(), b.x(), b.y(), "stroke-width=\"" + Fixed(rel * (strong ? 1.6 : 1.0), 2) + "\"");
+    }
+    out += "</g>\n";
+  };
+  for (size_t i = 1; i + 1 < frames.size(); ++i) draw_frame(i, false);
+  if (!frames.empty()) draw_frame(0, true);
+  if (frames.size() > 1) draw_frame(frames.size() - 1, true);
+
+  // Contact paths and the active-contact dots on the ground.
+  for (int c = 0; c < nc_model; ++c) {
+    std::vector<Eigen::Vector2d> pts(N);
+    for (int k = 0; k < N; ++k) pts[k] = Finite(cp[c][k]) ? SP(cp[c][k]) : nan2;
+    Polylines(out, pts,
+              std::string("fill=\"none\" stroke=\"") + ContactColor(c) +
+                  "\" stroke-width=\"1.1\" stroke-opacity=\"0.9\" stroke-linejoin=\"round\"");
+    std::string dots;
+    for (int k = 0; k < N; ++k) {
+      if (!active(c, k) || !Finite(cp[c][k])) continue;
+      const double x = cp[c][k].x();
+      const double h = height(x);
+      if (!Finite(h)) continue;
+      const Eigen::Vector2d p = SP(Eigen::Vector2d(x, h));
+      if (!Finite(p)) continue;
+      dots += "<circle cx=\"" + Coord(p.x()) + "\" cy=\"" + Coord(p.y()) + "\" r=\"3\"/>\n";
+    }
+    if (!dots.empty())
+      out += std::string("<g fill=\"") + ContactColor(c) + "\" stroke=\"#ffffff\" stroke-width=\"0.6\">\n" + dots +
+             "</g>\n";
+  }
+  out += "</g>\n";
+  // Scene axes (metres).
+  Rect(out, ml, scene_top, pw, scene_h, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
+  {
+    out += "<g font-size=\"11\" fill=\"#333333\">\n";
+    const Ticks xt = NiceTicks(x0, x1, 10);
+    for (double v : xt.values) {
+      const double x = SX(v);
+      Line(out, x, scene_bottom, x, scene_bottom + 4, "stroke=\"#333333\" stroke-width=\"1\"");
+      Label(out, x, scene_bottom + 16, TickLabel(v, xt.step), "text-anchor=\"middle\"");
+    }
+    const Ticks zt = NiceTicks(z0, z1, std::max(2, static_cast<int>(scene_h / 60.0)));
+    for (double v : zt.values) {
+      const double z = SZ(v);
+      Line(out, ml - 4, z, ml, z, "stroke=\"#333333\" stroke-width=\"1\"");
+      Label(out, ml - 7, z + 4, TickLabel(v, zt.step), "text-anchor=\"end\"");
+    }
+    out += "</g>\n";
+    Label(out, ml + 0.5 * pw, scene_bottom + 31, "x (m)", "font-size=\"12\" text-anchor=\"middle\"");
+    VerticalLabel(out, 16, scene_top + 0.5 * scene_h, "z (m)");
+  }
+
+  // ---------------------------------------------------------------- time plots
+  const TimeAxis ax{tplot.lo, tplot.hi, ml, pw};
+  Range phi_r, f_r;
+  phi_r.Add(0.0);
+  f_r.Add(0.0);
+  for (int c = 0; c < nc; ++c)
+    for (int k = 0; k < N; ++k) {
+      phi_r.Add(phi(c, k));
+      if (k + 1 < N || N == 1) f_r.Add(force(c, k));
+    }
+  PlotBox phi_box{phi_top, plot_h, Padded(phi_r, 0.06, -0.01, 0.01)};
+  // Room at the top of the phi plot for one schedule lane per contact.
+  const double lane_h = 4.0, lane_gap = 1.5;
+  const double lanes_px = std::min(0.4 * plot_h, nc * (lane_h + lane_gap) + 3.0);
+  {
+    const double span = phi_box.y.hi - phi_box.y.lo;
+    phi_box.y.hi += span * lanes_px / (plot_h - lanes_px);
+  }
+  PlotBox f_box{force_top, plot_h, Padded(f_r, 0.06, -1.0, 1.0)};
+  if (f_r.span() == 0.0) f_box.y = {-0.05, 1.0};  // all-zero forces: show the zero line near the bottom
+
+  // Contact phases: knot k active means an impulse over [t_k, t_{k+1}].
+  auto knot_end = [&](int k) {
+    if (k + 1 < N && Finite(traj[k + 1].t)) return traj[k + 1].t;
+    return Finite(traj[k].t) ? traj[k].t + (have_dt ? dt : 0.0) : kNaN;
+  };
+  std::string bands, lanes;
+  for (int c = 0; c < nc; ++c) {
+    int k = 0;
+    while (k < N) {
+      if (!active(c, k) || !Finite(traj[k].t)) {
+        ++k;
+        continue;
+      }
+      const double a = traj[k].t;
+      int e = k;
+      while (e + 1 < N && active(c, e + 1) && Finite(traj[e + 1].t)) ++e;
+      double b = knot_end(e);
+      if (!Finite(b) || b <= a) b = a + 0.004 * (ax.t1 - ax.t0);
+      const double xa = ax.X(std::clamp(a, ax.t0, ax.t1)), xb = ax.X(std::clamp(b, ax.t0, ax.t1));
+      const std::string attrs = std::string("fill=\"") + ContactColor(c) + "\" fill-opacity=\"0.14\"";
+      Rect(bands, xa, phi_box.top, std::max(1.0, xb - xa), phi_box.height, attrs);
+      Rect(bands, xa, f_box.top, std::max(1.0, xb - xa), f_box.height, attrs);
+      if ((c + 1) * (lane_h + lane_gap) <= lanes_px)
+        Rect(lanes, xa, phi_box.top + 1.5 + c * (lane_h + lane_gap), std::max(1.0, xb - xa), lane_h,
+             std::string("fill=\"") + ContactColor(c) + "\"");
+      k = e + 1;
+    }
+  }
+  out += "<g stroke=\"none\">\n" + bands + "</g>\n";
+
+  AxisFrameAndTicks(out, ax, phi_box, false, "signed distance \xcf\x86 (m)", 16);
+  AxisFrameAndTicks(out, ax, f_box, true,
+                    have_dt ? "normal force \xce\xbbn/dt (N)" : "normal impulse \xce\xbbn (N s)", 16);
+  Label(out, ml + 0.5 * pw, force_top + plot_h + 34, "time (s)", "font-size=\"12\" text-anchor=\"middle\"");
+  if (!lanes.empty()) out += "<g stroke=\"none\">\n" + lanes + "</g>\n";
+
+  for (int c = 0; c < nc; ++c) {
+    const std::string attrs = std::string("fill=\"none\" stroke=\"") + ContactColor(c) +
+                              "\" stroke-width=\"1.6\" stroke-linejoin=\"round\"";
+    std::vector<Eigen::Vector2d> pts;
+    for (int k = 0; k < N; ++k) {
+      const double v = phi(c, k);
+      pts.push_back(Finite(v) && Finite(traj[k].t) ? Eigen::Vector2d(ax.X(traj[k].t), phi_box.Y(v)) : nan2);
+    }
+    Polylines(out, pts, attrs);
+    pts.clear();
+    for (int k = 0; k + 1 < N; ++k) {
+      const double v = force(c, k);
+      const double ta = traj[k].t, tb = traj[k + 1].t;
+      if (!(Finite(v) && Finite(ta) && Finite(tb))) {
+        pts.push_back(nan2);
+        continue;
+      }
+      pts.emplace_back(ax.X(ta), f_box.Y(v));
+      pts.emplace_back(ax.X(tb), f_box.Y(v));
+    }
+    Polylines(out, pts, attrs);
+  }
+
+  // Legend for the time plots.
+  {
+    double x = ml;
+    const double y = legend_y;
+    for (int c = 0; c < nc; ++c) {
+      Line(out, x, y, x + 22, y, std::string("stroke=\"") + ContactColor(c) + "\" stroke-width=\"2\"");
+      const std::string name = "contact " + std::to_string(c);
+      Label(out, x + 26, y + 4, name, "font-size=\"12\"");
+      x += 26 + TextWidth(name, 12) + 14;
+    }
+    Rect(out, x, y - 6, 22, 12, std::string("fill=\"") + ContactColor(0) + "\" fill-opacity=\"0.25\"");
+    Rect(out, x, y - 6, 22, 3, std::string("fill=\"") + ContactColor(0) + "\"");
+    const std::string phase = lambda_max > 0.0
+                                  ? "contact phase (\xce\xbbn > 1e-6 max \xce\xbbn), shaded and as a bar in the contact's colour"
+                                  : "no contact phase (all \xce\xbbn zero)";
+    Label(out, x + 26, y + 4, phase, "font-size=\"12\"");
+  }
+
+  out += "</svg>";
+  return out;
+}
+
+void WriteMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain, const SvgOptions& options,
+                    const std::string& path) {
+  const std::string text = RenderMotionSvg(plan, model, terrain, options) + "\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw std::runtime_error("cannot write SVG file '" + path + "': cannot open '" + tmp +
+                               "': " + std::strerror(errno));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      const std::string err = std::strerror(errno);
+      out.close();
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write SVG file '" + path + "': write to '" + tmp + "' failed: " + err);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write SVG file '" + path + "': rename from '" + tmp + "' failed: " + err);
+  }
+}
+
+void WriteMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain, const std::string& path) {
+  WriteMotionSvg(plan, model, terrain, SvgOptions{}, path);
+}
+
+}  // namespace footfall::cito
