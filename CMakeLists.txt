@@ -18,7 +18,7 @@ option(FOOTFALL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 find_package(PkgConfig REQUIRED)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(NLopt 2.7 REQUIRED)
 find_package(spdlog REQUIRED)

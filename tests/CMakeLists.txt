@@ -8,3 +8,6 @@ endfunction()
 
 footfall_test(mpcc_test)
 footfall_test(nlopt_solver_test PkgConfig::IPOPT)
+footfall_test(planar_rigid_body_test)
+footfall_test(plan_test)
+footfall_test(svg_test)

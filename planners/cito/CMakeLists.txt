@@ -11,6 +11,10 @@ add_library(footfall_cito
   src/models/planar_hopper.cc
   src/cito_problem.cc
   src/validation.cc
+  src/plan.cc
+  src/svg.cc
+  src/problem_file.cc
+  src/cito_solver.cc
 )
 target_include_directories(footfall_cito PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt)
+target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt yaml-cpp nlohmann_json::nlohmann_json)

@@ -1,1 +1,2 @@
-
+add_executable(footfall-solve main.cc)
+target_link_libraries(footfall-solve PRIVATE footfall_cito CLI11::CLI11)

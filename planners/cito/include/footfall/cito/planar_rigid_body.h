@@ -177,8 +177,8 @@ struct PlanarBody {
 /// internally every scalar is padded to the common derivative size, and all outputs carry
 /// derivative vectors of that size (zeros for constant entries).
 ///
-/// Cost per call is a few small std::vector allocations for scratch data (one entry per
-/// joint) plus the outputs; nothing else allocates.
+/// Allocation per call: one std::vector of per-joint scratch (19 scalars per joint), the
+/// outputs, and a copy of an input only if it mixes constants with seeded variables.
 class PlanarRigidBodyModel {
  public:
   /// Pose of one body in world for drawing: (x, z, θ) of the body-frame origin and angle.

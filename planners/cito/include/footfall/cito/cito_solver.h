@@ -1,0 +1,36 @@
+#pragma once
+/// @file cito_solver.h
+/// @brief One CITO solve end to end: transcription, homotopy, plan
+/// extraction, independent validation, optional stationarity analysis.
+
+#include <functional>
+
+#include "footfall/cito/plan.h"
+#include "footfall/cito/problem_file.h"
+
+namespace footfall::cito {
+
+/// Progress of a CITO solve (every NLP iteration of every stage).
+struct CitoProgress {
+  int stage = 0;
+  double parameter = 0.0;
+  int iteration = 0;        ///< within the stage
+  int total_iterations = 0; ///< over all stages so far
+  double objective = 0.0;
+  double constraint_violation = 0.0;
+  double complementarity = 0.0;
+};
+/// Return false to cancel.
+using CitoProgressCallback = std::function<bool(const CitoProgress&)>;
+
+struct CitoSolveOptions {
+  const Plan* warm_start = nullptr;  ///< same model and N
+  bool analyze_stationarity = false; ///< S/M/C type of the result (one more NLP solve)
+};
+
+/// Solves `problem` with its settings. Never throws for numerical failure: the
+/// plan's status says what happened; `check` holds the independent validation.
+Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options = {},
+               const CitoProgressCallback& progress = {});
+
+}  // namespace footfall::cito

@@ -1,0 +1,58 @@
+#pragma once
+/// @file problem_file.h
+/// @brief CITO problem files (YAML): model, horizon, terrain, friction,
+/// boundary conditions, costs and solver settings. The format is documented
+/// in docs/problem_file.md; every field error names the field.
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "footfall/cito/cito_problem.h"
+#include "footfall/cito/complementarity.h"
+#include "footfall/cito/models/contact_model.h"
+#include "footfall/cito/solver.h"
+
+namespace footfall::cito {
+
+/// @brief A bad problem file or request: `field()` is the dotted path, e.g. "horizon.steps".
+class ProblemError : public std::runtime_error {
+ public:
+  ProblemError(std::string field, const std::string& message)
+      : std::runtime_error(field + ": " + message), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// @brief How to solve: strategy, backend and their settings.
+struct SolveSettings {
+  ComplementarityMethod strategy = ComplementarityMethod::kRelaxation;
+  std::string backend = "ipopt";
+  SolverOptions nlp;
+  ContinuationOptions continuation;
+  PlanTolerances tolerances;
+};
+
+/// @brief A parsed problem file.
+struct ProblemDefinition {
+  std::shared_ptr<const ContactModel> model;
+  CitoSpec spec;
+  SolveSettings settings;
+};
+
+/// Limits that reject absurd sizes before any allocation.
+inline constexpr int kMaxSteps = 2000;
+inline constexpr int kMaxDecisionVariables = 200000;
+
+/// Parses YAML text; `source` names it in errors. Throws ProblemError.
+ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& source = "problem");
+/// Reads and parses a file; a missing or unreadable file is a ProblemError naming it.
+ProblemDefinition LoadProblemFile(const std::string& path);
+
+/// Builds a model by name ("bouncing_ball", "planar_hopper") with parameter overrides
+/// given as YAML text of a mapping (may be empty). Throws ProblemError.
+std::shared_ptr<const ContactModel> MakeModel(const std::string& name, const std::string& parameters_yaml = "");
+
+}  // namespace footfall::cito

@@ -1,0 +1,299 @@
+#include "footfall/cito/problem_file.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/models/planar_hopper.h"
+
+namespace footfall::cito {
+
+namespace {
+
+/// A YAML node with its dotted path, so that every error names its field.
+struct Field {
+  YAML::Node node;
+  std::string path;
+
+  bool has(const std::string& key) const { return node.IsMap() && node[key]; }
+  Field operator[](const std::string& key) const { return {node[key], path.empty() ? key : path + "." + key}; }
+  Field at(size_t i) const { return {node[i], path + "[" + std::to_string(i) + "]"}; }
+
+  [[noreturn]] void fail(const std::string& message) const { throw ProblemError(path, message); }
+
+  void expect_map(const std::set<std::string>& allowed) const {
+    if (!node.IsMap()) fail("expected a mapping");
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        (*this)[key].fail("unknown field (expected one of: " + list + ")");
+      }
+    }
+  }
+  double number() const {
+    if (!node.IsScalar()) fail("expected a number");
+    double v;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail("expected a number, got '" + node.as<std::string>() + "'");
+    }
+    if (!std::isfinite(v)) fail("must be finite, got " + node.as<std::string>());
+    return v;
+  }
+  double number_or(double fallback) const { return node ? number() : fallback; }
+  int integer() const {
+    const double v = number();
+    if (v != std::floor(v) || std::abs(v) > 1e9) fail("expected an integer");
+    return static_cast<int>(v);
+  }
+  std::string text() const {
+    if (!node.IsScalar()) fail("expected a string");
+    return node.as<std::string>();
+  }
+  /// A list of `size` numbers; null entries become NaN when `allow_null`.
+  Eigen::VectorXd vector(int size, bool allow_null) const {
+    if (!node.IsSequence()) fail("expected a list of " + std::to_string(size) + " numbers");
+    if (static_cast<int>(node.size()) != size)
+      fail("expected " + std::to_string(size) + " entries, got " + std::to_string(node.size()));
+    Eigen::VectorXd v(size);
+    for (int i = 0; i < size; ++i) {
+      Field e = at(i);
+      if (allow_null && (e.node.IsNull() || (e.node.IsScalar() && e.node.as<std::string>() == "null")))
+        v[i] = NAN;
+      else
+        v[i] = e.number();
+    }
+    return v;
+  }
+};
+
+using ParameterTable = std::map<std::string, double*>;
+
+void ApplyParameters(const Field& f, const ParameterTable& table) {
+  if (!f.node || f.node.IsNull()) return;
+  std::set<std::string> names;
+  for (const auto& kv : table) names.insert(kv.first);
+  f.expect_map(names);
+  for (const auto& [name, slot] : table)
+    if (f.has(name)) *slot = f[name].number();
+}
+
+std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Field& parameters) {
+  if (name == "bouncing_ball") {
+    BouncingBall::Parameters p;
+    ApplyParameters(parameters, {{"mass", &p.mass}, {"radius", &p.radius}, {"gravity", &p.gravity}});
+    if (!(p.mass > 0)) parameters["mass"].fail("must be positive");
+    if (!(p.radius > 0)) parameters["radius"].fail("must be positive");
+    return std::make_shared<BouncingBall>(p);
+  }
+  if (name == "planar_hopper") {
+    PlanarHopper::Parameters p;
+    ApplyParameters(parameters, {{"body_mass", &p.body_mass},
+                                 {"body_inertia", &p.body_inertia},
+                                 {"thigh_mass", &p.thigh_mass},
+                                 {"thigh_com", &p.thigh_com},
+                                 {"thigh_inertia", &p.thigh_inertia},
+                                 {"foot_mass", &p.foot_mass},
+                                 {"foot_inertia", &p.foot_inertia},
+                                 {"leg_min", &p.leg_min},
+                                 {"leg_max", &p.leg_max},
+                                 {"hip_min", &p.hip_min},
+                                 {"hip_max", &p.hip_max},
+                                 {"pitch_min", &p.pitch_min},
+                                 {"pitch_max", &p.pitch_max},
+                                 {"hip_torque_max", &p.hip_torque_max},
+                                 {"leg_force_max", &p.leg_force_max},
+                                 {"gravity", &p.gravity}});
+    for (auto [key, value] : {std::pair{"body_mass", p.body_mass}, {"body_inertia", p.body_inertia}})
+      if (!(value > 0)) parameters[key].fail("must be positive");
+    if (!(p.leg_min > 0 && p.leg_min < p.leg_max)) parameters["leg_min"].fail("need 0 < leg_min < leg_max");
+    if (!(p.hip_min < p.hip_max)) parameters["hip_min"].fail("need hip_min < hip_max");
+    return std::make_shared<PlanarHopper>(p);
+  }
+  throw ProblemError("model", "unknown model '" + name + "' (expected bouncing_ball or planar_hopper)");
+}
+
+YAML::Node LoadYaml(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ProblemError(source, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+                                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<const ContactModel> MakeModel(const std::string& name, const std::string& parameters_yaml) {
+  return BuildModel(name, Field{parameters_yaml.empty() ? YAML::Node() : LoadYaml(parameters_yaml, "parameters"),
+                                "parameters"});
+}
+
+ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& source) {
+  const Field root{LoadYaml(yaml_text, source), ""};
+  if (!root.node.IsMap()) throw ProblemError(source, "expected a YAML mapping at the top level");
+  try {
+    root.expect_map({"model", "parameters", "horizon", "terrain", "friction", "initial", "final", "costs", "solver"});
+    ProblemDefinition def;
+    if (!root.has("model")) root["model"].fail("missing required field");
+    def.model = BuildModel(root["model"].text(), root["parameters"]);
+    const int nq = def.model->nq(), nu = def.model->nu(), nc = def.model->num_contacts();
+    CitoSpec& s = def.spec;
+    s.model = def.model->name();
+
+    const Field horizon = root["horizon"];
+    if (!horizon.node) horizon.fail("missing required field");
+    horizon.expect_map({"steps", "dt"});
+    s.steps = horizon["steps"].integer();
+    if (s.steps <= 0) horizon["steps"].fail("must be a positive integer, got " + std::to_string(s.steps));
+    if (s.steps > kMaxSteps)
+      horizon["steps"].fail("at most " + std::to_string(kMaxSteps) + ", got " + std::to_string(s.steps));
+    s.dt = horizon["dt"].number();
+    if (!(s.dt > 0.0 && s.dt <= 1.0)) horizon["dt"].fail("must be in (0, 1] s");
+
+    if (root.has("terrain")) {
+      const Field t = root["terrain"];
+      t.expect_map({"edge_width", "boxes"});
+      const double w = t["edge_width"].number_or(0.02);
+      if (!(w > 0.0)) t["edge_width"].fail("must be positive");
+      std::vector<TerrainBox> boxes;
+      if (t.has("boxes")) {
+        const Field b = t["boxes"];
+        if (!b.node.IsSequence()) b.fail("expected a list");
+        if (b.node.size() > 1000) b.fail("at most 1000 boxes");
+        for (size_t i = 0; i < b.node.size(); ++i) {
+          const Field e = b.at(i);
+          e.expect_map({"x_min", "x_max", "height"});
+          TerrainBox box{e["x_min"].number(), e["x_max"].number(), e["height"].number()};
+          if (!(box.x_max > box.x_min)) e["x_max"].fail("must exceed x_min");
+          boxes.push_back(box);
+        }
+      }
+      s.terrain = Terrain(boxes, w);
+    }
+
+    if (root.has("friction")) {
+      const Field f = root["friction"];
+      f.expect_map({"mu", "model"});
+      s.mu = f["mu"].number_or(s.mu);
+      if (!(s.mu >= 0.0)) f["mu"].fail("must be >= 0, got " + std::to_string(s.mu));
+      if (s.mu > 10.0) f["mu"].fail("must be at most 10");
+      if (f.has("model")) {
+        const std::string m = f["model"].text();
+        if (m == "cone")
+          s.friction = FrictionModel::kCone;
+        else if (m == "pyramid")
+          s.friction = FrictionModel::kPyramid;
+        else
+          f["model"].fail("expected cone or pyramid, got '" + m + "'");
+      }
+    }
+
+    const Field init = root["initial"];
+    if (!init.node) init.fail("missing required field");
+    init.expect_map({"q", "v", "v_bound"});
+    s.q_initial = init["q"].vector(nq, false);
+    s.v_initial = init.has("v") ? init["v"].vector(nq, true) : Eigen::VectorXd::Zero(nq);
+    s.v_initial_bound = init.has("v_bound") ? init["v_bound"].vector(nq, false) : Eigen::VectorXd::Constant(nq, 10.0);
+    if (s.v_initial_bound.minCoeff() < 0) init["v_bound"].fail("must be >= 0");
+
+    s.q_final = Eigen::VectorXd::Constant(nq, NAN);
+    s.v_final = Eigen::VectorXd::Constant(nq, NAN);
+    if (root.has("final")) {
+      const Field fin = root["final"];
+      fin.expect_map({"q", "v", "tolerance", "contact_x"});
+      if (fin.has("q")) s.q_final = fin["q"].vector(nq, true);
+      if (fin.has("v")) s.v_final = fin["v"].vector(nq, true);
+      s.final_tolerance = fin["tolerance"].number_or(0.0);
+      if (s.final_tolerance < 0) fin["tolerance"].fail("must be >= 0");
+      if (fin.has("contact_x")) {
+        const Field cx = fin["contact_x"];
+        if (!cx.node.IsSequence() || static_cast<int>(cx.node.size()) != nc)
+          cx.fail("expected one [x_min, x_max] per contact (" + std::to_string(nc) + ")");
+        for (int c = 0; c < nc; ++c) {
+          const Eigen::VectorXd r = cx.at(c).vector(2, true);
+          if (r[0] > r[1]) cx.at(c).fail("x_min exceeds x_max");
+          s.final_contact_x.emplace_back(r[0], r[1]);
+        }
+      }
+    }
+
+    if (root.has("costs")) {
+      const Field c = root["costs"];
+      c.expect_map({"effort", "goal", "q_goal", "force_rate", "launch", "friction_multiplier"});
+      if (c.has("effort")) s.weights.effort = c["effort"].vector(nu, false);
+      s.weights.goal = c["goal"].number_or(0.0);
+      if (c.has("q_goal")) s.weights.q_goal = c["q_goal"].vector(nq, true);
+      s.weights.force_rate = c["force_rate"].number_or(0.0);
+      s.weights.launch = c["launch"].number_or(0.0);
+      s.weights.friction_multiplier = c["friction_multiplier"].number_or(s.weights.friction_multiplier);
+      for (const char* k : {"goal", "force_rate", "launch", "friction_multiplier"})
+        if (c.has(k) && c[k].number() < 0) c[k].fail("must be >= 0");
+      if (s.weights.effort.size() && s.weights.effort.minCoeff() < 0) c["effort"].fail("must be >= 0");
+    }
+
+    SolveSettings& st = def.settings;
+    if (root.has("solver")) {
+      const Field sv = root["solver"];
+      sv.expect_map({"strategy", "backend", "max_iterations", "hessian", "time_limit", "tolerance"});
+      if (sv.has("strategy")) {
+        try {
+          st.strategy = ParseComplementarityMethod(sv["strategy"].text());
+        } catch (const std::invalid_argument& e) {
+          sv["strategy"].fail(e.what());
+        }
+      }
+      if (sv.has("backend")) {
+        st.backend = sv["backend"].text();
+        if (st.backend != "ipopt" && st.backend != "nlopt")
+          sv["backend"].fail("expected ipopt or nlopt, got '" + st.backend + "'");
+      }
+      if (sv.has("max_iterations")) {
+        st.nlp.max_iterations = sv["max_iterations"].integer();
+        if (st.nlp.max_iterations <= 0 || st.nlp.max_iterations > 1000000)
+          sv["max_iterations"].fail("must be in 1..1000000");
+      }
+      if (sv.has("hessian")) {
+        const std::string h = sv["hessian"].text();
+        if (h != "exact" && h != "lbfgs") sv["hessian"].fail("expected exact or lbfgs, got '" + h + "'");
+        st.nlp.exact_hessian = h == "exact";
+      }
+      if (sv.has("time_limit")) {
+        st.nlp.max_cpu_seconds = sv["time_limit"].number();
+        if (!(st.nlp.max_cpu_seconds > 0)) sv["time_limit"].fail("must be positive");
+      }
+      if (sv.has("tolerance")) {
+        st.nlp.tolerance = sv["tolerance"].number();
+        if (!(st.nlp.tolerance > 0 && st.nlp.tolerance < 1)) sv["tolerance"].fail("must be in (0, 1)");
+      }
+    }
+    // Reject absurd sizes before building anything large.
+    const long long vars = static_cast<long long>(s.steps) * (2 * nq + nu + 12 * nc);
+    if (vars > kMaxDecisionVariables)
+      horizon["steps"].fail("the problem would have about " + std::to_string(vars) + " variables (limit " +
+                            std::to_string(kMaxDecisionVariables) + ")");
+    return def;
+  } catch (const YAML::Exception& e) {
+    throw ProblemError(source, std::string("malformed YAML: ") + e.what());
+  }
+}
+
+ProblemDefinition LoadProblemFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ProblemError(path, "cannot open problem file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ProblemError(path, "cannot read problem file");
+  return ParseProblem(ss.str(), path);
+}
+
+}  // namespace footfall::cito

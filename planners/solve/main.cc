@@ -1,0 +1,99 @@
+// footfall-solve: one CITO solve from a problem file, written to plan.json
+// (and optionally an SVG of the motion). Exit codes: 0 valid plan, 1 solve
+// failed (the plan is still written, with its status), 2 bad input (nothing written).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/svg.h"
+
+using namespace footfall::cito;
+
+int main(int argc, char** argv) {
+  CLI::App app{"footfall-solve: contact-implicit trajectory optimization of one problem file"};
+  std::string problem_path, out_path, svg_path, warm_path, strategy, solver;
+  bool progress_flag = false, quiet = false, stationarity = false;
+  app.add_option("--problem", problem_path, "problem file (YAML), e.g. examples/hopper_platform.yaml")->required();
+  app.add_option("--out", out_path, "where to write the plan (JSON)")->required();
+  app.add_option("--strategy", strategy, "complementarity strategy: relax | fb | alm (default: the file's)");
+  app.add_option("--solver", solver, "NLP backend: ipopt | nlopt (default: the file's)");
+  app.add_option("--warm-start", warm_path, "initial guess from a plan file of the same model and horizon");
+  app.add_option("--svg", svg_path, "also draw the motion and contact schedule to this SVG file");
+  app.add_flag("--progress", progress_flag, "print every iteration even when stderr is not a terminal");
+  app.add_flag("--quiet", quiet, "no progress output");
+  app.add_flag("--stationarity", stationarity, "classify the result as S/M/C-stationary (59.3.5)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  ProblemDefinition problem;
+  Plan warm;
+  CitoSolveOptions options;
+  options.analyze_stationarity = stationarity;
+  try {
+    problem = LoadProblemFile(problem_path);
+    if (!strategy.empty()) {
+      try {
+        problem.settings.strategy = ParseComplementarityMethod(strategy);
+      } catch (const std::invalid_argument& e) {
+        throw ProblemError("--strategy", e.what());
+      }
+    }
+    if (!solver.empty()) {
+      if (solver != "ipopt" && solver != "nlopt")
+        throw ProblemError("--solver", "expected ipopt or nlopt, got '" + solver + "'");
+      problem.settings.backend = solver;
+    }
+    if (!warm_path.empty()) {
+      try {
+        warm = ReadPlanFile(warm_path);
+      } catch (const std::exception& e) {
+        throw ProblemError("--warm-start", e.what());
+      }
+      if (static_cast<int>(warm.trajectory.size()) != problem.spec.steps + 1 || warm.model != problem.model->name())
+        throw ProblemError("--warm-start", "plan '" + warm_path + "' is for model '" + warm.model + "' with " +
+                                               std::to_string(warm.trajectory.size()) + " knots; the problem needs '" +
+                                               problem.model->name() + "' with " +
+                                               std::to_string(problem.spec.steps + 1));
+      options.warm_start = &warm;
+    }
+  } catch (const ProblemError& e) {
+    std::cerr << "footfall-solve: error: " << (e.field() == problem_path ? "" : problem_path + ": ") << e.what()
+              << "\n";
+    return 2;
+  }
+
+  const bool show = !quiet && (progress_flag || isatty(STDERR_FILENO));
+  CitoProgressCallback cb;
+  if (show) {
+    std::fprintf(stderr, "%5s %5s %10s %6s %14s %10s %10s\n", "stage", "param", "", "iter", "objective",
+                 "constr", "compl");
+    cb = [](const CitoProgress& p) {
+      std::fprintf(stderr, "%5d %10.1e %6d %6d %14.7e %10.2e %10.2e\n", p.stage, p.parameter, p.iteration,
+                   p.total_iterations, p.objective, p.constraint_violation, p.complementarity);
+      return true;
+    };
+  }
+  const Plan plan = SolveCito(problem, options, cb);
+  try {
+    WritePlanFile(plan, out_path);
+    if (!svg_path.empty()) WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg_path);
+  } catch (const std::exception& e) {
+    std::cerr << "footfall-solve: error: " << e.what() << "\n";
+    return 2;
+  }
+  std::fprintf(stderr,
+               "%s: %s (%s) cost %.6g, %d iterations, %.3f s, complementarity %.2e, dynamics residual %.2e, "
+               "penetration %.2e, friction %.2e%s%s\n",
+               problem_path.c_str(), plan.status.c_str(), plan.check.valid ? "valid" : "NOT valid", plan.cost,
+               plan.iterations, plan.solve_time_s, plan.check.complementarity_violation, plan.check.dynamics_residual,
+               plan.check.penetration, plan.check.friction_violation,
+               plan.stationarity.empty() ? "" : (", stationarity " + plan.stationarity).c_str(),
+               plan.message.empty() || plan.status == "solved" ? "" : ("; " + plan.message).c_str());
+  const bool ok = (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
+  return ok ? 0 : 1;
+}
