@@ -12,7 +12,7 @@ initial:
   q: [0.0, 0.55, 0.0, 0.0, 0.55]
   v: [0, 0, 0, 0, 0]
 final:
-  q: [1.0, 1.05, 0.0, 0.0, 0.55]
+  q: [1.0, null, 0.0, 0.0, 0.55]   # height follows from standing on the platform
   v: [0, 0, 0, 0, 0]
   contact_x: [[0.8, 1.2]]
 costs:

@@ -11,3 +11,8 @@ footfall_test(nlopt_solver_test PkgConfig::IPOPT)
 footfall_test(planar_rigid_body_test)
 footfall_test(plan_test)
 footfall_test(svg_test)
+
+footfall_test(footfall_solve_cli_test)
+target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>"
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(footfall_solve_cli_test footfall-solve)

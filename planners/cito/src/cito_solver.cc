@@ -41,7 +41,8 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
         return progress(c);
       };
     }
-    const MpccResult r = strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, cb);
+    const MpccResult r =
+        strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, cb, options.warm_start != nullptr);
     Plan extracted = transcription.ExtractPlan(r.solution.x);
     extracted.strategy = plan.strategy;
     extracted.solver = plan.solver;

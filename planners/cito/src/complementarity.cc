@@ -65,7 +65,7 @@ struct AugmentedLagrangianTerm {
 
 MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start,
                                           const SolverOptions& nlp_options,
-                                          const MpccProgressCallback& progress) const {
+                                          const MpccProgressCallback& progress, bool warm) const {
   MpccResult out;
   out.method = ToString(method());
   Problem problem = mpcc.nlp();
@@ -79,14 +79,23 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
                   std::to_string(problem.num_variables());
     return out;
   }
+  if (warm) {
+    // Start at the tightest stage that the guess already satisfies.
+    const double v = mpcc.MaxComplementarityViolation(current.x.data());
+    size_t first = 0;
+    while (first + 1 < schedule.size() && ToleratedViolation(schedule[first + 1]) >= v) ++first;
+    schedule.erase(schedule.begin(), schedule.begin() + first);
+  }
   for (size_t k = 0; k < schedule.size(); ++k) {
     set_parameter(problem, schedule[k]);
     SolverOptions opt = nlp_options;
     const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
     if (!last) opt.tolerance = std::max(opt.tolerance, options_.intermediate_tolerance);
-    if (k > 0) {
+    if (k > 0 || warm) {
       opt.warm_start_duals = options_.warm_start_duals && current.has_duals();
       opt.mu_init = options_.warm_mu_init;
+      // Ipopt's default bound_push (0.01) would move a guess that sits on its bounds.
+      opt.bound_push = options_.warm_bound_push;
     }
     ProgressCallback cb;
     if (progress) {

@@ -177,6 +177,10 @@ class IpoptSolver final : public NlpSolver {
     o.SetIntegerValue("mumps_mem_percent", 5);
     o.SetStringValue("hessian_approximation", opt.exact_hessian ? "exact" : "limited-memory");
     if (opt.mu_init > 0) o.SetNumericValue("mu_init", opt.mu_init);
+    if (opt.bound_push > 0) {
+      o.SetNumericValue("bound_push", opt.bound_push);
+      o.SetNumericValue("bound_frac", opt.bound_push);
+    }
     if (opt.warm_start_duals && start.has_duals()) {
       o.SetStringValue("warm_start_init_point", "yes");
       o.SetNumericValue("warm_start_bound_push", opt.warm_start_bound_push);

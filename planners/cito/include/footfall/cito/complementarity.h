@@ -39,6 +39,7 @@ struct ContinuationOptions {
   double complementarity_tolerance = 1e-6;  ///< a solve succeeds only if max |a b| <= this
   /// Barrier parameter for the warm-started stages (each starts close to its solution).
   double warm_mu_init = 1e-5;
+  double warm_bound_push = 1e-6;  ///< bound_push/bound_frac for warm-started stages
   bool warm_start_duals = true;  ///< pass the previous stage's multipliers on
   /// NLP tolerance of the intermediate stages: only the last stage needs a tight answer.
   double intermediate_tolerance = 1e-4;
@@ -82,13 +83,17 @@ class ComplementarityStrategy {
   explicit ComplementarityStrategy(ContinuationOptions options) : options_(options) {}
   virtual ~ComplementarityStrategy() = default;
   virtual ComplementarityMethod method() const = 0;
-  /// Solves from `start` (x only, or x and duals).
+  /// Solves from `start` (x only, or x and duals). A `warm` start (e.g. a
+  /// neighbouring solution, 59.8) skips the homotopy stages its own
+  /// complementarity violation already satisfies and starts the barrier small.
   MpccResult Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start, const SolverOptions& nlp,
-                   const MpccProgressCallback& progress = {}) const;
+                   const MpccProgressCallback& progress = {}, bool warm = false) const;
 
  protected:
   /// The homotopy's parameters, in order.
   virtual std::vector<double> Schedule() const = 0;
+  /// Largest max |a b| that a stage with this parameter tolerates (inf: any).
+  virtual double ToleratedViolation(double) const { return kInf; }
   /// Adds the complementarity treatment to a copy of the NLP; returns a setter for the parameter.
   virtual std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const = 0;
   /// Called after each stage (ALM updates multipliers and penalty); returns false to stop.
@@ -105,6 +110,7 @@ class ComplementarityRelaxation final : public ComplementarityStrategy {
 
  protected:
   std::vector<double> Schedule() const override;
+  double ToleratedViolation(double eps) const override { return eps; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
 };
 
@@ -116,6 +122,7 @@ class FischerBurmeisterSmoothing final : public ComplementarityStrategy {
 
  protected:
   std::vector<double> Schedule() const override;
+  double ToleratedViolation(double sigma) const override { return 0.5 * sigma * sigma; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
 };
 
