@@ -16,3 +16,6 @@ footfall_test(footfall_solve_cli_test)
 target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>"
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_solve_cli_test footfall-solve)
+
+footfall_test(cito_test)
+target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")

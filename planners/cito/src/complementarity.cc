@@ -91,6 +91,7 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     SolverOptions opt = nlp_options;
     const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
     if (!last) opt.tolerance = std::max(opt.tolerance, options_.intermediate_tolerance);
+    if (k == 0 && !warm) opt.bound_push = ColdBoundPush();
     if (k > 0 || warm) {
       opt.warm_start_duals = options_.warm_start_duals && current.has_duals();
       opt.mu_init = options_.warm_mu_init;

@@ -94,6 +94,8 @@ class ComplementarityStrategy {
   virtual std::vector<double> Schedule() const = 0;
   /// Largest max |a b| that a stage with this parameter tolerates (inf: any).
   virtual double ToleratedViolation(double) const { return kInf; }
+  /// Ipopt bound_push for a cold first stage (< 0: the backend's default).
+  virtual double ColdBoundPush() const { return -1.0; }
   /// Adds the complementarity treatment to a copy of the NLP; returns a setter for the parameter.
   virtual std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const = 0;
   /// Called after each stage (ALM updates multipliers and penalty); returns false to stop.
@@ -123,6 +125,10 @@ class FischerBurmeisterSmoothing final : public ComplementarityStrategy {
  protected:
   std::vector<double> Schedule() const override;
   double ToleratedViolation(double sigma) const override { return 0.5 * sigma * sigma; }
+  /// The smoothed path a b = sigma^2/2 lies strictly inside a, b > 0; a start
+  /// pushed well inside (0.1 instead of Ipopt's 0.01) avoided an immediate
+  /// restoration phase on the ball (measured: infeasible -> solved).
+  double ColdBoundPush() const override { return 0.1; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
 };
 
