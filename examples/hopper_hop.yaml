@@ -8,7 +8,7 @@ initial:
   q: [0.0, 0.55, 0.0, 0.0, 0.55]   # x, z, pitch, hip, leg
   v: [0, 0, 0, 0, 0]
 final:
-  q: [1.0, 0.55, 0.0, 0.0, 0.55]
+  q: [1.0, null, 0.0, 0.0, 0.55]   # height free: standing follows from v = 0 and the contact
   v: [0, 0, 0, 0, 0]
 costs:
   effort: [1.0e-2, 1.0e-4]          # hip torque (N m)^2 s, leg force N^2 s

@@ -95,8 +95,8 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
   const Plan plan = SolveExample(GetParam(), def);
   ExpectValid(plan);
   const auto contact = InContact(plan);
-  // stance at the start, a flight phase somewhere, stance at the end
-  EXPECT_TRUE(contact.front());
+  // a flight phase somewhere, stance at the end (the start may be a crouch
+  // that unloads the foot, so it is not checked)
   EXPECT_TRUE(contact[contact.size() - 2]);
   int flight = 0;
   for (size_t k = 0; k < contact.size(); ++k)

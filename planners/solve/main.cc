@@ -92,7 +92,11 @@ int main(int argc, char** argv) {
                problem_path.c_str(), plan.status.c_str(), plan.check.valid ? "valid" : "NOT valid", plan.cost,
                plan.iterations, plan.solve_time_s, plan.check.complementarity_violation, plan.check.dynamics_residual,
                plan.check.penetration, plan.check.friction_violation,
-               plan.stationarity.empty() ? "" : (", stationarity " + plan.stationarity).c_str(),
+               plan.stationarity.empty()
+                   ? ""
+                   : (", " + plan.stationarity + "-stationary, " + std::to_string(plan.biactive_pairs) +
+                      " biactive pairs")
+                         .c_str(),
                plan.message.empty() || plan.status == "solved" ? "" : ("; " + plan.message).c_str());
   const bool ok = (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
   return ok ? 0 : 1;

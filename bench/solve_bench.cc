@@ -1,0 +1,56 @@
+// Solve time and iterations per example x strategy x backend (cold starts).
+// Run: build/bench/footfall_solve_bench --benchmark_repetitions=5 \
+//        --benchmark_report_aggregates_only=true [--benchmark_filter=hopper]
+// Each repetition is one full solve (all homotopy stages); counters report the
+// iterations, whether the plan passed the independent check, and the final
+// recomputed complementarity violation.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "footfall/cito/cito_solver.h"
+
+using namespace footfall::cito;
+
+namespace {
+
+void Solve(benchmark::State& state, const std::string& example, ComplementarityMethod strategy,
+           const std::string& backend) {
+  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
+  def.settings.strategy = strategy;
+  def.settings.backend = backend;
+  Plan plan;
+  for (auto _ : state) {
+    plan = SolveCito(def);
+    benchmark::DoNotOptimize(plan.cost);
+  }
+  state.counters["iterations"] = plan.iterations;
+  state.counters["valid"] = plan.check.valid ? 1 : 0;
+  state.counters["complementarity"] = plan.check.complementarity_violation;
+  state.counters["cost"] = plan.cost;
+}
+
+const bool registered = [] {
+  struct Entry {
+    const char* example;
+    const char* name;
+    std::vector<std::string> backends;
+  };
+  const Entry entries[] = {{"ball_throw.yaml", "ball", {"ipopt", "nlopt"}},
+                           {"hopper_hop.yaml", "hopper_hop", {"ipopt"}},
+                           {"hopper_platform.yaml", "hopper_platform", {"ipopt"}}};
+  for (const auto& e : entries)
+    for (auto m : {ComplementarityMethod::kRelaxation, ComplementarityMethod::kFischerBurmeister,
+                   ComplementarityMethod::kAugmentedLagrangian})
+      for (const auto& backend : e.backends)
+        benchmark::RegisterBenchmark((std::string(e.name) + "/" + ToString(m) + "/" + backend).c_str(),
+                                     [=](benchmark::State& s) { Solve(s, e.example, m, backend); })
+            ->Iterations(1)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
