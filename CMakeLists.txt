@@ -27,6 +27,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(planners)
+add_subdirectory(gateway)
 
 if(FOOTFALL_BUILD_TESTS)
   enable_testing()

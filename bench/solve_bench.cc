@@ -1,5 +1,5 @@
 // Solve time and iterations per example x strategy x backend (cold starts).
-// Run: build/bench/footfall_solve_bench --benchmark_repetitions=5 \
+// Run: build/bench/footfall_solve_bench --benchmark_repetitions=5
 //        --benchmark_report_aggregates_only=true [--benchmark_filter=hopper]
 // Each repetition is one full solve (all homotopy stages); counters report the
 // iterations, whether the plan passed the independent check, and the final

@@ -19,3 +19,4 @@ add_dependencies(footfall_solve_cli_test footfall-solve)
 
 footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(gateway_core_test footfall_gateway_core)

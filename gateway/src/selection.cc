@@ -1,0 +1,23 @@
+#include "footfall/gateway/selection.h"
+
+#include <cmath>
+
+namespace footfall::gateway {
+
+bool BestPlanSelector::Offer(Candidate c) {
+  ++offered_;
+  const auto& p = c.plan;
+  const bool ok = (p.status == "solved" || p.status == "acceptable") && p.check.valid && std::isfinite(p.cost);
+  if (!ok) return false;
+  ++valid_;
+  if (best_) {
+    const double b = best_->plan.cost;
+    const double tie = 1e-9 * std::max(1.0, std::abs(b));
+    if (p.cost > b + tie) return false;
+    if (std::abs(p.cost - b) <= tie && p.solve_time_s >= best_->plan.solve_time_s) return false;
+  }
+  best_ = std::move(c);
+  return true;
+}
+
+}  // namespace footfall::gateway
