@@ -99,8 +99,9 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
   // that unloads the foot, so it is not checked)
   EXPECT_TRUE(contact[contact.size() - 2]);
   int flight = 0;
-  for (size_t k = 0; k < contact.size(); ++k)
-    if (!contact[k] && plan.trajectory[k].phi[0] > 0.02) ++flight;
+  // lambda_n over step k -> k+1 pairs with phi(q_{k+1}) (59.2.2)
+  for (size_t k = 0; k + 1 < contact.size(); ++k)
+    if (!contact[k] && plan.trajectory[k + 1].phi[0] > 0.02) ++flight;
   EXPECT_GT(flight, 0) << "no flight phase discovered";
   const auto& last = plan.trajectory.back();
   double foot[2];

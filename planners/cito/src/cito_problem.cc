@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <stdexcept>
 
 #include "footfall/cito/cito_blocks.h"
@@ -264,6 +265,24 @@ Eigen::VectorXd CitoTranscription::GuessFromPlan(const Plan& plan) const {
     }
   }
   const Problem& p = mpcc_.nlp();
+  x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  mpcc_.InitializeSlacks(x);
+  return x;
+}
+
+Eigen::VectorXd CitoTranscription::PerturbGuess(const Eigen::VectorXd& guess, unsigned seed,
+                                                double amplitude) const {
+  const Problem& p = mpcc_.nlp();
+  Eigen::VectorXd x = guess;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  for (int k = 1; k < N_; ++k)
+    for (int i = 0; i < nq_; ++i) x[q_index(k) + i] += u(rng);
+  x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  for (int k = 1; k <= N_; ++k)
+    for (int i = 0; i < nq_; ++i)
+      if (p.x_lower()[v_index(k) + i] < p.x_upper()[v_index(k) + i])
+        x[v_index(k) + i] = (x[q_index(k) + i] - x[q_index(k - 1) + i]) / spec_.dt;
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   mpcc_.InitializeSlacks(x);
   return x;

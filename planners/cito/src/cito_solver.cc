@@ -20,6 +20,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     CitoTranscription transcription(problem.model, problem.spec);
     PrimalDual start;
     start.x = options.warm_start ? transcription.GuessFromPlan(*options.warm_start) : transcription.InitialGuess();
+    if (!options.warm_start && options.seed != 0) start.x = transcription.PerturbGuess(start.x, options.seed);
     auto solver = MakeSolver(st.backend);
     auto strategy = MakeStrategy(st.strategy, st.continuation);
     MpccProgressCallback cb;

@@ -72,6 +72,9 @@ class CitoTranscription {
   Eigen::VectorXd InitialGuess() const;
   /// Guess from a plan of the same model and N (a warm start); throws std::invalid_argument otherwise.
   Eigen::VectorXd GuessFromPlan(const Plan& plan) const;
+  /// A multistart guess (59 troubleshooting: "try several random initial guesses"):
+  /// q at knots 1..N-1 moved by up to `amplitude` (m or rad), v re-derived by differences.
+  Eigen::VectorXd PerturbGuess(const Eigen::VectorXd& x, unsigned seed, double amplitude = 0.05) const;
   /// Trajectory of a solution vector (status, costs and checks are filled by the caller).
   Plan ExtractPlan(const Eigen::VectorXd& x) const;
 

@@ -26,6 +26,7 @@ using CitoProgressCallback = std::function<bool(const CitoProgress&)>;
 struct CitoSolveOptions {
   const Plan* warm_start = nullptr;  ///< same model and N
   bool analyze_stationarity = false; ///< S/M/C type of the result (one more NLP solve)
+  unsigned seed = 0;                 ///< != 0: a perturbed cold guess (multistart)
 };
 
 /// Solves `problem` with its settings. Never throws for numerical failure: the
