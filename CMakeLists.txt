@@ -26,6 +26,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+add_subdirectory(idl)
+add_subdirectory(services)
 add_subdirectory(planners)
 add_subdirectory(gateway)
 

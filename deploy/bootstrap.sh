@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev libnlopt-cxx-dev libsuitesparse-dev
   libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
 )
 
 missing=()

@@ -3,3 +3,13 @@
 add_library(footfall_gateway_core src/portfolio.cc src/selection.cc src/worker_registry.cc)
 target_include_directories(footfall_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(footfall_gateway_core PUBLIC footfall_cito)
+
+# footfall-gateway: the process (DDS) around the decisions above.
+add_executable(footfall-gateway app/main.cc app/gateway_service.cc)
+target_link_libraries(footfall-gateway PRIVATE footfall_gateway_core footfall_services)
+
+# footfall: the command-line client; footfall-follow: an example online consumer.
+add_executable(footfall client/main.cc)
+target_link_libraries(footfall PRIVATE footfall_cito footfall_services)
+add_executable(footfall-follow follow/main.cc)
+target_link_libraries(footfall-follow PRIVATE footfall_cito footfall_services)

@@ -1,2 +1,3 @@
 add_subdirectory(cito)
 add_subdirectory(solve)
+add_subdirectory(worker)

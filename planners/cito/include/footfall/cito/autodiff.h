@@ -21,6 +21,7 @@
 #include <array>
 #include <cmath>
 #include <compare>
+#include <vector>
 
 namespace footfall::cito {
 
@@ -54,8 +55,9 @@ struct Jet {
   static constexpr int kPacked = Order == 2 ? N * (N + 1) / 2 : 0;
 
   double value;
-  std::array<double, N> grad;        ///< d value / d x_i
-  std::array<double, kPacked> hess;  ///< d^2 value / dx_i dx_j, i <= j, at PackedIndex(i, j)
+  std::array<double, N> grad;  ///< d value / d x_i
+  /// d^2 value / dx_i dx_j, i <= j, at PackedIndex(i, j) (no storage at Order 1).
+  [[no_unique_address]] std::array<double, kPacked> hess;
 
   /// Uninitialized, like double: scratch arrays of jets cost nothing to create.
   Jet() = default;
@@ -66,14 +68,16 @@ struct Jet {
   }
   /// Independent variable number i (0 <= i < N) at x.
   static Jet Variable(double x, int i) {
-    Jet r(x);
-    r.grad[i] = 1.0;
+    Jet r;
+    r.value = x;
+    // Written as one loop (not fill, then grad[i] = 1): no partial overlapping store that
+    // stalls the vector loads of the copy that follows.
+    for (int k = 0; k < N; ++k) r.grad[k] = k == i ? 1.0 : 0.0;
+    r.hess.fill(0.0);
     return r;
   }
   /// Position of (i, j), i <= j, in `hess` (row-wise packed upper triangle).
   static constexpr int PackedIndex(int i, int j) { return i * N - i * (i - 1) / 2 + (j - i); }
-  /// d^2 value / dx_i dx_j for any i, j.
-  double Hessian(int i, int j) const { return i <= j ? hess[PackedIndex(i, j)] : hess[PackedIndex(j, i)]; }
 
   /// r = f(a) from f(a), f'(a), f''(a) (the chain rule; f'' unused at Order 1).
   static Jet Chain(const Jet& a, double f0, double f1, double f2) {
@@ -140,12 +144,18 @@ struct Jet {
     const double inv = 1.0 / b.value;
     return Chain(b, a * inv, -a * inv * inv, 2.0 * a * inv * inv * inv);
   }
-  Jet& operator+=(const Jet& b) { return *this = *this + b; }
-  Jet& operator-=(const Jet& b) { return *this = *this - b; }
+  Jet& operator+=(const Jet& b) { return Accumulate(1.0, b); }
+  Jet& operator-=(const Jet& b) { return Accumulate(-1.0, b); }
   Jet& operator*=(const Jet& b) { return *this = *this * b; }
   Jet& operator/=(const Jet& b) { return *this = *this / b; }
-  Jet& operator+=(double b) { value += b; return *this; }
-  Jet& operator-=(double b) { value -= b; return *this; }
+  Jet& operator+=(double b) {
+    value += b;
+    return *this;
+  }
+  Jet& operator-=(double b) {
+    value -= b;
+    return *this;
+  }
   Jet& operator*=(double b) { return *this = Scaled(*this, b); }
   Jet& operator/=(double b) { return *this = Scaled(*this, 1.0 / b); }
 
@@ -229,6 +239,13 @@ struct Jet {
     Jet r = a;
     r.value += c;
     return r;
+  }
+  // *this += s b, in place (the accumulations of the rigid-body recursions).
+  Jet& Accumulate(double s, const Jet& b) {
+    value += s * b.value;
+    for (int i = 0; i < N; ++i) grad[i] += s * b.grad[i];
+    for (int k = 0; k < kPacked; ++k) hess[k] += s * b.hess[k];
+    return *this;
   }
   // a + s b
   static Jet Combined(const Jet& a, double s, const Jet& b) {

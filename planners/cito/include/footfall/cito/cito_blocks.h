@@ -4,25 +4,152 @@
 /// physical idea each. Every functor is `template <class T> operator()(x, y)`
 /// over its local variables, in the documented order, and is differentiated
 /// by AutoDiffFunction (first and second order).
+///
+/// Derivatives. Functors of plain arithmetic are differentiated with the jets of
+/// autodiff.h. Functors that need the model reach it through the virtual ContactModel
+/// interface, which exists for double, AD1 and AD2 only, so their operator() is
+/// constrained to those scalars (the Eigen AD fallback of AutoDiffFunction). For models
+/// whose terms are templates with compile-time sizes (VisitJetModel) they provide exact
+/// derivatives themselves: model terms are differentiated with jets over their own
+/// arguments only (a function of q needs nq directions, not the whole block) and combined
+/// by the chain rule, using that the blocks are affine in most of their variables.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <concepts>
+#include <type_traits>
+#include <typeinfo>
 
+#include "footfall/cito/autodiff.h"
 #include "footfall/cito/models/contact_model.h"
+#include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/terrain.h"
 
 namespace footfall::cito {
 
+/// The scalar types of the virtual ContactModel interface.
+template <class T>
+concept ContactModelScalar = std::same_as<T, double> || std::same_as<T, AD1> || std::same_as<T, AD2>;
+
+/// @brief Calls fn(m) with `model` as its concrete type D if that is a "jet model", and
+/// returns whether it was one. Jets need the model terms as templates and the sizes at
+/// compile time, so a jet model D is a ContactModelBase<D> that also has
+///  - `static constexpr int kNq, kNu, kNc` (nq, nu, num_contacts),
+///  - `ContactPointAndJacobianT<T>(q, c, p, J)`: ContactPointT and ContactJacobianT at once,
+///  - `InverseDynamicsT<T>(q, v, a, tau)`: tau = M(q) a + h(q, v).
+template <class Fn>
+bool VisitJetModel(const ContactModel* model, Fn&& fn) {
+  // PlanarHopper is final: a type comparison is exact and cheaper than dynamic_cast.
+  if (typeid(*model) == typeid(PlanarHopper)) {
+    fn(static_cast<const PlanarHopper&>(*model));
+    return true;
+  }
+  return false;
+}
+
+namespace cito_blocks_detail {
+
+// Contact terms for scalar T: ContactModel's virtual interface (double, AD1, AD2), or the
+// templates of a jet model D (any scalar, no virtual call).
+template <class T>
+void ContactPoint(const ContactModel& m, const T* q, int c, T* p) {
+  m.ContactPoint(q, c, p);
+}
+template <class D, class T>
+void ContactPoint(const ContactModelBase<D>& m, const T* q, int c, T* p) {
+  static_cast<const D&>(m).template ContactPointT<T>(q, c, p);
+}
+template <class T>
+void ContactPointAndJacobian(const ContactModel& m, const T* q, int c, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) {
+  m.ContactPoint(q, c, p);
+  m.ContactJacobian(q, c, J);
+}
+template <class D, class T>
+void ContactPointAndJacobian(const ContactModelBase<D>& m, const T* q, int c, T* p,
+                             Eigen::Matrix<T, 2, Eigen::Dynamic>& J) {
+  static_cast<const D&>(m).template ContactPointAndJacobianT<T>(q, c, p, J);
+}
+
+/// Contact c's Jacobian J (2 x nq) and the terrain normal n and tangent t at its point.
+template <class Model, class T>
+void ContactFrame(const Model& m, const Terrain& terrain, const T* q, int c, Eigen::Matrix<T, 2, Eigen::Dynamic>& J,
+                  T n[2], T t[2]) {
+  T p[2];
+  ContactPointAndJacobian(m, q, c, p, J);
+  terrain.Frame(p[0], n[0], n[1], t[0], t[1]);
+}
+
+/// Generalized directions of contact c's terrain tangent and normal at q:
+/// tangent = J_c(q)^T t(p_c), normal = J_c(q)^T n(p_c) (nq each; normal only if not null), so
+/// that an impulse (lambda_n, lambda_t) acts on the coordinates as normal lambda_n + tangent lambda_t.
+template <class Model, class T>
+void ContactDirections(const Model& m, const Terrain& terrain, const T* q, int c, T* tangent, T* normal = nullptr) {
+  thread_local Eigen::Matrix<T, 2, Eigen::Dynamic> J;  // per-thread scratch: no allocation per call
+  T n[2], t[2];
+  ContactFrame(m, terrain, q, c, J, n, t);
+  for (int i = 0; i < m.nq(); ++i) {
+    if (normal != nullptr) normal[i] = J(0, i) * n[0] + J(1, i) * n[1];
+    tangent[i] = t[0] * J(0, i) + t[1] * J(1, i);
+  }
+}
+
+/// Hooks for a functor whose output depends on q (nq locals) only: y = f.Eval(m, q), the
+/// Jacobian by Jet<nq, 1> and the Hessian by Jet<nq, 2> on the concrete model.
+template <class F>
+bool ConfigurationJacobian(const F& f, const double* q, double* y, double* J) {
+  return VisitJetModel(f.model, [&](const auto& m) {
+    constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
+    JetJacobian<nq>([&](const auto* qj, auto* yj) { f.Eval(m, qj, yj); }, nq, 1, q, y, J);
+  });
+}
+template <class F>
+bool ConfigurationHessian(const F& f, const double* q, const double* w, double* H) {
+  return VisitJetModel(f.model, [&](const auto& m) {
+    constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
+    JetHessian<nq>([&](const auto* qj, auto* yj) { f.Eval(m, qj, yj); }, nq, 1, q, w, H);
+  });
+}
+
+/// Jets over q (and v) at the local values x[0, nq) (and x[nq, 2 nq)).
+template <int N, int Order>
+void SeedJets(const double* x, int count, Jet<N, Order>* jets) {
+  for (int i = 0; i < count; ++i) jets[i] = Jet<N, Order>::Variable(x[i], i);
+}
+
+/// H(i, j) += value and H(j, i) += value (once on the diagonal); H is n x n column-major.
+inline void AddSymmetric(double* H, int n, int i, int j, double value) {
+  H[i + j * n] += value;
+  if (i != j) H[j + i * n] += value;
+}
+
+}  // namespace cito_blocks_detail
+
 /// @brief Velocity level of Stewart–Trinkle time stepping (59.2.2), nq rows:
 ///   M(q_k)(v_{k+1} - v_k) - h_s (B u_k - h(q_k, v_k)) - sum_c J_c(q_k)^T (n_c lambda_n,c + t_c lambda_t,c)
 /// Local variables: q_k (nq), v_k (nq), v_{k+1} (nq), u_k (nu), lambda_n (nc), lambda_t (nc).
-/// Impulses, not forces: lambda = h_s f for sustained contact.
+/// Impulses, not forces: lambda = h_s f for sustained contact (h_s = dt > 0).
+///
+/// Derivatives (jet models). With d = v_{k+1} - v_k, the inverse dynamics
+/// tau(q, v) = M(q) a + h(q, v) at the fixed acceleration a = d / h_s, and the contact
+/// directions N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q), the residual is
+///   y = h_s tau(q_k, v_k) - h_s B u - sum_c (N_c(q) lambda_n,c + T_c(q) lambda_t,c),
+/// affine in (v_{k+1}, u, lambda) except through a. So only tau (jets over (q, v_k), one
+/// RNEA pass instead of CRBA and RNEA), N_c, T_c and M (jets over q) are differentiated:
+///   dy/d(q, v_k) = h_s tau' - (0, M) - sum_c (N_c' lambda_n,c + T_c' lambda_t,c),
+///   dy/dv_{k+1} = M,  dy/du = -h_s B,  dy/dlambda_n,c = -N_c,  dy/dlambda_t,c = -T_c;
+/// and for L = w^T y, with psi = h_s w^T tau, phi = -sum_c w^T (N_c lambda_n,c + T_c lambda_t,c),
+/// r = M w (M is symmetric), n_c = w^T N_c, t_c = w^T T_c:
+///   H_((q,v_k),(q,v_k)) = psi'' + (phi'', 0),  H_(q,v_k) -= r',  H_(q,v_{k+1}) = r',
+///   H_(q,lambda_n,c) = -n_c',  H_(q,lambda_t,c) = -t_c',  others 0.
+/// This costs one 2nq-direction jet and small nq-direction ones instead of a jet over all
+/// 3nq + nu + 2nc locals.
 struct TimeSteppingDynamics {
   const ContactModel* model;
   const Terrain* terrain;
   Eigen::MatrixXd B;
   double dt;
 
-  template <class T>
+  template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
     const int nq = model->nq(), nu = model->nu(), nc = model->num_contacts();
     const T* q = x;
@@ -31,8 +158,9 @@ struct TimeSteppingDynamics {
     const T* u = x + 3 * nq;
     const T* ln = u + nu;
     const T* lt = ln + nc;
-    MatX<T> M;
-    VecX<T> h;
+    thread_local MatX<T> M;  // per-thread scratch: no allocation per call
+    thread_local VecX<T> h;
+    thread_local Eigen::Matrix<T, 2, Eigen::Dynamic> J;
     model->MassMatrix(q, M);
     model->Bias(q, v0, h);
     for (int i = 0; i < nq; ++i) {
@@ -42,15 +170,120 @@ struct TimeSteppingDynamics {
         if (B(i, a) != 0.0) r -= dt * B(i, a) * u[a];
       y[i] = r;
     }
-    Eigen::Matrix<T, 2, Eigen::Dynamic> J;
     for (int c = 0; c < nc; ++c) {
-      T p[2], nx, nz, tx, tz;
-      model->ContactPoint(q, c, p);
-      model->ContactJacobian(q, c, J);
-      terrain->Frame(p[0], nx, nz, tx, tz);
-      const T fx = nx * ln[c] + tx * lt[c];
-      const T fz = nz * ln[c] + tz * lt[c];
+      T n[2], t[2];
+      cito_blocks_detail::ContactFrame(*model, *terrain, q, c, J, n, t);
+      const T fx = n[0] * ln[c] + t[0] * lt[c];
+      const T fz = n[1] * ln[c] + t[1] * lt[c];
       for (int i = 0; i < nq; ++i) y[i] -= J(0, i) * fx + J(1, i) * fz;
+    }
+  }
+
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return VisitJetModel(model, [&](const auto& m) { StructuredJacobian(m, x, y, J); });
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return VisitJetModel(model, [&](const auto& m) { StructuredHessian(m, x, w, H); });
+  }
+
+ private:
+  // tau(q, v_k) at a = (v_{k+1} - v_k) / h_s as jets over (q, v_k); see the class comment.
+  template <class Model, class X>
+  void InverseDynamicsJets(const Model& m, const double* x, VecX<X>& tau) const {
+    constexpr int nq = Model::kNq;
+    X qv[2 * nq], a[nq];
+    cito_blocks_detail::SeedJets(x, 2 * nq, qv);
+    for (int j = 0; j < nq; ++j) a[j] = (x[2 * nq + j] - x[nq + j]) / dt;
+    m.template InverseDynamicsT<X>(qv, qv + nq, a, tau);
+  }
+
+  template <class Model>
+  void StructuredJacobian(const Model& m, const double* x, double* y, double* J) const {
+    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
+    using Q = Jet<nq, 1>;
+    const double* u = x + 3 * nq;
+    const double* ln = u + nu;
+    const double* lt = ln + nc;
+    thread_local VecX<Jet<2 * nq, 1>> tau;  // per-thread scratch: no allocation per call
+    thread_local MatX<double> M;
+    InverseDynamicsJets(m, x, tau);
+    m.template MassMatrixT<double>(x, M);
+    Q q[nq], normal[nc][nq], tangent[nc][nq];
+    cito_blocks_detail::SeedJets(x, nq, q);
+    for (int c = 0; c < nc; ++c) cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c], normal[c]);
+    // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t.
+    auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
+    for (int i = 0; i < nq; ++i) {
+      double r = dt * tau[i].value;
+      for (int a = 0; a < 2 * nq; ++a) Jy(i, a) = dt * tau[i].grad[a];
+      for (int j = 0; j < nq; ++j) {
+        Jy(i, nq + j) -= M(i, j);
+        Jy(i, 2 * nq + j) = M(i, j);
+      }
+      for (int a = 0; a < nu; ++a) {
+        if (B(i, a) != 0.0) r -= dt * B(i, a) * u[a];
+        Jy(i, 3 * nq + a) = -dt * B(i, a);
+      }
+      for (int c = 0; c < nc; ++c) {
+        r -= normal[c][i].value * ln[c] + tangent[c][i].value * lt[c];
+        for (int a = 0; a < nq; ++a) Jy(i, a) -= normal[c][i].grad[a] * ln[c] + tangent[c][i].grad[a] * lt[c];
+        Jy(i, 3 * nq + nu + c) = -normal[c][i].value;
+        Jy(i, 3 * nq + nu + nc + c) = -tangent[c][i].value;
+      }
+      y[i] = r;
+    }
+  }
+
+  template <class Model>
+  void StructuredHessian(const Model& m, const double* x, const double* w, double* H) const {
+    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc, n = 3 * nq + nu + 2 * nc;
+    using X = Jet<2 * nq, 2>;
+    using Q = Jet<nq, 2>;
+    using Q1 = Jet<nq, 1>;
+    using cito_blocks_detail::AddSymmetric;
+    const double* ln = x + 3 * nq + nu;
+    const double* lt = ln + nc;
+    thread_local VecX<X> tau;  // per-thread scratch: no allocation per call
+    thread_local MatX<Q1> M;
+    InverseDynamicsJets(m, x, tau);
+    Q1 q1[nq];
+    cito_blocks_detail::SeedJets(x, nq, q1);
+    m.template MassMatrixT<Q1>(q1, M);
+    Q q[nq], normal[nc][nq], tangent[nc][nq];
+    cito_blocks_detail::SeedJets(x, nq, q);
+    for (int c = 0; c < nc; ++c) cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c], normal[c]);
+    std::fill(H, H + n * n, 0.0);
+    double psi[X::kPacked] = {};  // packed over (q, v_k)
+    double phi[Q::kPacked] = {};  // packed over q
+    for (int i = 0; i < nq; ++i) {
+      const double s = dt * w[i];
+      for (int k = 0; k < X::kPacked; ++k) psi[k] += s * tau[i].hess[k];
+      for (int c = 0; c < nc; ++c) {
+        const double sn = w[i] * ln[c], st = w[i] * lt[c];
+        for (int k = 0; k < Q::kPacked; ++k) phi[k] -= sn * normal[c][i].hess[k] + st * tangent[c][i].hess[k];
+      }
+    }
+    for (int a = 0; a < 2 * nq; ++a)
+      for (int b = a; b < 2 * nq; ++b) AddSymmetric(H, n, a, b, psi[X::PackedIndex(a, b)]);
+    for (int a = 0; a < nq; ++a)
+      for (int b = a; b < nq; ++b) AddSymmetric(H, n, a, b, phi[Q::PackedIndex(a, b)]);
+    // Cross terms with the variables that enter linearly: gradients of r, n_c, t_c.
+    for (int a = 0; a < nq; ++a) {
+      for (int j = 0; j < nq; ++j) {
+        double r = 0.0;
+        for (int i = 0; i < nq; ++i) r += w[i] * M(i, j).grad[a];
+        AddSymmetric(H, n, a, nq + j, -r);
+        AddSymmetric(H, n, a, 2 * nq + j, r);
+      }
+      for (int c = 0; c < nc; ++c) {
+        double sn = 0.0, st = 0.0;
+        for (int i = 0; i < nq; ++i) {
+          sn += w[i] * normal[c][i].grad[a];
+          st += w[i] * tangent[c][i].grad[a];
+        }
+        AddSymmetric(H, n, a, 3 * nq + nu + c, -sn);
+        AddSymmetric(H, n, a, 3 * nq + nu + nc + c, -st);
+      }
     }
   }
 };
@@ -58,6 +291,7 @@ struct TimeSteppingDynamics {
 /// @brief Position level of semi-implicit Euler, nq rows: q_{k+1} - q_k - h_s v_{k+1}.
 /// Local variables: q_k (nq), q_{k+1} (nq), v_{k+1} (nq).
 struct SemiImplicitEuler {
+  static constexpr bool kAffine = true;
   int nq;
   double dt;
   template <class T>
@@ -72,10 +306,20 @@ struct ContactDistance {
   const ContactModel* model;
   const Terrain* terrain;
   int contact;
-  template <class T>
+  template <ContactModelScalar T>
   void operator()(const T* q, T* y) const {
+    Eval(*model, q, y);
+  }
+  bool Jacobian(const double* q, double* y, double* J) const {
+    return cito_blocks_detail::ConfigurationJacobian(*this, q, y, J);
+  }
+  bool Hessian(const double* q, const double* w, double* H) const {
+    return cito_blocks_detail::ConfigurationHessian(*this, q, w, H);
+  }
+  template <class Model, class T>
+  void Eval(const Model& m, const T* q, T* y) const {
     T p[2];
-    model->ContactPoint(q, contact, p);
+    cito_blocks_detail::ContactPoint(m, q, contact, p);
     y[0] = terrain->SignedDistance(p[0], p[1]);
   }
 };
@@ -83,29 +327,73 @@ struct ContactDistance {
 /// @brief Tangential velocity of contact c plus a friction multiplier:
 ///   zeta + sign * t_c(q) . J_c(q) v   (the "sliding" side of the friction pairs).
 /// Local variables: q (nq), v (nq), zeta. One row.
+///
+/// Derivatives (jet models): y = zeta + sign T_c(q)^T v with T_c = J_c^T t_c (jets over q):
+///   dy/dq = sign T_c'^T v,  dy/dv = sign T_c,  dy/dzeta = 1;
+///   H_qq = w sign (T_c^T v)'',  H_(q,v) = w sign T_c',  others 0.
 struct SlidingVelocity {
   const ContactModel* model;
   const Terrain* terrain;
   int contact;
   double sign;
-  template <class T>
+
+  template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
     const int nq = model->nq();
-    const T* q = x;
+    thread_local VecX<T> tangent;  // per-thread scratch: no allocation per call
+    tangent.resize(nq);
+    cito_blocks_detail::ContactDirections(*model, *terrain, x, contact, tangent.data());
     const T* v = x + nq;
-    T p[2], nx, nz, tx, tz;
-    model->ContactPoint(q, contact, p);
-    Eigen::Matrix<T, 2, Eigen::Dynamic> J;
-    model->ContactJacobian(q, contact, J);
-    terrain->Frame(p[0], nx, nz, tx, tz);
     T vt = T(0.0) * x[0];
-    for (int i = 0; i < nq; ++i) vt += (tx * J(0, i) + tz * J(1, i)) * v[i];
+    for (int i = 0; i < nq; ++i) vt += tangent[i] * v[i];
     y[0] = x[2 * nq] + sign * vt;
+  }
+
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return VisitJetModel(model, [&](const auto& m) {
+      constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
+      using Q = Jet<nq, 1>;
+      Q q[nq], tangent[nq];
+      cito_blocks_detail::SeedJets(x, nq, q);
+      cito_blocks_detail::ContactDirections(m, *terrain, q, contact, tangent);
+      const double* v = x + nq;
+      double vt = 0.0;
+      for (int a = 0; a < nq; ++a) J[a] = 0.0;
+      for (int i = 0; i < nq; ++i) {
+        vt += tangent[i].value * v[i];
+        for (int a = 0; a < nq; ++a) J[a] += sign * tangent[i].grad[a] * v[i];
+        J[nq + i] = sign * tangent[i].value;
+      }
+      J[2 * nq] = 1.0;
+      y[0] = x[2 * nq] + sign * vt;
+    });
+  }
+
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return VisitJetModel(model, [&](const auto& m) {
+      constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq, n = 2 * nq + 1;
+      using Q = Jet<nq, 2>;
+      Q q[nq], tangent[nq];
+      cito_blocks_detail::SeedJets(x, nq, q);
+      cito_blocks_detail::ContactDirections(m, *terrain, q, contact, tangent);
+      const double* v = x + nq;
+      const double s = w[0] * sign;
+      std::fill(H, H + n * n, 0.0);
+      for (int a = 0; a < nq; ++a) {
+        for (int b = a; b < nq; ++b) {
+          double hab = 0.0;
+          for (int i = 0; i < nq; ++i) hab += v[i] * tangent[i].hess[Q::PackedIndex(a, b)];
+          cito_blocks_detail::AddSymmetric(H, n, a, b, s * hab);
+        }
+        for (int i = 0; i < nq; ++i) cito_blocks_detail::AddSymmetric(H, n, a, nq + i, s * tangent[i].grad[a]);
+      }
+    });
   }
 };
 
 /// @brief A linear form sum_i c_i x_i (friction-cone faces mu lambda_n ± lambda_t, ...).
 struct LinearForm {
+  static constexpr bool kAffine = true;
   Eigen::VectorXd coefficients;
   template <class T>
   void operator()(const T* x, T* y) const {
@@ -143,10 +431,20 @@ struct ImpulseRate {
 struct ContactAbscissa {
   const ContactModel* model;
   int contact;
-  template <class T>
+  template <ContactModelScalar T>
   void operator()(const T* q, T* y) const {
+    Eval(*model, q, y);
+  }
+  bool Jacobian(const double* q, double* y, double* J) const {
+    return cito_blocks_detail::ConfigurationJacobian(*this, q, y, J);
+  }
+  bool Hessian(const double* q, const double* w, double* H) const {
+    return cito_blocks_detail::ConfigurationHessian(*this, q, w, H);
+  }
+  template <class Model, class T>
+  void Eval(const Model& m, const T* q, T* y) const {
     T p[2];
-    model->ContactPoint(q, contact, p);
+    cito_blocks_detail::ContactPoint(m, q, contact, p);
     y[0] = p[0];
   }
 };

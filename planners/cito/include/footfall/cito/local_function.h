@@ -8,9 +8,12 @@
 /// Jacobians and Hessians into the global sparse matrices (59.2.3), in the
 /// spirit of ifopt's ConstraintSet::FillJacobianBlock.
 
+#include <algorithm>
+#include <concepts>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "footfall/cito/autodiff.h"
@@ -53,9 +56,51 @@ class LocalFunction {
   std::vector<int> vars_;
 };
 
+/// @brief Optional members of an AutoDiffFunction functor F (detected at compile time).
+///  - `static constexpr bool kAffine = true;`: y is affine in x, so the Hessian is zero and
+///    is not computed (SemiImplicitEuler, LinearForm).
+///  - `bool Jacobian(const double* x, double* y, double* J) const` and
+///    `bool Hessian(const double* x, const double* w, double* H) const`: derivatives the
+///    functor computes itself, in the layout of LocalFunction (e.g. by exploiting its
+///    structure, TimeSteppingDynamics); returning false falls back to AD.
+/// A functor whose operator() accepts Jet scalars is differentiated with jets; one whose
+/// operator() is constrained to double, AD1 and AD2 (e.g. because it calls the virtual
+/// ContactModel interface) with Eigen's AutoDiffScalar.
+template <class F>
+concept AffineFunctor = requires { requires F::kAffine; };
+template <class F>
+concept HasJacobianHook = requires(const F& f, const double* x, double* y) {
+  { f.Jacobian(x, y, y) } -> std::same_as<bool>;
+};
+template <class F>
+concept HasHessianHook = requires(const F& f, const double* x, double* H) {
+  { f.Hessian(x, x, H) } -> std::same_as<bool>;
+};
+template <class F>
+concept JetFunctor = requires(const F& f, const Jet<1, 1>* x, Jet<1, 1>* y) { f(x, y); };
+
+/// Calls g(std::integral_constant<int, N>()) with the smallest N in {2, 4, 8, 16, 32} that
+/// holds n variables: a few jet sizes per functor keep compile times and padding small.
+template <class G>
+void WithJetSize(int n, G&& g) {
+  static_assert(kMaxLocalVars == 32, "update the jet sizes");
+  if (n <= 2) {
+    g(std::integral_constant<int, 2>());
+  } else if (n <= 4) {
+    g(std::integral_constant<int, 4>());
+  } else if (n <= 8) {
+    g(std::integral_constant<int, 8>());
+  } else if (n <= 16) {
+    g(std::integral_constant<int, 16>());
+  } else {
+    g(std::integral_constant<int, 32>());
+  }
+}
+
 /// @brief A LocalFunction whose derivatives come from forward-mode AD.
 /// @tparam F functor with `template <class T> void operator()(const T* x, T* y) const`
-///           valid for T in {double, AD1, AD2}.
+///           valid for T in {double, AD1, AD2}, and ideally for Jet<N, 1 or 2> (see the
+///           optional members above).
 template <class F>
 class AutoDiffFunction final : public LocalFunction {
  public:
@@ -70,6 +115,33 @@ class AutoDiffFunction final : public LocalFunction {
   void Evaluate(const double* x, double* y) const override { f_(x, y); }
 
   void Jacobian(const double* x, double* y, double* J) const override {
+    if constexpr (HasJacobianHook<F>) {
+      if (f_.Jacobian(x, y, J)) return;
+    }
+    if constexpr (JetFunctor<F>) {
+      WithJetSize(cols(), [&](auto N) { JetJacobian<decltype(N)::value>(f_, cols(), rows(), x, y, J); });
+    } else {
+      EigenJacobian(x, y, J);
+    }
+  }
+
+  void Hessian(const double* x, const double* w, double* H) const override {
+    if constexpr (AffineFunctor<F>) {
+      std::fill(H, H + cols() * cols(), 0.0);
+    } else {
+      if constexpr (HasHessianHook<F>) {
+        if (f_.Hessian(x, w, H)) return;
+      }
+      if constexpr (JetFunctor<F>) {
+        WithJetSize(cols(), [&](auto N) { JetHessian<decltype(N)::value>(f_, cols(), rows(), x, w, H); });
+      } else {
+        EigenHessian(x, w, H);
+      }
+    }
+  }
+
+ private:
+  void EigenJacobian(const double* x, double* y, double* J) const {
     const int n = cols(), m = rows();
     AD1 xa[kMaxLocalVars];
     for (int i = 0; i < n; ++i) xa[i] = AD1(x[i], n, i);
@@ -86,7 +158,7 @@ class AutoDiffFunction final : public LocalFunction {
     }
   }
 
-  void Hessian(const double* x, const double* w, double* H) const override {
+  void EigenHessian(const double* x, const double* w, double* H) const {
     const int n = cols(), m = rows();
     ad2_in_.resize(n);
     for (int i = 0; i < n; ++i) {
@@ -108,9 +180,8 @@ class AutoDiffFunction final : public LocalFunction {
     }
   }
 
- private:
   F f_;
-  // Scratch buffers: blocks are evaluated by one thread at a time per Problem.
+  // Scratch buffers of the Eigen path: blocks are evaluated by one thread at a time per Problem.
   mutable std::vector<AD1> ad1_out_;
   mutable std::vector<AD2> ad2_in_, ad2_out_;
 };

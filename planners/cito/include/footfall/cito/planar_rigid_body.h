@@ -177,8 +177,9 @@ struct PlanarBody {
 /// internally every scalar is padded to the common derivative size, and all outputs carry
 /// derivative vectors of that size (zeros for constant entries).
 ///
-/// Allocation per call: one std::vector of per-joint scratch (19 scalars per joint), the
-/// outputs, and a copy of an input only if it mixes constants with seeded variables.
+/// Allocation per call: none once the per-thread scratch (19 scalars per joint and scalar type)
+/// and the outputs have their size, except a copy of an input that mixes constants with
+/// seeded variables.
 class PlanarRigidBodyModel {
  public:
   /// Pose of one body in world for drawing: (x, z, θ) of the body-frame origin and angle.
@@ -258,7 +259,7 @@ class PlanarRigidBodyModel {
     CheckSize(q.size(), "q");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
     const Input<T> qc(q, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     Crba<T>(fr, nd, M);
   }
@@ -275,7 +276,7 @@ class PlanarRigidBodyModel {
     CheckSize(v.size(), "v");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
     const Input<T> qc(q, nd), vc(v, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     Rnea<T>(fr, vc, nullptr, nd, h);
   }
@@ -289,7 +290,7 @@ class PlanarRigidBodyModel {
     CheckSize(v.size(), "v");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
     const Input<T> qc(q, nd), vc(v, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     Rnea<T>(fr, vc, nullptr, nd, h);  // before Crba, which overwrites the link inertias
     Crba<T>(fr, nd, M);
@@ -310,7 +311,7 @@ class PlanarRigidBodyModel {
     CheckSize(a.size(), "a");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v, a);
     const Input<T> qc(q, nd), vc(v, nd), ac(a, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     Rnea<T>(fr, vc, &ac, nd, tau);
   }
@@ -336,11 +337,22 @@ class PlanarRigidBodyModel {
   Eigen::Matrix<T, 2, Eigen::Dynamic> PointJacobian(
       const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q, int body,
       const Eigen::Vector2d& p_body) const {
+    Eigen::Matrix<T, 2, Eigen::Dynamic> J;
+    PointJacobian<T>(q, body, p_body, J);
+    return J;
+  }
+
+  /// PointJacobian into J (resized to 2 x nq; no allocation when it has that size already)
+  /// and, if `position` is given, PointPosition into it: one pass over the chain for both.
+  template <class T>
+  void PointJacobian(const Eigen::Ref<const Eigen::VectorX<std::type_identity_t<T>>>& q, int body,
+                     const Eigen::Vector2d& p_body, Eigen::Matrix<T, 2, Eigen::Dynamic>& J,
+                     Eigen::Matrix<T, 2, 1>* position = nullptr) const {
     CheckSize(q.size(), "q");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
     const Input<T> qc(q, nd);
     const int k_body = JointOfBodyChecked(body);
-    Eigen::Matrix<T, 2, Eigen::Dynamic> J(2, nq());
+    J.resize(2, nq());
     J.setConstant(Const<T>(0.0, nd));
     const Link<T> f = ChainPose<T>(qc, k_body, nd, &J);  // writes the linear part of S_a
     const Eigen::Matrix<T, 2, 1> r = Apply<T>(f, p_body, nd);
@@ -351,7 +363,7 @@ class PlanarRigidBodyModel {
         J(1, a) -= r(0);
       }
     }
-    return J;
+    if (position != nullptr) *position = r;
   }
 
   /// Kinetic energy ½ vᵀ M(q) v [J].
@@ -362,7 +374,7 @@ class PlanarRigidBodyModel {
     CheckSize(v.size(), "v");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q, v);
     const Input<T> qc(q, nd), vc(v, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     T twice_ke = Const<T>(0.0, nd);
     for (int k = 0; k < nq(); ++k) {
@@ -384,7 +396,7 @@ class PlanarRigidBodyModel {
     CheckSize(q.size(), "q");
     const int nd = planar_rigid_body_detail::DerivativeSize<T>(q);
     const Input<T> qc(q, nd);
-    std::vector<Frame<T>> fr(nq());
+    std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
     T sum_hz = Const<T>(0.0, nd);
     for (int k = 0; k < nq(); ++k) {
@@ -456,6 +468,16 @@ class PlanarRigidBodyModel {
   template <class T>
   static T Const(double value, int nd) {
     return planar_rigid_body_detail::Coherence<T>::Constant(value, nd);
+  }
+
+  /// Per-joint scratch of one evaluation, kept per thread and scalar type so that calls do
+  /// not allocate (jets of second order are kilobytes each). The model stays const and
+  /// shareable between threads; no member function using it calls another one that does.
+  template <class T>
+  std::vector<Frame<T>>& Frames() const {
+    thread_local std::vector<Frame<T>> frames;
+    frames.resize(nq());
+    return frames;
   }
 
   bool HasInertia(int k) const { return joints_[k].mass > 0 || joints_[k].inertia > 0; }

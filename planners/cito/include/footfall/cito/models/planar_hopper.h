@@ -33,12 +33,15 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
     double leg_force_max = 600.0;  ///< N
     double gravity = 9.81;
   };
+  /// Compile-time sizes: the jets of the fast derivative paths (cito_blocks.h) need them.
+  static constexpr int kNq = 5, kNu = 2, kNc = 1;
+
   explicit PlanarHopper(Parameters p);
 
   std::string name() const override { return "planar_hopper"; }
-  int nq() const override { return 5; }
-  int nu() const override { return 2; }
-  int num_contacts() const override { return 1; }
+  int nq() const override { return kNq; }
+  int nu() const override { return kNu; }
+  int num_contacts() const override { return kNc; }
   std::vector<std::string> coordinate_names() const override { return {"x", "z", "pitch", "hip", "leg"}; }
   std::vector<std::string> input_names() const override { return {"hip_torque", "leg_force"}; }
   Eigen::MatrixXd InputMatrix() const override;
@@ -51,23 +54,39 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   const Parameters& parameters() const { return p_; }
   const PlanarRigidBodyModel& rigid_body_model() const { return rbd_; }
 
+  // The terms, for any scalar type (double, AD1, AD2 and the jets of autodiff.h).
   template <class T>
   void MassMatrixT(const T* q, MatX<T>& M) const {
-    rbd_.MassMatrix<T>(Eigen::Map<const VecX<T>>(q, 5), M);
+    rbd_.MassMatrix<T>(Eigen::Map<const VecX<T>>(q, kNq), M);
   }
   template <class T>
   void BiasT(const T* q, const T* v, VecX<T>& h) const {
-    rbd_.Bias<T>(Eigen::Map<const VecX<T>>(q, 5), Eigen::Map<const VecX<T>>(v, 5), h);
+    rbd_.Bias<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq), h);
   }
   template <class T>
   void ContactPointT(const T* q, int, T* p) const {
-    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, 5), foot_, {0.0, 0.0});
+    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0});
     p[0] = f[0];
     p[1] = f[1];
   }
   template <class T>
   void ContactJacobianT(const T* q, int, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
-    J = rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, 5), foot_, {0.0, 0.0});
+    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0}, J);
+  }
+  // Beyond ContactModelBase, for the structured derivatives of cito_blocks.h.
+  /// ContactPointT and ContactJacobianT in one pass over the kinematic chain.
+  template <class T>
+  void ContactPointAndJacobianT(const T* q, int, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+    Eigen::Matrix<T, 2, 1> f;
+    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0}, J, &f);
+    p[0] = f[0];
+    p[1] = f[1];
+  }
+  /// tau = M(q) a + h(q, v) in one RNEA pass.
+  template <class T>
+  void InverseDynamicsT(const T* q, const T* v, const T* a, VecX<T>& tau) const {
+    rbd_.InverseDynamics<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq),
+                            Eigen::Map<const VecX<T>>(a, kNq), tau);
   }
 
  private:

@@ -1,0 +1,40 @@
+// footfall-gateway: accepts plan requests, runs each as a portfolio of
+// variants on the live planner workers, re-verifies every result, and
+// publishes the best plan (TRANSIENT_LOCAL) for online consumers.
+#include <CLI/CLI.hpp>
+
+#include "footfall/services/logging.h"
+#include "footfall/services/options.h"
+#include "footfall/services/signals.h"
+#include "gateway_service.h"
+
+int main(int argc, char** argv) {
+  using namespace footfall;
+  CLI::App app{"footfall-gateway: picks the best plan of a portfolio of CITO solves"};
+  services::CommonOptions common;
+  services::AddCommonOptions(app, common);
+  gateway::GatewayConfig config;
+  std::vector<std::string> strategies = config.portfolio.strategies;
+  double heartbeat_timeout_s = 2.0;
+  std::string state_dir;
+  app.add_option("--strategies", strategies, "default portfolio strategies (relax fb alm)");
+  app.add_option("--seeds", config.portfolio.seeds, "default cold starts per strategy")->check(CLI::Range(1, 64));
+  app.add_option("--heartbeat-timeout", heartbeat_timeout_s, "seconds of silence before a worker counts as dead")
+      ->check(CLI::Range(0.1, 60.0));
+  app.add_option("--state-dir", state_dir, "keep best plans here so a restarted gateway republishes them");
+  CLI11_PARSE(app, argc, argv);
+  services::SetupLogging("footfall-gateway", common.log_level);
+  services::InstallShutdownHandlers();
+  config.portfolio.strategies = strategies;
+  config.heartbeat_timeout = std::chrono::milliseconds(static_cast<int>(heartbeat_timeout_s * 1000));
+  config.state_dir = state_dir;
+  try {
+    services::Participant participant(common.ToParticipantOptions("footfall-gateway"));
+    gateway::GatewayService service(participant, config);
+    service.Run();
+  } catch (const std::exception& e) {
+    spdlog::critical("footfall-gateway: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

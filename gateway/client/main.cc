@@ -1,0 +1,201 @@
+// footfall: the command-line client of the pipeline.
+//   footfall plan --problem FILE.yaml [--deadline 2s] --out plan.json
+// submits the problem to the gateway over DDS, shows progress (variants
+// finished, best cost so far) and writes the best plan (the same JSON as
+// footfall-solve). Exit codes: 0 valid plan, 1 failed or timed out (reason on
+// stderr), 2 bad input.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <sstream>
+
+#include "footfall/cito/plan.h"
+#include "footfall/cito/problem_file.h"
+#include "footfall/services/conversions.h"
+#include "footfall/services/logging.h"
+#include "footfall/services/options.h"
+#include "footfall/services/signals.h"
+#include "footfall/services/topics.h"
+
+using namespace footfall;
+using namespace std::chrono_literals;
+
+namespace {
+
+double ParseDuration(const std::string& text) {
+  // "2s", "500ms", "1.5" (seconds)
+  size_t used = 0;
+  double v = std::stod(text, &used);
+  const std::string unit = text.substr(used);
+  if (unit == "ms") v /= 1000.0;
+  else if (unit == "min") v *= 60.0;
+  else if (!(unit.empty() || unit == "s")) throw std::invalid_argument("unknown unit '" + unit + "'");
+  if (!(v >= 0.0) || v > 86400) throw std::invalid_argument("out of range");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"footfall: client of the Footfall planning pipeline"};
+  services::CommonOptions common;
+  common.log_level = "warn";
+  auto* plan_cmd = app.add_subcommand("plan", "solve a problem file through the gateway");
+  services::AddCommonOptions(*plan_cmd, common);
+  std::string problem_path, out_path, deadline_text = "0", warm_path;
+  std::vector<std::string> strategies;
+  unsigned seeds = 1;
+  double timeout_s = 120.0, connect_s = 10.0;
+  bool quiet = false;
+  plan_cmd->add_option("--problem", problem_path, "problem file (YAML)")->required();
+  plan_cmd->add_option("--out", out_path, "where to write the best plan (JSON)")->required();
+  plan_cmd->add_option("--deadline", deadline_text, "best plan wanted by then, e.g. 2s (0: when all variants end)");
+  plan_cmd->add_option("--strategies", strategies, "portfolio strategies (default: the gateway's)");
+  plan_cmd->add_option("--seeds", seeds, "cold starts per strategy");
+  plan_cmd->add_option("--warm-start", warm_path, "initial guess: a plan file of the same model and horizon");
+  plan_cmd->add_option("--timeout", timeout_s, "give up after this many seconds");
+  plan_cmd->add_option("--connect-timeout", connect_s, "seconds to wait for a gateway");
+  plan_cmd->add_flag("--quiet", quiet, "no progress output");
+  app.require_subcommand(1);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  services::SetupLogging("footfall", common.log_level);
+  services::InstallShutdownHandlers();
+
+  double deadline_s = 0;
+  std::string problem_yaml, warm_json;
+  try {
+    deadline_s = ParseDuration(deadline_text);
+  } catch (const std::exception& e) {
+    std::cerr << "footfall: error: --deadline: " << e.what() << "\n";
+    return 2;
+  }
+  {
+    std::ifstream in(problem_path);
+    if (!in) {
+      std::cerr << "footfall: error: " << problem_path << ": cannot open problem file\n";
+      return 2;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    problem_yaml = ss.str();
+  }
+  try {
+    (void)cito::ParseProblem(problem_yaml, problem_path);  // fail fast, before any DDS traffic
+    if (!warm_path.empty()) warm_json = cito::PlanToJson(cito::ReadPlanFile(warm_path), -1);
+  } catch (const std::exception& e) {
+    std::cerr << "footfall: error: " << problem_path << ": " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    services::Participant participant(common.ToParticipantOptions("footfall client"));
+    std::mutex m;
+    std::condition_variable cv;
+    std::optional<msg::BestPlan> best;
+    std::optional<msg::RequestDone> done;
+    std::optional<msg::ErrorReport> error;
+    int finished = 0;
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    const std::string request_id = std::string(host) + "-" + std::to_string(getpid()) + "-" +
+                                   std::to_string(services::UnixNanoseconds() % 1000000000ULL);
+    auto best_reader = services::MakeReader<msg::BestPlan>(
+        participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+          if (b.request_id() != request_id) return;
+          std::lock_guard<std::mutex> lock(m);
+          if (!best || b.revision() >= best->revision()) best = b;
+          cv.notify_all();
+        }});
+    auto done_reader = services::MakeReader<msg::RequestDone>(
+        participant, {.on_sample = [&](const msg::RequestDone& d, const auto&) {
+          if (d.request_id() != request_id) return;
+          std::lock_guard<std::mutex> lock(m);
+          done = d;
+          cv.notify_all();
+        }});
+    auto error_reader = services::MakeReader<msg::ErrorReport>(
+        participant, {.on_sample = [&](const msg::ErrorReport& e, const auto&) {
+          if (e.request_id() != request_id) return;
+          std::lock_guard<std::mutex> lock(m);
+          error = e;
+          cv.notify_all();
+        }});
+    auto result_reader = services::MakeReader<msg::JobResult>(
+        participant, {.on_sample = [&](const msg::JobResult& r, const auto&) {
+          if (r.request_id() != request_id) return;
+          std::lock_guard<std::mutex> lock(m);
+          ++finished;
+          cv.notify_all();
+        }});
+    auto request_writer = services::MakeWriter<msg::PlanRequest>(participant);
+    if (!request_writer->WaitForMatch(std::chrono::milliseconds(static_cast<int>(connect_s * 1000)))) {
+      std::cerr << "footfall: error: no gateway answered on domain " << common.domain << " within " << connect_s
+                << " s (is footfall-gateway running?)\n";
+      return 1;
+    }
+    // Let the result/best-plan readers match the gateway's writers before asking.
+    (void)best_reader->WaitForMatch(2s);
+
+    msg::PlanRequest req;
+    req.request_id(request_id);
+    req.schema_version(msg::CURRENT_SCHEMA_VERSION);
+    req.client_id(std::string(host) + "-" + std::to_string(getpid()));
+    req.problem_name(problem_path);
+    req.problem_yaml(problem_yaml);
+    req.deadline_s(deadline_s);
+    req.strategies(strategies);
+    req.seeds_per_variant(seeds);
+    req.warm_start_json(warm_json);
+    req.submitted_unix_ns(services::UnixNanoseconds());
+    if (!request_writer->Write(req)) {
+      std::cerr << "footfall: error: could not send the request\n";
+      return 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool show = !quiet && isatty(STDERR_FILENO);
+    std::unique_lock<std::mutex> lock(m);
+    int shown_finished = -1;
+    uint32_t shown_revision = 0;
+    while (!done && !error && !services::ShutdownRequested()) {
+      if (cv.wait_for(lock, 200ms) == std::cv_status::timeout &&
+          std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
+        std::cerr << "footfall: error: no answer within " << timeout_s << " s (request " << request_id << ")\n";
+        return 1;
+      }
+      if (!quiet && (finished != shown_finished || (best && best->revision() != shown_revision))) {
+        shown_finished = finished;
+        shown_revision = best ? best->revision() : 0;
+        std::fprintf(stderr, "%s%d variant(s) finished, best cost %s%s", show ? "\r" : "", finished,
+                     best ? std::to_string(best->cost()).c_str() : "-", show ? "   " : "\n");
+      }
+    }
+    if (show) std::fprintf(stderr, "\n");
+    if (error) {
+      std::cerr << "footfall: error: " << error->field() << ": " << error->message() << "\n";
+      return 1;
+    }
+    if (!done) return 1;
+    // The final best plan is written before RequestDone; wait briefly for it.
+    cv.wait_for(lock, 1s, [&] { return best && best->final_plan(); });
+    if (!best) {
+      std::cerr << "footfall: error: no valid plan (" << done->detail() << ")\n";
+      return 1;
+    }
+    cito::Plan plan = cito::PlanFromJson(best->plan_json());
+    cito::WritePlanFile(plan, out_path);
+    std::fprintf(stderr, "%s: %s, cost %.9g, variant %u (%s/%s on %s), %u of %u variants valid, %.2f s\n",
+                 problem_path.c_str(), plan.status.c_str(), plan.cost, best->variant_index(),
+                 services::FromStrategy(best->strategy()).c_str(), services::FromBackend(best->backend()).c_str(),
+                 best->worker_id().c_str(), done->jobs_succeeded(), done->jobs_total(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return plan.check.valid ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "footfall: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,225 @@
+// footfall-planner: a planner worker. One solve at a time (scale by running
+// more processes). Announces itself with heartbeats, takes the jobs assigned
+// to it, solves them with the CITO core, publishes throttled progress and the
+// result; cancels a job when its request is done; on SIGTERM ends the running
+// job with status "cancelled" and leaves cleanly.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "footfall/services/conversions.h"
+#include "footfall/services/logging.h"
+#include "footfall/services/options.h"
+#include "footfall/services/signals.h"
+#include "footfall/services/topics.h"
+#include "job_runner.h"
+
+using namespace footfall;
+using namespace std::chrono_literals;
+
+namespace {
+
+/// Jobs assigned to this worker, in arrival order; cancelled requests drop out.
+class JobQueue {
+ public:
+  void Push(msg::Job job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    cv_.notify_one();
+  }
+  std::optional<msg::Job> Pop(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!cv_.wait_for(lock, timeout, [&] { return !jobs_.empty(); })) return std::nullopt;
+    msg::Job j = std::move(jobs_.front());
+    jobs_.pop_front();
+    return j;
+  }
+  void DropRequest(const std::string& request_id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::erase_if(jobs_, [&](const msg::Job& j) { return j.request_id() == request_id; });
+  }
+  size_t size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return jobs_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<msg::Job> jobs_;
+};
+
+std::string DefaultWorkerId() {
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  return std::string(host) + "-" + std::to_string(getpid());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"footfall-planner: solves CITO jobs assigned by the gateway"};
+  services::CommonOptions common;
+  services::AddCommonOptions(app, common);
+  std::string worker_id = DefaultWorkerId();
+  double heartbeat_s = 0.5;
+  app.add_option("--id", worker_id, "worker id (default host-pid)");
+  app.add_option("--heartbeat", heartbeat_s, "seconds between status samples")->check(CLI::Range(0.05, 10.0));
+  CLI11_PARSE(app, argc, argv);
+  services::SetupLogging("footfall-planner", common.log_level);
+  services::InstallShutdownHandlers();
+
+  try {
+    services::Participant participant(common.ToParticipantOptions("footfall-planner " + worker_id));
+    auto status_writer = services::MakeWriter<msg::WorkerStatus>(participant);
+    auto progress_writer = services::MakeWriter<msg::JobProgress>(participant);
+    auto result_writer = services::MakeWriter<msg::JobResult>(participant);
+
+    JobQueue queue;
+    std::mutex current_mutex;
+    std::string current_job, current_request;
+    std::atomic<bool> cancel{false};
+    std::atomic<unsigned long long> solved{0}, failed{0};
+
+    auto job_reader = services::MakeReader<msg::Job>(
+        participant, {.on_sample = [&](const msg::Job& job, const auto&) {
+          if (job.worker_id() != worker_id) return;  // assigned to another worker
+          spdlog::info("job {} ({} / {}) received", job.job_id(), services::FromStrategy(job.strategy()),
+                       services::FromBackend(job.backend()));
+          queue.Push(job);
+        }});
+    auto done_reader = services::MakeReader<msg::RequestDone>(
+        participant, {.on_sample = [&](const msg::RequestDone& done, const auto&) {
+          queue.DropRequest(done.request_id());
+          std::lock_guard<std::mutex> lock(current_mutex);
+          if (current_request == done.request_id()) {
+            spdlog::info("request {} is done: cancelling job {}", done.request_id(), current_job);
+            cancel = true;
+          }
+        }});
+
+    const auto started = services::UnixNanoseconds();
+    unsigned long long seq = 0;
+    auto publish_status = [&](msg::WorkerState state) {
+      msg::WorkerStatus s;
+      s.worker_id(worker_id);
+      s.schema_version(msg::CURRENT_SCHEMA_VERSION);
+      s.state(state);
+      s.capacity(1);
+      {
+        std::lock_guard<std::mutex> lock(current_mutex);
+        s.busy(current_job.empty() ? 0 : 1);
+        s.current_job_id(current_job);
+      }
+      s.backends({msg::BACKEND_IPOPT, msg::BACKEND_NLOPT});
+      s.solved_count(solved);
+      s.failed_count(failed);
+      s.heartbeat_seq(++seq);
+      char host[256] = {0};
+      gethostname(host, sizeof(host) - 1);
+      s.host(host);
+      s.pid(static_cast<uint32_t>(getpid()));
+      s.started_unix_ns(started);
+      (void)status_writer->Write(s);
+    };
+    std::atomic<bool> stop_heartbeat{false};
+    std::thread heartbeat([&] {
+      while (!stop_heartbeat) {
+        std::string busy;
+        {
+          std::lock_guard<std::mutex> lock(current_mutex);
+          busy = current_job;
+        }
+        publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
+                                                     : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
+        std::this_thread::sleep_for(std::chrono::duration<double>(heartbeat_s));
+      }
+    });
+    spdlog::info("worker {} ready on domain {}", worker_id, common.domain);
+
+    while (!services::ShutdownRequested()) {
+      auto job = queue.Pop(100ms);
+      if (!job) continue;
+      {
+        std::lock_guard<std::mutex> lock(current_mutex);
+        current_job = job->job_id();
+        current_request = job->request_id();
+        cancel = false;
+      }
+      planner::JobSpec spec{job->job_id(),
+                            job->problem_yaml(),
+                            services::FromStrategy(job->strategy()),
+                            services::FromBackend(job->backend()),
+                            job->warm_start_json(),
+                            job->seed()};
+      const auto t0 = std::chrono::steady_clock::now();
+      std::atomic<bool> stop_flag{false};
+      // Cancellation: the request finished, or this process is shutting down.
+      std::thread watcher([&] {
+        while (!stop_flag) {
+          if (services::ShutdownRequested()) cancel = true;
+          std::this_thread::sleep_for(20ms);
+        }
+      });
+      const cito::Plan plan = planner::RunJob(spec, cancel, [&](const planner::JobProgressUpdate& u) {
+        msg::JobProgress p;
+        p.job_id(u.job_id);
+        p.schema_version(msg::CURRENT_SCHEMA_VERSION);
+        p.request_id(job->request_id());
+        p.worker_id(worker_id);
+        p.stage(u.stage);
+        p.parameter(u.parameter);
+        p.total_iterations(u.iterations);
+        p.objective(u.objective);
+        p.constraint_violation(u.constraint_violation);
+        p.complementarity(u.complementarity);
+        p.elapsed_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        (void)progress_writer->Write(p);
+      });
+      stop_flag = true;
+      watcher.join();
+
+      msg::JobResult r;
+      r.job_id(job->job_id());
+      r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+      r.request_id(job->request_id());
+      r.variant_index(job->variant_index());
+      r.worker_id(worker_id);
+      r.attempt(job->attempt());
+      r.strategy(job->strategy());
+      r.backend(job->backend());
+      r.seed(job->seed());
+      r.status(services::ToSolveStatus(plan.status, plan.message));
+      r.message(plan.message);
+      r.cost(plan.cost);
+      r.iterations(static_cast<uint32_t>(plan.iterations));
+      r.solve_time_s(plan.solve_time_s);
+      r.check(services::ToCheckNumbers(plan.check));
+      if (!plan.trajectory.empty()) r.plan_json(cito::PlanToJson(plan, -1));
+      r.finished_unix_ns(services::UnixNanoseconds());
+      (void)result_writer->Write(r);
+      (plan.check.valid ? solved : failed)++;
+      spdlog::info("job {}: {} cost {:.6g}, {} iterations, {:.3f} s", job->job_id(),
+                   services::FromSolveStatus(r.status()), plan.cost, plan.iterations, plan.solve_time_s);
+      std::lock_guard<std::mutex> lock(current_mutex);
+      current_job.clear();
+      current_request.clear();
+    }
+    stop_heartbeat = true;
+    heartbeat.join();
+    publish_status(msg::WORKER_STOPPED);
+    (void)result_writer->WaitForAcknowledgments(2s);
+    (void)status_writer->WaitForAcknowledgments(1s);
+    spdlog::info("worker {} stopped (signal {})", worker_id, services::ShutdownSignal());
+  } catch (const std::exception& e) {
+    spdlog::critical("footfall-planner: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,100 @@
+#pragma once
+/// @file participant.h
+/// @brief One DomainParticipant per process: built from Footfall's defaults or from a Fast DDS XML
+///        profile, owned RAII together with its publisher, subscriber and topics.
+///
+/// Defaults (used when no profile name is given), see docs/topics.md "Transport":
+/// - transports: shared memory (same host, large samples without the UDP stack) and UDPv4 with
+///   4 MiB send/receive socket buffers (TOOLCHAIN.md: 200 kB samples over UDP took 5.8 ms median with
+///   default buffers, ~330 us with 4 MiB); shared-memory segment 4 MiB so several 300 kB samples can
+///   be in flight from one participant;
+/// - discovery: participant announcements every 0.5 s (TOOLCHAIN.md: matched in <= 82 ms in 16/16
+///   runs, instead of sometimes waiting ~3 s for the next default announcement); participant lease 5 s.
+///
+/// With a profile, the profile's participant QoS is used as written (only the domain id comes from
+/// ParticipantOptions): a deliberate XML file wins over these defaults.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <mutex>
+#include <string>
+
+namespace footfall::services {
+
+/// Which transports a default participant uses (ignored with a profile).
+enum class Transport {
+  kSharedMemoryAndUdp,  ///< default: shared memory between processes of one host, UDPv4 to other hosts
+  kSharedMemoryOnly,    ///< one host only
+  kUdpOnly,             ///< e.g. to exercise the UDP path on one host
+};
+
+/// @brief How to create the process's participant.
+struct ParticipantOptions {
+  int domain_id = 0;          ///< DDS domain (0..232 with the default port mapping)
+  std::string name = "footfall";  ///< participant name seen by discovery tools (ignored with a profile)
+  std::string profile_file;   ///< Fast DDS XML profiles file to load; empty: none
+  /// Participant profile to use (from profile_file or from profiles Fast DDS already loaded, e.g.
+  /// FASTRTPS_DEFAULT_PROFILES_FILE); empty: Footfall's defaults above.
+  std::string profile_name;
+  Transport transport = Transport::kSharedMemoryAndUdp;
+  /// DDS partition of the participant's publisher and subscriber (also with a profile): endpoints
+  /// only match within the same partition, so separate pipelines (or test runs) can share a
+  /// domain. Empty: the default partition.
+  std::string partition;
+};
+
+/// Footfall's default participant QoS (transports, buffers, discovery timing) for `options`.
+eprosima::fastdds::dds::DomainParticipantQos DefaultParticipantQos(const ParticipantOptions& options);
+
+/// Loads `profile_file` (if not empty) and returns the participant QoS of `profile_name`.
+/// @throws std::runtime_error naming the file if it does not exist or does not parse, and naming the
+///         profile if no participant profile of that name is loaded.
+eprosima::fastdds::dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_file,
+                                                                       const std::string& profile_name);
+
+/// Loads a Fast DDS XML profiles file (idempotent for the same file).
+/// @throws std::runtime_error naming the file if it is missing or does not parse.
+void LoadProfilesFile(const std::string& profile_file);
+
+/// @brief The process's DomainParticipant with one Publisher and one Subscriber.
+///
+/// Deleting it deletes every entity it contains. Typed writers and readers (typed_topic.h) hold a
+/// reference to it and must be destroyed before it (declare the Participant first in `main`).
+class Participant {
+ public:
+  /// @throws std::runtime_error if the profile is unknown, its file is missing, or Fast DDS refuses
+  ///         to create the participant (message names domain and profile).
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  int domain_id() const { return domain_id_; }
+
+  /// Registers PubSubType's type (once) and returns the topic `name` of that type (created once and
+  /// shared by every writer and reader of this participant).
+  /// @throws std::runtime_error if `name` already exists with another type.
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name) {
+    return GetTopic(name, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+  }
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+ private:
+  int domain_id_ = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex topics_mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace footfall::services

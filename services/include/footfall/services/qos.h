@@ -1,0 +1,74 @@
+#pragma once
+/// @file qos.h
+/// @brief The topic table: every Footfall topic's name and its writer/reader QoS, chosen once here
+///        and explained in docs/topics.md (keep the two in step).
+///
+/// Common to every topic:
+/// - resource limits: unlimited instances and samples (Fast DDS's default max_instances is 10, which
+///   would make the 11th request/job/worker fail); max_samples_per_instance = the history depth.
+///   Memory is bounded by the writers: unregister (or dispose) instances you are done with;
+/// - history memory: DYNAMIC_REUSABLE (samples are sporadic and vary from 200 B to > 300 kB; the
+///   generated max size of unbounded types says nothing about the real size);
+/// - data sharing off (unbounded types cannot use it); synchronous publishing;
+/// - reliable writers: heartbeat every 200 ms (default 3 s) so a lost last fragment of a large
+///   sample is repaired quickly; a write blocks at most 1 s.
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <chrono>
+
+namespace footfall::services {
+
+/// Topic names ("footfall/<what>"; '/' is legal in DDS topic names).
+namespace topic_names {
+inline constexpr const char* kPlanRequest = "footfall/plan_request";
+inline constexpr const char* kJob = "footfall/job";
+inline constexpr const char* kJobProgress = "footfall/job_progress";
+inline constexpr const char* kJobResult = "footfall/job_result";
+inline constexpr const char* kBestPlan = "footfall/best_plan";
+inline constexpr const char* kWorkerStatus = "footfall/worker_status";
+inline constexpr const char* kErrorReport = "footfall/error";
+inline constexpr const char* kRequestDone = "footfall/request_done";
+}  // namespace topic_names
+
+/// A worker that stops asserting liveliness for this long is reported dead (on_liveliness_changed).
+inline constexpr std::chrono::milliseconds kWorkerLivelinessLease{2000};
+/// How often Fast DDS asserts an alive worker's liveliness (AUTOMATIC: the participant does it).
+inline constexpr std::chrono::milliseconds kWorkerLivelinessAnnouncement{500};
+/// How often a worker should publish its WorkerStatus (application heartbeat, heartbeat_seq + 1).
+inline constexpr std::chrono::milliseconds kWorkerStatusPeriod{1000};
+
+/// @brief The QoS pair of one topic: what its writers offer and its readers request.
+struct EndpointQos {
+  eprosima::fastdds::dds::DataWriterQos writer;
+  eprosima::fastdds::dds::DataReaderQos reader;
+};
+
+/// footfall/plan_request: RELIABLE, VOLATILE, KEEP_LAST 1 per request_id. A client waits for the
+/// gateway's reader to match before writing; a request is written once, so 1 is its only version.
+EndpointQos PlanRequestQos();
+/// footfall/job: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per job_id. Transient-local so a job written
+/// just before the worker's job reader matched the gateway's writer still arrives; a reassignment
+/// (same job_id, attempt + 1) replaces the old one. The gateway disposes finished jobs.
+EndpointQos JobQos();
+/// footfall/job_progress: BEST_EFFORT, VOLATILE, KEEP_LAST 1 per job_id: only the newest iterate
+/// matters; a lost sample is superseded by the next.
+EndpointQos JobProgressQos();
+/// footfall/job_result: RELIABLE, VOLATILE; writer KEEP_LAST 1 per job_id (written once), reader
+/// KEEP_LAST 4 per job_id (results of several attempts of one job may wait to be taken).
+EndpointQos JobResultQos();
+/// footfall/best_plan: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per request_id: a client that
+/// subscribes late still receives the current best plan, and only the best one.
+EndpointQos BestPlanQos();
+/// footfall/worker_status: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per worker_id, liveliness
+/// AUTOMATIC with lease kWorkerLivelinessLease: a late gateway learns every worker's latest status;
+/// a killed worker is reported not alive within the lease.
+EndpointQos WorkerStatusQos();
+/// footfall/error: RELIABLE, VOLATILE, KEEP_LAST 16 per request_id (several fields or jobs of one
+/// request can fail at once; none may overwrite another before it is taken).
+EndpointQos ErrorReportQos();
+/// footfall/request_done: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per request_id: a worker that
+/// (re)joins learns which requests are over.
+EndpointQos RequestDoneQos();
+
+}  // namespace footfall::services

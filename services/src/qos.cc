@@ -1,0 +1,88 @@
+#include "footfall/services/qos.h"
+
+namespace footfall::services {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+
+namespace {
+
+Duration_t ToDuration(std::chrono::milliseconds ms) {
+  return Duration_t(static_cast<int32_t>(ms.count() / 1000), static_cast<uint32_t>((ms.count() % 1000) * 1'000'000));
+}
+
+enum class Reliability { kReliable, kBestEffort };
+enum class Durability { kVolatile, kTransientLocal };
+
+/// Writer QoS shared by every topic; `depth` is KEEP_LAST per instance.
+dds::DataWriterQos Writer(Reliability reliability, Durability durability, int32_t depth) {
+  dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind =
+      reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.reliability().max_blocking_time = Duration_t(1, 0);
+  qos.durability().kind =
+      durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = depth;
+  // 0 = unlimited in Fast DDS 2.9 (its default max_instances is 10).
+  qos.resource_limits().max_instances = 0;
+  qos.resource_limits().max_samples = 0;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().allocated_samples = 1;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  qos.data_sharing().off();
+  qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  qos.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 200'000'000);
+  return qos;
+}
+
+dds::DataReaderQos Reader(Reliability reliability, Durability durability, int32_t depth) {
+  dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind =
+      reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind =
+      durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = depth;
+  qos.resource_limits().max_instances = 0;
+  qos.resource_limits().max_samples = 0;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().allocated_samples = 1;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  qos.data_sharing().off();
+  return qos;
+}
+
+EndpointQos Pair(Reliability reliability, Durability durability, int32_t writer_depth, int32_t reader_depth) {
+  return {Writer(reliability, durability, writer_depth), Reader(reliability, durability, reader_depth)};
+}
+
+}  // namespace
+
+EndpointQos PlanRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 1); }
+
+EndpointQos JobQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+
+EndpointQos JobProgressQos() { return Pair(Reliability::kBestEffort, Durability::kVolatile, 1, 1); }
+
+EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 4); }
+
+EndpointQos BestPlanQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+
+EndpointQos WorkerStatusQos() {
+  EndpointQos qos = Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1);
+  // Offered lease <= requested lease for the two to match; equal here. Fast DDS requires the
+  // announcement period < lease (and advises < 0.7 lease): 0.5 s tolerates three lost assertions.
+  qos.writer.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  qos.writer.liveliness().lease_duration = ToDuration(kWorkerLivelinessLease);
+  qos.writer.liveliness().announcement_period = ToDuration(kWorkerLivelinessAnnouncement);
+  qos.reader.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  qos.reader.liveliness().lease_duration = ToDuration(kWorkerLivelinessLease);
+  return qos;
+}
+
+EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 16, 16); }
+
+EndpointQos RequestDoneQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+
+}  // namespace footfall::services

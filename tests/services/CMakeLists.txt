@@ -1,0 +1,32 @@
+# Tests of idl/ and services/ over real Fast DDS. Added from the top level inside the
+# FOOTFALL_BUILD_TESTS block (GTest found, enable_testing() done):  add_subdirectory(tests/services)
+#
+# Every DDS test uses its own domain id (40 + index, see dds_test_util.h) and a partition unique to
+# the run, so `ctest -j` and concurrent runs by other people on the same host do not interfere.
+include(GoogleTest)
+find_program(FASTDDS_TOOL fastdds REQUIRED)  # `fastdds shm clean` after the SIGKILL test (fastdds-tools)
+
+add_library(footfall_dds_test_util STATIC dds_test_util.cc)
+target_include_directories(footfall_dds_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(footfall_dds_test_util PUBLIC footfall_services)
+target_compile_definitions(footfall_dds_test_util PRIVATE FASTDDS_TOOL="${FASTDDS_TOOL}")
+
+# The peer process of the cross-process tests.
+add_executable(footfall_dds_echo dds_echo.cc)
+target_link_libraries(footfall_dds_echo PRIVATE footfall_dds_test_util)
+
+function(footfall_services_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE footfall_dds_test_util GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE FOOTFALL_DDS_ECHO="$<TARGET_FILE:footfall_dds_echo>")
+  add_dependencies(${name} footfall_dds_echo)
+  # Each test case runs as its own process (own participants, own signal state).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS dds)
+endfunction()
+
+footfall_services_test(topics_test)
+footfall_services_test(large_sample_test)
+footfall_services_test(durability_test)
+footfall_services_test(liveliness_test)
+footfall_services_test(participant_test)
+footfall_services_test(process_services_test)

@@ -1,0 +1,70 @@
+#pragma once
+// Helpers shared by the DDS tests and their peer process footfall_dds_echo.
+//
+// Isolation: every test uses its own domain id (kDomainBase + index) AND a partition unique to the
+// run (test name + pid + clock), so parallel ctest jobs and another engineer running the same tests
+// on this host at the same time never match each other's endpoints.
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "footfall/idl/footfall.h"
+
+namespace footfall::test {
+
+inline constexpr int kDomainBase = 40;
+
+/// Topics of the echo peer (JobResult type, JobResult QoS): the test writes requests, the peer
+/// writes every received sample back unchanged as a reply.
+inline constexpr const char* kEchoRequestTopic = "footfall/test/echo_request";
+inline constexpr const char* kEchoReplyTopic = "footfall/test/echo_reply";
+
+/// "footfall-test-<what>-<pid>-<ns>": unique per call.
+std::string UniquePartition(const std::string& what);
+
+/// Turns Fast DDS's intraprocess shortcut off so that participants of one process talk through the
+/// transports (shared memory / UDP), as separate processes do. Call before creating participants.
+void DisableIntraprocessDelivery();
+
+/// Deterministic text of about `bytes` bytes shaped like the core's plan JSON (knots of q, v, u,
+/// lambda with full-precision doubles), with some non-ASCII UTF-8 in it.
+std::string PlanLikeJson(size_t bytes, unsigned seed);
+
+/// A JobResult with every field set to something recognisable; plan_json = `plan_json`.
+msg::JobResult MakeJobResult(const std::string& job_id, std::string plan_json);
+
+/// A child process started with posix_spawn (safe from a multithreaded parent). The destructor
+/// sends SIGTERM, waits up to 2 s, then SIGKILLs and reaps it.
+class ChildProcess {
+ public:
+  ChildProcess(const std::string& path, const std::vector<std::string>& args);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  int pid() const { return pid_; }
+  /// Sends `signal_number`.
+  void Signal(int signal_number);
+  /// Waits for the exit; true and the raw wait status if it exited within `timeout`.
+  bool Wait(std::chrono::milliseconds timeout, int* status = nullptr);
+
+ private:
+  int pid_ = -1;
+  bool reaped_ = false;
+};
+
+/// Cleans the shared-memory files a killed Fast DDS process leaves: runs `fastdds shm clean` (segments
+/// and ports whose owner died; returns its exit code, -1 if it could not run), then removes the ports
+/// of `domain` that nobody listens on any more (no "_el" lock file: the tool skips those, but a
+/// killed process that had opened a live participant's port leaves them behind when that
+/// participant closes) with their "sem.*_mutex" files.
+int CleanSharedMemory(int domain);
+
+/// Port files of `domain` ("fastrtps_port<N>", N in the domain's RTPS port range) without a lock file.
+std::vector<std::string> OrphanPortFiles(int domain);
+
+/// Names in /dev/shm starting with "fastrtps_" or "sem.fastrtps_".
+std::vector<std::string> FastDdsShmFiles();
+
+}  // namespace footfall::test

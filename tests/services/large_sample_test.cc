@@ -1,0 +1,138 @@
+// Large samples (a JobResult whose plan JSON is > 300 kB) arrive byte-equal: between two
+// participants of this process over shared memory only and over UDP only (intraprocess delivery
+// off, so the transport is really used), and through a second process (footfall_dds_echo).
+// Round-trip times are printed and recorded as test properties; they are not asserted.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <csignal>
+#include <optional>
+#include <sys/wait.h>
+
+#include "dds_test_util.h"
+#include "footfall/services/topics.h"
+
+namespace footfall::services {
+namespace {
+
+using namespace std::chrono_literals;
+using test::kDomainBase;
+using ResultWriter = TypedWriter<msg::JobResult, msg::JobResultPubSubType>;
+using ResultReader = TypedReader<msg::JobResult, msg::JobResultPubSubType>;
+
+class WireEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override { test::DisableIntraprocessDelivery(); }
+};
+const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
+
+constexpr size_t kLargeBytes = 300 * 1024;
+
+ParticipantOptions Options(int domain, const std::string& partition, Transport transport, const std::string& name) {
+  ParticipantOptions options;
+  options.domain_id = domain;
+  options.partition = partition;
+  options.transport = transport;
+  options.name = name;
+  return options;
+}
+
+/// The test's side of the echo: writes requests, reads replies.
+struct EchoClient {
+  explicit EchoClient(Participant& participant)
+      : requests(participant, test::kEchoRequestTopic, JobResultQos().writer),
+        replies(participant, test::kEchoReplyTopic, JobResultQos().reader) {}
+  ResultWriter requests;
+  ResultReader replies;
+};
+
+/// The echo inside this process (the peer process does the same in dds_echo.cc).
+struct InProcessEcho {
+  explicit InProcessEcho(Participant& participant)
+      : replies(participant, test::kEchoReplyTopic, JobResultQos().writer),
+        requests(participant, test::kEchoRequestTopic, JobResultQos().reader,
+                 ResultReader::Callbacks{.on_sample = [this](const msg::JobResult& r, const auto&) {
+                   EXPECT_TRUE(replies.Write(r));
+                 }}) {}
+  ResultWriter replies;
+  ResultReader requests;
+};
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+/// Sends `count` results of `bytes` bytes of plan JSON and checks each comes back byte-equal.
+void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t bytes, int count) {
+  ASSERT_TRUE(client.requests.WaitForMatch(5s)) << label << ": the echo's reader never matched";
+  ASSERT_TRUE(client.replies.WaitForMatch(5s)) << label << ": the echo's writer never matched";
+  std::vector<double> round_trip_us;
+  for (int i = 0; i < count; ++i) {
+    const std::string job_id = label + "/" + std::to_string(i);
+    const msg::JobResult sent = test::MakeJobResult(job_id, test::PlanLikeJson(bytes, 1000u + i));
+    ASSERT_GE(sent.plan_json().size(), bytes);
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_TRUE(client.requests.Write(sent)) << job_id;
+    std::optional<Sample<msg::JobResult>> reply;
+    do reply = client.replies.Take(5s);
+    while (reply && reply->data.job_id() != job_id);  // (nothing else is in flight)
+    const auto stop = std::chrono::steady_clock::now();
+    ASSERT_TRUE(reply.has_value()) << job_id << ": no reply within 5 s";
+    round_trip_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+    ASSERT_EQ(reply->data.plan_json().size(), sent.plan_json().size()) << job_id;
+    EXPECT_TRUE(reply->data.plan_json() == sent.plan_json()) << job_id << ": plan JSON differs";
+    EXPECT_TRUE(reply->data == sent) << job_id << ": a field differs";
+  }
+  // The first round trip right after matching can wait for a reliable repair (the peer's endpoint
+  // had not yet matched ours and dropped the sample; the next heartbeat, <= 200 ms, recovers it).
+  const double first = round_trip_us.front();
+  const std::vector<double> rest(round_trip_us.begin() + 1, round_trip_us.end());
+  const double median = rest.empty() ? first : Median(rest);
+  const double worst = rest.empty() ? first : *std::max_element(rest.begin(), rest.end());
+  std::printf("[ timing   ] %s: %zu B plan JSON: first round trip %.0f us; next %zu: median %.0f us, max %.0f us\n",
+              label.c_str(), bytes, first, rest.size(), median, worst);
+  const std::string key = label + "_" + std::to_string(bytes) + "B_";
+  ::testing::Test::RecordProperty(key + "first_us", std::to_string(first));
+  ::testing::Test::RecordProperty(key + "median_us", std::to_string(median));
+  ::testing::Test::RecordProperty(key + "max_us", std::to_string(worst));
+}
+
+TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
+  const std::string partition = test::UniquePartition("large-shm");
+  Participant test_side(Options(kDomainBase + 3, partition, Transport::kSharedMemoryOnly, "test"));
+  Participant echo_side(Options(kDomainBase + 3, partition, Transport::kSharedMemoryOnly, "echo"));
+  InProcessEcho echo(echo_side);
+  EchoClient client(test_side);
+  ExpectRoundTripsIntact(client, "shm_in_process", kLargeBytes, 21);
+  ExpectRoundTripsIntact(client, "shm_in_process", 1024 * 1024, 3);
+}
+
+TEST(LargeSampleTest, JobResultOver300kBIntactOverUdpInProcess) {
+  const std::string partition = test::UniquePartition("large-udp");
+  Participant test_side(Options(kDomainBase + 4, partition, Transport::kUdpOnly, "test"));
+  Participant echo_side(Options(kDomainBase + 4, partition, Transport::kUdpOnly, "echo"));
+  InProcessEcho echo(echo_side);
+  EchoClient client(test_side);
+  ExpectRoundTripsIntact(client, "udp_in_process", kLargeBytes, 21);
+  ExpectRoundTripsIntact(client, "udp_in_process", 1024 * 1024, 3);
+}
+
+TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
+  const int domain = kDomainBase + 5;
+  const std::string partition = test::UniquePartition("large-process");
+  test::ChildProcess echo(FOOTFALL_DDS_ECHO,
+                          {"--echo", "--domain", std::to_string(domain), "--partition", partition});
+  Participant test_side(Options(domain, partition, Transport::kSharedMemoryAndUdp, "test"));
+  EchoClient client(test_side);
+  ExpectRoundTripsIntact(client, "two_processes", kLargeBytes, 21);
+  ExpectRoundTripsIntact(client, "two_processes", 1024 * 1024, 3);
+  echo.Signal(SIGTERM);
+  int status = 0;
+  ASSERT_TRUE(echo.Wait(5s, &status)) << "footfall_dds_echo did not exit on SIGTERM";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "footfall_dds_echo exit status " << status;
+}
+
+}  // namespace
+}  // namespace footfall::services

@@ -1,0 +1,173 @@
+// The topic table over real Fast DDS: samples arrive with every field intact, every topic's writer
+// and reader QoS match, and keyed topics take more instances than Fast DDS's default limit of 10.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <set>
+
+#include "dds_test_util.h"
+#include "footfall/services/topics.h"
+
+namespace footfall::services {
+namespace {
+
+using namespace std::chrono_literals;
+using test::kDomainBase;
+
+class WireEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override { test::DisableIntraprocessDelivery(); }
+};
+const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
+
+ParticipantOptions Options(int domain, const std::string& partition, const std::string& name) {
+  ParticipantOptions options;
+  options.domain_id = domain;
+  options.partition = partition;
+  options.name = name;
+  return options;
+}
+
+msg::PlanRequest FullPlanRequest() {
+  msg::PlanRequest request;
+  request.request_id("client-7/request-0042");
+  request.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  request.client_id("client-7@bench-host");
+  request.problem_name("hopper_platform.yaml");
+  request.problem_yaml("model: planar_hopper\nsteps: 40\ncontact:\n  mu: 0.8   # μ, Coulomb\n"
+                       "terrain:\n  boxes: [{x: 1.0, height: 0.2}]\n\tstrategy: relax\n");
+  request.deadline_s(2.5);
+  request.improve_after_deadline(true);
+  request.strategies({"relax", "fb", "alm"});
+  request.backends({"ipopt", "nlopt"});
+  request.seeds_per_variant(3);
+  request.warm_start_json("{\"model\": \"planar_hopper\", \"trajectory\": []}");
+  request.submitted_unix_ns(std::numeric_limits<uint64_t>::max() - 1);
+  return request;
+}
+
+TEST(TopicsTest, PlanRequestArrivesWithEveryFieldIntact) {
+  const std::string partition = test::UniquePartition("plan-request");
+  Participant client(Options(kDomainBase + 0, partition, "client"));
+  Participant gateway(Options(kDomainBase + 0, partition, "gateway"));
+  auto reader = MakeReader<msg::PlanRequest>(gateway);
+  auto writer = MakeWriter<msg::PlanRequest>(client);
+  ASSERT_TRUE(writer->WaitForMatch(5s)) << "the gateway's reader never matched";
+
+  const msg::PlanRequest sent = FullPlanRequest();
+  ASSERT_TRUE(writer->Write(sent));
+  auto received = reader->Take(5s);
+  ASSERT_TRUE(received.has_value()) << "no PlanRequest within 5 s";
+  const msg::PlanRequest& got = received->data;
+  EXPECT_EQ(got.request_id(), sent.request_id());
+  EXPECT_EQ(got.schema_version(), msg::CURRENT_SCHEMA_VERSION);
+  EXPECT_EQ(got.client_id(), sent.client_id());
+  EXPECT_EQ(got.problem_name(), sent.problem_name());
+  EXPECT_EQ(got.problem_yaml(), sent.problem_yaml());
+  EXPECT_EQ(got.deadline_s(), 2.5);
+  EXPECT_TRUE(got.improve_after_deadline());
+  EXPECT_EQ(got.strategies(), (std::vector<std::string>{"relax", "fb", "alm"}));
+  EXPECT_EQ(got.backends(), (std::vector<std::string>{"ipopt", "nlopt"}));
+  EXPECT_EQ(got.seeds_per_variant(), 3u);
+  EXPECT_EQ(got.warm_start_json(), sent.warm_start_json());
+  EXPECT_EQ(got.submitted_unix_ns(), std::numeric_limits<uint64_t>::max() - 1);
+  EXPECT_TRUE(got == sent) << "a field not checked above differs";
+  EXPECT_TRUE(received->info.valid_data);
+  EXPECT_FALSE(reader->Take(100ms).has_value()) << "one write must give one sample";
+}
+
+// One sample through each topic of the table, with the table's writer and reader QoS: catches a
+// writer/reader pair that does not match (e.g. reliable reader, best-effort writer) or a QoS that
+// Fast DDS refuses.
+template <class T>
+void ExpectTopicDelivers(Participant& writer_side, Participant& reader_side, const T& sample) {
+  SCOPED_TRACE(TopicTraits<T>::kName);
+  auto reader = MakeReader<T>(reader_side);
+  auto writer = MakeWriter<T>(writer_side);
+  ASSERT_TRUE(writer->WaitForMatch(5s)) << "writer and reader never matched";
+  ASSERT_TRUE(reader->WaitForMatch(5s));
+  ASSERT_TRUE(writer->Write(sample));
+  auto received = reader->Take(5s);
+  ASSERT_TRUE(received.has_value()) << "nothing received";
+  EXPECT_TRUE(received->data == sample);
+}
+
+TEST(TopicsTest, EveryTopicOfTheTableMatchesAndDelivers) {
+  const std::string partition = test::UniquePartition("every-topic");
+  Participant a(Options(kDomainBase + 1, partition, "a"));
+  Participant b(Options(kDomainBase + 1, partition, "b"));
+
+  ExpectTopicDelivers(a, b, FullPlanRequest());
+  msg::Job job;
+  job.job_id("r1/0");
+  job.request_id("r1");
+  job.worker_id("w1");
+  job.strategy(msg::STRATEGY_ALM);
+  job.backend(msg::BACKEND_IPOPT);
+  job.problem_yaml("model: bouncing_ball\n");
+  job.seed(7);
+  ExpectTopicDelivers(a, b, job);
+  msg::JobProgress progress;
+  progress.job_id("r1/0");
+  progress.iteration(12);
+  progress.objective(3.25);
+  ExpectTopicDelivers(a, b, progress);
+  ExpectTopicDelivers(a, b, test::MakeJobResult("r1/0", "{\"trajectory\": []}"));
+  msg::BestPlan best;
+  best.request_id("r1");
+  best.revision(2);
+  best.improved_after_deadline(true);
+  best.plan_json("{}");
+  ExpectTopicDelivers(a, b, best);
+  msg::WorkerStatus status;
+  status.worker_id("w1");
+  status.state(msg::WORKER_BUSY);
+  status.backends({msg::BACKEND_IPOPT, msg::BACKEND_NLOPT});
+  ExpectTopicDelivers(a, b, status);
+  msg::ErrorReport error;
+  error.request_id("r1");
+  error.field("strategies[1]");
+  error.message("unknown strategy 'fbx'");
+  ExpectTopicDelivers(a, b, error);
+  msg::RequestDone done;
+  done.request_id("r1");
+  done.reason(msg::DONE_DEADLINE);
+  ExpectTopicDelivers(a, b, done);
+}
+
+// Fast DDS's default ResourceLimitsQosPolicy allows 10 instances; a gateway sees far more requests
+// and workers. All 25 instances of each keyed topic must arrive.
+TEST(TopicsTest, KeyedTopicsTakeMoreThanTenInstances) {
+  constexpr int kInstances = 25;
+  const std::string partition = test::UniquePartition("instances");
+  Participant a(Options(kDomainBase + 2, partition, "a"));
+  Participant b(Options(kDomainBase + 2, partition, "b"));
+  auto status_reader = MakeReader<msg::WorkerStatus>(b);
+  auto status_writer = MakeWriter<msg::WorkerStatus>(a);
+  auto request_reader = MakeReader<msg::PlanRequest>(b);
+  auto request_writer = MakeWriter<msg::PlanRequest>(a);
+  ASSERT_TRUE(status_writer->WaitForMatch(5s));
+  ASSERT_TRUE(request_writer->WaitForMatch(5s));
+  for (int i = 0; i < kInstances; ++i) {
+    msg::WorkerStatus status;
+    status.worker_id("worker-" + std::to_string(i));
+    ASSERT_TRUE(status_writer->Write(status)) << "worker instance " << i;
+    msg::PlanRequest request;
+    request.request_id("request-" + std::to_string(i));
+    ASSERT_TRUE(request_writer->Write(request)) << "request instance " << i;
+  }
+  std::set<std::string> workers, requests;
+  while (workers.size() < kInstances) {
+    auto sample = status_reader->Take(5s);
+    ASSERT_TRUE(sample.has_value()) << "only " << workers.size() << " worker instances arrived";
+    workers.insert(sample->data.worker_id());
+  }
+  while (requests.size() < kInstances) {
+    auto sample = request_reader->Take(5s);
+    ASSERT_TRUE(sample.has_value()) << "only " << requests.size() << " request instances arrived";
+    requests.insert(sample->data.request_id());
+  }
+}
+
+}  // namespace
+}  // namespace footfall::services
