@@ -11,16 +11,17 @@ set(FOOTFALL_IDL_GENERATED
   ${FOOTFALL_IDL_OUT}/footfall.h
   ${FOOTFALL_IDL_OUT}/footfall.cxx
   ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.h
-  ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.cxx
-  ${FOOTFALL_IDL_OUT}/footfallTypeObject.h
-  ${FOOTFALL_IDL_OUT}/footfallTypeObject.cxx)
+  ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.cxx)
 
-# -replace: overwrite (else stale files silently survive); -typeobject: type information for
+# No -typeobject: Fast DDS 2.9.1 registering the TypeObjects of these types crashed
+# peers at random during discovery (SIGSEGV in TypeIdentifier::_d(), cf. Fast-DDS issue #3296,
+# TypeObject of nested types); types still match by name.
+# -replace: overwrite (else stale files silently survive); formerly -typeobject: type information for
 # discovery and tools; -d must exist. No -typeros2 (it mangles type names).
 add_custom_command(
   OUTPUT ${FOOTFALL_IDL_GENERATED}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FOOTFALL_IDL_OUT}
-  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -typeobject -d ${FOOTFALL_IDL_OUT} ${FOOTFALL_IDL_FILE}
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${FOOTFALL_IDL_OUT} ${FOOTFALL_IDL_FILE}
   DEPENDS ${FOOTFALL_IDL_FILE}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
   COMMENT "fastddsgen footfall.idl"
@@ -28,8 +29,7 @@ add_custom_command(
 
 add_library(footfall_idl STATIC
   ${FOOTFALL_IDL_OUT}/footfall.cxx
-  ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.cxx
-  ${FOOTFALL_IDL_OUT}/footfallTypeObject.cxx)
+  ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.cxx)
 # SYSTEM: warnings in generated headers are not ours to fix.
 target_include_directories(footfall_idl SYSTEM PUBLIC ${FOOTFALL_IDL_INCLUDE_DIR})
 target_link_libraries(footfall_idl PUBLIC fastrtps fastcdr)

@@ -21,3 +21,13 @@ footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)
 add_subdirectory(services)
+
+# Real processes over real Fast DDS.
+find_program(FASTDDS_TOOL_FOR_PIPELINE fastdds REQUIRED)
+footfall_test(pipeline_test footfall_services)
+target_compile_definitions(pipeline_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_FOLLOW="$<TARGET_FILE:footfall-follow>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
+add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve)

@@ -321,26 +321,47 @@ TEST(HessianBlocks, FastPathsMatchDenseAD) {
   CheckAgainstDenseAD("ImpulseRate", ImpulseRate{2, 0.01}, 1, 4, 20);
 }
 
-/// Every elementary function of the jets (AutoDiffScalar's set), for jets vs AD2.
+/// The elementary functions of the jets that nested AD2 supports too (its pow and abs do not compile).
 struct ElementaryFunctions {
   template <class T>
   void operator()(const T* x, T* y) const {
-    using std::abs, std::acos, std::asin, std::atan2, std::cos, std::cosh, std::exp, std::log, std::pow,
-        std::sin, std::sinh, std::sqrt, std::tan, std::tanh;
+    using std::acos, std::asin, std::atan2, std::cos, std::cosh, std::exp, std::log, std::sin, std::sinh,
+        std::sqrt, std::tan, std::tanh;
     y[0] = sqrt(x[0] * x[0] + 1.0) * exp(x[1]) / (2.0 + sin(x[2])) - 1.0 / (3.0 + x[1]);
-    y[1] = log(3.0 + x[0]) + pow(2.0 + x[1], 1.5) - cos(x[0] * x[2]) + tan(0.5 * x[1]);
+    y[1] = log(3.0 + x[0]) - cos(x[0] * x[2]) + tan(0.5 * x[1]);
     y[2] = asin(0.5 * x[0]) + acos(0.4 * x[1]) + atan2(x[0], x[1] + 2.0) + atan2(x[2] + 2.0, x[0]);
-    y[3] = sinh(x[0]) * cosh(x[1]) + tanh(x[2]) + abs(x[0] - 2.0) + (x[0] - x[1]) / (x[2] + 3.0);
+    y[3] = sinh(x[0]) * cosh(x[1]) + tanh(x[2]) + (x[0] - x[1]) / (x[2] + 3.0);
     T m = x[0];
     m -= 0.5 * x[1];
     m *= x[2];
     m /= 2.0 + x[1];
-    y[4] = m + (x[0] < x[1] ? x[0] * x[1] : x[1] - x[2]);
+    y[4] = m + (x[0] < x[1] ? T(x[0] * x[1]) : T(x[1] - x[2]));
   }
 };
 
 TEST(HessianBlocks, JetElementaryFunctionsMatchDenseAD) {
   CheckAgainstDenseAD("ElementaryFunctions", ElementaryFunctions{}, 5, 3, 21);
+}
+
+// pow, abs, min and max against equivalent expressions, all with jets.
+TEST(HessianBlocks, JetPowAbsMinMaxMatchEquivalentExpressions) {
+  const double x[2] = {1.7, 0.4}, w[1] = {1.0};
+  auto same = [&](auto f, auto g) {
+    double yf[1], yg[1], Jf[2], Jg[2], Hf[4], Hg[4];
+    JetJacobian<2>(f, 2, 1, x, yf, Jf);
+    JetJacobian<2>(g, 2, 1, x, yg, Jg);
+    JetHessian<2>(f, 2, 1, x, w, Hf);
+    JetHessian<2>(g, 2, 1, x, w, Hg);
+    EXPECT_NEAR(yf[0], yg[0], 1e-13);
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(Jf[k], Jg[k], 1e-13);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(Hf[k], Hg[k], 1e-12);
+  };
+  same([](const auto* v, auto* y) { y[0] = pow(v[0] + v[1], 2.5); },
+       [](const auto* v, auto* y) { y[0] = exp(2.5 * log(v[0] + v[1])); });
+  same([](const auto* v, auto* y) { y[0] = abs(v[1] * v[1] - v[0]); },
+       [](const auto* v, auto* y) { y[0] = v[0] - v[1] * v[1]; });
+  same([](const auto* v, auto* y) { y[0] = min(v[0] * v[1], v[0]) + max(v[0] * v[1], v[0]); },
+       [](const auto* v, auto* y) { y[0] = v[0] * v[1] + v[0]; });
 }
 
 }  // namespace

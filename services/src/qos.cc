@@ -29,7 +29,9 @@ dds::DataWriterQos Writer(Reliability reliability, Durability durability, int32_
   qos.resource_limits().max_samples = 0;
   qos.resource_limits().max_samples_per_instance = depth;
   qos.resource_limits().allocated_samples = 1;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  // Not DYNAMIC_*: with those, Fast DDS 2.9.1 lost every sample written after an instance was
+  // unregistered (measured). Payloads grow to the largest sample seen and are then reused.
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.data_sharing().off();
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   qos.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 200'000'000);
@@ -48,7 +50,7 @@ dds::DataReaderQos Reader(Reliability reliability, Durability durability, int32_
   qos.resource_limits().max_samples = 0;
   qos.resource_limits().max_samples_per_instance = depth;
   qos.resource_limits().allocated_samples = 1;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.data_sharing().off();
   return qos;
 }
@@ -59,18 +61,25 @@ EndpointQos Pair(Reliability reliability, Durability durability, int32_t writer_
 
 }  // namespace
 
-EndpointQos PlanRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 1); }
+// The unregister/dispose notification of an instance is a sample of that instance too. With KEEP_LAST
+// 1 it evicts the instance's data sample: from a reader that had not taken it yet (measured: 0 of 10
+// delivered to a reader 30 ms late), and from the writer's history before a reader that missed the
+// first transmission acknowledged it (measured: the first request after matching never arrived).
+// Hence reader depth >= 2 wherever instances are unregistered, and writer depth 2 on the write-once
+// topics (WriteFinal: data + unregister).
 
-EndpointQos JobQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+EndpointQos PlanRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 2, 2); }
+
+EndpointQos JobQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
 EndpointQos JobProgressQos() { return Pair(Reliability::kBestEffort, Durability::kVolatile, 1, 1); }
 
-EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 4); }
+EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 2, 4); }
 
-EndpointQos BestPlanQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+EndpointQos BestPlanQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
 EndpointQos WorkerStatusQos() {
-  EndpointQos qos = Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1);
+  EndpointQos qos = Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2);
   // Offered lease <= requested lease for the two to match; equal here. Fast DDS requires the
   // announcement period < lease (and advises < 0.7 lease): 0.5 s tolerates three lost assertions.
   qos.writer.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
@@ -83,6 +92,6 @@ EndpointQos WorkerStatusQos() {
 
 EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 16, 16); }
 
-EndpointQos RequestDoneQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 1); }
+EndpointQos RequestDoneQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
 }  // namespace footfall::services

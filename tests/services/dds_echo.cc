@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
           EchoReader::Callbacks{.on_sample = [&](const msg::JobResult& result, const eprosima::fastdds::dds::SampleInfo&) {
             // The request may arrive before our reply writer matched the test's reader (VOLATILE).
             if (!replies->WaitForMatch(5s)) spdlog::warn("echo: no reply reader matched; replying anyway");
-            if (!replies->Write(result)) spdlog::error("echo: reply to '{}' failed", result.job_id());
+            if (!replies->WriteFinal(result)) spdlog::error("echo: reply to '{}' failed", result.job_id());
           }});
     }
 

@@ -53,7 +53,7 @@ struct InProcessEcho {
       : replies(participant, test::kEchoReplyTopic, JobResultQos().writer),
         requests(participant, test::kEchoRequestTopic, JobResultQos().reader,
                  ResultReader::Callbacks{.on_sample = [this](const msg::JobResult& r, const auto&) {
-                   EXPECT_TRUE(replies.Write(r));
+                   EXPECT_TRUE(replies.WriteFinal(r));
                  }}) {}
   ResultWriter replies;
   ResultReader requests;
@@ -74,7 +74,7 @@ void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t
     const msg::JobResult sent = test::MakeJobResult(job_id, test::PlanLikeJson(bytes, 1000u + i));
     ASSERT_GE(sent.plan_json().size(), bytes);
     const auto start = std::chrono::steady_clock::now();
-    ASSERT_TRUE(client.requests.Write(sent)) << job_id;
+    ASSERT_TRUE(client.requests.WriteFinal(sent)) << job_id;  // one write per job, as a worker does
     std::optional<Sample<msg::JobResult>> reply;
     do reply = client.replies.Take(5s);
     while (reply && reply->data.job_id() != job_id);  // (nothing else is in flight)

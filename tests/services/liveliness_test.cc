@@ -35,6 +35,7 @@ TEST(LivelinessTest, SigkilledWorkerIsReportedNotAliveWithinTheLease) {
   std::optional<InstanceHandle_t> worker_writer;  // the publication handle of the worker's status writer
   uint64_t heartbeats = 0;
   std::vector<std::pair<Clock::time_point, LivelinessChangedStatus>> events;
+  int instance_notifications = 0;  // informational: instance-state samples (e.g. NOT_ALIVE_NO_WRITERS)
   auto lost = [&](const LivelinessChangedStatus& status) {
     return status.not_alive_count_change > 0 && worker_writer && status.last_publication_handle == *worker_writer;
   };
@@ -59,6 +60,11 @@ TEST(LivelinessTest, SigkilledWorkerIsReportedNotAliveWithinTheLease) {
                       std::lock_guard<std::mutex> lock(mutex);
                       events.emplace_back(Clock::now(), status);
                       changed.notify_all();
+                    },
+                .on_instance_state =
+                    [&](const SampleInfo&) {
+                      std::lock_guard<std::mutex> lock(mutex);
+                      ++instance_notifications;
                     }});
 
   test::ChildProcess worker(FOOTFALL_DDS_ECHO,
@@ -99,6 +105,11 @@ TEST(LivelinessTest, SigkilledWorkerIsReportedNotAliveWithinTheLease) {
               static_cast<long long>(kWorkerLivelinessLease.count()));
   RecordProperty("liveliness_lost_after_ms", std::to_string(detect_ms));
   EXPECT_EQ(reader->liveliness().alive_count, 0);
+  std::this_thread::sleep_for(100ms);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::printf("[ info     ] instance-state notifications after the kill: %d\n", instance_notifications);
+  }
 
   int status = 0;
   ASSERT_TRUE(worker.Wait(2s, &status));

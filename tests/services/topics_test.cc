@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <set>
+#include <thread>
 
 #include "dds_test_util.h"
 #include "footfall/services/topics.h"
@@ -167,6 +168,36 @@ TEST(TopicsTest, KeyedTopicsTakeMoreThanTenInstances) {
     ASSERT_TRUE(sample.has_value()) << "only " << requests.size() << " request instances arrived";
     requests.insert(sample->data.request_id());
   }
+}
+
+// Write-once instances are unregistered right after their write (WriteFinal) so the writer frees its
+// copy; the unregister notification must not evict the data from a reader that takes it late
+// (reader depth >= 2), and later instances must still flow (Fast DDS 2.9's DYNAMIC memory policies
+// lost them).
+TEST(TopicsTest, WriteFinalSamplesReachAReaderThatTakesThemLate) {
+  constexpr int kSamples = 10;
+  const std::string partition = test::UniquePartition("write-final");
+  Participant a(Options(kDomainBase + 10, partition, "a"));
+  Participant b(Options(kDomainBase + 10, partition, "b"));
+  auto request_reader = MakeReader<msg::PlanRequest>(b);
+  auto result_reader = MakeReader<msg::JobResult>(b);
+  auto request_writer = MakeWriter<msg::PlanRequest>(a);
+  auto result_writer = MakeWriter<msg::JobResult>(a);
+  ASSERT_TRUE(request_writer->WaitForMatch(5s));
+  ASSERT_TRUE(result_writer->WaitForMatch(5s));
+  for (int i = 0; i < kSamples; ++i) {
+    msg::PlanRequest request = FullPlanRequest();
+    request.request_id("request-" + std::to_string(i));
+    ASSERT_TRUE(request_writer->WriteFinal(request)) << i;
+    ASSERT_TRUE(result_writer->WriteFinal(test::MakeJobResult("job-" + std::to_string(i), test::PlanLikeJson(40'000, i))))
+        << i;
+  }
+  std::this_thread::sleep_for(300ms);  // data and unregister notifications have all arrived by now
+  std::set<std::string> requests, results;
+  while (auto sample = request_reader->Take(1s)) requests.insert(sample->data.request_id());
+  while (auto sample = result_reader->Take(1s)) results.insert(sample->data.job_id());
+  EXPECT_EQ(requests.size(), static_cast<size_t>(kSamples));
+  EXPECT_EQ(results.size(), static_cast<size_t>(kSamples));
 }
 
 }  // namespace

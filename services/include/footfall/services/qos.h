@@ -5,10 +5,13 @@
 ///
 /// Common to every topic:
 /// - resource limits: unlimited instances and samples (Fast DDS's default max_instances is 10, which
-///   would make the 11th request/job/worker fail); max_samples_per_instance = the history depth.
-///   Memory is bounded by the writers: unregister (or dispose) instances you are done with;
-/// - history memory: DYNAMIC_REUSABLE (samples are sporadic and vary from 200 B to > 300 kB; the
-///   generated max size of unbounded types says nothing about the real size);
+///   would make the 11th request/job/worker fail); max_samples_per_instance = the history depth;
+/// - instances: a Fast DDS 2.9 writer keeps a copy of every instance's last sample until the
+///   instance is unregistered (measured: +590 kB RSS per 300 kB job result, two writers). Writers
+///   must unregister instances they are done with (TypedWriter::WriteFinal for write-once
+///   instances). The unregister notification is a sample of the instance, so depths are >= 2
+///   wherever that happens (see qos.cc): otherwise it evicts the data not yet taken or acknowledged;
+/// - history memory: PREALLOCATED_WITH_REALLOC (DYNAMIC_* lost samples after unregistering);
 /// - data sharing off (unbounded types cannot use it); synchronous publishing;
 /// - reliable writers: heartbeat every 200 ms (default 3 s) so a lost last fragment of a large
 ///   sample is repaired quickly; a write blocks at most 1 s.
@@ -44,31 +47,36 @@ struct EndpointQos {
   eprosima::fastdds::dds::DataReaderQos reader;
 };
 
-/// footfall/plan_request: RELIABLE, VOLATILE, KEEP_LAST 1 per request_id. A client waits for the
-/// gateway's reader to match before writing; a request is written once, so 1 is its only version.
+/// footfall/plan_request: RELIABLE, VOLATILE, KEEP_LAST 2 per request_id (room for the request and
+/// its unregister notification). A client waits for the gateway's reader to match, then writes the
+/// request once (WriteFinal).
 EndpointQos PlanRequestQos();
-/// footfall/job: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per job_id. Transient-local so a job written
-/// just before the worker's job reader matched the gateway's writer still arrives; a reassignment
-/// (same job_id, attempt + 1) replaces the old one. The gateway disposes finished jobs.
+/// footfall/job: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per job_id. Transient-local
+/// so a job written just before the worker's job reader matched the gateway's writer still
+/// arrives; a reassignment (same job_id, attempt + 1) replaces the old one. The gateway unregisters
+/// a job once its result arrived (then it is no longer sent to workers that join later).
 EndpointQos JobQos();
 /// footfall/job_progress: BEST_EFFORT, VOLATILE, KEEP_LAST 1 per job_id: only the newest iterate
-/// matters; a lost sample is superseded by the next.
+/// matters; a lost sample is superseded by the next. The worker unregisters it when the job ends.
 EndpointQos JobProgressQos();
-/// footfall/job_result: RELIABLE, VOLATILE; writer KEEP_LAST 1 per job_id (written once), reader
-/// KEEP_LAST 4 per job_id (results of several attempts of one job may wait to be taken).
+/// footfall/job_result: RELIABLE, VOLATILE; writer KEEP_LAST 2 per job_id (the result and its
+/// unregister: written once, WriteFinal), reader KEEP_LAST 4 per job_id (results of several attempts
+/// of one job, and their unregister notifications, may wait to be taken).
 EndpointQos JobResultQos();
-/// footfall/best_plan: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per request_id: a client that
-/// subscribes late still receives the current best plan, and only the best one.
+/// footfall/best_plan: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per request_id: a
+/// client that subscribes late still receives the current best plan, and only the best one. The
+/// gateway unregisters a request's plan some time after its RequestDone.
 EndpointQos BestPlanQos();
-/// footfall/worker_status: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per worker_id, liveliness
-/// AUTOMATIC with lease kWorkerLivelinessLease: a late gateway learns every worker's latest status;
-/// a killed worker is reported not alive within the lease.
+/// footfall/worker_status: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per worker_id,
+/// liveliness AUTOMATIC with lease kWorkerLivelinessLease: a late gateway learns every worker's latest
+/// status; a killed worker is reported not alive within the lease; a worker that stops cleanly
+/// writes WORKER_STOPPED and unregisters.
 EndpointQos WorkerStatusQos();
 /// footfall/error: RELIABLE, VOLATILE, KEEP_LAST 16 per request_id (several fields or jobs of one
 /// request can fail at once; none may overwrite another before it is taken).
 EndpointQos ErrorReportQos();
-/// footfall/request_done: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per request_id: a worker that
-/// (re)joins learns which requests are over.
+/// footfall/request_done: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per request_id: a
+/// worker that (re)joins learns which requests are over.
 EndpointQos RequestDoneQos();
 
 }  // namespace footfall::services

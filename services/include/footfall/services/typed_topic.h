@@ -107,13 +107,31 @@ class TypedWriter {
     spdlog::warn("topic '{}': write failed", topic_name_);
     return false;
   }
+  /// Writes a sample that is its instance's last one (a job's result, a request) and unregisters the
+  /// instance: delivery stays reliable, and the writer drops its copy of the sample (a Fast DDS 2.9
+  /// writer otherwise keeps every instance's last sample for its whole life). Readers then see the
+  /// instance disposed (autodispose_unregistered_instances, the DDS default).
+  /// With a KEEP_LAST 1 writer the unregister would evict the sample from the history before every
+  /// reader acknowledged it, so it first waits (up to `ack_timeout`) for the acknowledgments; the
+  /// write-once topics of the table have depth 2 and do not wait.
+  [[nodiscard]] bool WriteFinal(const T& sample, std::chrono::milliseconds ack_timeout = std::chrono::seconds(1)) {
+    if (!Write(sample)) return false;
+    const auto& history = writer_->get_qos().history();
+    if (history.kind == eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS && history.depth < 2 &&
+        !WaitForAcknowledgments(ack_timeout))
+      spdlog::warn("topic '{}': final sample not acknowledged within {} ms; unregistering anyway", topic_name_,
+                   ack_timeout.count());
+    if (Unregister(sample)) return true;
+    spdlog::warn("topic '{}': unregistering after the final write failed", topic_name_);
+    return false;
+  }
   /// Tells readers the instance of `key_holder` (only its key fields matter) no longer exists.
   bool Dispose(const T& key_holder) {
     return writer_->dispose(const_cast<T*>(&key_holder), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) ==
            ReturnCode_t::RETCODE_OK;
   }
-  /// Stops writing the instance of `key_holder` and frees its history (transient-local samples of it
-  /// are no longer sent to late joiners).
+  /// Stops writing the instance of `key_holder` and frees the writer's copy of it (transient-local
+  /// samples of it are no longer sent to late joiners; readers see it disposed).
   bool Unregister(const T& key_holder) {
     return writer_->unregister_instance(const_cast<T*>(&key_holder),
                                         eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) ==
@@ -176,7 +194,9 @@ class TypedReader {
   using LivelinessCallback = std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)>;
   using InstanceCallback = std::function<void(const eprosima::fastdds::dds::SampleInfo&)>;
 
-  /// Every callback is optional and runs on the reader's dispatch thread (created if any is set).
+  /// Every callback is optional. on_sample and on_liveliness_changed run on the reader's dispatch
+  /// thread (created if either is set); on_instance_state runs where samples are taken (the dispatch
+  /// thread in push mode, the caller of Take() in pull mode).
   struct Callbacks {
     /// Each valid sample. With it set, do not call Take().
     SampleCallback on_sample = {};
@@ -198,8 +218,7 @@ class TypedReader {
     if (reader_ == nullptr)
       throw std::runtime_error("Fast DDS could not create a reader on topic '" + topic_name_ +
                                "' (inconsistent QoS?)");
-    if (callbacks_.on_sample || callbacks_.on_liveliness_changed || callbacks_.on_instance_state)
-      dispatcher_ = std::thread([this] { Dispatch(); });
+    if (callbacks_.on_sample || callbacks_.on_liveliness_changed) dispatcher_ = std::thread([this] { Dispatch(); });
   }
   ~TypedReader() {
     {

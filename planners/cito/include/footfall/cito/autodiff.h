@@ -42,11 +42,11 @@ using AD2 = Eigen::AutoDiffScalar<DerivativeVector2>;
 /// the gradient in vectors of run-time size (kMaxLocalVars capacity, ~9 KB per scalar),
 /// and every operation builds and copies such temporaries. A jet has compile-time size,
 /// stores each second derivative once (N (N + 1) / 2) and each operation is one fused loop
-/// (the propagation rules of Griewank & Walther, "Evaluating Derivatives", 2nd ed., §13.2,
-/// truncated at degree 2; ceres::Jet is the first-order analogue).
+/// (Taylor propagation truncated at degree 2, Griewank & Walther, "Evaluating Derivatives",
+/// 2nd ed., ch. 13; ceres::Jet is the first-order analogue).
 ///
 /// The operations are those of Eigen's AutoDiffScalar (arithmetic, comparisons on the
-/// value, abs, sqrt, exp, log, pow, trigonometric and hyperbolic functions, atan2, min,
+/// value, abs, abs2, sqrt, exp, log, pow, trigonometric and hyperbolic functions, atan2, min,
 /// max), so a functor written for AD1/AD2 compiles with jets too.
 template <int N, int Order>
 struct Jet {
@@ -62,7 +62,7 @@ struct Jet {
   /// Uninitialized, like double: scratch arrays of jets cost nothing to create.
   Jet() = default;
   /// A constant (implicit, as for AutoDiffScalar: `T r = 0.0;` works in functors).
-  Jet(double c) : value(c) {  // NOLINT(google-explicit-constructor)
+  Jet(double c) : value(c) {
     grad.fill(0.0);
     hess.fill(0.0);
   }

@@ -8,14 +8,16 @@
 /// Derivatives. Functors of plain arithmetic are differentiated with the jets of
 /// autodiff.h. Functors that need the model reach it through the virtual ContactModel
 /// interface, which exists for double, AD1 and AD2 only, so their operator() is
-/// constrained to those scalars (the Eigen AD fallback of AutoDiffFunction). For models
-/// whose terms are templates with compile-time sizes (VisitJetModel) they provide exact
-/// derivatives themselves: model terms are differentiated with jets over their own
-/// arguments only (a function of q needs nq directions, not the whole block) and combined
-/// by the chain rule, using that the blocks are affine in most of their variables.
+/// constrained to those scalars (AutoDiffFunction then uses Eigen's AutoDiffScalar). For
+/// "jet models" (VisitJetModel) they compute exact derivatives themselves: each model term
+/// is differentiated with jets over its own arguments only (a function of q needs nq
+/// directions, not one per local variable of the block) and the terms are combined by the
+/// chain rule, using that the blocks are affine in most of their variables (interface
+/// contraction, in AD terms).
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <concepts>
 #include <type_traits>
 #include <typeinfo>
@@ -110,7 +112,7 @@ bool ConfigurationHessian(const F& f, const double* q, const double* w, double* 
   });
 }
 
-/// Jets over q (and v) at the local values x[0, nq) (and x[nq, 2 nq)).
+/// jets[i] = independent variable i at x[i], for i < count.
 template <int N, int Order>
 void SeedJets(const double* x, int count, Jet<N, Order>* jets) {
   for (int i = 0; i < count; ++i) jets[i] = Jet<N, Order>::Variable(x[i], i);
@@ -129,20 +131,21 @@ inline void AddSymmetric(double* H, int n, int i, int j, double value) {
 /// Local variables: q_k (nq), v_k (nq), v_{k+1} (nq), u_k (nu), lambda_n (nc), lambda_t (nc).
 /// Impulses, not forces: lambda = h_s f for sustained contact (h_s = dt > 0).
 ///
-/// Derivatives (jet models). With d = v_{k+1} - v_k, the inverse dynamics
-/// tau(q, v) = M(q) a + h(q, v) at the fixed acceleration a = d / h_s, and the contact
-/// directions N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q), the residual is
-///   y = h_s tau(q_k, v_k) - h_s B u - sum_c (N_c(q) lambda_n,c + T_c(q) lambda_t,c),
-/// affine in (v_{k+1}, u, lambda) except through a. So only tau (jets over (q, v_k), one
-/// RNEA pass instead of CRBA and RNEA), N_c, T_c and M (jets over q) are differentiated:
+/// Derivatives (jet models). With d = v_{k+1} - v_k and the contact directions
+/// N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q), the residual is
+///   y = M(q) d + h_s h(q, v_k) - h_s B u - sum_c (N_c(q) lambda_n,c + T_c(q) lambda_t,c),
+/// affine in (v_{k+1}, u, lambda), and M d + h_s h = h_s tau(q, v_k) for the inverse dynamics
+/// tau = M(q) a + h(q, v) at the acceleration a = d / h_s. Jets differentiate tau over
+/// (q, v_k) with a held fixed (one RNEA pass), and M, N_c, T_c over q; the dependence of a
+/// on (v_k, v_{k+1}) is added by hand:
 ///   dy/d(q, v_k) = h_s tau' - (0, M) - sum_c (N_c' lambda_n,c + T_c' lambda_t,c),
 ///   dy/dv_{k+1} = M,  dy/du = -h_s B,  dy/dlambda_n,c = -N_c,  dy/dlambda_t,c = -T_c;
 /// and for L = w^T y, with psi = h_s w^T tau, phi = -sum_c w^T (N_c lambda_n,c + T_c lambda_t,c),
 /// r = M w (M is symmetric), n_c = w^T N_c, t_c = w^T T_c:
 ///   H_((q,v_k),(q,v_k)) = psi'' + (phi'', 0),  H_(q,v_k) -= r',  H_(q,v_{k+1}) = r',
 ///   H_(q,lambda_n,c) = -n_c',  H_(q,lambda_t,c) = -t_c',  others 0.
-/// This costs one 2nq-direction jet and small nq-direction ones instead of a jet over all
-/// 3nq + nu + 2nc locals.
+/// That is one 2nq-direction jet and a few nq-direction ones instead of a jet over all
+/// 3nq + nu + 2nc locals (bench/hessian_blocks.cc: ~30x faster Hessian for the hopper).
 struct TimeSteppingDynamics {
   const ContactModel* model;
   const Terrain* terrain;
@@ -197,6 +200,7 @@ struct TimeSteppingDynamics {
     m.template InverseDynamicsT<X>(qv, qv + nq, a, tau);
   }
 
+  // y and dy/dx from tau (Jet<2 nq, 1>), M (double), N_c and T_c (Jet<nq, 1>).
   template <class Model>
   void StructuredJacobian(const Model& m, const double* x, double* y, double* J) const {
     constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
@@ -208,9 +212,11 @@ struct TimeSteppingDynamics {
     thread_local MatX<double> M;
     InverseDynamicsJets(m, x, tau);
     m.template MassMatrixT<double>(x, M);
-    Q q[nq], normal[nc][nq], tangent[nc][nq];
+    Q q[nq];
+    std::array<std::array<Q, nq>, nc> normal, tangent;
     cito_blocks_detail::SeedJets(x, nq, q);
-    for (int c = 0; c < nc; ++c) cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c], normal[c]);
+    for (int c = 0; c < nc; ++c)
+      cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c].data(), normal[c].data());
     // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t.
     auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
     for (int i = 0; i < nq; ++i) {
@@ -234,6 +240,7 @@ struct TimeSteppingDynamics {
     }
   }
 
+  // d^2 (w^T y) / dx^2 from tau (Jet<2 nq, 2>), M (Jet<nq, 1>), N_c and T_c (Jet<nq, 2>).
   template <class Model>
   void StructuredHessian(const Model& m, const double* x, const double* w, double* H) const {
     constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc, n = 3 * nq + nu + 2 * nc;
@@ -249,9 +256,11 @@ struct TimeSteppingDynamics {
     Q1 q1[nq];
     cito_blocks_detail::SeedJets(x, nq, q1);
     m.template MassMatrixT<Q1>(q1, M);
-    Q q[nq], normal[nc][nq], tangent[nc][nq];
+    Q q[nq];
+    std::array<std::array<Q, nq>, nc> normal, tangent;
     cito_blocks_detail::SeedJets(x, nq, q);
-    for (int c = 0; c < nc; ++c) cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c], normal[c]);
+    for (int c = 0; c < nc; ++c)
+      cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c].data(), normal[c].data());
     std::fill(H, H + n * n, 0.0);
     double psi[X::kPacked] = {};  // packed over (q, v_k)
     double phi[Q::kPacked] = {};  // packed over q

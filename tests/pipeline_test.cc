@@ -1,0 +1,321 @@
+// The pipeline as a user runs it: real footfall-gateway, footfall-planner and
+// footfall processes talking over real Fast DDS, each test on its own domain.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "footfall/cito/plan.h"
+#include "footfall/services/conversions.h"
+#include "footfall/services/topics.h"
+
+extern char** environ;
+namespace fs = std::filesystem;
+using namespace footfall;
+using namespace std::chrono_literals;
+
+namespace {
+
+/// A child process with its output in a log file; killed on destruction.
+class Process {
+ public:
+  Process(std::vector<std::string> args, const fs::path& log) : log_(log) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~Process() { Stop(SIGKILL); }
+  /// Sends `sig` and waits; returns the exit code (-signal if killed).
+  int Stop(int sig = SIGTERM) {
+    if (pid_ <= 0) return exit_code_;
+    kill(pid_, sig);
+    return Wait();
+  }
+  int Wait() {
+    if (pid_ <= 0) return exit_code_;
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    return exit_code_;
+  }
+  std::string Log() const {
+    std::ifstream in(log_);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+  /// Waits until the log contains `text`.
+  bool WaitForLog(const std::string& text, std::chrono::milliseconds timeout) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      if (Log().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int exit_code_ = -1;
+  fs::path log_;
+};
+
+class Pipeline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("footfall_pipeline_" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    planners_.clear();
+    gateway_.reset();
+    std::system((std::string(FASTDDS_TOOL) + " shm clean > /dev/null 2>&1").c_str());
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string Domain() const { return std::to_string(domain_); }
+
+  void StartGateway(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{FOOTFALL_GATEWAY, "--domain", Domain(), "--state-dir", (dir_ / "state").string(),
+                                  "--heartbeat-timeout", "1.5"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    gateway_ = std::make_unique<Process>(args, dir_ / ("gateway" + std::to_string(gateway_starts_++) + ".log"));
+    ASSERT_TRUE(gateway_->WaitForLog("gateway ready", 10s)) << gateway_->Log();
+  }
+  void StartPlanner(const std::string& id) {
+    planners_[id] = std::make_unique<Process>(
+        std::vector<std::string>{FOOTFALL_PLANNER, "--domain", Domain(), "--id", id, "--heartbeat", "0.2"},
+        dir_ / (id + ".log"));
+    ASSERT_TRUE(planners_[id]->WaitForLog("ready", 10s)) << planners_[id]->Log();
+  }
+  bool WaitWorkersJoined(int n) {
+    for (int i = 0; i < 100; ++i) {
+      const std::string log = gateway_->Log();
+      int joined = 0;
+      for (size_t p = log.find("joined"); p != std::string::npos; p = log.find("joined", p + 1)) ++joined;
+      if (joined >= n) return true;
+      std::this_thread::sleep_for(100ms);
+    }
+    return false;
+  }
+  /// Runs `footfall plan`; returns its exit code.
+  int Plan(const std::string& problem, const fs::path& out, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", problem,
+                                  "--out", out.string(), "--timeout", "120"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Process client(args, out.string() + ".log");
+    return client.Wait();
+  }
+
+  int domain_ = 100 + static_cast<int>(::testing::UnitTest::GetInstance()->random_seed() % 50);
+  fs::path dir_;
+  std::unique_ptr<Process> gateway_;
+  std::map<std::string, std::unique_ptr<Process>> planners_;
+  int gateway_starts_ = 0;
+};
+
+std::string Example(const std::string& name) { return std::string(FOOTFALL_EXAMPLES) + "/" + name; }
+
+int CountOf(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_F(Pipeline, PortfolioOverTwoPlannersMatchesFootfallSolve) {
+  domain_ = 101;
+  StartGateway();
+  StartPlanner("w1");
+  StartPlanner("w2");
+  ASSERT_TRUE(WaitWorkersJoined(2)) << gateway_->Log();
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax", "alm", "fb"}), 0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  const cito::Plan plan = cito::ReadPlanFile(out);
+  EXPECT_TRUE(plan.check.valid);
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "-> w1") + CountOf(log, "-> w2"), 3) << log;  // three variants
+  EXPECT_GE(CountOf(log, "-> w1"), 1) << log;                          // spread over both planners
+  EXPECT_GE(CountOf(log, "-> w2"), 1) << log;
+  // The same best variant run alone gives the same cost.
+  const fs::path alone = dir_ / "alone.json";
+  Process solve({FOOTFALL_SOLVE, "--problem", Example("ball_throw.yaml"), "--strategy", plan.strategy, "--out",
+                 alone.string(), "--quiet"},
+                dir_ / "solve.log");
+  ASSERT_EQ(solve.Wait(), 0) << solve.Log();
+  EXPECT_NEAR(cito::ReadPlanFile(alone).cost, plan.cost, 1e-9 * std::max(1.0, std::abs(plan.cost)));
+}
+
+TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
+  domain_ = 102;
+  StartGateway();
+  StartPlanner("w1");
+  StartPlanner("w2");
+  ASSERT_TRUE(WaitWorkersJoined(2));
+  const fs::path out = dir_ / "plan.json";
+  std::thread client([&] { EXPECT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "alm"}), 0); });
+  // Kill whichever planner got a job first, mid-solve.
+  ASSERT_TRUE(gateway_->WaitForLog("-> w", 20s)) << gateway_->Log();
+  std::this_thread::sleep_for(300ms);
+  const std::string victim = gateway_->Log().find("-> w1") != std::string::npos ? "w1" : "w2";
+  planners_[victim]->Stop(SIGKILL);
+  client.join();
+  EXPECT_TRUE(gateway_->WaitForLog("requeued", 1s)) << gateway_->Log();
+  EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
+}
+
+TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {
+  domain_ = 103;
+  StartGateway();
+  StartPlanner("w1");
+  ASSERT_TRUE(WaitWorkersJoined(1));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax"}), 0);
+  const double cost = cito::ReadPlanFile(out).cost;
+  ASSERT_EQ(gateway_->Stop(SIGTERM), 0);
+  StartGateway();
+  ASSERT_TRUE(gateway_->WaitForLog("republished 1", 5s)) << gateway_->Log();
+  // A consumer that joins only now still receives the last best plan (TRANSIENT_LOCAL).
+  const fs::path csv = dir_ / "reference.csv";
+  Process follow({FOOTFALL_FOLLOW, "--domain", Domain(), "--once", "--no-pace", "--wait", "15", "--csv", csv.string()},
+                 dir_ / "follow.log");
+  ASSERT_EQ(follow.Wait(), 0) << follow.Log();
+  std::ifstream in(csv);
+  std::string header, columns;
+  std::getline(in, header);
+  std::getline(in, columns);
+  EXPECT_NE(header.find(std::to_string(cost).substr(0, 5)), std::string::npos) << header;
+  EXPECT_EQ(columns.rfind("t,q0,q1,v0,v1", 0), 0u) << columns;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 1.2 * 500 + 1);  // 1.2 s horizon at 500 Hz
+}
+
+TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
+  domain_ = 104;
+  StartGateway();
+  StartPlanner("w1");
+  ASSERT_TRUE(WaitWorkersJoined(1));
+  services::ParticipantOptions po;
+  po.domain_id = domain_;
+  services::Participant participant(po);
+  std::mutex m;
+  std::map<std::string, msg::ErrorReport> errors;
+  std::set<std::string> done;
+  auto error_reader = services::MakeReader<msg::ErrorReport>(
+      participant, {.on_sample = [&](const msg::ErrorReport& e, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        errors[e.request_id()] = e;
+      }});
+  auto done_reader = services::MakeReader<msg::RequestDone>(
+      participant, {.on_sample = [&](const msg::RequestDone& d, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        done.insert(d.request_id());
+      }});
+  auto writer = services::MakeWriter<msg::PlanRequest>(participant);
+  ASSERT_TRUE(writer->WaitForMatch(10s));
+  ASSERT_TRUE(error_reader->WaitForMatch(10s));
+  auto request = [](const std::string& id, const std::string& yaml) {
+    msg::PlanRequest r;
+    r.request_id(id);
+    r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+    r.problem_yaml(yaml);
+    r.strategies({"relax"});
+    return r;
+  };
+  std::ifstream ball(Example("ball_throw.yaml"));
+  const std::string good((std::istreambuf_iterator<char>(ball)), {});
+  ASSERT_TRUE(writer->Write(request("bad-yaml", "model: [unclosed")));
+  ASSERT_TRUE(writer->Write(request("bad-steps", "model: bouncing_ball\nhorizon: {steps: -3, dt: 0.1}\ninitial: {q: [0, 1]}\n")));
+  auto bad_strategy = request("bad-strategy", good);
+  bad_strategy.strategies({"relax", "magic"});
+  ASSERT_TRUE(writer->Write(bad_strategy));
+  auto bad_version = request("bad-version", good);
+  bad_version.schema_version(99);
+  ASSERT_TRUE(writer->Write(bad_version));
+  ASSERT_TRUE(writer->Write(request("good", good)));
+  for (int i = 0; i < 300; ++i) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (done.count("good") && errors.size() >= 4) break;
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_NE(errors["bad-steps"].field().find("horizon.steps"), std::string::npos) << errors["bad-steps"].field();
+  EXPECT_NE(errors["bad-yaml"].message().find("line"), std::string::npos) << errors["bad-yaml"].message();
+  EXPECT_EQ(errors["bad-strategy"].field(), "strategies[1]");
+  EXPECT_EQ(errors["bad-version"].field(), "schema_version");
+  EXPECT_EQ(errors.count("good"), 0u);
+  EXPECT_TRUE(done.count("good")) << "the gateway stopped serving after malformed requests";
+}
+
+TEST_F(Pipeline, BurstOfFiftyRequestsEachAnsweredOnce) {
+  domain_ = 105;
+  StartGateway();
+  StartPlanner("w1");
+  StartPlanner("w2");
+  ASSERT_TRUE(WaitWorkersJoined(2));
+  services::ParticipantOptions po;
+  po.domain_id = domain_;
+  services::Participant participant(po);
+  std::mutex m;
+  std::map<std::string, int> done_count, final_count;
+  auto done_reader = services::MakeReader<msg::RequestDone>(
+      participant, {.on_sample = [&](const msg::RequestDone& d, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++done_count[d.request_id()];
+      }});
+  auto best_reader = services::MakeReader<msg::BestPlan>(
+      participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        if (b.final_plan()) ++final_count[b.request_id()];
+      }});
+  auto writer = services::MakeWriter<msg::PlanRequest>(participant);
+  ASSERT_TRUE(writer->WaitForMatch(10s));
+  ASSERT_TRUE(done_reader->WaitForMatch(10s));
+  // The thrown ball of the examples (about 0.3 s per solve).
+  std::ifstream ball(Example("ball_throw.yaml"));
+  const std::string yaml((std::istreambuf_iterator<char>(ball)), {});
+  const int n = 50;
+  for (int i = 0; i < n; ++i) {
+    msg::PlanRequest r;
+    r.request_id("burst-" + std::to_string(i));
+    r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+    r.problem_yaml(yaml);
+    r.strategies({"relax"});
+    ASSERT_TRUE(writer->Write(r));
+  }
+  for (int i = 0; i < 1200; ++i) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (static_cast<int>(done_count.size()) == n) break;
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  std::this_thread::sleep_for(500ms);  // duplicates, if any, would arrive now
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_EQ(static_cast<int>(done_count.size()), n) << gateway_->Log().substr(0, 4000);
+  for (const auto& [id, count] : done_count) EXPECT_EQ(count, 1) << id;
+  int with_plan = 0;
+  for (const auto& [id, count] : final_count) {
+    EXPECT_EQ(count, 1) << id;
+    ++with_plan;
+  }
+  EXPECT_EQ(with_plan, n);
+}
