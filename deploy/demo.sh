@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# The README's main command: install what the build needs, build, and solve
-# the demo request (the hopper jumping onto a 0.5 m platform, exercise 59.X).
-# Writes plan.json and motion.svg into build/demo/.
+# The README's main command: install what the build needs, build, then run the
+# pipeline on this host — footfall-gateway and two footfall-planner processes
+# over Fast DDS — and solve the demo request (the hopper jumping onto a 0.5 m
+# platform, exercise 59.X) with the `footfall plan` client.
+# Writes build/demo/plan.json and build/demo/motion.svg; logs in build/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)" --target footfall-solve
-mkdir -p build/demo
-build/planners/solve/footfall-solve --problem examples/hopper_platform.yaml \
-  --out build/demo/plan.json --svg build/demo/motion.svg "$@"
-echo "plan: build/demo/plan.json  picture: build/demo/motion.svg"
+cmake --build build -j"$(nproc)" --target footfall-gateway footfall-planner footfall
+out=build/demo
+mkdir -p "$out"
+domain=${FOOTFALL_DOMAIN:-42}
+pids=()
+cleanup() { kill "${pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true; }
+trap cleanup EXIT
+build/gateway/footfall-gateway --domain "$domain" --state-dir "$out/gateway-state" >"$out/gateway.log" 2>&1 &
+pids+=($!)
+for i in 1 2; do
+  build/planners/worker/footfall-planner --domain "$domain" --id "planner-$i" >"$out/planner-$i.log" 2>&1 &
+  pids+=($!)
+done
+build/gateway/footfall plan --domain "$domain" --problem examples/hopper_platform.yaml \
+  --out "$out/plan.json" --svg "$out/motion.svg" "$@"
+echo "best plan: $out/plan.json   picture: $out/motion.svg   logs: $out/*.log"

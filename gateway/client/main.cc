@@ -12,6 +12,7 @@
 
 #include "footfall/cito/plan.h"
 #include "footfall/cito/problem_file.h"
+#include "footfall/cito/svg.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   common.log_level = "warn";
   auto* plan_cmd = app.add_subcommand("plan", "solve a problem file through the gateway");
   services::AddCommonOptions(*plan_cmd, common);
-  std::string problem_path, out_path, deadline_text = "0", warm_path;
+  std::string problem_path, out_path, deadline_text = "0", warm_path, svg_path;
   std::vector<std::string> strategies;
   unsigned seeds = 1;
   double timeout_s = 120.0, connect_s = 10.0;
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--warm-start", warm_path, "initial guess: a plan file of the same model and horizon");
   plan_cmd->add_option("--timeout", timeout_s, "give up after this many seconds");
   plan_cmd->add_option("--connect-timeout", connect_s, "seconds to wait for a gateway");
+  plan_cmd->add_option("--svg", svg_path, "also draw the best plan's motion and contact schedule");
   plan_cmd->add_flag("--quiet", quiet, "no progress output");
   app.require_subcommand(1);
   try {
@@ -68,6 +70,7 @@ int main(int argc, char** argv) {
 
   double deadline_s = 0;
   std::string problem_yaml, warm_json;
+  cito::ProblemDefinition problem;
   try {
     deadline_s = ParseDuration(deadline_text);
   } catch (const std::exception& e) {
@@ -85,7 +88,7 @@ int main(int argc, char** argv) {
     problem_yaml = ss.str();
   }
   try {
-    (void)cito::ParseProblem(problem_yaml, problem_path);  // fail fast, before any DDS traffic
+    problem = cito::ParseProblem(problem_yaml, problem_path);  // fail fast, before any DDS traffic
     if (!warm_path.empty()) warm_json = cito::PlanToJson(cito::ReadPlanFile(warm_path), -1);
   } catch (const std::exception& e) {
     std::cerr << "footfall: error: " << problem_path << ": " << e.what() << "\n";
@@ -188,6 +191,7 @@ int main(int argc, char** argv) {
     }
     cito::Plan plan = cito::PlanFromJson(best->plan_json());
     cito::WritePlanFile(plan, out_path);
+    if (!svg_path.empty()) cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg_path);
     std::fprintf(stderr, "%s: %s, cost %.9g, variant %u (%s/%s on %s), %u of %u variants valid, %.2f s\n",
                  problem_path.c_str(), plan.status.c_str(), plan.cost, best->variant_index(),
                  services::FromStrategy(best->strategy()).c_str(), services::FromBackend(best->backend()).c_str(),

@@ -133,9 +133,11 @@ class TypedWriter {
   /// Stops writing the instance of `key_holder` and frees the writer's copy of it (transient-local
   /// samples of it are no longer sent to late joiners; readers see it disposed).
   bool Unregister(const T& key_holder) {
-    return writer_->unregister_instance(const_cast<T*>(&key_holder),
-                                        eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) ==
-           ReturnCode_t::RETCODE_OK;
+    const ReturnCode_t code =
+        writer_->unregister_instance(const_cast<T*>(&key_holder), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    if (code == ReturnCode_t::RETCODE_OK) return true;
+    spdlog::warn("topic '{}': unregister_instance failed (ReturnCode {})", topic_name_, code());
+    return false;
   }
   /// Waits until at least `min_readers` readers matched (for VOLATILE topics: write only after).
   bool WaitForMatch(std::chrono::milliseconds timeout, int32_t min_readers = 1) const {
