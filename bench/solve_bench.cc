@@ -15,10 +15,11 @@ using namespace footfall::cito;
 namespace {
 
 void Solve(benchmark::State& state, const std::string& example, ComplementarityMethod strategy,
-           const std::string& backend) {
+           const std::string& backend, bool exact_hessian = true) {
   ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
   def.settings.strategy = strategy;
   def.settings.backend = backend;
+  def.settings.nlp.exact_hessian = exact_hessian;
   Plan plan;
   for (auto _ : state) {
     plan = SolveCito(def);
@@ -48,6 +49,15 @@ const bool registered = [] {
             ->Iterations(1)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
+  // Exact Hessian (AD2) vs Ipopt's limited-memory BFGS, same problems.
+  for (const auto& e : entries)
+    benchmark::RegisterBenchmark((std::string(e.name) + "/relax/ipopt/lbfgs").c_str(),
+                                 [=](benchmark::State& s) {
+                                   Solve(s, e.example, ComplementarityMethod::kRelaxation, "ipopt", false);
+                                 })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   return true;
 }();
 

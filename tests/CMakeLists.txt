@@ -31,3 +31,4 @@ target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
   FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
 add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve)
+footfall_test(hessian_blocks_test)

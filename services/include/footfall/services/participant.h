@@ -20,11 +20,39 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <spdlog/spdlog.h>
 #include <map>
 #include <mutex>
 #include <string>
 
 namespace footfall::services {
+
+/// @brief A fastddsgen PubSubType whose instance-key computation is safe from several threads.
+///
+/// The generated getKey() serializes the key into member buffers (m_keyBuffer, m_md5) of the one
+/// TypeSupport that every writer and reader of the type in a participant shares. Concurrent key
+/// computations (a write on an application thread while Fast DDS completes a fragmented sample on
+/// a receive thread) then corrupt each other's instance handle: observed as unregister_instance
+/// failing with PRECONDITION_NOT_MET right after a successful write, under load. This serializes
+/// them. It also turns the exception a key string longer than the generated buffer (255 bytes per
+/// string) throws into a logged failure.
+template <class PubSubType>
+class KeySafePubSubType final : public PubSubType {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5) override {
+    std::lock_guard<std::mutex> lock(key_mutex_);
+    try {
+      return PubSubType::getKey(data, handle, force_md5);
+    } catch (...) {
+      spdlog::error("type '{}': cannot compute the instance key (a @key string longer than 255 bytes?)",
+                    this->getName());
+      return false;
+    }
+  }
+
+ private:
+  std::mutex key_mutex_;
+};
 
 /// Which transports a default participant uses (ignored with a profile).
 enum class Transport {
@@ -79,12 +107,12 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   int domain_id() const { return domain_id_; }
 
-  /// Registers PubSubType's type (once) and returns the topic `name` of that type (created once and
-  /// shared by every writer and reader of this participant).
+  /// Registers PubSubType's type (once, wrapped in KeySafePubSubType) and returns the topic `name` of
+  /// that type (created once and shared by every writer and reader of this participant).
   /// @throws std::runtime_error if `name` already exists with another type.
   template <class PubSubType>
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name) {
-    return GetTopic(name, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+    return GetTopic(name, eprosima::fastdds::dds::TypeSupport(new KeySafePubSubType<PubSubType>()));
   }
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
 
