@@ -3,7 +3,8 @@
 //        --benchmark_report_aggregates_only=true [--benchmark_filter=hopper]
 // Each repetition is one full solve (all homotopy stages); counters report the
 // iterations, whether the plan passed the independent check, and the final
-// recomputed complementarity violation.
+// recomputed complementarity violation. (A "cost" counter came out as
+// garbage in the median aggregate of Google Benchmark 1.7, so cost is not one.)
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -28,7 +29,6 @@ void Solve(benchmark::State& state, const std::string& example, ComplementarityM
   state.counters["iterations"] = plan.iterations;
   state.counters["valid"] = plan.check.valid ? 1 : 0;
   state.counters["complementarity"] = plan.check.complementarity_violation;
-  state.counters["cost"] = plan.cost;
 }
 
 const bool registered = [] {

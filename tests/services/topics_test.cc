@@ -2,6 +2,7 @@
 // and reader QoS match, and keyed topics take more instances than Fast DDS's default limit of 10.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <limits>
 #include <set>
 #include <thread>
@@ -75,6 +76,38 @@ TEST(TopicsTest, PlanRequestArrivesWithEveryFieldIntact) {
   EXPECT_TRUE(got == sent) << "a field not checked above differs";
   EXPECT_TRUE(received->info.valid_data);
   EXPECT_FALSE(reader->Take(100ms).has_value()) << "one write must give one sample";
+}
+
+// The generated getKey() keeps its buffers in the type object every endpoint of a participant shares;
+// the participant registers types wrapped in KeySafePubSubType. Four threads computing keys at once
+// must all get the single-threaded result (the bare generated type gives wrong handles here).
+TEST(TopicsTest, InstanceKeysAreRightWhenComputedFromManyThreads) {
+  using Handle = eprosima::fastrtps::rtps::InstanceHandle_t;
+  KeySafePubSubType<msg::JobResultPubSubType> shared_type;
+  msg::JobResultPubSubType reference;  // single-threaded only
+  std::vector<msg::JobResult> samples(64);
+  std::vector<Handle> expected(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    samples[i].job_id("request-" + std::string(i % 40, 'x') + "/" + std::to_string(i));
+    ASSERT_TRUE(reference.getKey(&samples[i], &expected[i], false));
+  }
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int n = 0; n < 20000; ++n) {
+        const size_t k = static_cast<size_t>(n * 7 + t * 13) % samples.size();
+        Handle handle;
+        if (!shared_type.getKey(&samples[k], &handle, false) || !(handle == expected[k])) ++wrong;
+      }
+    });
+  for (auto& thread : threads) thread.join();
+  EXPECT_EQ(wrong.load(), 0) << "instance keys corrupted by concurrent computation";
+
+  msg::JobResult too_long;
+  too_long.job_id(std::string(300, 'k'));  // longer than the generated key buffer
+  Handle handle;
+  EXPECT_FALSE(shared_type.getKey(&too_long, &handle, false));
 }
 
 // One sample through each topic of the table, with the table's writer and reader QoS: catches a
