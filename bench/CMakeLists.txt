@@ -1,3 +1,11 @@
 add_executable(footfall_solve_bench solve_bench.cc)
 target_link_libraries(footfall_solve_bench PRIVATE footfall_cito benchmark::benchmark)
 target_compile_definitions(footfall_solve_bench PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+
+add_executable(footfall_pipeline_bench pipeline_bench.cc)
+target_include_directories(footfall_pipeline_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(footfall_pipeline_bench PRIVATE footfall_cito footfall_services)
+target_compile_definitions(footfall_pipeline_bench PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(footfall_pipeline_bench footfall-gateway footfall-planner)
