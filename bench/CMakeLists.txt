@@ -9,3 +9,7 @@ target_compile_definitions(footfall_pipeline_bench PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_pipeline_bench footfall-gateway footfall-planner)
+
+# Jacobian and Hessian cost of the hopper's blocks (fast jet paths vs dense Eigen AD).
+add_executable(footfall_hessian_bench hessian_blocks.cc)
+target_link_libraries(footfall_hessian_bench PRIVATE footfall_cito benchmark::benchmark)
