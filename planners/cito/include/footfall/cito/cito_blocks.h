@@ -311,20 +311,31 @@ struct SemiImplicitEuler {
 
 /// @brief Signed distance phi_c(q) of contact c to the terrain (59.2.1 non-penetration).
 /// Local variables: q (nq). One row.
-struct ContactDistance {
+/// @brief Shared plumbing of the scalar functions of q alone (ContactDistance,
+/// ContactAbscissa): the generic model path for AD, and exact derivatives from
+/// jets over q through cito_blocks_detail. Derived provides `model` and `Eval`.
+template <class Derived>
+struct ConfigurationFunction {
+  template <ContactModelScalar T>
+  void operator()(const T* q, T* y) const {
+    self().Eval(*self().model, q, y);
+  }
+  bool Jacobian(const double* q, double* y, double* J) const {
+    return cito_blocks_detail::ConfigurationJacobian(self(), q, y, J);
+  }
+  bool Hessian(const double* q, const double* w, double* H) const {
+    return cito_blocks_detail::ConfigurationHessian(self(), q, w, H);
+  }
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+struct ContactDistance : ConfigurationFunction<ContactDistance> {
+  ContactDistance(const ContactModel* m, const Terrain* t, int c) : model(m), terrain(t), contact(c) {}
   const ContactModel* model;
   const Terrain* terrain;
   int contact;
-  template <ContactModelScalar T>
-  void operator()(const T* q, T* y) const {
-    Eval(*model, q, y);
-  }
-  bool Jacobian(const double* q, double* y, double* J) const {
-    return cito_blocks_detail::ConfigurationJacobian(*this, q, y, J);
-  }
-  bool Hessian(const double* q, const double* w, double* H) const {
-    return cito_blocks_detail::ConfigurationHessian(*this, q, w, H);
-  }
   template <class Model, class T>
   void Eval(const Model& m, const T* q, T* y) const {
     T p[2];
@@ -437,19 +448,10 @@ struct ImpulseRate {
 };
 
 /// @brief x coordinate of contact c (for foothold regions at the last knot). Local variables: q.
-struct ContactAbscissa {
+struct ContactAbscissa : ConfigurationFunction<ContactAbscissa> {
+  ContactAbscissa(const ContactModel* m, int c) : model(m), contact(c) {}
   const ContactModel* model;
   int contact;
-  template <ContactModelScalar T>
-  void operator()(const T* q, T* y) const {
-    Eval(*model, q, y);
-  }
-  bool Jacobian(const double* q, double* y, double* J) const {
-    return cito_blocks_detail::ConfigurationJacobian(*this, q, y, J);
-  }
-  bool Hessian(const double* q, const double* w, double* H) const {
-    return cito_blocks_detail::ConfigurationHessian(*this, q, w, H);
-  }
   template <class Model, class T>
   void Eval(const Model& m, const T* q, T* y) const {
     T p[2];
