@@ -66,6 +66,9 @@ TEST(WorkerRegistry, LeastLoadedFirstAndRequeueOfSilentWorkers) {
   const auto t0 = Clock::now();
   r.Heartbeat("w1", 1, t0);
   r.Heartbeat("w2", 2, t0);
+  EXPECT_FALSE(r.PickWorker());  // one heartbeat is not enough yet
+  r.Heartbeat("w1", 1, t0);
+  r.Heartbeat("w2", 2, t0);
   auto a = r.PickWorker();
   ASSERT_TRUE(a);
   EXPECT_EQ(*a, "w2");  // most free slots

@@ -164,7 +164,14 @@ int main(int argc, char** argv) {
     std::unique_lock<std::mutex> lock(m);
     int shown_finished = -1;
     uint32_t shown_revision = 0;
+    auto last_sent = std::chrono::steady_clock::now();
     while (!done && !error && !services::ShutdownRequested()) {
+      // The first sample after discovery can be lost (Fast DDS first-sample gap,
+      // docs/topics.md): resend until the gateway shows it has the request.
+      if (!best && finished == 0 && std::chrono::steady_clock::now() - last_sent > 2s) {
+        last_sent = std::chrono::steady_clock::now();
+        (void)request_writer->Write(req);
+      }
       if (cv.wait_for(lock, 200ms) == std::cv_status::timeout &&
           std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
         std::cerr << "footfall: error: no answer within " << timeout_s << " s (request " << request_id << ")\n";

@@ -8,6 +8,7 @@ void WorkerRegistry::Heartbeat(const std::string& worker, int capacity, Clock::t
   Worker& w = workers_[worker];
   w.capacity = std::max(1, capacity);
   w.last_seen = now;
+  ++w.heartbeats;
 }
 
 std::optional<std::string> WorkerRegistry::PickWorker() const {
@@ -15,7 +16,7 @@ std::optional<std::string> WorkerRegistry::PickWorker() const {
   std::tuple<int, size_t> best{0, 0};
   for (const auto& [id, w] : workers_) {
     const int free = w.capacity - static_cast<int>(w.jobs.size());
-    if (free <= 0) continue;
+    if (free <= 0 || w.heartbeats < 2) continue;
     const std::tuple<int, size_t> key{-free, w.jobs.size()};
     if (!pick || key < best) {
       pick = id;

@@ -62,19 +62,19 @@ EndpointQos Pair(Reliability reliability, Durability durability, int32_t writer_
 }  // namespace
 
 // The unregister/dispose notification of an instance is a sample of that instance too. With KEEP_LAST
-// 1 it evicts the instance's data sample: from a reader that had not taken it yet (measured: 0 of 10
-// delivered to a reader 30 ms late), and from the writer's history before a reader that missed the
-// first transmission acknowledged it (measured: the first request after matching never arrived).
-// Hence reader depth >= 2 wherever instances are unregistered, and writer depth 2 on the write-once
-// topics (WriteFinal: data + unregister).
+// 1 it evicts the instance's data sample from a reader that has not taken it yet (measured: 0 of 10
+// delivered to a reader 30 ms late): reader depth >= 2 wherever instances are unregistered. On the
+// writer side it would evict a sample not yet acknowledged, so TypedWriter::WriteFinal unregisters
+// only after the acknowledgments; writer depth stays 1 (with depth 2, Fast DDS 2.9.1 kept the
+// memory of unregistered instances: RSS 382 MB after 400 results of 300 kB, against 48 MB).
 
-EndpointQos PlanRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 2, 2); }
+EndpointQos PlanRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 2); }
 
 EndpointQos JobQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
 EndpointQos JobProgressQos() { return Pair(Reliability::kBestEffort, Durability::kVolatile, 1, 1); }
 
-EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 2, 4); }
+EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 4); }
 
 EndpointQos BestPlanQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 

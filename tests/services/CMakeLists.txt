@@ -15,13 +15,15 @@ target_compile_definitions(footfall_dds_test_util PRIVATE FASTDDS_TOOL="${FASTDD
 add_executable(footfall_dds_echo dds_echo.cc)
 target_link_libraries(footfall_dds_echo PRIVATE footfall_dds_test_util)
 
+# Target services_<file>: e.g. services_topics_test from topics_test.cc.
 function(footfall_services_test name)
-  add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE footfall_dds_test_util GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE FOOTFALL_DDS_ECHO="$<TARGET_FILE:footfall_dds_echo>")
-  add_dependencies(${name} footfall_dds_echo)
+  set(target services_${name})
+  add_executable(${target} ${name}.cc)
+  target_link_libraries(${target} PRIVATE footfall_dds_test_util GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE FOOTFALL_DDS_ECHO="$<TARGET_FILE:footfall_dds_echo>")
+  add_dependencies(${target} footfall_dds_echo)
   # Each test case runs as its own process (own participants, own signal state).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS dds)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS dds)
 endfunction()
 
 footfall_services_test(topics_test)

@@ -64,13 +64,40 @@ double Median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+/// Both directions matched on both sides. `requests.WaitForMatch` only says that the client's
+/// writer matched the echo's reader; the echo's reader may match the writer later and then miss
+/// the first samples (a known Fast DDS gap: eProsima/Fast-DDS#2641, #3009). With the echo in this
+/// process all four endpoints can be asked; across processes the test sends small pings until one
+/// comes back (an application-level handshake, as a pipeline process would).
+void WaitUntilEchoing(EchoClient& client, InProcessEcho* echo) {
+  ASSERT_TRUE(client.requests.WaitForMatch(5s)) << "the echo's reader never matched";
+  ASSERT_TRUE(client.replies.WaitForMatch(5s)) << "the echo's writer never matched";
+  if (echo != nullptr) {
+    ASSERT_TRUE(echo->requests.WaitForMatch(5s));
+    ASSERT_TRUE(echo->replies.WaitForMatch(5s));
+    return;
+  }
+  for (int ping = 0; ping < 20; ++ping) {
+    const std::string id = "ping/" + std::to_string(ping);
+    ASSERT_TRUE(client.requests.WriteFinal(test::MakeJobResult(id, "{}")));
+    const auto deadline = std::chrono::steady_clock::now() + 500ms;
+    while (std::chrono::steady_clock::now() < deadline)
+      if (auto reply = client.replies.Take(100ms); reply && reply->data.job_id().rfind("ping/", 0) == 0) {
+        while (client.replies.Take(100ms)) {  // drain later pongs
+        }
+        return;
+      }
+  }
+  FAIL() << "the echo process never answered a ping";
+}
+
 /// Sends `count` results of `bytes` bytes of plan JSON and checks each comes back byte-equal.
 void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t bytes, int count) {
-  ASSERT_TRUE(client.requests.WaitForMatch(5s)) << label << ": the echo's reader never matched";
-  ASSERT_TRUE(client.replies.WaitForMatch(5s)) << label << ": the echo's writer never matched";
   std::vector<double> round_trip_us;
   for (int i = 0; i < count; ++i) {
-    const std::string job_id = label + "/" + std::to_string(i);
+    // Ids are never reused (as in the pipeline): rewriting an instance right after unregistering it
+    // made Fast DDS 2.9.1 refuse the next unregister now and then (docs/topics.md).
+    const std::string job_id = label + "/" + std::to_string(bytes) + "/" + std::to_string(i);
     const msg::JobResult sent = test::MakeJobResult(job_id, test::PlanLikeJson(bytes, 1000u + i));
     ASSERT_GE(sent.plan_json().size(), bytes);
     const auto start = std::chrono::steady_clock::now();
@@ -85,8 +112,7 @@ void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t
     EXPECT_TRUE(reply->data.plan_json() == sent.plan_json()) << job_id << ": plan JSON differs";
     EXPECT_TRUE(reply->data == sent) << job_id << ": a field differs";
   }
-  // The first round trip right after matching can wait for a reliable repair (the peer's endpoint
-  // had not yet matched ours and dropped the sample; the next heartbeat, <= 200 ms, recovers it).
+  // The first round trip includes warming up (allocations, page faults of fresh buffers).
   const double first = round_trip_us.front();
   const std::vector<double> rest(round_trip_us.begin() + 1, round_trip_us.end());
   const double median = rest.empty() ? first : Median(rest);
@@ -105,6 +131,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
   Participant echo_side(Options(kDomainBase + 3, partition, Transport::kSharedMemoryOnly, "echo"));
   InProcessEcho echo(echo_side);
   EchoClient client(test_side);
+  WaitUntilEchoing(client, &echo);
   ExpectRoundTripsIntact(client, "shm_in_process", kLargeBytes, 21);
   ExpectRoundTripsIntact(client, "shm_in_process", 1024 * 1024, 3);
 }
@@ -115,6 +142,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactOverUdpInProcess) {
   Participant echo_side(Options(kDomainBase + 4, partition, Transport::kUdpOnly, "echo"));
   InProcessEcho echo(echo_side);
   EchoClient client(test_side);
+  WaitUntilEchoing(client, &echo);
   ExpectRoundTripsIntact(client, "udp_in_process", kLargeBytes, 21);
   ExpectRoundTripsIntact(client, "udp_in_process", 1024 * 1024, 3);
 }
@@ -126,6 +154,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
                           {"--echo", "--domain", std::to_string(domain), "--partition", partition});
   Participant test_side(Options(domain, partition, Transport::kSharedMemoryAndUdp, "test"));
   EchoClient client(test_side);
+  WaitUntilEchoing(client, nullptr);
   ExpectRoundTripsIntact(client, "two_processes", kLargeBytes, 21);
   ExpectRoundTripsIntact(client, "two_processes", 1024 * 1024, 3);
   echo.Signal(SIGTERM);

@@ -54,7 +54,10 @@ TEST(TopicsTest, PlanRequestArrivesWithEveryFieldIntact) {
   Participant gateway(Options(kDomainBase + 0, partition, "gateway"));
   auto reader = MakeReader<msg::PlanRequest>(gateway);
   auto writer = MakeWriter<msg::PlanRequest>(client);
+  // Both sides: the reader may match the writer after the writer matched it, and miss what was
+  // written in between (Fast DDS #2641).
   ASSERT_TRUE(writer->WaitForMatch(5s)) << "the gateway's reader never matched";
+  ASSERT_TRUE(reader->WaitForMatch(5s));
 
   const msg::PlanRequest sent = FullPlanRequest();
   ASSERT_TRUE(writer->Write(sent));
@@ -182,6 +185,8 @@ TEST(TopicsTest, KeyedTopicsTakeMoreThanTenInstances) {
   auto request_writer = MakeWriter<msg::PlanRequest>(a);
   ASSERT_TRUE(status_writer->WaitForMatch(5s));
   ASSERT_TRUE(request_writer->WaitForMatch(5s));
+  ASSERT_TRUE(status_reader->WaitForMatch(5s));
+  ASSERT_TRUE(request_reader->WaitForMatch(5s));
   for (int i = 0; i < kInstances; ++i) {
     msg::WorkerStatus status;
     status.worker_id("worker-" + std::to_string(i));
@@ -203,21 +208,25 @@ TEST(TopicsTest, KeyedTopicsTakeMoreThanTenInstances) {
   }
 }
 
-// Write-once instances are unregistered right after their write (WriteFinal) so the writer frees its
-// copy; the unregister notification must not evict the data from a reader that takes it late
-// (reader depth >= 2), and later instances must still flow (Fast DDS 2.9's DYNAMIC memory policies
-// lost them).
+// Write-once instances are unregistered once acknowledged (WriteFinal) so the writer frees its copy;
+// the unregister notification must not evict the data from a reader that takes it late (reader
+// depth >= 2), later instances must still flow (Fast DDS 2.9's DYNAMIC memory policies lost them),
+// and every instance must end up unregistered (readers see it disposed).
 TEST(TopicsTest, WriteFinalSamplesReachAReaderThatTakesThemLate) {
   constexpr int kSamples = 10;
   const std::string partition = test::UniquePartition("write-final");
   Participant a(Options(kDomainBase + 10, partition, "a"));
   Participant b(Options(kDomainBase + 10, partition, "b"));
-  auto request_reader = MakeReader<msg::PlanRequest>(b);
+  std::atomic<int> request_notifications{0};
+  auto request_reader = MakeReader<msg::PlanRequest>(
+      b, {.on_instance_state = [&](const eprosima::fastdds::dds::SampleInfo&) { ++request_notifications; }});
   auto result_reader = MakeReader<msg::JobResult>(b);
   auto request_writer = MakeWriter<msg::PlanRequest>(a);
   auto result_writer = MakeWriter<msg::JobResult>(a);
   ASSERT_TRUE(request_writer->WaitForMatch(5s));
   ASSERT_TRUE(result_writer->WaitForMatch(5s));
+  ASSERT_TRUE(request_reader->WaitForMatch(5s));
+  ASSERT_TRUE(result_reader->WaitForMatch(5s));
   for (int i = 0; i < kSamples; ++i) {
     msg::PlanRequest request = FullPlanRequest();
     request.request_id("request-" + std::to_string(i));
@@ -225,12 +234,20 @@ TEST(TopicsTest, WriteFinalSamplesReachAReaderThatTakesThemLate) {
     ASSERT_TRUE(result_writer->WriteFinal(test::MakeJobResult("job-" + std::to_string(i), test::PlanLikeJson(40'000, i))))
         << i;
   }
-  std::this_thread::sleep_for(300ms);  // data and unregister notifications have all arrived by now
+  // Take late: by now the samples are acknowledged and (mostly) unregistered.
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while ((request_writer->pending_final_instances() > 0 || result_writer->pending_final_instances() > 0) &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(request_writer->pending_final_instances(), 0u) << "instances not unregistered within 3 s";
+  EXPECT_EQ(result_writer->pending_final_instances(), 0u);
+  std::this_thread::sleep_for(200ms);  // let the unregister notifications arrive
   std::set<std::string> requests, results;
-  while (auto sample = request_reader->Take(1s)) requests.insert(sample->data.request_id());
-  while (auto sample = result_reader->Take(1s)) results.insert(sample->data.job_id());
+  while (auto sample = request_reader->Take(300ms)) requests.insert(sample->data.request_id());
+  while (auto sample = result_reader->Take(300ms)) results.insert(sample->data.job_id());
   EXPECT_EQ(requests.size(), static_cast<size_t>(kSamples));
   EXPECT_EQ(results.size(), static_cast<size_t>(kSamples));
+  EXPECT_EQ(request_notifications.load(), kSamples) << "every request instance should be seen disposed";
 }
 
 }  // namespace

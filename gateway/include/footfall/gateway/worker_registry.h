@@ -23,6 +23,8 @@ class WorkerRegistry {
   /// Records a heartbeat; a new id registers the worker.
   void Heartbeat(const std::string& worker, int capacity, Clock::time_point now);
   /// The live worker with the most free capacity (ties: fewest jobs, then id); none if all are full.
+  /// A worker is offered jobs from its second heartbeat on: discovery can report a match
+  /// before the worker's job reader is ready (Fast DDS first-sample gap, docs/topics.md).
   std::optional<std::string> PickWorker() const;
   void Assign(const std::string& job, const std::string& worker);
   /// The job finished (or was cancelled): frees its slot. Returns the worker it was on, if any.
@@ -39,6 +41,7 @@ class WorkerRegistry {
  private:
   struct Worker {
     int capacity = 1;
+    int heartbeats = 0;
     Clock::time_point last_seen;
     std::set<std::string> jobs;
   };

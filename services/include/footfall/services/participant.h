@@ -31,10 +31,9 @@ namespace footfall::services {
 ///
 /// The generated getKey() serializes the key into member buffers (m_keyBuffer, m_md5) of the one
 /// TypeSupport that every writer and reader of the type in a participant shares. Concurrent key
-/// computations (a write on an application thread while Fast DDS completes a fragmented sample on
-/// a receive thread) then corrupt each other's instance handle: observed as unregister_instance
-/// failing with PRECONDITION_NOT_MET right after a successful write, under load. This serializes
-/// them. It also turns the exception a key string longer than the generated buffer (255 bytes per
+/// computations (a write on an application thread while a Fast DDS receive thread computes the key
+/// of a received sample) then corrupt each other's instance handle (measured on the bare type: up
+/// to 2,465 wrong handles of 80,000 with 4 threads). This serializes them. It also turns the exception a key string longer than the generated buffer (255 bytes per
 /// string) throws into a logged failure.
 template <class PubSubType>
 class KeySafePubSubType final : public PubSubType {

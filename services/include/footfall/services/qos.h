@@ -9,8 +9,8 @@
 /// - instances: a Fast DDS 2.9 writer keeps a copy of every instance's last sample until the
 ///   instance is unregistered (measured: +590 kB RSS per 300 kB job result, two writers). Writers
 ///   must unregister instances they are done with (TypedWriter::WriteFinal for write-once
-///   instances). The unregister notification is a sample of the instance, so depths are >= 2
-///   wherever that happens (see qos.cc): otherwise it evicts the data not yet taken or acknowledged;
+///   instances: it unregisters once the sample is acknowledged). The unregister notification is a
+///   sample of the instance, so reader depths are >= 2 wherever that happens (see qos.cc);
 /// - history memory: PREALLOCATED_WITH_REALLOC (DYNAMIC_* lost samples after unregistering);
 /// - data sharing off (unbounded types cannot use it); synchronous publishing;
 /// - reliable writers: heartbeat every 200 ms (default 3 s) so a lost last fragment of a large
@@ -47,9 +47,10 @@ struct EndpointQos {
   eprosima::fastdds::dds::DataReaderQos reader;
 };
 
-/// footfall/plan_request: RELIABLE, VOLATILE, KEEP_LAST 2 per request_id (room for the request and
-/// its unregister notification). A client waits for the gateway's reader to match, then writes the
-/// request once (WriteFinal).
+/// footfall/plan_request: RELIABLE, VOLATILE, writer KEEP_LAST 1 / reader 2 per request_id (room for
+/// the request and its unregister notification). A client waits for the gateway's reader to match,
+/// writes the request, writes it again if the gateway does not answer, and unregisters it when the
+/// request is done.
 EndpointQos PlanRequestQos();
 /// footfall/job: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per job_id. Transient-local
 /// so a job written just before the worker's job reader matched the gateway's writer still
@@ -59,9 +60,9 @@ EndpointQos JobQos();
 /// footfall/job_progress: BEST_EFFORT, VOLATILE, KEEP_LAST 1 per job_id: only the newest iterate
 /// matters; a lost sample is superseded by the next. The worker unregisters it when the job ends.
 EndpointQos JobProgressQos();
-/// footfall/job_result: RELIABLE, VOLATILE; writer KEEP_LAST 2 per job_id (the result and its
-/// unregister: written once, WriteFinal), reader KEEP_LAST 4 per job_id (results of several attempts
-/// of one job, and their unregister notifications, may wait to be taken).
+/// footfall/job_result: RELIABLE, VOLATILE; writer KEEP_LAST 1 per job_id (written once, WriteFinal),
+/// reader KEEP_LAST 4 per job_id (results of several attempts of one job, and their unregister
+/// notifications, may wait to be taken).
 EndpointQos JobResultQos();
 /// footfall/best_plan: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per request_id: a
 /// client that subscribes late still receives the current best plan, and only the best one. The

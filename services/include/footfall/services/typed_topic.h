@@ -93,6 +93,13 @@ class TypedWriter {
                                "' (inconsistent QoS?)");
   }
   ~TypedWriter() {
+    {
+      std::lock_guard<std::mutex> lock(finals_mutex_);
+      stopping_ = true;
+      stop_deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    }
+    finals_changed_.notify_one();
+    if (unregisterer_.joinable()) unregisterer_.join();
     writer_->set_listener(nullptr);
     participant_.publisher()->delete_datawriter(writer_);
   }
@@ -107,23 +114,28 @@ class TypedWriter {
     spdlog::warn("topic '{}': write failed", topic_name_);
     return false;
   }
-  /// Writes a sample that is its instance's last one (a job's result, a request) and unregisters the
-  /// instance: delivery stays reliable, and the writer drops its copy of the sample (a Fast DDS 2.9
-  /// writer otherwise keeps every instance's last sample for its whole life). Readers then see the
-  /// instance disposed (autodispose_unregistered_instances, the DDS default).
-  /// With a KEEP_LAST 1 writer the unregister would evict the sample from the history before every
-  /// reader acknowledged it, so it first waits (up to `ack_timeout`) for the acknowledgments; the
-  /// write-once topics of the table have depth 2 and do not wait.
-  [[nodiscard]] bool WriteFinal(const T& sample, std::chrono::milliseconds ack_timeout = std::chrono::seconds(1)) {
+  /// Writes a sample that is its instance's last one (a job's result; never write that instance
+  /// again). The instance is unregistered afterwards, off the caller's thread (which keeps a copy
+  /// of the sample until then), once every matched reader has
+  /// acknowledged it (or `ack_timeout` passed): so the writer drops its copy of the sample (a Fast
+  /// DDS 2.9 writer otherwise keeps every instance's last sample for its whole life) without
+  /// evicting a sample a reader still needs repaired. Readers then see the instance disposed
+  /// (autodispose_unregistered_instances, the DDS default). Pending unregistrations are finished
+  /// (up to 1 s) when the writer is destroyed.
+  [[nodiscard]] bool WriteFinal(const T& sample, std::chrono::milliseconds ack_timeout = std::chrono::seconds(30)) {
     if (!Write(sample)) return false;
-    const auto& history = writer_->get_qos().history();
-    if (history.kind == eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS && history.depth < 2 &&
-        !WaitForAcknowledgments(ack_timeout))
-      spdlog::warn("topic '{}': final sample not acknowledged within {} ms; unregistering anyway", topic_name_,
-                   ack_timeout.count());
-    if (Unregister(sample)) return true;
-    spdlog::warn("topic '{}': unregistering after the final write failed", topic_name_);
-    return false;
+    {
+      std::lock_guard<std::mutex> lock(finals_mutex_);
+      finals_.push_back({sample, std::chrono::steady_clock::now() + ack_timeout});
+      if (!unregisterer_.joinable()) unregisterer_ = std::thread([this] { UnregisterWhenAcknowledged(); });
+    }
+    finals_changed_.notify_one();
+    return true;
+  }
+  /// Instances written with WriteFinal and not unregistered yet.
+  size_t pending_final_instances() const {
+    std::lock_guard<std::mutex> lock(finals_mutex_);
+    return finals_.size() + unregistering_;
   }
   /// Tells readers the instance of `key_holder` (only its key fields matter) no longer exists.
   bool Dispose(const T& key_holder) {
@@ -140,6 +152,10 @@ class TypedWriter {
     return false;
   }
   /// Waits until at least `min_readers` readers matched (for VOLATILE topics: write only after).
+  /// This is the writer's view: a remote reader may match this writer a moment later and then miss
+  /// what was written in between (Fast DDS 2.x, eProsima/Fast-DDS#2641, #3009). Where the first
+  /// sample matters, have the peer answer (ErrorReport, BestPlan, WorkerStatus.current_job_id) and
+  /// write again if it does not.
   bool WaitForMatch(std::chrono::milliseconds timeout, int32_t min_readers = 1) const {
     return matched_.WaitFor(min_readers, timeout);
   }
@@ -174,11 +190,59 @@ class TypedWriter {
     TypedWriter& owner_;
   };
 
+  /// The WriteFinal queue: takes the instances written so far, waits until the writer's samples are
+  /// all acknowledged, then unregisters them. (Writer-wide, not per instance: Fast DDS 2.9.1's
+  /// per-instance wait_for_acknowledgments crashes once a volatile writer has dropped the
+  /// instance's acknowledged samples.)
+  void UnregisterWhenAcknowledged() {
+    using Clock = std::chrono::steady_clock;
+    for (;;) {
+      std::deque<PendingFinal> batch;
+      {
+        std::unique_lock<std::mutex> lock(finals_mutex_);
+        finals_changed_.wait(lock, [&] { return stopping_ || !finals_.empty(); });
+        if (finals_.empty()) return;  // stopping, nothing left
+        batch.swap(finals_);
+        unregistering_ = batch.size();
+      }
+      for (;;) {  // in 50 ms slices, so that destruction is not held up by a silent reader
+        if (writer_->wait_for_acknowledgments(detail::ToDuration(std::chrono::milliseconds(50))) ==
+            ReturnCode_t::RETCODE_OK)
+          break;
+        bool give_up;
+        {
+          std::lock_guard<std::mutex> lock(finals_mutex_);
+          give_up = Clock::now() >= batch.front().give_up_at || (stopping_ && Clock::now() >= stop_deadline_);
+        }
+        if (give_up) {
+          spdlog::warn("topic '{}': {} final sample(s) not acknowledged in time; unregistering anyway", topic_name_,
+                       batch.size());
+          break;
+        }
+      }
+      for (const PendingFinal& pending : batch) Unregister(pending.sample);
+      std::lock_guard<std::mutex> lock(finals_mutex_);
+      unregistering_ = 0;
+    }
+  }
+
+  struct PendingFinal {
+    T sample;
+    std::chrono::steady_clock::time_point give_up_at;
+  };
+
   Participant& participant_;
   std::string topic_name_;
   detail::MatchCounter matched_;
   Listener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  mutable std::mutex finals_mutex_;
+  std::condition_variable finals_changed_;
+  std::deque<PendingFinal> finals_;
+  size_t unregistering_ = 0;  ///< instances of the batch being unregistered
+  bool stopping_ = false;
+  std::chrono::steady_clock::time_point stop_deadline_;
+  std::thread unregisterer_;
 };
 
 /// One taken sample and its SampleInfo (source timestamp, publication handle, instance state).
