@@ -14,12 +14,12 @@ Duration_t ToDuration(std::chrono::milliseconds ms) {
 enum class Reliability { kReliable, kBestEffort };
 enum class Durability { kVolatile, kTransientLocal };
 
-/// Writer QoS shared by every topic; `depth` is KEEP_LAST per instance.
-dds::DataWriterQos Writer(Reliability reliability, Durability durability, int32_t depth) {
-  dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
+/// The settings writers and readers share: reliability, durability, KEEP_LAST `depth` per
+/// instance, unlimited instances, preallocated-with-realloc history, no data sharing.
+template <class Qos>
+Qos Common(Qos qos, Reliability reliability, Durability durability, int32_t depth) {
   qos.reliability().kind =
       reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.reliability().max_blocking_time = Duration_t(1, 0);
   qos.durability().kind =
       durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -33,26 +33,20 @@ dds::DataWriterQos Writer(Reliability reliability, Durability durability, int32_
   // unregistered (measured). Payloads grow to the largest sample seen and are then reused.
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.data_sharing().off();
+  return qos;
+}
+
+/// Writer QoS shared by every topic; `depth` is KEEP_LAST per instance.
+dds::DataWriterQos Writer(Reliability reliability, Durability durability, int32_t depth) {
+  dds::DataWriterQos qos = Common(dds::DATAWRITER_QOS_DEFAULT, reliability, durability, depth);
+  qos.reliability().max_blocking_time = Duration_t(1, 0);
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   qos.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 200'000'000);
   return qos;
 }
 
 dds::DataReaderQos Reader(Reliability reliability, Durability durability, int32_t depth) {
-  dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
-  qos.reliability().kind =
-      reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.durability().kind =
-      durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = depth;
-  qos.resource_limits().max_instances = 0;
-  qos.resource_limits().max_samples = 0;
-  qos.resource_limits().max_samples_per_instance = depth;
-  qos.resource_limits().allocated_samples = 1;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  qos.data_sharing().off();
-  return qos;
+  return Common(dds::DATAREADER_QOS_DEFAULT, reliability, durability, depth);
 }
 
 EndpointQos Pair(Reliability reliability, Durability durability, int32_t writer_depth, int32_t reader_depth) {

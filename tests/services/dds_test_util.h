@@ -10,10 +10,22 @@
 #include <vector>
 
 #include "footfall/idl/footfall.h"
+#include "footfall/services/participant.h"
 
 namespace footfall::test {
 
 inline constexpr int kDomainBase = 40;
+
+/// Participant options of a test endpoint: its domain, its run-unique partition, a name.
+inline services::ParticipantOptions Options(int domain, const std::string& partition, const std::string& name,
+                                            services::Transport transport = services::Transport::kSharedMemoryAndUdp) {
+  services::ParticipantOptions options;
+  options.domain_id = domain;
+  options.partition = partition;
+  options.transport = transport;
+  options.name = name;
+  return options;
+}
 
 /// Topics of the echo peer (JobResult type, JobResult QoS): the test writes requests, the peer
 /// writes every received sample back unchanged as a reply.

@@ -19,13 +19,7 @@ class WireEnvironment : public ::testing::Environment {
 };
 const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
 
-ParticipantOptions Options(int domain, const std::string& partition, const std::string& name) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.partition = partition;
-  options.name = name;
-  return options;
-}
+using test::Options;
 
 msg::BestPlan MakeBestPlan(const std::string& request_id, uint32_t revision, double cost) {
   msg::BestPlan plan;

@@ -29,14 +29,7 @@ const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironmen
 
 constexpr size_t kLargeBytes = 300 * 1024;
 
-ParticipantOptions Options(int domain, const std::string& partition, Transport transport, const std::string& name) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.partition = partition;
-  options.transport = transport;
-  options.name = name;
-  return options;
-}
+using test::Options;
 
 /// The test's side of the echo: writes requests, reads replies.
 struct EchoClient {
@@ -127,8 +120,8 @@ void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t
 
 TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
   const std::string partition = test::UniquePartition("large-shm");
-  Participant test_side(Options(kDomainBase + 3, partition, Transport::kSharedMemoryOnly, "test"));
-  Participant echo_side(Options(kDomainBase + 3, partition, Transport::kSharedMemoryOnly, "echo"));
+  Participant test_side(Options(kDomainBase + 3, partition, "test", Transport::kSharedMemoryOnly));
+  Participant echo_side(Options(kDomainBase + 3, partition, "echo", Transport::kSharedMemoryOnly));
   InProcessEcho echo(echo_side);
   EchoClient client(test_side);
   WaitUntilEchoing(client, &echo);
@@ -138,8 +131,8 @@ TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
 
 TEST(LargeSampleTest, JobResultOver300kBIntactOverUdpInProcess) {
   const std::string partition = test::UniquePartition("large-udp");
-  Participant test_side(Options(kDomainBase + 4, partition, Transport::kUdpOnly, "test"));
-  Participant echo_side(Options(kDomainBase + 4, partition, Transport::kUdpOnly, "echo"));
+  Participant test_side(Options(kDomainBase + 4, partition, "test", Transport::kUdpOnly));
+  Participant echo_side(Options(kDomainBase + 4, partition, "echo", Transport::kUdpOnly));
   InProcessEcho echo(echo_side);
   EchoClient client(test_side);
   WaitUntilEchoing(client, &echo);
@@ -152,7 +145,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
   const std::string partition = test::UniquePartition("large-process");
   test::ChildProcess echo(FOOTFALL_DDS_ECHO,
                           {"--echo", "--domain", std::to_string(domain), "--partition", partition});
-  Participant test_side(Options(domain, partition, Transport::kSharedMemoryAndUdp, "test"));
+  Participant test_side(Options(domain, partition, "test", Transport::kSharedMemoryAndUdp));
   EchoClient client(test_side);
   WaitUntilEchoing(client, nullptr);
   ExpectRoundTripsIntact(client, "two_processes", kLargeBytes, 21);

@@ -22,13 +22,7 @@ class WireEnvironment : public ::testing::Environment {
 };
 const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
 
-ParticipantOptions Options(int domain, const std::string& partition, const std::string& name) {
-  ParticipantOptions options;
-  options.domain_id = domain;
-  options.partition = partition;
-  options.name = name;
-  return options;
-}
+using test::Options;
 
 msg::PlanRequest FullPlanRequest() {
   msg::PlanRequest request;
