@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "footfall/cito/models/bouncing_ball.h"
+
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -24,68 +26,11 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kGravity = 9.81;
-constexpr double kPi = 3.14159265358979323846;
 
-/// A ball of radius r with centre q = (x, z) and one contact at its lowest point.
-class Ball : public ContactModelBase<Ball> {
- public:
-  static constexpr double kMass = 1.0;
-  static constexpr double kRadius = 0.05;
-
-  std::string name() const override { return "ball"; }
-  int nq() const override { return 2; }
-  int nu() const override { return 0; }
-  int num_contacts() const override { return 1; }
-  std::vector<std::string> coordinate_names() const override { return {"x", "z"}; }
-  std::vector<std::string> input_names() const override { return {}; }
-  Eigen::MatrixXd InputMatrix() const override { return Eigen::MatrixXd::Zero(2, 0); }
-  Eigen::VectorXd q_lower() const override {
-    return Eigen::VectorXd::Constant(2, -std::numeric_limits<double>::infinity());
-  }
-  Eigen::VectorXd q_upper() const override {
-    return Eigen::VectorXd::Constant(2, std::numeric_limits<double>::infinity());
-  }
-  Eigen::VectorXd u_lower() const override { return Eigen::VectorXd(0); }
-  Eigen::VectorXd u_upper() const override { return Eigen::VectorXd(0); }
-  double total_mass() const override { return kMass; }
-  std::vector<Segment> Draw(const double* q) const override {
-    std::vector<Segment> s;
-    constexpr int kSides = 12;
-    for (int i = 0; i < kSides; ++i) {
-      const double a0 = 2.0 * kPi * i / kSides, a1 = 2.0 * kPi * (i + 1) / kSides;
-      s.push_back({Eigen::Vector2d(q[0] + kRadius * std::cos(a0), q[1] + kRadius * std::sin(a0)),
-                   Eigen::Vector2d(q[0] + kRadius * std::cos(a1), q[1] + kRadius * std::sin(a1)), 2.0});
-    }
-    s.push_back({Eigen::Vector2d(q[0], q[1]), Eigen::Vector2d(q[0], q[1] - kRadius), 1.0});
-    return s;
-  }
-
-  template <class T>
-  void MassMatrixT(const T* /*q*/, MatX<T>& M) const {
-    M.resize(2, 2);
-    M.setZero();
-    M(0, 0) = T(kMass);
-    M(1, 1) = T(kMass);
-  }
-  template <class T>
-  void BiasT(const T* /*q*/, const T* /*v*/, VecX<T>& h) const {
-    h.resize(2);
-    h[0] = T(0.0);
-    h[1] = T(kMass * kGravity);
-  }
-  template <class T>
-  void ContactPointT(const T* q, int /*c*/, T* p) const {
-    p[0] = q[0];
-    p[1] = q[1] - kRadius;
-  }
-  template <class T>
-  void ContactJacobianT(const T* /*q*/, int /*c*/, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
-    J.resize(2, 2);
-    J.setZero();
-    J(0, 0) = T(1.0);
-    J(1, 1) = T(1.0);
-  }
-};
+/// The core's ball (radius 0.05 m, 1 kg): centre q = (x, z), one contact at its lowest point.
+constexpr double kBallMass = 1.0;
+constexpr double kBallRadius = 0.05;
+BouncingBall MakeBall() { return BouncingBall({kBallMass, kBallRadius, kGravity}); }
 
 /// 20 knots: stance (k <= 3), a parabolic flight, stance again (k >= 16; no impulse at the last knot).
 Plan HopPlan() {
@@ -107,14 +52,14 @@ Plan HopPlan() {
     Knot kn;
     kn.t = k * p.dt;
     const bool flight = kn.t > ta + 1e-9 && kn.t < tb - 1e-9;
-    const double z = Ball::kRadius + (flight ? 0.5 * kGravity * (kn.t - ta) * (tb - kn.t) : 0.0);
+    const double z = kBallRadius + (flight ? 0.5 * kGravity * (kn.t - ta) * (tb - kn.t) : 0.0);
     kn.q = Eigen::Vector2d(0.04 * k, z);
     kn.v = Eigen::Vector2d(0.8, flight ? kGravity * (0.5 * (ta + tb) - kn.t) : 0.0);
     kn.u.resize(0);
-    kn.lambda_n = Eigen::VectorXd::Constant(1, flight || k == n - 1 ? 0.0 : Ball::kMass * kGravity * p.dt);
-    if (k == 2) kn.lambda_n[0] += Ball::kMass * kGravity * 0.5 * (tb - ta);  // take-off push
+    kn.lambda_n = Eigen::VectorXd::Constant(1, flight || k == n - 1 ? 0.0 : kBallMass * kGravity * p.dt);
+    if (k == 2) kn.lambda_n[0] += kBallMass * kGravity * 0.5 * (tb - ta);  // take-off push
     kn.lambda_t = Eigen::VectorXd::Zero(1);
-    kn.phi = Eigen::VectorXd::Constant(1, z - Ball::kRadius);
+    kn.phi = Eigen::VectorXd::Constant(1, z - kBallRadius);
     p.trajectory.push_back(kn);
   }
   return p;
@@ -206,7 +151,7 @@ void ExpectWellFormedSvg(const std::string& svg) {
 }
 
 TEST(MotionSvg, HopIsWellFormedAndComplete) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   const Terrain flat;
   const std::string svg = RenderMotionSvg(HopPlan(), ball, flat);
   Dump("hop", svg);
@@ -229,7 +174,7 @@ TEST(MotionSvg, HopIsWellFormedAndComplete) {
 }
 
 TEST(MotionSvg, OptionsAreHonoured) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   SvgOptions opt;
   opt.width = 640;
   opt.max_frames = 5;
@@ -251,7 +196,7 @@ TEST(MotionSvg, OptionsAreHonoured) {
 }
 
 TEST(MotionSvg, TerrainWithStep) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   const Terrain steps({{0.3, 0.5, 0.1}, {0.9, 2.0, -0.05}}, 0.01);
   const std::string svg = RenderMotionSvg(HopPlan(), ball, steps);
   Dump("hop_steps", svg);
@@ -260,7 +205,7 @@ TEST(MotionSvg, TerrainWithStep) {
 }
 
 TEST(MotionSvg, EmptyPlanSaysSo) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   Plan p;
   p.model = "ball & <co>";
   p.status = "error";
@@ -273,7 +218,7 @@ TEST(MotionSvg, EmptyPlanSaysSo) {
 }
 
 TEST(MotionSvg, AllZeroImpulsesHaveNoPhases) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   Plan p = HopPlan();
   for (auto& k : p.trajectory) k.lambda_n.setZero();
   const std::string svg = RenderMotionSvg(p, ball, Terrain{});
@@ -284,7 +229,7 @@ TEST(MotionSvg, AllZeroImpulsesHaveNoPhases) {
 }
 
 TEST(MotionSvg, NonFiniteEntriesAreSkipped) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   Plan p = HopPlan();
   p.cost = kNaN;
   p.dt = kNaN;
@@ -304,7 +249,7 @@ TEST(MotionSvg, NonFiniteEntriesAreSkipped) {
 }
 
 TEST(MotionSvg, DegenerateShapesDoNotCrash) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   // Sizes that do not match the model, and a single knot.
   Plan p = HopPlan();
   for (auto& k : p.trajectory) {
@@ -323,7 +268,7 @@ TEST(MotionSvg, DegenerateShapesDoNotCrash) {
   still.dt = 0.0;
   for (auto& k : still.trajectory) {
     k.t = 0.0;
-    k.q = Eigen::Vector2d(0.0, Ball::kRadius);
+    k.q = Eigen::Vector2d(0.0, kBallRadius);
   }
   const std::string still_svg = RenderMotionSvg(still, ball, Terrain({{-1, 1, 0.2}}, 0.0));
   Dump("still", still_svg);
@@ -336,7 +281,7 @@ TEST(MotionSvg, DegenerateShapesDoNotCrash) {
 }
 
 TEST(MotionSvg, WriteIsAtomicAndNamesTheFileOnError) {
-  const Ball ball;
+  const BouncingBall ball = MakeBall();
   const auto path = std::filesystem::temp_directory_path() /
                     ("footfall_svg_test_" + std::to_string(::getpid()) + ".svg");
   WriteMotionSvg(HopPlan(), ball, Terrain{}, path.string());
