@@ -29,6 +29,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_subdirectory(idl)
 add_subdirectory(services)
 add_subdirectory(planners)
+add_subdirectory(warmstart)
 add_subdirectory(gateway)
 
 if(FOOTFALL_BUILD_TESTS)
