@@ -88,4 +88,8 @@ EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::k
 
 EndpointQos RequestDoneQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
+EndpointQos WarmStartQueryQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 2); }
+
+EndpointQos WarmStartReplyQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 2); }
+
 }  // namespace footfall::services

@@ -32,6 +32,8 @@ inline constexpr const char* kBestPlan = "footfall/best_plan";
 inline constexpr const char* kWorkerStatus = "footfall/worker_status";
 inline constexpr const char* kErrorReport = "footfall/error";
 inline constexpr const char* kRequestDone = "footfall/request_done";
+inline constexpr const char* kWarmStartQuery = "footfall/warmstart_query";
+inline constexpr const char* kWarmStartReply = "footfall/warmstart_reply";
 }  // namespace topic_names
 
 /// A worker that stops asserting liveliness for this long is reported dead (on_liveliness_changed).
@@ -79,5 +81,11 @@ EndpointQos ErrorReportQos();
 /// footfall/request_done: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per request_id: a
 /// worker that (re)joins learns which requests are over.
 EndpointQos RequestDoneQos();
+
+/// footfall/warmstart_query and footfall/warmstart_reply: RELIABLE, VOLATILE, writer KEEP_LAST 1 /
+/// reader 2 per request_id, written once (WriteFinal). Volatile: a query is only worth answering
+/// within the gateway's short window, so a late joiner has nothing to catch up on.
+EndpointQos WarmStartQueryQos();
+EndpointQos WarmStartReplyQos();
 
 }  // namespace footfall::services
