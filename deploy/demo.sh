@@ -1,20 +1,24 @@
 #!/usr/bin/env bash
 # The README's main command: install what the build needs, build, then run the
-# pipeline on this host — footfall-gateway and two footfall-planner processes
-# over Fast DDS — and solve the demo request (the hopper jumping onto a 0.5 m
-# platform, exercise 59.X) with the `footfall plan` client.
+# pipeline on this host — footfall-warmstart, footfall-gateway and two
+# footfall-planner processes over Fast DDS — and solve the demo request (the
+# hopper jumping onto a 0.5 m platform, exercise 59.X) with the `footfall plan`
+# client. The warm-start library persists in build/demo/library.ffl: the first
+# run solves cold and stores the plan, later runs start from it.
 # Writes build/demo/plan.json and build/demo/motion.svg; logs in build/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)" --target footfall-gateway footfall-planner footfall
+cmake --build build -j"$(nproc)" --target footfall-gateway footfall-planner footfall footfall-warmstart
 out=build/demo
 mkdir -p "$out"
 domain=${FOOTFALL_DOMAIN:-42}
 pids=()
 cleanup() { kill "${pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true; }
 trap cleanup EXIT
+build/warmstart/service/footfall-warmstart --domain "$domain" --library "$out/library.ffl" >"$out/warmstart.log" 2>&1 &
+pids+=($!)
 build/gateway/footfall-gateway --domain "$domain" --state-dir "$out/gateway-state" >"$out/gateway.log" 2>&1 &
 pids+=($!)
 for i in 1 2; do

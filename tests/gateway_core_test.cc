@@ -36,6 +36,23 @@ TEST(Portfolio, WarmCandidatesComeFirstAndAreNotReseeded) {
   for (size_t i = 2; i < v.size(); ++i) EXPECT_EQ(v[i].warm_candidate, -1);
 }
 
+TEST(Portfolio, WarmCandidatesUseTheFirstStrategyAndAreCapped) {
+  PortfolioConfig c;  // relax, alm, fb on ipopt
+  c.max_warm_candidates = 2;
+  const auto v = ExpandPortfolio("r", c, 4);
+  ASSERT_EQ(v.size(), 5u);  // 2 warm (capped) + 3 cold strategies
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(v[i].warm_candidate, i);
+    EXPECT_EQ(v[i].strategy, "relax");
+  }
+  EXPECT_EQ(v[2].strategy, "relax");
+  EXPECT_EQ(v[3].strategy, "alm");
+  EXPECT_EQ(v[4].strategy, "fb");
+  c.cold_start = false;
+  EXPECT_EQ(ExpandPortfolio("r", c, 4).size(), 2u);
+  EXPECT_EQ(ExpandPortfolio("r", c, 0).size(), 3u);  // nothing warm: cold anyway
+}
+
 namespace {
 Candidate Make(const std::string& id, double cost, double time, bool valid, std::string status = "solved") {
   Candidate c;

@@ -15,3 +15,4 @@ target_include_directories(footfall_warmstart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(footfall_warmstart PUBLIC footfall_cito
                       PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+add_subdirectory(service)   # footfall-warmstart

@@ -1,27 +1,28 @@
 #include "footfall/gateway/portfolio.h"
 
+#include <algorithm>
+
 namespace footfall::gateway {
 
 std::vector<Variant> ExpandPortfolio(const std::string& request_id, const PortfolioConfig& config,
                                      int num_warm_candidates) {
-  std::vector<int> starts;
-  for (int w = 0; w < num_warm_candidates; ++w) starts.push_back(w);
-  if (config.cold_start || num_warm_candidates == 0) starts.push_back(-1);
   std::vector<Variant> out;
-  for (int start : starts)
+  auto add = [&](const std::string& strategy, const std::string& backend, int start, int seed) {
+    Variant v;
+    v.job_id = request_id + "/" + std::to_string(out.size());
+    v.strategy = strategy;
+    v.backend = backend;
+    v.warm_candidate = start;
+    v.seed = static_cast<unsigned>(seed);
+    out.push_back(std::move(v));
+  };
+  const int warm = std::min(num_warm_candidates, std::max(0, config.max_warm_candidates));
+  if (!config.strategies.empty() && !config.backends.empty())
+    for (int w = 0; w < warm; ++w) add(config.strategies.front(), config.backends.front(), w, 0);
+  if (config.cold_start || warm == 0)
     for (int seed = 0; seed < std::max(1, config.seeds); ++seed)
       for (const auto& strategy : config.strategies)
-        for (const auto& backend : config.backends) {
-          // A warm start is one guess; seeds only perturb cold starts.
-          if (start >= 0 && seed > 0) continue;
-          Variant v;
-          v.job_id = request_id + "/" + std::to_string(out.size());
-          v.strategy = strategy;
-          v.backend = backend;
-          v.warm_candidate = start;
-          v.seed = static_cast<unsigned>(seed);
-          out.push_back(std::move(v));
-        }
+        for (const auto& backend : config.backends) add(strategy, backend, -1, seed);
   return out;
 }
 

@@ -25,10 +25,13 @@ struct PortfolioConfig {
   std::vector<std::string> backends{"ipopt"};
   int seeds = 1;            ///< starts per (strategy, backend): seed 0, 1, ...
   bool cold_start = true;   ///< also solve cold when warm-start candidates exist
+  int max_warm_candidates = 4;  ///< warm-start candidates used (the service's k nearest + blend)
 };
 
-/// Variants in the order they should be assigned (warm candidates first: they
-/// are the likeliest to finish early, 59.8).
+/// Variants in the order they should be assigned. Warm candidates come first
+/// (they are the likeliest to finish early, 59.8), each with the first strategy
+/// and backend only: a warm start is one guess, and the cold variants already
+/// cover the other strategies, backends and seeds.
 std::vector<Variant> ExpandPortfolio(const std::string& request_id, const PortfolioConfig& config,
                                      int num_warm_candidates);
 

@@ -1,0 +1,47 @@
+// footfall-warmstart: the warm-start generator process. Wiring only: options -> participant ->
+// WarmStartService (warmstart_service.h).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "footfall/services/logging.h"
+#include "footfall/services/options.h"
+#include "footfall/services/signals.h"
+#include "warmstart_service.h"
+
+using namespace footfall;
+
+int main(int argc, char** argv) {
+  CLI::App app{"footfall-warmstart: answers warm-start queries from a nearest-neighbour trajectory library"};
+  services::CommonOptions common;
+  services::AddCommonOptions(app, common);
+  warmstart::WarmStartServiceConfig config;
+  config.service_id = "warmstart-" + std::to_string(getpid());
+  int budget_ms = static_cast<int>(config.generator.budget.count());
+  bool read_only = false;
+  app.add_option("--library", config.library_path, "library file (loaded at start, saved as it grows); "
+                 "missing or corrupt: an empty library");
+  app.add_option("-k,--neighbours", config.generator.k, "neighbours per query")->check(CLI::Range(1, 16));
+  app.add_flag("!--no-blend", config.generator.blend, "do not offer the blend of the neighbours");
+  app.add_option("--budget-ms", budget_ms, "time per query for retrieval and adaptation")->check(CLI::Range(1, 60000));
+  app.add_option("--max-entries", config.library.max_entries, "library size bound (LRU eviction)")
+      ->check(CLI::Range(size_t{1}, size_t{1000000}));
+  app.add_option("--merge-distance", config.library.merge_distance, "near-duplicate radius (scaled feature units)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_flag("--read-only", read_only, "never add plans to the library");
+  app.add_option("--id", config.service_id, "service id in replies");
+  CLI11_PARSE(app, argc, argv);
+  config.generator.budget = std::chrono::milliseconds(budget_ms);
+  config.grow = !read_only;
+  services::SetupLogging("footfall-warmstart", common.log_level);
+  services::InstallShutdownHandlers();
+  try {
+    services::Participant participant(common.ToParticipantOptions("footfall-warmstart " + config.service_id));
+    warmstart::WarmStartService service(participant, config);
+    service.Run();
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+  return 0;
+}
