@@ -3,6 +3,10 @@
 // (validation.h) and by physical facts of each task.
 #include <gtest/gtest.h>
 
+#include <set>
+#include <utility>
+
+#include "footfall/cito/cito_problem.h"
 #include "footfall/cito/cito_solver.h"
 
 using namespace footfall::cito;
@@ -103,6 +107,9 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
   for (size_t k = 0; k + 1 < contact.size(); ++k)
     if (!contact[k] && plan.trajectory[k + 1].phi[0] > 0.02) ++flight;
   EXPECT_GT(flight, 0) << "no flight phase discovered";
+  // Ipopt's own convergence on the final NLP: before the sparsity pattern held the terrain
+  // edge entries, relax on the platform stalled at inf_pr 1.1e-7 and ended "acceptable".
+  EXPECT_EQ(plan.status, "solved") << plan.message;
   const auto& last = plan.trajectory.back();
   double foot[2];
   def.model->ContactPoint(last.q.data(), 0, foot);
@@ -127,3 +134,55 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"hopper_platform.yaml", ComplementarityMethod::kAugmentedLagrangian,
                            FrictionModel::kCone}),
     [](const auto& info) { return Name(info.param); });
+
+// The Jacobian and Hessian patterns are found by probing the blocks at random points
+// (Problem::Finalize). Away from a terrain edge tanh saturates to exactly +-1, so the
+// derivatives with respect to the contact's x are exactly 0 there; the pattern must still
+// hold them, or Ipopt silently works with a wrong Jacobian near the edge (59.2.3).
+TEST(SparsityPattern, HoldsTerrainEdgeDerivatives) {
+  const ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml");
+  const CitoTranscription t(def.model, def.spec);
+  Problem p = t.mpcc().nlp();
+  p.Finalize();
+  std::set<std::pair<int, int>> jac, hess;
+  for (size_t k = 0; k < p.jacobian_rows().size(); ++k) jac.insert({p.jacobian_rows()[k], p.jacobian_cols()[k]});
+  for (size_t k = 0; k < p.hessian_rows().size(); ++k) hess.insert({p.hessian_rows()[k], p.hessian_cols()[k]});
+  // Every foot right at the platform edge (x_min 0.6, edge width 0.01).
+  Eigen::VectorXd x = t.InitialGuess();
+  for (int k = 0; k <= def.spec.steps; ++k) {
+    double foot[2];
+    def.model->ContactPoint(x.data() + t.q_index(k), 0, foot);
+    x[t.q_index(k)] += 0.6 + 0.002 * (k % 5) - foot[0];
+    x[t.v_index(k)] = 0.7;
+  }
+  // Structured AD leaves ~1e-15 cancellation residue where the model has no dependence.
+  constexpr double kRoundoff = 1e-12;
+  int edge_entries = 0, missing = 0;
+  std::string first_missing;
+  auto miss = [&](const std::string& what, int r, int c) {
+    if (missing++ < 5) first_missing += " " + what + "(" + p.ConstraintName(r) + ", " + p.VariableName(c) + ")";
+  };
+  for (const auto& block : p.constraints()) {
+    const auto& f = *block.function;
+    const int m = f.rows(), n = f.cols();
+    std::vector<double> local(n), y(m), J(static_cast<size_t>(m) * n), H(static_cast<size_t>(n) * n), w(m, 1.0);
+    for (int i = 0; i < n; ++i) local[i] = x[f.vars()[i]];
+    f.Jacobian(local.data(), y.data(), J.data());
+    f.Hessian(local.data(), w.data(), H.data());
+    for (int c = 0; c < n; ++c) {
+      const bool is_x = (f.vars()[c] - t.q_index(0)) % def.model->nq() == 0 && f.vars()[c] < t.v_index(0);
+      for (int r = 0; r < m; ++r)
+        if (std::abs(J[r + c * m]) > kRoundoff) {
+          if (is_x) ++edge_entries;
+          if (!jac.count({block.row_offset + r, f.vars()[c]})) miss("J", block.row_offset + r, f.vars()[c]);
+        }
+      for (int i = 0; i < n; ++i)
+        if (std::abs(H[i + c * n]) > kRoundoff) {
+          const int gi = std::max(f.vars()[i], f.vars()[c]), gj = std::min(f.vars()[i], f.vars()[c]);
+          if (!hess.count({gi, gj})) miss("H", block.row_offset, gi);
+        }
+    }
+  }
+  EXPECT_GT(edge_entries, 0) << "the test point does not exercise the edge";
+  EXPECT_EQ(missing, 0) << first_missing;
+}

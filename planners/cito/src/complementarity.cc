@@ -90,13 +90,20 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     set_parameter(problem, schedule[k]);
     SolverOptions opt = nlp_options;
     const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
-    if (!last) opt.tolerance = std::max(opt.tolerance, options_.intermediate_tolerance);
-    if (k == 0 && !warm) opt.bound_push = ColdBoundPush();
+    if (!last) opt.tolerance = std::max(opt.tolerance, IntermediateTolerance());
+    if (k == 0 && !warm) {
+      opt.bound_push = ColdBoundPush();
+      const std::string mu = options_.cold_mu_strategy.empty() ? ColdMuStrategy() : options_.cold_mu_strategy;
+      if (!mu.empty()) opt.mu_strategy = mu;
+    }
     if (k > 0 || warm) {
       opt.warm_start_duals = options_.warm_start_duals && current.has_duals();
       opt.mu_init = options_.warm_mu_init;
       // Ipopt's default bound_push (0.01) would move a guess that sits on its bounds.
       opt.bound_push = options_.warm_bound_push;
+      // Only the homotopy's own later stages: the first stage of a --warm-start solve keeps
+      // the NLP's strategy, so warm_mu_init still decides how it starts.
+      if (k > 0 && !WarmMuStrategy().empty()) opt.mu_strategy = WarmMuStrategy();
     }
     ProgressCallback cb;
     if (progress) {

@@ -177,6 +177,7 @@ class IpoptSolver final : public NlpSolver {
     o.SetIntegerValue("mumps_mem_percent", 5);
     o.SetStringValue("hessian_approximation", opt.exact_hessian ? "exact" : "limited-memory");
     if (opt.mu_init > 0) o.SetNumericValue("mu_init", opt.mu_init);
+    if (!opt.mu_strategy.empty()) o.SetStringValue("mu_strategy", opt.mu_strategy);
     if (opt.bound_push > 0) {
       o.SetNumericValue("bound_push", opt.bound_push);
       o.SetNumericValue("bound_frac", opt.bound_push);

@@ -38,6 +38,16 @@ void SlackDifference::Hessian(const double* x, const double* w, double* H) const
     for (int i = 0; i < N; ++i) H[i + j * N] = (i < n && j < n) ? buffer_[i + j * n] : 0.0;
 }
 
+void SlackDifference::PatternDerivatives(const double* x, const double* w, double* y, double* J,
+                                         double* H) const {
+  const int n = f_->cols(), N = n + 1;
+  f_->PatternDerivatives(x, w, y, J, buffer_.data());
+  y[0] -= x[n];
+  J[n] = -1.0;
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i) H[i + j * N] = (i < n && j < n) ? buffer_[i + j * n] : 0.0;
+}
+
 void Mpcc::AddComplementarity(const std::string& name, int a, int b) {
   const int n = nlp_.num_variables();
   if (a < 0 || a >= n || b < 0 || b >= n || a == b)

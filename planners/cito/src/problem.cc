@@ -113,6 +113,11 @@ void Problem::BuildPattern(const LocalFunction& f, bool is_cost, int row_offset,
     f.Hessian(x.data(), w.data(), H.data());
     for (size_t k = 0; k < H.size(); ++k)
       if (H[k] != 0.0) hess_nz[k] = 1;
+    f.PatternDerivatives(x.data(), w.data(), y.data(), J.data(), H.data());
+    for (size_t k = 0; k < J.size(); ++k)
+      if (J[k] != 0.0) jac_nz[k] = 1;
+    for (size_t k = 0; k < H.size(); ++k)
+      if (H[k] != 0.0) hess_nz[k] = 1;
   }
   if (!is_cost) {
     for (int c = 0; c < n; ++c)

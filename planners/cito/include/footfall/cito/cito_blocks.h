@@ -151,6 +151,12 @@ struct TimeSteppingDynamics {
   const Terrain* terrain;
   Eigen::MatrixXd B;
   double dt;
+  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
+  TimeSteppingDynamics PatternProbe() const {
+    TimeSteppingDynamics f = *this;
+    f.terrain = terrain->PatternProbe();
+    return f;
+  }
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
@@ -342,6 +348,12 @@ struct ContactDistance : ConfigurationFunction<ContactDistance> {
     cito_blocks_detail::ContactPoint(m, q, contact, p);
     y[0] = terrain->SignedDistance(p[0], p[1]);
   }
+  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
+  ContactDistance PatternProbe() const {
+    ContactDistance f = *this;
+    f.terrain = terrain->PatternProbe();
+    return f;
+  }
 };
 
 /// @brief Tangential velocity of contact c plus a friction multiplier:
@@ -356,6 +368,12 @@ struct SlidingVelocity {
   const Terrain* terrain;
   int contact;
   double sign;
+  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
+  SlidingVelocity PatternProbe() const {
+    SlidingVelocity f = *this;
+    f.terrain = terrain->PatternProbe();
+    return f;
+  }
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {

@@ -3,7 +3,7 @@
 /// @brief The three numerical treatments of complementarity (59.3), each a
 /// homotopy of ordinary NLPs solved by an NlpSolver, each stage warm-started
 /// from the last:
-///  - ComplementarityRelaxation:  a b <= eps, eps: 1e-1 -> 1e-6 (59.3.1, Scholtes; Posa 2014)
+///  - ComplementarityRelaxation:  a b <= eps, eps: 1e-1 -> 1e-7 (59.3.1, Scholtes; Posa 2014)
 ///  - FischerBurmeisterSmoothing: sqrt(a^2 + b^2 + sigma^2) - a - b = 0, sigma -> 1e-3 (59.3.2)
 ///  - AugmentedLagrangianComplementarity: cost mu c + rho/2 c^2, c = a b,
 ///    mu <- mu + rho c, rho <- 10 rho when c falls by less than 4x (59.3.3)
@@ -28,7 +28,11 @@ ComplementarityMethod ParseComplementarityMethod(const std::string& s);
 struct ContinuationOptions {
   double relax_initial = 1e-1;   ///< first eps of a b <= eps
   double relax_final = 1e-7;     ///< last eps (below the 1e-6 tolerance: the row holds only to constr_viol_tol)
-  double relax_factor = 0.1;     ///< eps_{k+1} = factor eps_k
+  /// eps_{k+1} = factor eps_k. 0.01 (4 stages 1e-1 .. 1e-7) instead of 0.1 (7 stages):
+  /// each warm stage restarts Ipopt, and the stages after the first need few iterations
+  /// (measured with multistart seeds 0-3: relax iterations 2506 -> 2053 over the three
+  /// examples together with the mu strategies and intermediate tolerance below).
+  double relax_factor = 0.01;
   double fb_initial = 1e-1;      ///< first sigma; at a solution a b = sigma^2 / 2
   double fb_final = 1e-3;
   double fb_factor = 0.1;
@@ -42,7 +46,21 @@ struct ContinuationOptions {
   double warm_bound_push = 1e-6;  ///< bound_push/bound_frac for warm-started stages
   bool warm_start_duals = true;  ///< pass the previous stage's multipliers on
   /// NLP tolerance of the intermediate stages: only the last stage needs a tight answer.
-  double intermediate_tolerance = 1e-4;
+  double intermediate_tolerance = 1e-3;
+  /// NLP tolerance of every ALM stage (all are intermediate): the first-order update
+  /// mu <- mu + rho c assumes each inner solve is stationary, so ALM keeps the tighter
+  /// 1e-4 (at 1e-3 the alm + NLopt run of exercise 59.3b missed x = 3 by 0.027).
+  double alm_inner_tolerance = 1e-4;
+  /// Ipopt mu_strategy of a cold first stage; empty: the strategy's own choice
+  /// (relax: "adaptive", hop 321 -> 119 iterations; fb/alm: the NLP options', since
+  /// adaptive sent FB on the ball into a failed restoration).
+  std::string cold_mu_strategy;
+  /// Ipopt mu_strategy of the stages after the first, each warm-started from the previous
+  /// one (empty: the NLP options'; with "adaptive" Ipopt ignores warm_mu_init; ALM keeps
+  /// monotone, see AugmentedLagrangianComplementarity). The adaptive barrier update
+  /// (quality-function oracle) lets a stage that starts near its solution finish in 3-5
+  /// iterations instead of walking mu down monotonically (measured on relax and fb).
+  std::string warm_mu_strategy = "adaptive";
 };
 
 /// One NLP solve of the homotopy.
@@ -96,6 +114,12 @@ class ComplementarityStrategy {
   virtual double ToleratedViolation(double) const { return kInf; }
   /// Ipopt bound_push for a cold first stage (< 0: the backend's default).
   virtual double ColdBoundPush() const { return -1.0; }
+  /// Ipopt mu_strategy for a cold first stage (empty: the NLP options').
+  virtual std::string ColdMuStrategy() const { return {}; }
+  /// NLP tolerance of the stages before the last.
+  virtual double IntermediateTolerance() const { return options_.intermediate_tolerance; }
+  /// Ipopt mu_strategy of the stages after the first (empty: the NLP options').
+  virtual std::string WarmMuStrategy() const { return options_.warm_mu_strategy; }
   /// Adds the complementarity treatment to a copy of the NLP; returns a setter for the parameter.
   virtual std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const = 0;
   /// Called after each stage (ALM updates multipliers and penalty); returns false to stop.
@@ -113,6 +137,9 @@ class ComplementarityRelaxation final : public ComplementarityStrategy {
  protected:
   std::vector<double> Schedule() const override;
   double ToleratedViolation(double eps) const override { return eps; }
+  /// From the interpolated guess, the first relaxed NLP took 273 monotone iterations on
+  /// the hop and 76 with the adaptive barrier (ball 72 -> 103; sum over seeds still lower).
+  std::string ColdMuStrategy() const override { return "adaptive"; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
 };
 
@@ -140,6 +167,11 @@ class AugmentedLagrangianComplementarity final : public ComplementarityStrategy 
 
  protected:
   std::vector<double> Schedule() const override;
+  double IntermediateTolerance() const override { return options_.alm_inner_tolerance; }
+  /// Monotone: ALM stops on max |a b| of the slack variables, and with the adaptive
+  /// barrier the lifting rows of the ball (pyramid) were left loose enough that the
+  /// trajectory's own complementarity came out 1.5e-6 (measured).
+  std::string WarmMuStrategy() const override { return {}; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
   bool AfterStage(const Mpcc& mpcc, const Eigen::VectorXd& x, std::vector<double>& schedule) const override;
 

@@ -49,6 +49,16 @@ class LocalFunction {
   virtual void Jacobian(const double* x, double* y, double* J) const = 0;
   /// H = sum_i w_i d^2 y_i / dx^2 (cols x cols, column-major, symmetric).
   virtual void Hessian(const double* x, const double* w, double* H) const = 0;
+  /// Derivatives used only to find the sparsity pattern (Problem::Finalize probes them
+  /// together with Jacobian/Hessian). A block whose derivatives vanish exactly on whole
+  /// regions overrides this so that random probes still see every entry that can be
+  /// nonzero somewhere: e.g. away from a terrain edge tanh saturates to exactly +-1 in
+  /// double, so d phi / d x is exactly 0 at almost every probe point (59.2.3 pitfall: a
+  /// missing pattern entry silently drops that derivative from Ipopt's Newton system).
+  virtual void PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const {
+    Jacobian(x, y, J);
+    Hessian(x, w, H);
+  }
 
  private:
   std::string name_;
@@ -75,6 +85,12 @@ concept HasJacobianHook = requires(const F& f, const double* x, double* y) {
 template <class F>
 concept HasHessianHook = requires(const F& f, const double* x, double* H) {
   { f.Hessian(x, x, H) } -> std::same_as<bool>;
+};
+/// `F PatternProbe() const`: a copy of the functor whose derivatives have the same
+///  structure but no exact zeros on whole regions (LocalFunction::PatternDerivatives).
+template <class F>
+concept PatternProbeFunctor = requires(const F& f) {
+  { f.PatternProbe() } -> std::same_as<F>;
 };
 template <class F>
 concept JetFunctor = requires(const F& f, const Jet<1, 1>* x, Jet<1, 1>* y) { f(x, y); };
@@ -122,6 +138,16 @@ class AutoDiffFunction final : public LocalFunction {
       WithJetSize(cols(), [&](auto N) { JetJacobian<decltype(N)::value>(f_, cols(), rows(), x, y, J); });
     } else {
       EigenJacobian(x, y, J);
+    }
+  }
+
+  void PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const override {
+    if constexpr (PatternProbeFunctor<F>) {
+      const AutoDiffFunction probe(name(), rows(), vars(), f_.PatternProbe());
+      probe.Jacobian(x, y, J);
+      probe.Hessian(x, w, H);
+    } else {
+      LocalFunction::PatternDerivatives(x, w, y, J, H);
     }
   }
 

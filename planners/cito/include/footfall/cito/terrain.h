@@ -32,6 +32,16 @@ class Terrain {
   const std::vector<TerrainBox>& boxes() const { return boxes_; }
   double edge_width() const { return width_; }
 
+  /// A terrain for sparsity probing only: flat ground stays itself (phi then does not
+  /// depend on the contact's x at all); any terrain with boxes maps to one wide box whose
+  /// height, slope and curvature are nonzero at every point a probe can reach, so the
+  /// probed pattern holds every entry the real edges can make nonzero (far from an edge
+  /// the real tanh saturates to exactly +-1 and its derivatives are exactly 0).
+  const Terrain* PatternProbe() const {
+    static const Terrain kEverywhereSloped({TerrainBox{-0.37, 0.71, 0.3}}, 2.9);
+    return boxes_.empty() ? this : &kEverywhereSloped;
+  }
+
   /// Height h(x) and slope h'(x).
   template <class T>
   void HeightAndSlope(const T& x, T& h, T& dh) const {
