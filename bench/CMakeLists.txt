@@ -13,3 +13,8 @@ add_dependencies(footfall_pipeline_bench footfall-gateway footfall-planner)
 # Jacobian and Hessian cost of the hopper's blocks (fast jet paths vs dense Eigen AD).
 add_executable(footfall_hessian_bench hessian_blocks.cc)
 target_link_libraries(footfall_hessian_bench PRIVATE footfall_cito benchmark::benchmark)
+
+# Warm vs cold starts on a held-apart problem family (issue 4; results in BENCHMARKS.md).
+add_executable(footfall_warmstart_bench warmstart_bench.cc)
+target_link_libraries(footfall_warmstart_bench PRIVATE footfall_warmstart footfall_cito CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -2,13 +2,19 @@
 //  1. overhead: request -> final best plan, minus the worker's solve time, for a
 //     tiny problem, sequential requests: median and p99;
 //  2. throughput: the ball example solved N times with 1 planner and with 2.
-// Run from the repository root after building:  build/bench/footfall_pipeline_bench [requests]
+// Run from the repository root after building:
+//   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown]
+// --breakdown runs the processes with --log-level trace and prints the median time of each
+// stage of the overhead requests from their trace points (services::TracePoint, wall clock).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
+
+#include "footfall/services/conversions.h"
 
 #include "footfall/cito/plan.h"
 #include "footfall/services/topics.h"
@@ -27,20 +33,37 @@ struct Pipeline {
   std::unique_ptr<Process> gateway;
   std::vector<std::unique_ptr<Process>> planners;
 
-  Pipeline(int domain_id, int n_planners) : domain(domain_id) {
+  Pipeline(int domain_id, int n_planners, const std::string& gateway_log = "warn",
+           const std::string& planner_log = "warn")
+      : domain(domain_id) {
     dir = fs::temp_directory_path() / ("footfall_bench_" + std::to_string(domain));
     fs::create_directories(dir);
     gateway = std::make_unique<Process>(
-        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", "warn"},
+        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", gateway_log},
         dir / "gateway.log");
     for (int i = 0; i < n_planners; ++i)
       planners.push_back(std::make_unique<Process>(
           std::vector<std::string>{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id",
-                                   "p" + std::to_string(i), "--heartbeat", "0.2", "--log-level", "warn"},
+                                   "p" + std::to_string(i), "--heartbeat", "0.2", "--log-level", planner_log},
           dir / ("planner" + std::to_string(i) + ".log")));
     std::this_thread::sleep_for(1500ms);  // discovery and first heartbeats
   }
 };
+
+/// Trace points by (event, id): unix ns. The client's own are "cl_write" and "cl_rx".
+using Stamps = std::map<std::pair<std::string, std::string>, long long>;
+
+void ParseTrace(const fs::path& log, Stamps& stamps) {
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    const size_t p = line.find(" trace ");
+    if (p == std::string::npos) continue;
+    std::istringstream f(line.substr(p + 7));
+    std::string event, id;
+    long long ns;
+    if (f >> event >> id >> ns) stamps.emplace(std::make_pair(event, id), ns);
+  }
+}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
@@ -50,7 +73,8 @@ std::string ReadFile(const std::string& path) {
 /// Sends `n` requests (sequentially if `sequential`, else all at once); returns per-request
 /// (latency to the final best plan, worker solve time) and the wall time of the whole batch.
 std::pair<std::vector<std::pair<double, double>>, double> Run(int domain, const std::string& yaml, int n,
-                                                              bool sequential, const std::string& tag) {
+                                                              bool sequential, const std::string& tag,
+                                                              Stamps* stamps = nullptr) {
   services::ParticipantOptions po;
   po.domain_id = domain;
   services::Participant participant(po);
@@ -62,14 +86,17 @@ std::pair<std::vector<std::pair<double, double>>, double> Run(int domain, const 
       participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
         if (!b.final_plan()) return;
         const auto now = std::chrono::steady_clock::now();
+        const long long now_ns = static_cast<long long>(services::UnixNanoseconds());
         const double st = cito::PlanFromJson(b.plan_json()).solve_time_s;
         std::lock_guard<std::mutex> lock(m);
         if (!got.count(b.request_id())) {
           got[b.request_id()] = now;
           solve_time[b.request_id()] = st;
+          if (stamps) (*stamps)[{"cl_rx", b.request_id()}] = now_ns;
         }
         cv.notify_all();
-      }});
+      },
+                     .on_listener_thread = true});
   auto writer = services::MakeWriter<msg::PlanRequest>(participant);
   writer->WaitForMatch(10s);
   best_reader->WaitForMatch(10s);
@@ -84,6 +111,7 @@ std::pair<std::vector<std::pair<double, double>>, double> Run(int domain, const 
     {
       std::lock_guard<std::mutex> lock(m);
       sent[r.request_id()] = std::chrono::steady_clock::now();
+      if (stamps) (*stamps)[{"cl_write", r.request_id()}] = static_cast<long long>(services::UnixNanoseconds());
     }
     (void)writer->Write(r);
     if (sequential) {
@@ -98,8 +126,10 @@ std::pair<std::vector<std::pair<double, double>>, double> Run(int domain, const 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<std::pair<double, double>> out;
   std::lock_guard<std::mutex> lock(m);
-  for (const auto& [id, t] : got)
+  for (const auto& [id, t] : got) {
     out.emplace_back(std::chrono::duration<double>(t - sent[id]).count(), solve_time[id]);
+    if (stamps) (*stamps)[{"solve", id}] = static_cast<long long>(solve_time[id] * 1e9);
+  }
   return {out, wall};
 }
 
@@ -114,28 +144,82 @@ double Percentile(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   const int n_overhead = argc > 1 ? std::atoi(argv[1]) : 100;
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
+  const bool breakdown = argc > 3 && std::string(argv[3]) == "--breakdown";
   // A tiny problem: the thrown ball with 4 steps (whatever its status, the plan is final).
   const std::string tiny =
       "model: bouncing_ball\nhorizon: {steps: 4, dt: 0.1}\nfriction: {mu: 0.5}\n"
       "initial: {q: [0.0, 0.3], v: [0, 0]}\ncosts: {}\n";
   {
-    Pipeline p(180, 1);
-    auto [samples, wall] = Run(p.domain, tiny, n_overhead, true, "overhead-");
-    std::vector<double> overhead;
+    Stamps stamps;
+    // The planner always logs its trace points (wk_job_start / wk_solve_end bracket RunJob, the
+    // core's whole work on the job); the gateway only with --breakdown.
+    Pipeline p(180, 1, breakdown ? "trace" : "warn", "trace");
+    auto [samples, wall] = Run(p.domain, tiny, n_overhead, true, "overhead-", &stamps);
+    p.gateway.reset();  // flush and close the logs
+    p.planners.clear();
+    ParseTrace(p.dir / "gateway.log", stamps);
+    ParseTrace(p.dir / "planner0.log", stamps);
+    std::vector<double> overhead, pipeline;
     for (auto [lat, st] : samples) overhead.push_back((lat - st) * 1e3);
-    std::printf("overhead (request -> final best plan, minus solve time), %zu sequential requests: "
-                "median %.2f ms, p99 %.2f ms\n",
+    for (int i = 0; i < n_overhead; ++i) {
+      const std::string request = "overhead-" + std::to_string(i), job = request + "/0";
+      auto w = stamps.find({"cl_write", request}), r = stamps.find({"cl_rx", request});
+      auto a = stamps.find({"wk_job_start", job}), b = stamps.find({"wk_solve_end", job});
+      if (w == stamps.end() || r == stamps.end() || a == stamps.end() || b == stamps.end()) continue;
+      pipeline.push_back(((r->second - w->second) - (b->second - a->second)) * 1e-6);
+    }
+    std::printf("overhead (request -> final best plan, minus the plan's solve_time_s, i.e. the NLP solver's "
+                "time), %zu sequential requests: median %.2f ms, p99 %.2f ms\n",
                 overhead.size(), Percentile(overhead, 0.5), Percentile(overhead, 0.99));
+    std::printf("pipeline overhead (request -> final best plan, minus the worker's whole RunJob: the core's "
+                "parse, transcription, stages, check), %zu requests: median %.2f ms, p99 %.2f ms\n",
+                pipeline.size(), Percentile(pipeline, 0.5), Percentile(pipeline, 0.99));
+    if (breakdown) {
+      // (from, to, on the job's id?) in pipeline order; "solve" is the worker's own solve_time_s.
+      const std::vector<std::tuple<const char*, const char*, const char*>> stages = {
+          {"client write -> gateway reader callback", "cl_write", "gw_request_rx"},
+          {"gateway callback -> event loop", "gw_request_rx", "gw_request_handled"},
+          {"request handling (parse, portfolio, dispatch) -> job written", "gw_request_handled", "gw_job_written"},
+          {"job written -> worker reader callback", "gw_job_written", "wk_job_rx"},
+          {"worker callback -> job loop picks it up", "wk_job_rx", "wk_job_start"},
+          {"RunJob minus solve_time_s (parse, transcription, check)", "wk_job_start", "wk_solve_end"},
+          {"solve end -> result written (JSON, write)", "wk_solve_end", "wk_result_written"},
+          {"result written -> gateway reader callback", "wk_result_written", "gw_result_rx"},
+          {"gateway callback -> event loop", "gw_result_rx", "gw_result_handled"},
+          {"re-verification (JSON parse + CheckPlan)", "gw_result_handled", "gw_verified"},
+          {"verified -> final best plan written", "gw_verified", "gw_best_written"},
+          {"best plan written -> client reader callback", "gw_best_written", "cl_rx"},
+      };
+      std::printf("breakdown (median / p99 over the requests, ms):\n");
+      for (const auto& [label, from, to] : stages) {
+        std::vector<double> d;
+        for (int i = 0; i < n_overhead; ++i) {
+          const std::string request = "overhead-" + std::to_string(i), job = request + "/0";
+          auto id_of = [&](const std::string& event) { return event.rfind("cl_", 0) == 0 || event == "gw_request_rx" ||
+                                                                      event == "gw_request_handled" ||
+                                                                      event == "gw_best_written"
+                                                                  ? request
+                                                                  : job; };
+          auto a = stamps.find({from, id_of(from)}), b = stamps.find({to, id_of(to)});
+          if (a == stamps.end() || b == stamps.end()) continue;
+          double ms = (b->second - a->second) * 1e-6;
+          if (std::string(from) == "wk_job_start") ms -= stamps[{"solve", request}] * 1e-6;
+          d.push_back(ms);
+        }
+        std::printf("  %-62s %7.3f / %7.3f  (%zu)\n", label, Percentile(d, 0.5), Percentile(d, 0.99), d.size());
+      }
+    }
   }
   const std::string ball = ReadFile(std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml");
   double walls[2];
   for (int planners : {1, 2}) {
+    if (n_throughput <= 0) break;
     Pipeline p(181 + planners, planners);
     auto [samples, wall] = Run(p.domain, ball, n_throughput, false, "tp-");
     walls[planners - 1] = wall;
     std::printf("throughput, %d planner(s): %zu ball solves in %.2f s = %.2f solves/s\n", planners,
                 samples.size(), wall, samples.size() / wall);
   }
-  std::printf("speed-up 2 vs 1 planners: %.2fx\n", walls[0] / walls[1]);
+  if (n_throughput > 0) std::printf("speed-up 2 vs 1 planners: %.2fx\n", walls[0] / walls[1]);
   return 0;
 }

@@ -5,7 +5,7 @@ target_include_directories(footfall_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(footfall_gateway_core PUBLIC footfall_cito)
 
 # footfall-gateway: the process (DDS) around the decisions above.
-add_executable(footfall-gateway app/main.cc app/gateway_service.cc)
+add_executable(footfall-gateway app/main.cc app/gateway_service.cc app/warm_start_client.cc)
 target_link_libraries(footfall-gateway PRIVATE footfall_gateway_core footfall_services)
 
 # footfall: the command-line client; footfall-follow: an example online consumer.

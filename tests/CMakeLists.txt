@@ -34,3 +34,18 @@ add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfa
 footfall_test(hessian_blocks_test)
 footfall_test(warmstart_test footfall_warmstart)
 target_compile_definitions(warmstart_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(warmstart_pipeline_test footfall_warmstart)
+target_compile_definitions(warmstart_pipeline_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples" FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
+add_dependencies(warmstart_pipeline_test footfall-gateway footfall-planner footfall footfall-warmstart)
+
+# Problem families and the footfall-library tool (issue 4).
+footfall_test(warmstart_family_test footfall_warmstart)
+target_compile_definitions(warmstart_family_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(footfall_library_cli_test footfall_warmstart)
+target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(footfall_library_cli_test footfall-library footfall-solve)

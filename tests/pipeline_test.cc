@@ -16,6 +16,7 @@
 #include "footfall/services/conversions.h"
 #include "footfall/services/topics.h"
 #include "process.h"
+#include "process_test_fixture.h"
 
 namespace fs = std::filesystem;
 using namespace footfall;
@@ -23,22 +24,18 @@ using namespace std::chrono_literals;
 
 namespace {
 using footfall::testing_support::Process;
+using footfall::testing_support::ProcessTest;
 
-class Pipeline : public ::testing::Test {
+class Pipeline : public ProcessTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("footfall_pipeline_" + std::string(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+  Pipeline() : ProcessTest("footfall_pipeline_") {
+    domain_ = 100 + static_cast<int>(::testing::UnitTest::GetInstance()->random_seed() % 50);
   }
   void TearDown() override {
     planners_.clear();
     gateway_.reset();
-    std::system((std::string(FASTDDS_TOOL) + " shm clean > /dev/null 2>&1").c_str());
-    if (!HasFailure()) fs::remove_all(dir_);
+    CleanUp();
   }
-  std::string Domain() const { return std::to_string(domain_); }
 
   void StartGateway(const std::vector<std::string>& extra = {}) {
     std::vector<std::string> args{FOOTFALL_GATEWAY, "--domain", Domain(), "--state-dir", (dir_ / "state").string(),
@@ -72,8 +69,6 @@ class Pipeline : public ::testing::Test {
     return client.Wait();
   }
 
-  int domain_ = 100 + static_cast<int>(::testing::UnitTest::GetInstance()->random_seed() % 50);
-  fs::path dir_;
   std::unique_ptr<Process> gateway_;
   std::map<std::string, std::unique_ptr<Process>> planners_;
   int gateway_starts_ = 0;
@@ -270,4 +265,124 @@ TEST_F(Pipeline, BurstOfFiftyRequestsEachAnsweredOnce) {
     ++with_plan;
   }
   EXPECT_EQ(with_plan, n);
+}
+
+namespace {
+
+msg::PlanRequest BallRequest(const std::string& id) {
+  std::ifstream ball(Example("ball_throw.yaml"));
+  msg::PlanRequest r;
+  r.request_id(id);
+  r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  r.problem_yaml(std::string((std::istreambuf_iterator<char>(ball)), {}));
+  r.strategies({"relax"});
+  return r;
+}
+
+}  // namespace
+
+// Leftover (a): a finished request's state is dropped after the grace period, its job and best-plan
+// instances are unregistered (a consumer that joins later gets none of them), and a duplicate of it
+// is still ignored.
+TEST_F(Pipeline, FinishedRequestIsForgottenAndItsInstancesReleased) {
+  domain_ = 110;
+  StartGateway({"--forget-after", "1"});
+  StartPlanner("w1");
+  ASSERT_TRUE(WaitWorkersJoined(1));
+  services::ParticipantOptions po;
+  po.domain_id = domain_;
+  services::Participant participant(po);
+  std::mutex m;
+  std::condition_variable cv;
+  std::set<std::string> done;
+  auto done_reader = services::MakeReader<msg::RequestDone>(
+      participant, {.on_sample = [&](const msg::RequestDone& d, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        done.insert(d.request_id());
+        cv.notify_all();
+      }});
+  auto writer = services::MakeWriter<msg::PlanRequest>(participant);
+  ASSERT_TRUE(writer->WaitForMatch(10s));
+  ASSERT_TRUE(done_reader->WaitForMatch(10s));
+  const msg::PlanRequest first = BallRequest("forget-a");
+  ASSERT_TRUE(writer->Write(first));
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 60s, [&] { return done.count("forget-a") > 0; })) << gateway_->Log();
+  }
+  ASSERT_TRUE(gateway_->WaitForLog("request forget-a forgotten", 20s)) << gateway_->Log();
+
+  // A consumer joining now: transient-local job and best-plan history must not hold forget-a any more.
+  services::Participant late_participant(po);
+  std::vector<std::string> jobs, bests;
+  auto job_reader = services::MakeReader<msg::Job>(late_participant, {.on_sample = [&](const msg::Job& j, const auto&) {
+                                                     std::lock_guard<std::mutex> lock(m);
+                                                     jobs.push_back(j.job_id());
+                                                     cv.notify_all();
+                                                   }});
+  auto best_reader = services::MakeReader<msg::BestPlan>(
+      late_participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+        std::lock_guard<std::mutex> lock(m);
+        bests.push_back(b.request_id());
+        cv.notify_all();
+      }});
+  ASSERT_TRUE(job_reader->WaitForMatch(10s));
+  ASSERT_TRUE(best_reader->WaitForMatch(10s));
+  // The duplicate first (ignored), then a new request: its job and best plan reach the late readers
+  // after whatever history they were sent on matching.
+  ASSERT_TRUE(writer->Write(first));
+  ASSERT_TRUE(writer->Write(BallRequest("forget-b")));
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 60s, [&] {
+      return done.count("forget-b") > 0 && std::count(bests.begin(), bests.end(), "forget-b") > 0 &&
+             std::count(jobs.begin(), jobs.end(), "forget-b/0") > 0;
+    })) << gateway_->Log();
+  }
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(std::count(jobs.begin(), jobs.end(), "forget-a/0"), 0) << "the finished job is still in the writer's history";
+  EXPECT_EQ(std::count(bests.begin(), bests.end(), "forget-a"), 0) << "the forgotten best plan is still published";
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "job forget-a/0 ->"), 1) << "the duplicate of a forgotten request ran again\n" << log;
+  EXPECT_EQ(CountOf(log, "job forget-b/0 ->"), 1) << log;
+}
+
+// Leftover (b): a job whose worker never shows it started (here a fake worker that heartbeats but
+// has no job reader) is requeued after --start-timeout, on another worker.
+TEST_F(Pipeline, UnconfirmedJobIsRequeuedOnAnotherWorker) {
+  domain_ = 111;
+  StartGateway({"--start-timeout", "1"});
+  services::ParticipantOptions po;
+  po.domain_id = domain_;
+  services::Participant participant(po);
+  auto status_writer = services::MakeWriter<msg::WorkerStatus>(participant);
+  std::atomic<bool> stop{false};
+  std::thread ghost([&] {
+    for (unsigned long long seq = 1; !stop; ++seq) {
+      msg::WorkerStatus s;
+      s.worker_id("ghost");
+      s.schema_version(msg::CURRENT_SCHEMA_VERSION);
+      s.state(msg::WORKER_IDLE);
+      s.capacity(1);
+      s.heartbeat_seq(seq);
+      (void)status_writer->Write(s);
+      std::this_thread::sleep_for(200ms);
+    }
+  });
+  ASSERT_TRUE(gateway_->WaitForLog("worker ghost joined", 10s)) << gateway_->Log();
+  const fs::path out = dir_ / "plan.json";
+  int code = -1;
+  std::thread client([&] { code = Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax"}); });
+  const bool assigned_to_ghost = gateway_->WaitForLog("-> ghost", 20s);
+  StartPlanner("w1");
+  client.join();
+  stop = true;
+  ghost.join();
+  ASSERT_TRUE(assigned_to_ghost) << gateway_->Log();
+  ASSERT_EQ(code, 0) << gateway_->Log();
+  EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
+  const std::string log = gateway_->Log();
+  EXPECT_GE(CountOf(log, "not confirmed by ghost"), 1) << log;
+  EXPECT_GE(CountOf(log, "-> w1 (attempt"), 1) << log;
+  EXPECT_EQ(CountOf(log, "not confirmed by w1"), 0) << "a real worker's start was not seen\n" << log;
 }

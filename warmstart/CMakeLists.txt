@@ -10,9 +10,12 @@ add_library(footfall_warmstart
   src/trajectory_library.cc
   src/adaptation.cc
   src/warm_start_generator.cc
+  src/problem_family.cc
 )
 target_include_directories(footfall_warmstart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(footfall_warmstart PUBLIC footfall_cito
-                      PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+                      PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} yaml-cpp)
 add_subdirectory(service)   # footfall-warmstart
+
+add_subdirectory(tool)

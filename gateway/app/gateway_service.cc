@@ -7,6 +7,7 @@
 
 #include "footfall/cito/validation.h"
 #include "footfall/services/conversions.h"
+#include "footfall/services/logging.h"
 #include "footfall/services/signals.h"
 
 namespace footfall::gateway {
@@ -22,12 +23,17 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
   done_writer_ = services::MakeWriter<msg::RequestDone>(participant_);
   request_reader_ = services::MakeReader<msg::PlanRequest>(
       participant_, {.on_sample = [this](const msg::PlanRequest& r, const dds::SampleInfo&) {
+        services::TracePoint("gw_request_rx", r.request_id());
         Post([this, r] { OnRequest(r); });
-      }});
+      },
+                     // The callbacks only enqueue: run them on Fast DDS's listener thread (one hand-off less).
+                     .on_listener_thread = true});
   result_reader_ = services::MakeReader<msg::JobResult>(
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo&) {
+        services::TracePoint("gw_result_rx", r.job_id());
         Post([this, r] { OnResult(r); });
-      }});
+      },
+                     .on_listener_thread = true});
   status_reader_ = services::MakeReader<msg::WorkerStatus>(
       participant_,
       {.on_sample =
@@ -45,7 +51,11 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
                auto it = worker_instances_.find(handle);
                if (it != worker_instances_.end()) OnWorkerGone(it->second);
              });
-           }});
+           },
+       .on_listener_thread = true});
+  if (config_.warmstart_window.count() > 0)
+    warm_ = std::make_unique<WarmStartClient>(
+        participant_, [this](const msg::WarmStartReply& r) { Post([this, r] { OnWarmStartReply(r); }); });
   if (!config_.state_dir.empty()) RepublishRemembered();
 }
 
@@ -57,13 +67,31 @@ void GatewayService::Post(std::function<void()> event) {
   events_cv_.notify_one();
 }
 
+Clock::time_point GatewayService::NextTimer(Clock::time_point now) const {
+  // Silent workers are looked for at least every 100 ms (the heartbeat timeout is seconds).
+  Clock::time_point next = now + 100ms;
+  for (const auto& [id, st] : requests_)
+    if (!st.done && !st.deadline_passed && st.deadline) next = std::min(next, *st.deadline);
+  for (const auto& job_id : unconfirmed_) {
+    auto r = job_request_.find(job_id);
+    if (r == job_request_.end()) continue;
+    const auto& js = requests_.at(r->second).jobs.at(job_id);
+    if (js.confirm_by) next = std::min(next, *js.confirm_by);
+  }
+  if (!forget_queue_.empty()) next = std::min(next, forget_queue_.front().at);
+  for (const auto& [id, st] : requests_)
+    if (st.warm_until) next = std::min(next, *st.warm_until);
+  return next;
+}
+
 void GatewayService::Run() {
   spdlog::info("gateway ready on domain {}", participant_.domain_id());
   while (!services::ShutdownRequested()) {
     std::deque<std::function<void()>> batch;
     {
       std::unique_lock<std::mutex> lock(events_mutex_);
-      events_cv_.wait_for(lock, 50ms, [&] { return !events_.empty(); });
+      // Woken by every DDS callback (Post); otherwise sleeps until the next timer is due.
+      events_cv_.wait_until(lock, NextTimer(Clock::now()), [&] { return !events_.empty(); });
       batch.swap(events_);
     }
     for (auto& e : batch) {
@@ -74,9 +102,13 @@ void GatewayService::Run() {
         spdlog::error("gateway: event failed: {}", ex.what());
       }
     }
-    Requeue(workers_.ExpireSilent(Clock::now()));
+    const auto now = Clock::now();
+    Requeue(workers_.ExpireSilent(now), "its worker is gone");
+    CheckStartConfirmations(now);
+    CheckWarmStartWindows(now);
     CheckDeadlines();
     Dispatch();
+    Forget(now);
   }
   (void)best_writer_->WaitForAcknowledgments(1s);
 }
@@ -98,11 +130,15 @@ void GatewayService::Reject(const std::string& request_id, const std::string& fi
   d.detail(field + ": " + message);
   d.done_unix_ns(services::UnixNanoseconds());
   (void)done_writer_->Write(d);
+  // The empty id is one instance whatever the number of such requests: nothing to forget.
+  if (!request_id.empty() && rejected_.insert(request_id).second)
+    forget_queue_.push_back({Clock::now() + config_.forget_after, request_id, true, false});
 }
 
 void GatewayService::OnRequest(const msg::PlanRequest& r) {
+  services::TracePoint("gw_request_handled", r.request_id());
   if (r.request_id().empty()) return Reject("", "request_id", "must not be empty");
-  if (requests_.count(r.request_id())) {
+  if (requests_.count(r.request_id()) || finished_ids_.count(r.request_id())) {
     spdlog::debug("request {} already accepted; duplicate sample ignored", r.request_id());
     return;
   }
@@ -145,9 +181,30 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
       return Reject(r.request_id(), "warm_start_json", e.what());
     }
   }
-  // No warm-start service runs yet (a later issue): the request's own guess is the only candidate.
-  const int warm_candidates = r.warm_start_json().empty() ? 0 : 1;
-  const auto variants = ExpandPortfolio(r.request_id(), pc, warm_candidates);
+  st.portfolio = pc;
+  st.received = Clock::now();
+  if (r.deadline_s() > 0)
+    st.deadline = st.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
+  RequestState& added = requests_.emplace(r.request_id(), std::move(st)).first->second;
+  if (!r.warm_start_json().empty()) {
+    // The request brings its own guess: that is the warm candidate.
+    msg::WarmStartCandidate own;
+    own.kind("request");
+    own.plan_json(r.warm_start_json());
+    return Expand(added, {own});
+  }
+  if (warm_ && warm_->Ask(r.request_id(), r.problem_yaml(), config_.warmstart_candidates)) {
+    added.warm_until = added.received + config_.warmstart_window;
+    spdlog::debug("request {}: asked the warm-start service", r.request_id());
+    return;
+  }
+  Expand(added, {});
+}
+
+void GatewayService::Expand(RequestState& st, const std::vector<msg::WarmStartCandidate>& warm) {
+  st.warm_until.reset();
+  const msg::PlanRequest& r = st.request;
+  const auto variants = ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()));
   for (size_t i = 0; i < variants.size(); ++i) {
     const Variant& v = variants[i];
     msg::Job job;
@@ -158,45 +215,107 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     job.problem_yaml(r.problem_yaml());
     job.strategy(services::ToStrategy(v.strategy));
     job.backend(services::ToBackend(v.backend));
-    if (v.warm_candidate >= 0) job.warm_start_json(r.warm_start_json());
+    std::string start = "cold";
+    if (v.warm_candidate >= 0) {
+      const msg::WarmStartCandidate& c = warm[static_cast<size_t>(v.warm_candidate)];
+      job.warm_start_json(c.plan_json());
+      start = "warm " + c.kind();
+      for (size_t s = 0; s < c.source_ids().size(); ++s)
+        start += (s ? ", " : " from ") + c.source_ids()[s] +
+                 (s < c.distances().size() ? fmt::format(" (d {:.3g})", c.distances()[s]) : "");
+    }
     job.seed(v.seed);
-    st.jobs[v.job_id] = job;
+    st.start_of[v.job_id] = start;
+    st.jobs[v.job_id].job = std::move(job);
     st.pending.push_back(v.job_id);
     job_request_[v.job_id] = r.request_id();
   }
-  st.received = Clock::now();
-  if (r.deadline_s() > 0)
-    st.deadline = st.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
-  spdlog::info("request {} ({}): {} variants", r.request_id(), r.problem_name(), variants.size());
-  requests_.emplace(r.request_id(), std::move(st));
+  spdlog::info("request {} ({}): {} variants{}", r.request_id(), r.problem_name(), variants.size(),
+               warm.empty() ? "" : fmt::format(" ({} warm)", std::min<size_t>(warm.size(), st.portfolio.max_warm_candidates)));
+  Dispatch();  // now, not after the rest of the event batch
+}
+
+void GatewayService::OnWarmStartReply(const msg::WarmStartReply& reply) {
+  auto it = requests_.find(reply.request_id());
+  if (it == requests_.end() || !it->second.warm_until) return;  // too late: it already solves cold
+  std::vector<msg::WarmStartCandidate> usable;
+  for (const auto& c : reply.candidates()) {
+    try {
+      (void)cito::PlanFromJson(c.plan_json());  // a broken candidate must not cost a job
+      usable.push_back(c);
+    } catch (const std::exception& e) {
+      spdlog::warn("request {}: warm-start candidate from {} ignored: {}", reply.request_id(), reply.service_id(),
+                   e.what());
+    }
+  }
+  spdlog::info("request {}: {} warm-start candidate(s) from {} ({} entries, {:.1f} ms){}{}", reply.request_id(),
+               usable.size(), reply.service_id(), reply.library_size(), 1e3 * reply.compute_time_s(),
+               reply.message().empty() ? "" : ": ", reply.message());
+  Expand(it->second, usable);
+}
+
+void GatewayService::CheckWarmStartWindows(Clock::time_point now) {
+  for (auto& [id, st] : requests_)
+    if (st.warm_until && now >= *st.warm_until) {
+      spdlog::warn("request {}: no warm-start reply within {} ms: solving cold", id, config_.warmstart_window.count());
+      Expand(st, {});
+    }
 }
 
 void GatewayService::Dispatch() {
   for (auto& [id, st] : requests_) {
     while (!st.done && !st.pending.empty()) {
-      const auto worker = workers_.PickWorker();
+      JobState& js = st.jobs.at(st.pending.front());
+      const auto worker = workers_.PickWorker(js.unconfirmed_by);
       if (!worker) return;  // every live worker is busy
-      msg::Job& job = st.jobs.at(st.pending.front());
       st.pending.pop_front();
+      msg::Job& job = js.job;
       job.worker_id(*worker);
       job.assigned_unix_ns(services::UnixNanoseconds());
       workers_.Assign(job.job_id(), *worker);
-      spdlog::info("job {} -> {} (attempt {})", job.job_id(), *worker, job.attempt());
-      (void)job_writer_->Write(job);
+      spdlog::info("job {} -> {} (attempt {}, {})", job.job_id(), *worker, job.attempt(), st.start_of[job.job_id()]);
+      js.written = job_writer_->Write(job) || js.written;
+      services::TracePoint("gw_job_written", job.job_id());
+      js.confirm_by = Clock::now() + config_.start_timeout;
+      unconfirmed_.insert(job.job_id());
     }
   }
 }
 
-void GatewayService::Requeue(const std::vector<std::string>& jobs) {
+void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* why) {
   for (const auto& job_id : jobs) {
     auto r = job_request_.find(job_id);
     if (r == job_request_.end()) continue;
     auto& st = requests_.at(r->second);
     if (st.done || st.finished.count(job_id)) continue;
-    auto& job = st.jobs.at(job_id);
-    job.attempt(job.attempt() + 1);
-    spdlog::warn("job {} requeued (its worker is gone), attempt {}", job_id, job.attempt());
+    auto& js = st.jobs.at(job_id);
+    js.job.attempt(js.job.attempt() + 1);
+    js.confirm_by.reset();
+    unconfirmed_.erase(job_id);
+    spdlog::warn("job {} requeued ({}), attempt {}", job_id, why, js.job.attempt());
     st.pending.push_front(job_id);
+  }
+}
+
+void GatewayService::CheckStartConfirmations(Clock::time_point now) {
+  std::vector<std::string> expired;
+  for (const auto& job_id : unconfirmed_) {
+    auto r = job_request_.find(job_id);
+    if (r == job_request_.end()) continue;
+    const auto& js = requests_.at(r->second).jobs.at(job_id);
+    if (js.confirm_by && now >= *js.confirm_by) expired.push_back(job_id);
+  }
+  for (const auto& job_id : expired) {
+    auto& st = requests_.at(job_request_.at(job_id));
+    auto& js = st.jobs.at(job_id);
+    const std::string worker = js.job.worker_id();
+    unconfirmed_.erase(job_id);
+    js.confirm_by.reset();
+    if (st.done || st.finished.count(job_id) || workers_.WorkerOf(job_id) != worker) continue;
+    spdlog::warn("job {} not confirmed by {} within {} ms", job_id, worker, config_.start_timeout.count());
+    workers_.Complete(job_id);  // the worker never took it: its slot is free
+    js.unconfirmed_by.insert(worker);
+    Requeue({job_id}, "start not confirmed");
   }
 }
 
@@ -206,41 +325,77 @@ void GatewayService::OnWorkerStatus(const msg::WorkerStatus& s) {
       spdlog::info("worker {} leaves", s.worker_id());
       // A draining worker finishes (or cancels) its job and reports it; only
       // jobs it never reports are requeued, when it stops.
-      if (s.state() == msg::WORKER_STOPPED) Requeue(workers_.Remove(s.worker_id()));
+      if (s.state() == msg::WORKER_STOPPED) Requeue(workers_.Remove(s.worker_id()), "its worker stopped");
     }
     return;
   }
   if (!workers_.alive(s.worker_id())) spdlog::info("worker {} joined", s.worker_id());
   workers_.Heartbeat(s.worker_id(), static_cast<int>(s.capacity()), Clock::now());
+  // The start confirmation: the worker shows the job it runs.
+  if (!s.current_job_id().empty() && unconfirmed_.count(s.current_job_id())) {
+    auto& js = requests_.at(job_request_.at(s.current_job_id())).jobs.at(s.current_job_id());
+    if (js.job.worker_id() == s.worker_id()) {
+      js.confirm_by.reset();
+      unconfirmed_.erase(s.current_job_id());
+      spdlog::debug("job {} started on {}", s.current_job_id(), s.worker_id());
+    }
+  }
 }
 
 void GatewayService::OnWorkerGone(const std::string& worker) {
   if (!workers_.alive(worker)) return;
   spdlog::warn("worker {} lost (no writer alive)", worker);
-  Requeue(workers_.Remove(worker));
+  Requeue(workers_.Remove(worker), "its worker is gone");
+}
+
+void GatewayService::ReleaseJob(JobState& js) {
+  // Unregister (and so dispose) the job instance: the writer drops its copy and stops sending it to
+  // workers that join later. Never written again afterwards (keys are single-use, docs/topics.md).
+  if (!js.written || js.released) return;
+  js.released = true;
+  (void)job_writer_->Unregister(js.job);
 }
 
 void GatewayService::OnResult(const msg::JobResult& r) {
+  services::TracePoint("gw_result_handled", r.job_id());
   auto req = requests_.find(r.request_id());
-  if (req == requests_.end()) return;
+  if (req == requests_.end()) {
+    // A result of a forgotten request (e.g. a job cancelled after the deadline): only its worker's slot.
+    if (workers_.WorkerOf(r.job_id()) == r.worker_id()) workers_.Complete(r.job_id());
+    return;
+  }
   RequestState& st = req->second;
   auto job = st.jobs.find(r.job_id());
   if (job == st.jobs.end() || st.finished.count(r.job_id())) return;  // unknown or already counted
-  if (r.attempt() != job->second.attempt() || r.worker_id() != job->second.worker_id()) return;  // stale
+  JobState& js = job->second;
+  if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return;  // stale
   workers_.Complete(r.job_id());
+  js.confirm_by.reset();
+  unconfirmed_.erase(r.job_id());
   if (r.status() == msg::SOLVE_CANCELLED && !st.done) {
     // The worker shut down mid-solve: run the variant elsewhere.
-    Requeue({r.job_id()});
+    Requeue({r.job_id()}, "cancelled by its worker");
     return;
   }
   st.finished.insert(r.job_id());
+  ReleaseJob(js);
   Candidate c;
   c.job_id = r.job_id();
   if (!r.plan_json().empty()) {
     try {
       c.plan = cito::PlanFromJson(r.plan_json());
+      const cito::PlanCheck claimed = c.plan.check;
       // Never trust the worker's numbers: recompute validity here.
       c.plan.check = cito::CheckPlan(c.plan, *st.problem.model, st.problem.spec, st.problem.settings.tolerances);
+      services::TracePoint("gw_verified", r.job_id());
+      // The worker's JSON already says what the gateway found: publish it as is (no second
+      // serialization of a plan that can be 300 kB). Otherwise PublishBest writes the gateway's.
+      const cito::PlanCheck& k = c.plan.check;
+      if (k.valid == claimed.valid && k.dynamics_residual == claimed.dynamics_residual &&
+          k.complementarity_violation == claimed.complementarity_violation && k.penetration == claimed.penetration &&
+          k.friction_violation == claimed.friction_violation &&
+          k.negative_normal_impulse == claimed.negative_normal_impulse)
+        c.plan_json = r.plan_json();
     } catch (const std::exception& e) {
       spdlog::warn("job {}: unusable plan from {}: {}", r.job_id(), r.worker_id(), e.what());
       c.plan = cito::Plan{};
@@ -249,13 +404,19 @@ void GatewayService::OnResult(const msg::JobResult& r) {
   } else {
     c.plan.status = services::FromSolveStatus(r.status());
   }
-  spdlog::info("job {} from {}: {} cost {:.6g} ({})", r.job_id(), r.worker_id(), c.plan.status, c.plan.cost,
-               c.plan.check.valid ? "valid" : "not valid");
-  if (st.selector.Offer(std::move(c)) && !st.done) PublishBest(st, false);
-  if (st.finished.size() == st.jobs.size() && !st.done) {
-    if (st.selector.best()) PublishBest(st, true);
+  spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {})", r.job_id(), r.worker_id(), c.plan.status,
+               c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), st.start_of[r.job_id()]);
+  const bool improved = st.selector.Offer(std::move(c));
+  if (st.done) return;
+  if (st.finished.size() == st.jobs.size()) {
+    // The last variant: one final best plan (not a revision and then the same plan as final).
+    std::optional<msg::BestPlan> best;
+    if (st.selector.best()) best = PublishBest(st, true);
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
            std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
+    if (best) Remember(*best);  // after the RequestDone: the client need not wait for the disk
+  } else if (improved) {
+    Remember(PublishBest(st, false));
   }
 }
 
@@ -265,18 +426,20 @@ void GatewayService::CheckDeadlines() {
     if (st.done || st.deadline_passed || !st.deadline || now < *st.deadline) continue;
     st.deadline_passed = true;
     if (st.request.improve_after_deadline()) {
-      if (st.selector.best()) PublishBest(st, false);  // best so far; later ones are flagged
+      if (st.selector.best()) Remember(PublishBest(st, false));  // best so far; later ones are flagged
       continue;
     }
-    if (st.selector.best()) PublishBest(st, true);
+    std::optional<msg::BestPlan> best;
+    if (st.selector.best()) best = PublishBest(st, true);
     Finish(st, msg::DONE_DEADLINE,
            st.selector.best() ? "deadline: best so far published" : "deadline passed with no valid plan");
+    if (best) Remember(*best);
   }
 }
 
-void GatewayService::PublishBest(RequestState& st, bool final_plan) {
+msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   const Candidate& b = *st.selector.best();
-  const msg::Job& job = st.jobs.at(b.job_id);
+  const msg::Job& job = st.jobs.at(b.job_id).job;
   msg::BestPlan best;
   best.request_id(st.request.request_id());
   best.schema_version(msg::CURRENT_SCHEMA_VERSION);
@@ -291,10 +454,11 @@ void GatewayService::PublishBest(RequestState& st, bool final_plan) {
   best.check(services::ToCheckNumbers(b.plan.check));
   best.final_plan(final_plan);
   best.improved_after_deadline(st.deadline_passed && !final_plan && st.revision > 1);
-  best.plan_json(cito::PlanToJson(b.plan, -1));
+  best.plan_json(b.plan_json.empty() ? cito::PlanToJson(b.plan, -1) : b.plan_json);
   best.published_unix_ns(services::UnixNanoseconds());
   (void)best_writer_->Write(best);
-  Remember(best);
+  if (final_plan) services::TracePoint("gw_best_written", best.request_id());
+  return best;
 }
 
 void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std::string& detail) {
@@ -311,6 +475,57 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
   d.done_unix_ns(services::UnixNanoseconds());
   (void)done_writer_->Write(d);
   spdlog::info("request {} done: {}", st.request.request_id(), detail);
+  // Jobs still out (the deadline passed; their workers cancel them on the RequestDone) are over too.
+  for (auto& [job_id, js] : st.jobs) {
+    ReleaseJob(js);
+    js.confirm_by.reset();
+    unconfirmed_.erase(job_id);
+  }
+  forget_queue_.push_back({Clock::now() + config_.forget_after, st.request.request_id(), false, false});
+}
+
+void GatewayService::RememberFinishedId(const std::string& request_id) {
+  if (!finished_ids_.insert(request_id).second) return;
+  finished_order_.push_back(request_id);
+  while (finished_order_.size() > config_.max_finished_ids) {
+    finished_ids_.erase(finished_order_.front());
+    finished_order_.pop_front();
+  }
+}
+
+void GatewayService::Forget(Clock::time_point now) {
+  while (!forget_queue_.empty() && forget_queue_.front().at <= now) {
+    const ToForget f = std::move(forget_queue_.front());
+    forget_queue_.pop_front();
+    msg::RequestDone done_key;
+    done_key.request_id(f.request_id);
+    msg::BestPlan best_key;
+    best_key.request_id(f.request_id);
+    if (f.rejected) {
+      msg::ErrorReport error_key;
+      error_key.request_id(f.request_id);
+      (void)error_writer_->Unregister(error_key);
+      (void)done_writer_->Unregister(done_key);
+      rejected_.erase(f.request_id);
+    } else if (f.best_plan) {  // republished from state_dir: only the BestPlan instance
+      if (requests_.count(f.request_id)) continue;  // asked again meanwhile: that request owns it now
+      (void)best_writer_->Unregister(best_key);
+    } else {
+      auto it = requests_.find(f.request_id);
+      if (it == requests_.end()) continue;
+      RequestState& st = it->second;
+      for (auto& [job_id, js] : st.jobs) {
+        ReleaseJob(js);
+        unconfirmed_.erase(job_id);
+        job_request_.erase(job_id);
+      }
+      if (st.revision > 0) (void)best_writer_->Unregister(best_key);
+      (void)done_writer_->Unregister(done_key);
+      requests_.erase(it);
+    }
+    RememberFinishedId(f.request_id);
+    spdlog::info("request {} forgotten", f.request_id);
+  }
 }
 
 // ---- best plans that survive a gateway restart ----
@@ -393,6 +608,8 @@ void GatewayService::RepublishRemembered() {
       best.plan_json(plan_json);
       best.published_unix_ns(services::UnixNanoseconds());
       (void)best_writer_->Write(best);
+      // Late consumers get it for one grace period, as if the request had just ended.
+      forget_queue_.push_back({Clock::now() + config_.forget_after, request_id, false, true});
       ++count;
     } catch (const std::exception& ex) {
       spdlog::warn("ignoring remembered best plan {}: {}", e.path().string(), ex.what());

@@ -2,14 +2,19 @@
 /// @file gateway_service.h
 /// @brief footfall-gateway's state machine: requests -> portfolio of jobs ->
 /// live workers (least loaded first) -> results re-verified with the core's
-/// independent check -> best plan (TRANSIENT_LOCAL) -> done. Single-threaded:
-/// DDS callbacks only enqueue events; Run() handles them in order.
+/// independent check -> best plan (TRANSIENT_LOCAL) -> done -> forgotten after a
+/// grace period. Single-threaded: DDS callbacks only enqueue events (and wake
+/// Run() through a condition variable); Run() handles them in order and sleeps
+/// until the next event or the next timer (deadline, start confirmation,
+/// forgetting, heartbeat expiry).
 
+#include <condition_variable>
 #include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -18,6 +23,7 @@
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"
 #include "footfall/services/topics.h"
+#include "warm_start_client.h"
 
 namespace footfall::gateway {
 
@@ -26,6 +32,17 @@ struct GatewayConfig {
   std::chrono::milliseconds heartbeat_timeout{2000};  ///< a worker silent this long is dead
   std::filesystem::path state_dir;                    ///< best plans survive a restart here; empty: none
   size_t max_remembered = 200;                        ///< best plans kept in state_dir
+  /// A job assigned to a worker must show up in that worker's WorkerStatus.current_job_id (or its
+  /// result arrive) within this time, else it is requeued (preferably on another worker).
+  std::chrono::milliseconds start_timeout{3000};
+  /// A finished (or rejected) request's state, its best plan and RequestDone instances are dropped
+  /// this long after it ended (late clients can fetch its best plan until then).
+  std::chrono::milliseconds forget_after{60000};
+  size_t max_finished_ids = 10000;  ///< ids of forgotten requests kept so that duplicates are ignored
+  /// How long a request waits for footfall-warmstart's candidates before it solves cold (only when
+  /// a warm-start service is listening); 0: never ask.
+  std::chrono::milliseconds warmstart_window{300};
+  uint32_t warmstart_candidates = 0;  ///< k asked of the service; 0: the service's default
 };
 
 /// @brief The gateway process's logic over its DDS endpoints.
@@ -36,10 +53,17 @@ class GatewayService {
   void Run();
 
  private:
+  struct JobState {
+    msg::Job job;
+    bool written = false;   // the job instance exists on the writer (written at least once)
+    bool released = false;  // ... and has been unregistered again
+    std::optional<Clock::time_point> confirm_by;  // assigned, not yet seen started by its worker
+    std::set<std::string> unconfirmed_by;         // workers that let it time out
+  };
   struct RequestState {
     msg::PlanRequest request;
     cito::ProblemDefinition problem;
-    std::map<std::string, msg::Job> jobs;  // by job_id
+    std::map<std::string, JobState> jobs;  // by job_id
     std::deque<std::string> pending;       // not assigned yet, in portfolio order
     std::set<std::string> finished;
     BestPlanSelector selector;
@@ -48,17 +72,29 @@ class GatewayService {
     std::optional<Clock::time_point> deadline;
     bool deadline_passed = false;
     bool done = false;
+    PortfolioConfig portfolio;                    // this request's portfolio
+    std::optional<Clock::time_point> warm_until;  // waiting for warm-start candidates until then
+    std::map<std::string, std::string> start_of;  // job_id -> "cold" or "warm <kind> from <sources>"
   };
 
   void Post(std::function<void()> event);
+  Clock::time_point NextTimer(Clock::time_point now) const;
   void OnRequest(const msg::PlanRequest& r);
+  /// Turns a request into its jobs: the portfolio over `warm` candidates plus cold variants.
+  void Expand(RequestState& st, const std::vector<msg::WarmStartCandidate>& warm);
+  void OnWarmStartReply(const msg::WarmStartReply& r);
+  void CheckWarmStartWindows(Clock::time_point now);
   void OnResult(const msg::JobResult& r);
   void OnWorkerStatus(const msg::WorkerStatus& s);
   void OnWorkerGone(const std::string& worker);
-  void Requeue(const std::vector<std::string>& jobs);
+  void Requeue(const std::vector<std::string>& jobs, const char* why);
   void Dispatch();
   void CheckDeadlines();
-  void PublishBest(RequestState& st, bool final_plan);
+  void CheckStartConfirmations(Clock::time_point now);
+  void ReleaseJob(JobState& js);
+  void Forget(Clock::time_point now);
+  void RememberFinishedId(const std::string& request_id);
+  msg::BestPlan PublishBest(RequestState& st, bool final_plan);
   void Finish(RequestState& st, msg::DoneReason reason, const std::string& detail);
   void Reject(const std::string& request_id, const std::string& field, const std::string& message);
   void Remember(const msg::BestPlan& best);
@@ -70,6 +106,17 @@ class GatewayService {
   std::map<std::string, RequestState> requests_;
   std::map<std::string, std::string> job_request_;  // job_id -> request_id
   std::map<eprosima::fastrtps::rtps::InstanceHandle_t, std::string> worker_instances_;
+  std::set<std::string> unconfirmed_;  // job ids with JobState::confirm_by set
+  struct ToForget {
+    Clock::time_point at;
+    std::string request_id;
+    bool rejected;  // no RequestState: only its ErrorReport and RequestDone instances
+    bool best_plan; // (rejected or republished) a BestPlan instance exists
+  };
+  std::deque<ToForget> forget_queue_;            // in `at` order (one grace period for all)
+  std::set<std::string> rejected_;               // rejected, not forgotten yet: duplicates are re-answered
+  std::set<std::string> finished_ids_;           // forgotten: duplicates are ignored
+  std::deque<std::string> finished_order_;       // the same, oldest first (bounded)
 
   std::mutex events_mutex_;
   std::condition_variable events_cv_;
@@ -82,6 +129,7 @@ class GatewayService {
   std::unique_ptr<services::Reader<msg::PlanRequest>> request_reader_;
   std::unique_ptr<services::Reader<msg::JobResult>> result_reader_;
   std::unique_ptr<services::Reader<msg::WorkerStatus>> status_reader_;
+  std::unique_ptr<WarmStartClient> warm_;
 };
 
 }  // namespace footfall::gateway

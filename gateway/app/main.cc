@@ -22,12 +22,30 @@ int main(int argc, char** argv) {
   app.add_option("--heartbeat-timeout", heartbeat_timeout_s, "seconds of silence before a worker counts as dead")
       ->check(CLI::Range(0.1, 60.0));
   app.add_option("--state-dir", state_dir, "keep best plans here so a restarted gateway republishes them");
+  double start_timeout_s = 3.0, forget_after_s = 60.0;
+  app.add_option("--start-timeout", start_timeout_s,
+                 "seconds a worker has to show an assigned job as started before it is requeued")
+      ->check(CLI::Range(0.1, 600.0));
+  app.add_option("--forget-after", forget_after_s,
+                 "seconds after a request ended until its state and best plan are dropped")
+      ->check(CLI::Range(0.0, 86400.0));
+  double warmstart_window_s = 0.3;
+  app.add_option("--warmstart-window", warmstart_window_s,
+                 "seconds a request waits for warm-start candidates (when a footfall-warmstart listens); 0: never ask")
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--warmstart-candidates", config.warmstart_candidates, "neighbours asked of footfall-warmstart (0: its default)")
+      ->check(CLI::Range(0, 16));
+  app.add_option("--max-warm", config.portfolio.max_warm_candidates, "warm-start candidates solved per request")
+      ->check(CLI::Range(0, 17));
   CLI11_PARSE(app, argc, argv);
+  config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
   services::SetupLogging("footfall-gateway", common.log_level);
   services::InstallShutdownHandlers();
   config.portfolio.strategies = strategies;
   config.heartbeat_timeout = std::chrono::milliseconds(static_cast<int>(heartbeat_timeout_s * 1000));
   config.state_dir = state_dir;
+  config.start_timeout = std::chrono::milliseconds(static_cast<int>(start_timeout_s * 1000));
+  config.forget_after = std::chrono::milliseconds(static_cast<long long>(forget_after_s * 1000));
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-gateway"));
     gateway::GatewayService service(participant, config);

@@ -11,13 +11,13 @@ void WorkerRegistry::Heartbeat(const std::string& worker, int capacity, Clock::t
   ++w.heartbeats;
 }
 
-std::optional<std::string> WorkerRegistry::PickWorker() const {
+std::optional<std::string> WorkerRegistry::PickWorker(const std::set<std::string>& avoid) const {
   std::optional<std::string> pick;
-  std::tuple<int, size_t> best{0, 0};
+  std::tuple<bool, int, size_t> best{false, 0, 0};
   for (const auto& [id, w] : workers_) {
     const int free = w.capacity - static_cast<int>(w.jobs.size());
     if (free <= 0 || w.heartbeats < 2) continue;
-    const std::tuple<int, size_t> key{-free, w.jobs.size()};
+    const std::tuple<bool, int, size_t> key{avoid.count(id) > 0, -free, w.jobs.size()};
     if (!pick || key < best) {
       pick = id;
       best = key;

@@ -44,6 +44,11 @@ class JobQueue {
     std::lock_guard<std::mutex> lock(mutex_);
     std::erase_if(jobs_, [&](const msg::Job& j) { return j.request_id() == request_id; });
   }
+  /// Drops queued copies of `job_id` (the gateway gave the job to another worker).
+  void DropJob(const std::string& job_id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::erase_if(jobs_, [&](const msg::Job& j) { return j.job_id() == job_id; });
+  }
   size_t size() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return jobs_.size();
@@ -89,11 +94,24 @@ int main(int argc, char** argv) {
 
     auto job_reader = services::MakeReader<msg::Job>(
         participant, {.on_sample = [&](const msg::Job& job, const auto&) {
-          if (job.worker_id() != worker_id) return;  // assigned to another worker
+          if (job.worker_id() != worker_id) {
+            // Assigned to another worker; if it was ours before (the gateway requeued it: we never
+            // confirmed it in time), our copy is stale: its result would be ignored.
+            queue.DropJob(job.job_id());
+            std::lock_guard<std::mutex> lock(current_mutex);
+            if (current_job == job.job_id()) {
+              spdlog::info("job {} was reassigned to {}: cancelling it here", job.job_id(), job.worker_id());
+              cancel = true;
+            }
+            return;
+          }
+          services::TracePoint("wk_job_rx", job.job_id());
           spdlog::info("job {} ({} / {}) received", job.job_id(), services::FromStrategy(job.strategy()),
                        services::FromBackend(job.backend()));
           queue.Push(job);
-        }});
+        },
+                     // Only enqueues: on Fast DDS's listener thread, one thread hand-off less per job.
+                     .on_listener_thread = true});
     auto done_reader = services::MakeReader<msg::RequestDone>(
         participant, {.on_sample = [&](const msg::RequestDone& done, const auto&) {
           queue.DropRequest(done.request_id());
@@ -102,7 +120,8 @@ int main(int argc, char** argv) {
             spdlog::info("request {} is done: cancelling job {}", done.request_id(), current_job);
             cancel = true;
           }
-        }});
+        },
+                     .on_listener_thread = true});
 
     const auto started = services::UnixNanoseconds();
     unsigned long long seq = 0;
@@ -128,9 +147,24 @@ int main(int argc, char** argv) {
       s.started_unix_ns(started);
       (void)status_writer->Write(s);
     };
-    std::atomic<bool> stop_heartbeat{false};
+    // The heartbeat thread publishes every heartbeat_s, and at once when poked: a job started (the
+    // gateway's start confirmation: current_job_id). Poking keeps the DDS write off the job loop. (No
+    // poke when a job ends: the result says it, and the gateway should verify it undisturbed.)
+    std::mutex heartbeat_mutex;
+    std::condition_variable heartbeat_cv;
+    bool poked = false, stop_heartbeat = false;
+    auto poke_heartbeat = [&] {
+      {
+        std::lock_guard<std::mutex> lock(heartbeat_mutex);
+        poked = true;
+      }
+      heartbeat_cv.notify_one();
+    };
     std::thread heartbeat([&] {
+      std::unique_lock<std::mutex> hb_lock(heartbeat_mutex);
       while (!stop_heartbeat) {
+        poked = false;
+        hb_lock.unlock();
         std::string busy;
         {
           std::lock_guard<std::mutex> lock(current_mutex);
@@ -138,8 +172,20 @@ int main(int argc, char** argv) {
         }
         publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
                                                      : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
-        std::this_thread::sleep_for(std::chrono::duration<double>(heartbeat_s));
+        hb_lock.lock();
+        heartbeat_cv.wait_for(hb_lock, std::chrono::duration<double>(heartbeat_s),
+                              [&] { return poked || stop_heartbeat; });
       }
+    });
+    // Cancellation on shutdown: one watcher for the process's life (a per-job thread polling every
+    // 20 ms cost up to 20 ms per job in its join).
+    std::atomic<bool> stop_watcher{false};
+    std::thread watcher([&] {
+      while (!stop_watcher)
+        if (services::WaitForShutdown(200ms)) {
+          cancel = true;
+          return;
+        }
     });
     spdlog::info("worker {} ready on domain {}", worker_id, common.domain);
 
@@ -150,25 +196,22 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(current_mutex);
         current_job = job->job_id();
         current_request = job->request_id();
-        cancel = false;
+        cancel = services::ShutdownRequested();
       }
+      // The start confirmation: the gateway requeues a job that no WorkerStatus shows taken in time.
+      poke_heartbeat();
       planner::JobSpec spec{job->job_id(),
                             job->problem_yaml(),
                             services::FromStrategy(job->strategy()),
                             services::FromBackend(job->backend()),
                             job->warm_start_json(),
                             job->seed()};
+      services::TracePoint("wk_job_start", job->job_id());
       const auto t0 = std::chrono::steady_clock::now();
-      std::atomic<bool> stop_flag{false};
-      // Cancellation: the request finished, or this process is shutting down.
-      std::thread watcher([&] {
-        while (!stop_flag) {
-          if (services::ShutdownRequested()) cancel = true;
-          std::this_thread::sleep_for(20ms);
-        }
-      });
+      bool progress_written = false;
+      msg::JobProgress p;
+      // Cancellation (`cancel`): the request finished, the job was reassigned, or shutdown.
       const cito::Plan plan = planner::RunJob(spec, cancel, [&](const planner::JobProgressUpdate& u) {
-        msg::JobProgress p;
         p.job_id(u.job_id);
         p.schema_version(msg::CURRENT_SCHEMA_VERSION);
         p.request_id(job->request_id());
@@ -180,10 +223,11 @@ int main(int argc, char** argv) {
         p.constraint_violation(u.constraint_violation);
         p.complementarity(u.complementarity);
         p.elapsed_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        (void)progress_writer->Write(p);
+        progress_written = progress_writer->Write(p) || progress_written;
       });
-      stop_flag = true;
-      watcher.join();
+      services::TracePoint("wk_solve_end", job->job_id());
+      // The job's progress instance is over (best effort, nothing to repair): free the writer's copy.
+      if (progress_written) (void)progress_writer->Unregister(p);
 
       msg::JobResult r;
       r.job_id(job->job_id());
@@ -203,15 +247,26 @@ int main(int argc, char** argv) {
       r.check(services::ToCheckNumbers(plan.check));
       if (!plan.trajectory.empty()) r.plan_json(cito::PlanToJson(plan, -1));
       r.finished_unix_ns(services::UnixNanoseconds());
-      (void)result_writer->Write(r);
+      // Written once per (job, attempt): unregistered once acknowledged, so the writer does not keep
+      // every result's copy for its whole life (docs/topics.md, Instance lifecycle).
+      (void)result_writer->WriteFinal(r);
+      services::TracePoint("wk_result_written", job->job_id());
       (plan.check.valid ? solved : failed)++;
+      {
+        std::lock_guard<std::mutex> lock(current_mutex);
+        current_job.clear();
+        current_request.clear();
+      }
       spdlog::info("job {}: {} cost {:.6g}, {} iterations, {:.3f} s", job->job_id(),
                    services::FromSolveStatus(r.status()), plan.cost, plan.iterations, plan.solve_time_s);
-      std::lock_guard<std::mutex> lock(current_mutex);
-      current_job.clear();
-      current_request.clear();
     }
-    stop_heartbeat = true;
+    stop_watcher = true;
+    watcher.join();
+    {
+      std::lock_guard<std::mutex> lock(heartbeat_mutex);
+      stop_heartbeat = true;
+    }
+    heartbeat_cv.notify_one();
     heartbeat.join();
     publish_status(msg::WORKER_STOPPED);
     (void)result_writer->WaitForAcknowledgments(2s);

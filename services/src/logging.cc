@@ -3,6 +3,7 @@
 #include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
@@ -68,6 +69,12 @@ spdlog::level::level_enum SetupLogging(const std::string& process_name, const st
   fdds::Log::RegisterConsumer(std::make_unique<SpdlogConsumer>(logger));
   fdds::Log::SetVerbosity(level <= spdlog::level::debug ? fdds::Log::Info : fdds::Log::Warning);
   return level;
+}
+
+void TracePoint(const char* event, const std::string& id) {
+  if (!spdlog::should_log(spdlog::level::trace)) return;
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
+  spdlog::trace("trace {} {} {}", event, id, static_cast<long long>(ns.count()));
 }
 
 }  // namespace footfall::services

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <limits>
 #include <set>
 #include <thread>
@@ -242,6 +244,65 @@ TEST(TopicsTest, WriteFinalSamplesReachAReaderThatTakesThemLate) {
   EXPECT_EQ(requests.size(), static_cast<size_t>(kSamples));
   EXPECT_EQ(results.size(), static_cast<size_t>(kSamples));
   EXPECT_EQ(request_notifications.load(), kSamples) << "every request instance should be seen disposed";
+}
+
+// on_listener_thread: on_sample runs inside Fast DDS's on_data_available (no dispatch thread). Every
+// sample still arrives once, in order, and instance-state notifications (WriteFinal's unregister)
+// reach on_instance_state; destroying the reader while a writer keeps writing is safe.
+TEST(TopicsTest, ListenerThreadReaderGetsEverySampleAndNotification) {
+  const std::string partition = test::UniquePartition("listener-thread");
+  Participant a(Options(112, partition, "a"));
+  Participant b(Options(112, partition, "b"));
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::string> got;
+  std::set<std::thread::id> threads;
+  int disposed = 0;
+  auto reader = MakeReader<msg::PlanRequest>(
+      b, {.on_sample =
+              [&](const msg::PlanRequest& r, const auto&) {
+                std::lock_guard<std::mutex> lock(m);
+                got.push_back(r.request_id());
+                threads.insert(std::this_thread::get_id());
+                cv.notify_all();
+              },
+          .on_instance_state =
+              [&](const eprosima::fastdds::dds::SampleInfo&) {
+                std::lock_guard<std::mutex> lock(m);
+                ++disposed;
+                cv.notify_all();
+              },
+          .on_listener_thread = true});
+  auto writer = MakeWriter<msg::PlanRequest>(a);
+  ASSERT_TRUE(writer->WaitForMatch(5s));
+  ASSERT_TRUE(reader->WaitForMatch(5s));
+  const int n = 20;
+  for (int i = 0; i < n; ++i) {
+    msg::PlanRequest r = FullPlanRequest();
+    r.request_id("inline-" + std::to_string(i));
+    ASSERT_TRUE(writer->WriteFinal(r));
+  }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return static_cast<int>(got.size()) >= n && disposed >= n; }))
+        << got.size() << " samples, " << disposed << " notifications";
+    for (int i = 0; i < n; ++i) EXPECT_EQ(got[i], "inline-" + std::to_string(i));
+    EXPECT_EQ(static_cast<int>(got.size()), n);
+    EXPECT_EQ(threads.count(std::this_thread::get_id()), 0u);
+  }
+  std::atomic<bool> stop{false};
+  std::thread more([&] {
+    for (int i = 0; !stop; ++i) {
+      msg::PlanRequest r = FullPlanRequest();
+      r.request_id("more-" + std::to_string(i));
+      (void)writer->Write(r);
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  std::this_thread::sleep_for(50ms);
+  reader.reset();  // while samples keep arriving
+  stop = true;
+  more.join();
 }
 
 }  // namespace

@@ -150,7 +150,7 @@ AddOutcome TrajectoryLibrary::Add(LibraryEntry entry, std::vector<std::string>* 
     return AddOutcome::kRejected;
   for (const auto& e : entries_)
     if (e->signature == entry.signature && e->features.size() != entry.features.size()) return AddOutcome::kRejected;
-  if (entry.id.empty()) entry.id = "e" + std::to_string(next_id_);
+  if (entry.id.empty()) entry.id = std::string("e").append(std::to_string(next_id_));  // not "e" + s: GCC 12 -Wrestrict false positive
   ++next_id_;
   if (entry.created_unix_ns == 0) entry.created_unix_ns = NowUnixNs();
   if (entry.last_used_unix_ns == 0) entry.last_used_unix_ns = entry.created_unix_ns;
@@ -217,7 +217,9 @@ void TrajectoryLibrary::Save(const std::string& path) const {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw std::runtime_error(tmp + ": cannot write: " + std::strerror(errno));
-  const std::string all = header + text + "\n";
+  std::string all;
+  all.reserve(std::strlen(header) + text.size() + 1);
+  all.append(header).append(text).push_back('\n');
   size_t done = 0;
   while (done < all.size()) {
     const ssize_t w = ::write(fd, all.data() + done, all.size() - done);

@@ -15,6 +15,9 @@ namespace footfall::gateway {
 struct Candidate {
   std::string job_id;
   footfall::cito::Plan plan;  ///< with plan.check recomputed by the gateway
+  /// The worker's plan JSON, kept when the gateway's recomputed check equals the one it carries (the
+  /// text then says exactly what `plan` says); empty: publish PlanToJson(plan).
+  std::string plan_json;
 };
 
 /// @brief Keeps the best valid candidate of one request.

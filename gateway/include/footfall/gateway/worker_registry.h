@@ -25,7 +25,8 @@ class WorkerRegistry {
   /// The live worker with the most free capacity (ties: fewest jobs, then id); none if all are full.
   /// A worker is offered jobs from its second heartbeat on: discovery can report a match
   /// before the worker's job reader is ready (Fast DDS first-sample gap, docs/topics.md).
-  std::optional<std::string> PickWorker() const;
+  /// Workers in `avoid` (e.g. those that never confirmed this job) are picked only if no other is free.
+  std::optional<std::string> PickWorker(const std::set<std::string>& avoid = {}) const;
   void Assign(const std::string& job, const std::string& worker);
   /// The job finished (or was cancelled): frees its slot. Returns the worker it was on, if any.
   std::optional<std::string> Complete(const std::string& job);

@@ -31,4 +31,9 @@ std::string EffectiveLogLevel(const std::string& flag_level);
 /// @throws std::invalid_argument if the effective level is not a known name (says where it came from).
 spdlog::level::level_enum SetupLogging(const std::string& process_name, const std::string& flag_level = "info");
 
+/// A pipeline timing point, logged at trace level only: "trace <event> <id> <unix ns>" (wall clock, so
+/// the stamps of the processes of one host compare). bench/pipeline_bench.cc --breakdown runs the
+/// processes with --log-level trace and turns these lines into the per-stage breakdown.
+void TracePoint(const char* event, const std::string& id);
+
 }  // namespace footfall::services

@@ -13,6 +13,10 @@
 /// - push: give `Callbacks::on_sample`; the reader runs a dispatch thread that calls it for every valid
 ///   sample, in arrival order. `on_liveliness_changed` runs on that thread too, so callbacks never run
 ///   concurrently with each other and may take time without stalling Fast DDS.
+/// - push, inline: `Callbacks::on_listener_thread` runs on_sample (and on_instance_state) on Fast DDS's
+///   listener thread inside on_data_available instead: one thread hand-off less per sample (measured
+///   in the pipeline bench), for callbacks that only hand the sample on (enqueue, notify) and never
+///   block or call back into this reader.
 ///
 /// Writers and readers keep a reference to their Participant and must be destroyed before it.
 /// They are neither copyable nor movable (the DDS listener points at them); hold them by value in a
@@ -272,6 +276,8 @@ class TypedReader {
     /// An instance was disposed or lost its last writer: the SampleInfo of that notification
     /// (valid_data false; instance_state says which; instance_handle names the instance).
     InstanceCallback on_instance_state = {};
+    /// Run on_sample / on_instance_state on Fast DDS's listener thread (see the file comment).
+    bool on_listener_thread = false;
   };
 
   /// @throws std::runtime_error if Fast DDS refuses the reader (e.g. inconsistent QoS).
@@ -284,9 +290,14 @@ class TypedReader {
     if (reader_ == nullptr)
       throw std::runtime_error("Fast DDS could not create a reader on topic '" + topic_name_ +
                                "' (inconsistent QoS?)");
-    if (callbacks_.on_sample || callbacks_.on_liveliness_changed) dispatcher_ = std::thread([this] { Dispatch(); });
+    if ((callbacks_.on_sample && !callbacks_.on_listener_thread) || callbacks_.on_liveliness_changed)
+      dispatcher_ = std::thread([this] { Dispatch(); });
   }
   ~TypedReader() {
+    {
+      std::lock_guard<std::mutex> lock(inline_mutex_);  // waits for a running inline callback
+      inline_stopping_ = true;
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stopping_ = true;
@@ -334,6 +345,13 @@ class TypedReader {
    public:
     explicit Listener(TypedReader& owner) : owner_(owner) {}
     void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+      if (owner_.callbacks_.on_sample && owner_.callbacks_.on_listener_thread) {
+        std::lock_guard<std::mutex> lock(owner_.inline_mutex_);
+        if (owner_.inline_stopping_) return;
+        while (auto sample = owner_.TakeOne())
+          owner_.Guarded("on_sample", [&] { owner_.callbacks_.on_sample(sample->data, sample->info); });
+        return;
+      }
       {
         std::lock_guard<std::mutex> lock(owner_.mutex_);
         ++owner_.data_generation_;
@@ -393,7 +411,8 @@ class TypedReader {
         std::unique_lock<std::mutex> lock(mutex_);
         if (!first)
           changed_.wait(lock, [&] {
-            return stopping_ || !liveliness_events_.empty() || (callbacks_.on_sample && data_generation_ != seen);
+            return stopping_ || !liveliness_events_.empty() ||
+                   (callbacks_.on_sample && !callbacks_.on_listener_thread && data_generation_ != seen);
           });
         first = false;
         if (stopping_) return;
@@ -402,7 +421,7 @@ class TypedReader {
       }
       for (const auto& event : events)
         Guarded("on_liveliness_changed", [&] { callbacks_.on_liveliness_changed(event); });
-      if (callbacks_.on_sample)
+      if (callbacks_.on_sample && !callbacks_.on_listener_thread)
         while (auto sample = TakeOne()) Guarded("on_sample", [&] { callbacks_.on_sample(sample->data, sample->info); });
     }
   }
@@ -426,6 +445,8 @@ class TypedReader {
   std::condition_variable changed_;
   uint64_t data_generation_ = 0;  ///< +1 per on_data_available
   bool stopping_ = false;
+  std::mutex inline_mutex_;  ///< held while on_listener_thread callbacks run
+  bool inline_stopping_ = false;
   eprosima::fastdds::dds::LivelinessChangedStatus liveliness_;
   std::deque<eprosima::fastdds::dds::LivelinessChangedStatus> liveliness_events_;
   Listener listener_;

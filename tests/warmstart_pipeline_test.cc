@@ -1,0 +1,154 @@
+// The three processes of the design card together: footfall-warmstart, footfall-gateway and
+// footfall-planner over real Fast DDS (each test on its own domain). A request draws a warm start
+// from the library, the library grows from the result, and a bad library file or a dead
+// warm-start service never stops the pipeline.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include "footfall/cito/plan.h"
+#include "footfall/warmstart/trajectory_library.h"
+#include "process.h"
+#include "process_test_fixture.h"
+
+namespace fs = std::filesystem;
+using namespace footfall;
+using namespace std::chrono_literals;
+using footfall::testing_support::Process;
+using footfall::testing_support::ProcessTest;
+
+namespace {
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// A ball problem like examples/ball_throw.yaml with another goal.
+fs::path BallWithGoal(const fs::path& dir, double x) {
+  std::string text = ReadText(std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml");
+  const std::string from = "q: [2.0, null]";
+  text.replace(text.find(from), from.size(), "q: [" + std::to_string(x) + ", null]");
+  const fs::path p = dir / ("ball_" + std::to_string(x) + ".yaml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+struct JobLine {
+  std::string job;
+  int iterations;
+  bool warm;
+};
+
+/// The gateway's result lines for one request: "job R/i from W: solved cost C (valid, N iterations, warm ...)".
+std::vector<JobLine> Results(const std::string& log, const std::string& request_prefix) {
+  std::vector<JobLine> out;
+  const std::regex re("job (\\S+) from \\S+: \\S+ cost \\S+ \\(valid, (\\d+) iterations, (warm|cold)");
+  for (std::sregex_iterator it(log.begin(), log.end(), re), end; it != end; ++it)
+    if ((*it)[1].str().rfind(request_prefix, 0) == 0)
+      out.push_back({(*it)[1].str(), std::stoi((*it)[2].str()), (*it)[3].str() == "warm"});
+  return out;
+}
+
+class WarmStartPipeline : public ProcessTest {
+ protected:
+  WarmStartPipeline() : ProcessTest("footfall_warmstart_pipeline_") {}
+  void SetUp() override {
+    ProcessTest::SetUp();
+    library_ = dir_ / "library.ffl";
+  }
+  void TearDown() override {
+    client_.reset();
+    planner_.reset();
+    gateway_.reset();
+    warmstart_.reset();
+    CleanUp();
+  }
+  void StartWarmStart() {
+    warmstart_ = std::make_unique<Process>(
+        std::vector<std::string>{FOOTFALL_WARMSTART, "--domain", Domain(), "--library", library_.string()},
+        dir_ / ("warmstart" + std::to_string(warmstart_starts_++) + ".log"));
+    ASSERT_TRUE(warmstart_->WaitForLog("ready", 10s)) << warmstart_->Log();
+  }
+  void StartGatewayAndPlanner() {
+    gateway_ = std::make_unique<Process>(
+        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", Domain(), "--heartbeat-timeout", "1.5"},
+        dir_ / "gateway.log");
+    ASSERT_TRUE(gateway_->WaitForLog("gateway ready", 10s)) << gateway_->Log();
+    planner_ = std::make_unique<Process>(
+        std::vector<std::string>{FOOTFALL_PLANNER, "--domain", Domain(), "--id", "w1", "--heartbeat", "0.2"},
+        dir_ / "w1.log");
+    ASSERT_TRUE(gateway_->WaitForLog("worker w1 joined", 10s)) << gateway_->Log();
+  }
+  int Plan(const fs::path& problem, const std::string& name) {
+    Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", problem.string(), "--out",
+                    (dir_ / (name + ".json")).string(), "--timeout", "120", "--strategies", "relax"},
+                   dir_ / (name + ".log"));
+    return client.Wait();
+  }
+
+  fs::path library_;
+  std::unique_ptr<Process> warmstart_, gateway_, planner_, client_;
+  int warmstart_starts_ = 0;
+};
+
+}  // namespace
+
+TEST_F(WarmStartPipeline, SecondSimilarRequestIsWarmStartedAndTheLibraryGrows) {
+  domain_ = 131;
+  StartWarmStart();
+  StartGatewayAndPlanner();
+  // First request: the library is empty, so it solves cold; its best plan joins the library.
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  ASSERT_TRUE(warmstart_->WaitForLog("library saved: 1 entries", 10s)) << warmstart_->Log();
+  EXPECT_NE(warmstart_->Log().find("the library is empty"), std::string::npos) << warmstart_->Log();
+  // Second, similar request: a warm candidate from the first one joins the portfolio.
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.2), "second"), 0) << ReadText(dir_ / "second.log");
+  const std::string log = gateway_->Log();
+  const std::string second_id = [&] {
+    std::smatch m;
+    std::regex re("request (\\S+) \\(\\S*ball_2\\.2\\S*\\): \\d+ variants");
+    return std::regex_search(log, m, re) ? m[1].str() : std::string("?");
+  }();
+  const auto results = Results(log, second_id + "/");
+  ASSERT_EQ(results.size(), 2u) << log;  // one warm, one cold
+  const JobLine& warm = results[0].warm ? results[0] : results[1];
+  const JobLine& cold = results[0].warm ? results[1] : results[0];
+  ASSERT_TRUE(warm.warm && !cold.warm) << log;
+  EXPECT_LT(warm.iterations, cold.iterations) << log;
+  ASSERT_TRUE(warmstart_->WaitForLog("library saved: 2 entries", 10s)) << warmstart_->Log();
+  // The file is a valid library with both plans; a restarted service reloads it.
+  EXPECT_EQ(warmstart::TrajectoryLibrary::Load(library_.string()).size(), 2u);
+  ASSERT_EQ(warmstart_->Stop(SIGTERM), 0);
+  StartWarmStart();
+  EXPECT_TRUE(warmstart_->WaitForLog("2 entries", 5s)) << warmstart_->Log();
+}
+
+TEST_F(WarmStartPipeline, CorruptLibraryFileMeansAnEmptyLibraryNotACrash) {
+  domain_ = 132;
+  std::ofstream(library_) << "footfall-trajectory-library 1 3 0123456789abcdef\n{\"entries\": [";
+  StartWarmStart();
+  EXPECT_NE(warmstart_->Log().find("checksum"), std::string::npos) << warmstart_->Log();
+  EXPECT_TRUE(fs::exists(library_.string() + ".corrupt"));
+  StartGatewayAndPlanner();
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  ASSERT_TRUE(warmstart_->WaitForLog("library saved: 1 entries", 10s)) << warmstart_->Log();
+  EXPECT_EQ(warmstart::TrajectoryLibrary::Load(library_.string()).size(), 1u);
+}
+
+TEST_F(WarmStartPipeline, DeadWarmStartServiceMeansColdSolves) {
+  domain_ = 133;
+  StartWarmStart();
+  StartGatewayAndPlanner();
+  std::this_thread::sleep_for(1s);  // let the gateway discover the service
+  warmstart_->Stop(SIGKILL);
+  // The gateway may still believe the service is there: it waits its window, then solves cold.
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  const auto results = Results(gateway_->Log(), "");
+  ASSERT_EQ(results.size(), 1u) << gateway_->Log();
+  EXPECT_FALSE(results[0].warm);
+}
