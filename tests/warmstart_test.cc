@@ -225,6 +225,45 @@ TEST(Adaptation, BoundaryConditionsExactAndDynamicsProjected) {
   for (const auto& k : c.plan.trajectory) EXPECT_GE(k.lambda_n.minCoeff(), 0.0);
 }
 
+// The hopper jumps onto a platform; the target's platform is 0.1 m higher and the goal 0.1 m
+// further. The standing foot must not move during the initial stance, the final stance moves
+// by the goal change, the projection converges, and the warm relax solve starts at eps 1e-5
+// although the guess satisfies no stage.
+TEST(Adaptation, HopperShiftKeepsTheStanceAndWarmSolveStartsLate) {
+  const std::string text = ReadText(FOOTFALL_EXAMPLES "/families/hopper_platform_base.yaml");
+  const cito::ProblemDefinition source = cito::ParseProblem(text);
+  const cito::Plan plan = cito::SolveCito(source);
+  ASSERT_EQ(plan.status, "solved");
+  std::string other = Replace(text, "height: 0.5}", "height: 0.6}");
+  other = Replace(other, "q: [1.0, null,", "q: [1.1, null,");
+  other = Replace(other, "contact_x: [[0.8, 1.2]]", "contact_x: [[0.9, 1.3]]");
+  const cito::ProblemDefinition target = cito::ParseProblem(other);
+  const cito::Plan shifted = ShiftTowards(plan, source, target);
+  const int N = static_cast<int>(plan.trajectory.size()) - 1;
+  int stance = 0;  // impulse k acts on knot k + 1: knots 0..stance stand on the ground
+  while (stance < N && plan.trajectory[stance].lambda_n.maxCoeff() > 1e-6) ++stance;
+  ASSERT_GT(stance, 2);
+  for (int k = 0; k <= stance; ++k)
+    EXPECT_LT((shifted.trajectory[k].q - plan.trajectory[k].q).norm(), 1e-12) << "knot " << k;
+  EXPECT_NEAR(shifted.trajectory[N].q[0] - plan.trajectory[N].q[0], 0.1, 1e-12);
+  EXPECT_NEAR(shifted.trajectory[N].q[1] - plan.trajectory[N].q[1], 0.1, 1e-9);  // follows the platform
+
+  const cito::CitoTranscription tr(target.model, target.spec);
+  const DynamicsProjection projection(tr);
+  const Candidate c = AdaptNeighbour({"hop", 1.0, &plan, &source}, target, tr, projection);
+  EXPECT_LT(c.projection.residual_after, 1e-6) << "from " << c.projection.residual_before;
+  const Eigen::VectorXd guess = tr.GuessFromPlan(c.plan);
+  ASSERT_GT(tr.mpcc().MaxComplementarityViolation(guess.data()), 1e-3);  // satisfies no stage but the first
+  cito::CitoSolveOptions warm;
+  warm.warm_start = &c.plan;
+  const cito::Plan warm_plan = cito::SolveCito(target, warm);
+  ASSERT_EQ(warm_plan.status, "solved");
+  EXPECT_TRUE(warm_plan.check.valid);
+  ASSERT_FALSE(warm_plan.stages.empty());
+  EXPECT_DOUBLE_EQ(warm_plan.stages.front().parameter, 1e-5);
+  EXPECT_LT(warm_plan.iterations, cito::SolveCito(target).iterations);
+}
+
 TEST(WarmStartGenerator, WarmStartSolvesInFewerIterations) {
   const std::string text = ReadText(kBall);
   const cito::Plan plan = cito::SolveCito(cito::ParseProblem(text));

@@ -106,8 +106,17 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
     }
     if (standing > 0) dN[1] = sum / standing;
   }
+  // The change is applied while the robot is airborne: a foot that stands at the start (or the
+  // end) must not move while its impulses are non-zero. The weight ramps from the last knot of
+  // the initial stance to the first of the final stance (impulse k acts on knot k + 1), and is
+  // linear over the whole horizon when the plan never leaves the ground.
+  auto touching = [&](int k) { return out.trajectory[k].lambda_n.size() > 0 && out.trajectory[k].lambda_n.maxCoeff() > 1e-6; };
+  int lift = 0, land = N;
+  while (lift < N && touching(lift)) ++lift;        // q_lift is the last knot on the ground
+  while (land > 0 && touching(land - 1)) --land;   // q_land is the first knot of the final stance
+  if (land <= lift) lift = 0, land = N;
   for (int k = 0; k <= N; ++k) {
-    const double sk = static_cast<double>(k) / N;
+    const double sk = std::clamp(static_cast<double>(k - lift) / (land - lift), 0.0, 1.0);
     out.trajectory[k].q += (1.0 - sk) * d0 + sk * dN;
   }
   RederiveVelocities(out, s.dt);
@@ -251,15 +260,33 @@ ProjectionReport DynamicsProjection::Project(Eigen::VectorXd& x, const Projectio
     cholmod_free_dense(&rhs, &s.common);
     cholmod_free_sparse(&J, &s.common);
     s.Evaluate(x, r, true);
-    const double res = r.cwiseAbs().maxCoeff();
+    double res = r.cwiseAbs().maxCoeff();
     ++rep.iterations;
     if (!std::isfinite(res) || res > rep.residual_after) {
-      // Clipping to the bounds (e.g. lambda_n >= 0) made the step worse: go back, and retry with
-      // the clipped variables held (a projected Gauss-Newton step on the active set), or stop.
-      x = x_prev;
+      // Clipping to the bounds (e.g. lambda_n >= 0) made the step worse: go back and retry with
+      // the clipped variables held (a projected Gauss-Newton step on the active set).
+      if (newly_active > 0) {
+        x = x_prev;
+        s.Evaluate(x, r, true);
+        continue;
+      }
+      // Nothing new hit a bound: the full step overshoots the nonlinearity (the guess is far
+      // from the dynamics manifold). Halve it until the residual falls; stopping here left
+      // some hopper candidates at max |r| 0.7-1.5.
+      const Eigen::VectorXd x_full = x;
+      bool improved = false;
+      for (double a = 0.5; a >= 1.0 / 64 && !improved; a *= 0.5) {
+        x = x_prev + a * (x_full - x_prev);  // between two points inside the bounds: inside them
+        s.Evaluate(x, r, false);
+        const double ra = r.cwiseAbs().maxCoeff();
+        if (std::isfinite(ra) && ra < rep.residual_after) {
+          improved = true;
+          res = ra;
+        }
+      }
+      if (!improved) x = x_prev;
       s.Evaluate(x, r, true);
-      if (newly_active == 0) break;
-      continue;
+      if (!improved) break;
     }
     rep.residual_after = res;
   }

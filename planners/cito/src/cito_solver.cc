@@ -1,12 +1,50 @@
 #include "footfall/cito/cito_solver.h"
 
 #include <chrono>
+#include <cstdio>
 #include <exception>
 
 #include "footfall/cito/stationarity.h"
 #include "footfall/cito/validation.h"
 
 namespace footfall::cito {
+
+namespace {
+
+// A Plan carries q, v, u, lambda_n and lambda_t but not the friction multipliers (cone: the
+// sliding speed gamma; pyramid: beta+-, zeta), which GuessFromPlan leaves at 0. A contact that
+// slides in the plan then violates maximum dissipation by face * |v_t| (measured on the
+// hopper-platform library guesses: max |a b| 1-40, so the warm solve ran every homotopy stage).
+// The values consistent with the plan are speed = |v_t| and, for the pyramid, beta+- = max(+-lambda_t, 0).
+void FrictionMultipliersFromPlan(const CitoTranscription& tr, int num_contacts, Eigen::VectorXd& x) {
+  const Problem& nlp = tr.mpcc().nlp();
+  bool pyramid = false;
+  int offset = -1;
+  for (const VariableSet& v : nlp.variable_sets()) {
+    if (v.name == "gamma") offset = v.offset;
+    if (v.name == "beta_zeta") offset = v.offset, pyramid = true;
+  }
+  if (offset < 0 || num_contacts <= 0) return;
+  // With the speed at 0 the sliding slacks are max(+-v_t, 0): their sum is |v_t|.
+  for (const auto& pr : tr.mpcc().pairs()) {
+    const bool plus = pr.name.rfind("MaximumDissipation+[", 0) == 0;
+    if (!plus && pr.name.rfind("MaximumDissipation-[", 0) != 0) continue;
+    int k = 0, c = 0;
+    if (std::sscanf(pr.name.c_str() + 20, "%d][%d]", &k, &c) != 2) continue;
+    const int slot = k * num_contacts + c;
+    const int speed = pyramid ? offset + 3 * slot + 2 : offset + slot;
+    if (plus) x[speed] = 0.0;  // the + pair of a slot comes first
+    x[speed] += x[pr.b];
+    if (pyramid) {
+      const double lt = x[tr.lambda_t_index(k) + c];
+      x[offset + 3 * slot + (plus ? 0 : 1)] = std::max(plus ? lt : -lt, 0.0);
+    }
+  }
+  x = x.cwiseMax(nlp.x_lower()).cwiseMin(nlp.x_upper());
+  tr.mpcc().InitializeSlacks(x);
+}
+
+}  // namespace
 
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options,
                const CitoProgressCallback& progress) {
@@ -20,6 +58,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     CitoTranscription transcription(problem.model, problem.spec);
     PrimalDual start;
     start.x = options.warm_start ? transcription.GuessFromPlan(*options.warm_start) : transcription.InitialGuess();
+    if (options.warm_start) FrictionMultipliersFromPlan(transcription, problem.model->num_contacts(), start.x);
     if (!options.warm_start && options.seed != 0) start.x = transcription.PerturbGuess(start.x, options.seed);
     auto solver = MakeSolver(st.backend);
     auto strategy = MakeStrategy(st.strategy, st.continuation);

@@ -84,6 +84,10 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     const double v = mpcc.MaxComplementarityViolation(current.x.data());
     size_t first = 0;
     while (first + 1 < schedule.size() && ToleratedViolation(schedule[first + 1]) >= v) ++first;
+    // A guess from a neighbouring problem's solution (59.8) has that solution's contact modes
+    // but violates a b by O(1) where the geometry changed: no stage is satisfied, yet the
+    // loose stages only pull it into the relaxed interior and back (relax_warm_start_eps).
+    while (first + 1 < schedule.size() && schedule[first] > WarmStartParameter()) ++first;
     schedule.erase(schedule.begin(), schedule.begin() + first);
   }
   for (size_t k = 0; k < schedule.size(); ++k) {

@@ -35,7 +35,7 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
                         const cito::ProblemDefinition& to);
 
 struct ProjectionOptions {
-  int max_iterations = 8;
+  int max_iterations = 15;  ///< Gauss-Newton steps, each one CHOLMOD factorization (~1 ms on the hopper)
   double tolerance = 1e-8;   ///< stop when max |r| is below
   double regularization = 1e-9;  ///< beta in (J J^T + beta I)
 };

@@ -61,6 +61,12 @@ struct ContinuationOptions {
   /// (quality-function oracle) lets a stage that starts near its solution finish in 3-5
   /// iterations instead of walking mu down monotonically (measured on relax and fb).
   std::string warm_mu_strategy = "adaptive";
+  /// Relaxation: a warm start (`Solve(..., warm = true)`) starts at the first stage with
+  /// eps <= this even when its guess satisfies no stage (inf: only the satisfied stages are
+  /// skipped). Library guesses (hopper-platform families) still violate non-penetration by
+  /// phi lambda_n = 0.25-1.7 at a few knots; median iterations from the nearest neighbour, held-apart /
+  /// hard family: all 4 stages 64 / 77, from eps 1e-3 46 / -, from 1e-5 34 / 54, 1e-7 alone 51 / 65.
+  double relax_warm_start_eps = 1e-5;
 };
 
 /// One NLP solve of the homotopy.
@@ -112,6 +118,8 @@ class ComplementarityStrategy {
   virtual std::vector<double> Schedule() const = 0;
   /// Largest max |a b| that a stage with this parameter tolerates (inf: any).
   virtual double ToleratedViolation(double) const { return kInf; }
+  /// A warm start skips the stages whose parameter is above this (kInf: none).
+  virtual double WarmStartParameter() const { return kInf; }
   /// Ipopt bound_push for a cold first stage (< 0: the backend's default).
   virtual double ColdBoundPush() const { return -1.0; }
   /// Ipopt mu_strategy for a cold first stage (empty: the NLP options').
@@ -137,6 +145,7 @@ class ComplementarityRelaxation final : public ComplementarityStrategy {
  protected:
   std::vector<double> Schedule() const override;
   double ToleratedViolation(double eps) const override { return eps; }
+  double WarmStartParameter() const override { return options_.relax_warm_start_eps; }
   /// From the interpolated guess, the first relaxed NLP took 273 monotone iterations on
   /// the hop and 76 with the adaptive barrier (ball 72 -> 103; sum over seeds still lower).
   std::string ColdMuStrategy() const override { return "adaptive"; }
