@@ -187,6 +187,16 @@ TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
   };
   std::ifstream ball(Example("ball_throw.yaml"));
   const std::string good((std::istreambuf_iterator<char>(ball)), {});
+  // The error topic is volatile: an error reaches only readers the gateway's writer has matched,
+  // which can be later than our reader matched the writer. Like the real client, resend a
+  // probe (a rejected request's duplicate is answered again) until its error arrives.
+  for (int i = 0;; ++i) {
+    ASSERT_LT(i, 100) << "no error report for the probe";
+    ASSERT_TRUE(writer->Write(request("probe", "model: [unclosed")));
+    std::this_thread::sleep_for(100ms);
+    std::lock_guard<std::mutex> lock(m);
+    if (errors.count("probe")) break;
+  }
   ASSERT_TRUE(writer->Write(request("bad-yaml", "model: [unclosed")));
   ASSERT_TRUE(writer->Write(request("bad-steps", "model: bouncing_ball\nhorizon: {steps: -3, dt: 0.1}\ninitial: {q: [0, 1]}\n")));
   auto bad_strategy = request("bad-strategy", good);
@@ -199,7 +209,7 @@ TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
   for (int i = 0; i < 300; ++i) {
     {
       std::lock_guard<std::mutex> lock(m);
-      if (done.count("good") && errors.size() >= 4) break;
+      if (done.count("good") && errors.size() >= 5) break;
     }
     std::this_thread::sleep_for(100ms);
   }

@@ -24,21 +24,23 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
   request_reader_ = services::MakeReader<msg::PlanRequest>(
       participant_, {.on_sample = [this](const msg::PlanRequest& r, const dds::SampleInfo&) {
         services::TracePoint("gw_request_rx", r.request_id());
-        Post([this, r] { OnRequest(r); });
+        if (!ready_) return Post([this, r] { OnRequest(r); });
+        Handle([&] { OnRequest(r); });  // ready: run now, no copy of the sample
       },
-                     // The callbacks only enqueue: run them on Fast DDS's listener thread (one hand-off less).
+                     // Handled on Fast DDS's listener thread, under the state lock (no hand-off to the loop).
                      .on_listener_thread = true});
   result_reader_ = services::MakeReader<msg::JobResult>(
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo&) {
         services::TracePoint("gw_result_rx", r.job_id());
-        Post([this, r] { OnResult(r); });
+        if (!ready_) return Post([this, r] { OnResult(r); });
+        Handle([&] { OnResult(r); });  // no copy of a plan that can be 300 kB
       },
                      .on_listener_thread = true});
   status_reader_ = services::MakeReader<msg::WorkerStatus>(
       participant_,
       {.on_sample =
            [this](const msg::WorkerStatus& s, const dds::SampleInfo& info) {
-             Post([this, s, handle = info.instance_handle] {
+             Handle([this, s, handle = info.instance_handle] {
                worker_instances_[handle] = s.worker_id();
                OnWorkerStatus(s);
              });
@@ -47,7 +49,7 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
        .on_instance_state =
            [this](const dds::SampleInfo& info) {
              if (info.instance_state == dds::ALIVE_INSTANCE_STATE) return;
-             Post([this, handle = info.instance_handle] {
+             Handle([this, handle = info.instance_handle] {
                auto it = worker_instances_.find(handle);
                if (it != worker_instances_.end()) OnWorkerGone(it->second);
              });
@@ -55,8 +57,43 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
        .on_listener_thread = true});
   if (config_.warmstart_window.count() > 0)
     warm_ = std::make_unique<WarmStartClient>(
-        participant_, [this](const msg::WarmStartReply& r) { Post([this, r] { OnWarmStartReply(r); }); });
+        participant_, [this](const msg::WarmStartReply& r) { Handle([this, r] { OnWarmStartReply(r); }); });
   if (!config_.state_dir.empty()) RepublishRemembered();
+  ready_ = true;  // from now on DDS callbacks handle their samples themselves (Handle)
+}
+
+void GatewayService::RunEvent(const std::function<void()>& event) {
+  try {
+    event();
+  } catch (const std::exception& ex) {
+    // A bad sample must never take the gateway down.
+    spdlog::error("gateway: event failed: {}", ex.what());
+  }
+}
+
+void GatewayService::Handle(const std::function<void()>& event) {
+  if (!ready_) {
+    // Still constructing (callbacks may fire before the last member exists): the loop runs it.
+    Post(event);
+    return;
+  }
+  std::lock_guard<std::mutex> state(state_mutex_);
+  std::deque<std::function<void()>> earlier;  // posted before the service was ready: keep the order
+  {
+    std::lock_guard<std::mutex> lock(events_mutex_);
+    earlier.swap(events_);
+  }
+  for (auto& e : earlier) RunEvent(e);
+  RunEvent(event);
+  Dispatch();  // a result frees a worker slot: offer it now, as the loop does after its events
+  // The loop sleeps until its next timer; wake it only if this event brought an earlier one.
+  if (NextTimer(Clock::now()) < wake_at_) {
+    {
+      std::lock_guard<std::mutex> lock(events_mutex_);
+      wake_ = true;
+    }
+    events_cv_.notify_one();
+  }
 }
 
 void GatewayService::Post(std::function<void()> event) {
@@ -86,22 +123,23 @@ Clock::time_point GatewayService::NextTimer(Clock::time_point now) const {
 
 void GatewayService::Run() {
   spdlog::info("gateway ready on domain {}", participant_.domain_id());
+  Clock::time_point next;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    next = wake_at_ = NextTimer(Clock::now());
+  }
   while (!services::ShutdownRequested()) {
     std::deque<std::function<void()>> batch;
     {
       std::unique_lock<std::mutex> lock(events_mutex_);
-      // Woken by every DDS callback (Post); otherwise sleeps until the next timer is due.
-      events_cv_.wait_until(lock, NextTimer(Clock::now()), [&] { return !events_.empty(); });
+      // DDS callbacks handle their samples themselves (Handle); the loop runs the timers, and
+      // events posted before the service was ready.
+      events_cv_.wait_until(lock, next, [&] { return !events_.empty() || wake_; });
       batch.swap(events_);
+      wake_ = false;
     }
-    for (auto& e : batch) {
-      try {
-        e();
-      } catch (const std::exception& ex) {
-        // A bad sample must never take the gateway down.
-        spdlog::error("gateway: event failed: {}", ex.what());
-      }
-    }
+    std::lock_guard<std::mutex> state(state_mutex_);
+    for (auto& e : batch) RunEvent(e);
     const auto now = Clock::now();
     Requeue(workers_.ExpireSilent(now), "its worker is gone");
     CheckStartConfirmations(now);
@@ -109,6 +147,7 @@ void GatewayService::Run() {
     CheckDeadlines();
     Dispatch();
     Forget(now);
+    next = wake_at_ = NextTimer(Clock::now());
   }
   (void)best_writer_->WaitForAcknowledgments(1s);
 }

@@ -8,6 +8,7 @@
 /// until the next event or the next timer (deadline, start confirmation,
 /// forgetting, heartbeat expiry).
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -78,6 +79,9 @@ class GatewayService {
   };
 
   void Post(std::function<void()> event);
+  /// Runs a DDS callback's event on the calling (listener) thread under the state lock.
+  void Handle(const std::function<void()>& event);
+  static void RunEvent(const std::function<void()>& event);
   Clock::time_point NextTimer(Clock::time_point now) const;
   void OnRequest(const msg::PlanRequest& r);
   /// Turns a request into its jobs: the portfolio over `warm` candidates plus cold variants.
@@ -118,9 +122,16 @@ class GatewayService {
   std::set<std::string> finished_ids_;           // forgotten: duplicates are ignored
   std::deque<std::string> finished_order_;       // the same, oldest first (bounded)
 
+  // The gateway's state (everything above) is guarded by state_mutex_: DDS callbacks handle their
+  // samples on their own thread (Handle), the loop runs the timers (Run).
+  std::mutex state_mutex_;
+  Clock::time_point wake_at_;       ///< when the loop wakes next (state_mutex_)
+  std::atomic<bool> ready_{false};  ///< constructed: callbacks may handle samples themselves
+
   std::mutex events_mutex_;
   std::condition_variable events_cv_;
-  std::deque<std::function<void()>> events_;
+  std::deque<std::function<void()>> events_;  ///< posted before ready_, run by the loop
+  bool wake_ = false;                          ///< (events_mutex_) recompute the next timer
 
   std::unique_ptr<services::Writer<msg::Job>> job_writer_;
   std::unique_ptr<services::Writer<msg::BestPlan>> best_writer_;

@@ -106,9 +106,9 @@ int main(int argc, char** argv) {
             return;
           }
           services::TracePoint("wk_job_rx", job.job_id());
+          queue.Push(job);  // first: the job loop wakes while this thread logs
           spdlog::info("job {} ({} / {}) received", job.job_id(), services::FromStrategy(job.strategy()),
                        services::FromBackend(job.backend()));
-          queue.Push(job);
         },
                      // Only enqueues: on Fast DDS's listener thread, one thread hand-off less per job.
                      .on_listener_thread = true});
@@ -226,8 +226,6 @@ int main(int argc, char** argv) {
         progress_written = progress_writer->Write(p) || progress_written;
       });
       services::TracePoint("wk_solve_end", job->job_id());
-      // The job's progress instance is over (best effort, nothing to repair): free the writer's copy.
-      if (progress_written) (void)progress_writer->Unregister(p);
 
       msg::JobResult r;
       r.job_id(job->job_id());
@@ -251,6 +249,9 @@ int main(int argc, char** argv) {
       // every result's copy for its whole life (docs/topics.md, Instance lifecycle).
       (void)result_writer->WriteFinal(r);
       services::TracePoint("wk_result_written", job->job_id());
+      // The job's progress instance is over (best effort, nothing to repair): free the writer's copy
+      // (after the result: the gateway waits for that, nobody for this).
+      if (progress_written) (void)progress_writer->Unregister(p);
       (plan.check.valid ? solved : failed)++;
       {
         std::lock_guard<std::mutex> lock(current_mutex);

@@ -205,6 +205,10 @@ class TypedWriter {
       {
         std::unique_lock<std::mutex> lock(finals_mutex_);
         finals_changed_.wait(lock, [&] { return stopping_ || !finals_.empty(); });
+        // Acknowledgments come with the readers' answers to heartbeats, not at once: let the
+        // writing thread and its readers finish the hand-over first instead of waking now to wait
+        // (on 2 cores this thread competed with them for a CPU on every result).
+        finals_changed_.wait_for(lock, kFinalSettle, [&] { return stopping_; });
         if (finals_.empty()) return;  // stopping, nothing left
         batch.swap(finals_);
         unregistering_ = batch.size();
@@ -229,6 +233,8 @@ class TypedWriter {
       unregistering_ = 0;
     }
   }
+
+  static constexpr std::chrono::milliseconds kFinalSettle{20};
 
   struct PendingFinal {
     T sample;
