@@ -13,11 +13,10 @@ set(FOOTFALL_IDL_GENERATED
   ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.h
   ${FOOTFALL_IDL_OUT}/footfallPubSubTypes.cxx)
 
-# No -typeobject: Fast DDS 2.9.1 registering the TypeObjects of these types crashed
+# -replace: overwrite (else stale files silently survive); -d must exist. No -typeros2 (it mangles
+# type names). No -typeobject: Fast DDS 2.9.1 registering the TypeObjects of these types crashed
 # peers at random during discovery (SIGSEGV in TypeIdentifier::_d(), cf. Fast-DDS issue #3296,
 # TypeObject of nested types); types still match by name.
-# -replace: overwrite (else stale files silently survive); formerly -typeobject: type information for
-# discovery and tools; -d must exist. No -typeros2 (it mangles type names).
 add_custom_command(
   OUTPUT ${FOOTFALL_IDL_GENERATED}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FOOTFALL_IDL_OUT}
@@ -34,7 +33,7 @@ add_library(footfall_idl STATIC
 target_include_directories(footfall_idl SYSTEM PUBLIC ${FOOTFALL_IDL_INCLUDE_DIR})
 target_link_libraries(footfall_idl PUBLIC fastrtps fastcdr)
 # C++17 for the generated sources: under C++20, Fast DDS 2.9's templated ReturnCode_t comparisons
-# (fastrtps/types/TypesBase.h, pulled in by footfallTypeObject.h) become reversed operator==
+# (fastrtps/types/TypesBase.h, pulled in through the Fast DDS headers the generated code includes) become reversed operator==
 # candidates that make Fast CDR 1.0's own `m_endianness == endianness` (fastcdr/Cdr.h) ambiguous:
 # a hard error. fastddsgen 2.3.0 targets C++11; the library's headers stay usable from C++20 code.
 set_target_properties(footfall_idl PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)

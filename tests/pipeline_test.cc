@@ -50,6 +50,22 @@ class Pipeline : public ProcessTest {
         dir_ / (id + ".log"));
     ASSERT_TRUE(planners_[id]->WaitForLog("ready", 10s)) << planners_[id]->Log();
   }
+  /// The gateway (with `extra` flags) and planners w1..wN, all joined.
+  void StartPipeline(int planners, const std::vector<std::string>& extra = {}) {
+    ASSERT_NO_FATAL_FAILURE(StartGateway(extra));
+    for (int i = 1; i <= planners; ++i) {
+      std::string id = "w";  // (not "w" + ...: GCC 12's false -Wrestrict warning)
+      id += std::to_string(i);
+      ASSERT_NO_FATAL_FAILURE(StartPlanner(id));
+    }
+    ASSERT_TRUE(WaitWorkersJoined(planners)) << gateway_->Log();
+  }
+  /// A participant of this test's domain, for the test's own readers and writers.
+  services::ParticipantOptions TestParticipant() const {
+    services::ParticipantOptions po;
+    po.domain_id = domain_;
+    return po;
+  }
   bool WaitWorkersJoined(int n) {
     for (int i = 0; i < 100; ++i) {
       const std::string log = gateway_->Log();
@@ -76,6 +92,11 @@ class Pipeline : public ProcessTest {
 
 std::string Example(const std::string& name) { return std::string(FOOTFALL_EXAMPLES) + "/" + name; }
 
+std::string ExampleText(const std::string& name) {
+  std::ifstream in(Example(name));
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 int CountOf(const std::string& text, const std::string& what) {
   int n = 0;
   for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
@@ -86,10 +107,7 @@ int CountOf(const std::string& text, const std::string& what) {
 
 TEST_F(Pipeline, PortfolioOverTwoPlannersMatchesFootfallSolve) {
   domain_ = 101;
-  StartGateway();
-  StartPlanner("w1");
-  StartPlanner("w2");
-  ASSERT_TRUE(WaitWorkersJoined(2)) << gateway_->Log();
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
   ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax", "alm", "fb"}), 0)
       << std::ifstream(out.string() + ".log").rdbuf();
@@ -110,10 +128,7 @@ TEST_F(Pipeline, PortfolioOverTwoPlannersMatchesFootfallSolve) {
 
 TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
   domain_ = 102;
-  StartGateway();
-  StartPlanner("w1");
-  StartPlanner("w2");
-  ASSERT_TRUE(WaitWorkersJoined(2));
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
   std::thread client([&] { EXPECT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "alm"}), 0); });
   // Kill whichever planner got a job first, mid-solve.
@@ -128,9 +143,7 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
 
 TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {
   domain_ = 103;
-  StartGateway();
-  StartPlanner("w1");
-  ASSERT_TRUE(WaitWorkersJoined(1));
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
   const fs::path out = dir_ / "plan.json";
   ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax"}), 0);
   const double cost = cito::ReadPlanFile(out).cost;
@@ -155,12 +168,8 @@ TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {
 
 TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
   domain_ = 104;
-  StartGateway();
-  StartPlanner("w1");
-  ASSERT_TRUE(WaitWorkersJoined(1));
-  services::ParticipantOptions po;
-  po.domain_id = domain_;
-  services::Participant participant(po);
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
+  services::Participant participant(TestParticipant());
   std::mutex m;
   std::map<std::string, msg::ErrorReport> errors;
   std::set<std::string> done;
@@ -185,8 +194,7 @@ TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
     r.strategies({"relax"});
     return r;
   };
-  std::ifstream ball(Example("ball_throw.yaml"));
-  const std::string good((std::istreambuf_iterator<char>(ball)), {});
+  const std::string good = ExampleText("ball_throw.yaml");
   // The error topic is volatile: an error reaches only readers the gateway's writer has matched,
   // which can be later than our reader matched the writer. Like the real client, resend a
   // probe (a rejected request's duplicate is answered again) until its error arrives.
@@ -224,13 +232,8 @@ TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
 
 TEST_F(Pipeline, BurstOfFiftyRequestsEachAnsweredOnce) {
   domain_ = 105;
-  StartGateway();
-  StartPlanner("w1");
-  StartPlanner("w2");
-  ASSERT_TRUE(WaitWorkersJoined(2));
-  services::ParticipantOptions po;
-  po.domain_id = domain_;
-  services::Participant participant(po);
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
+  services::Participant participant(TestParticipant());
   std::mutex m;
   std::map<std::string, int> done_count, final_count;
   auto done_reader = services::MakeReader<msg::RequestDone>(
@@ -247,8 +250,7 @@ TEST_F(Pipeline, BurstOfFiftyRequestsEachAnsweredOnce) {
   ASSERT_TRUE(writer->WaitForMatch(10s));
   ASSERT_TRUE(done_reader->WaitForMatch(10s));
   // The thrown ball of the examples (about 0.3 s per solve).
-  std::ifstream ball(Example("ball_throw.yaml"));
-  const std::string yaml((std::istreambuf_iterator<char>(ball)), {});
+  const std::string yaml = ExampleText("ball_throw.yaml");
   const int n = 50;
   for (int i = 0; i < n; ++i) {
     msg::PlanRequest r;
@@ -280,11 +282,10 @@ TEST_F(Pipeline, BurstOfFiftyRequestsEachAnsweredOnce) {
 namespace {
 
 msg::PlanRequest BallRequest(const std::string& id) {
-  std::ifstream ball(Example("ball_throw.yaml"));
   msg::PlanRequest r;
   r.request_id(id);
   r.schema_version(msg::CURRENT_SCHEMA_VERSION);
-  r.problem_yaml(std::string((std::istreambuf_iterator<char>(ball)), {}));
+  r.problem_yaml(ExampleText("ball_throw.yaml"));
   r.strategies({"relax"});
   return r;
 }
@@ -296,12 +297,8 @@ msg::PlanRequest BallRequest(const std::string& id) {
 // is still ignored.
 TEST_F(Pipeline, FinishedRequestIsForgottenAndItsInstancesReleased) {
   domain_ = 110;
-  StartGateway({"--forget-after", "1"});
-  StartPlanner("w1");
-  ASSERT_TRUE(WaitWorkersJoined(1));
-  services::ParticipantOptions po;
-  po.domain_id = domain_;
-  services::Participant participant(po);
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--forget-after", "1"}));
+  services::Participant participant(TestParticipant());
   std::mutex m;
   std::condition_variable cv;
   std::set<std::string> done;
@@ -323,7 +320,7 @@ TEST_F(Pipeline, FinishedRequestIsForgottenAndItsInstancesReleased) {
   ASSERT_TRUE(gateway_->WaitForLog("request forget-a forgotten", 20s)) << gateway_->Log();
 
   // A consumer joining now: transient-local job and best-plan history must not hold forget-a any more.
-  services::Participant late_participant(po);
+  services::Participant late_participant(TestParticipant());
   std::vector<std::string> jobs, bests;
   auto job_reader = services::MakeReader<msg::Job>(late_participant, {.on_sample = [&](const msg::Job& j, const auto&) {
                                                      std::lock_guard<std::mutex> lock(m);
@@ -362,9 +359,7 @@ TEST_F(Pipeline, FinishedRequestIsForgottenAndItsInstancesReleased) {
 TEST_F(Pipeline, UnconfirmedJobIsRequeuedOnAnotherWorker) {
   domain_ = 111;
   StartGateway({"--start-timeout", "1"});
-  services::ParticipantOptions po;
-  po.domain_id = domain_;
-  services::Participant participant(po);
+  services::Participant participant(TestParticipant());
   auto status_writer = services::MakeWriter<msg::WorkerStatus>(participant);
   std::atomic<bool> stop{false};
   std::thread ghost([&] {

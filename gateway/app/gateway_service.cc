@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -24,25 +25,23 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
   request_reader_ = services::MakeReader<msg::PlanRequest>(
       participant_, {.on_sample = [this](const msg::PlanRequest& r, const dds::SampleInfo&) {
         services::TracePoint("gw_request_rx", r.request_id());
-        if (!ready_) return Post([this, r] { OnRequest(r); });
-        Handle([&] { OnRequest(r); });  // ready: run now, no copy of the sample
+        HandleSample(r, [this](const msg::PlanRequest& s) { OnRequest(s); });
       },
                      // Handled on Fast DDS's listener thread, under the state lock (no hand-off to the loop).
                      .on_listener_thread = true});
   result_reader_ = services::MakeReader<msg::JobResult>(
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo&) {
         services::TracePoint("gw_result_rx", r.job_id());
-        if (!ready_) return Post([this, r] { OnResult(r); });
-        Handle([&] { OnResult(r); });  // no copy of a plan that can be 300 kB
+        HandleSample(r, [this](const msg::JobResult& s) { OnResult(s); });  // no copy of a 300 kB plan
       },
                      .on_listener_thread = true});
   status_reader_ = services::MakeReader<msg::WorkerStatus>(
       participant_,
       {.on_sample =
            [this](const msg::WorkerStatus& s, const dds::SampleInfo& info) {
-             Handle([this, s, handle = info.instance_handle] {
-               worker_instances_[handle] = s.worker_id();
-               OnWorkerStatus(s);
+             HandleSample(s, [this, handle = info.instance_handle](const msg::WorkerStatus& st) {
+               worker_instances_[handle] = st.worker_id();
+               OnWorkerStatus(st);
              });
            },
        // The worker's writer is gone (process killed, liveliness lost): its jobs go back to the queue.
@@ -57,7 +56,9 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
        .on_listener_thread = true});
   if (config_.warmstart_window.count() > 0)
     warm_ = std::make_unique<WarmStartClient>(
-        participant_, [this](const msg::WarmStartReply& r) { Handle([this, r] { OnWarmStartReply(r); }); });
+        participant_, [this](const msg::WarmStartReply& r) {
+          HandleSample(r, [this](const msg::WarmStartReply& s) { OnWarmStartReply(s); });  // k + 1 plans: no copy
+        });
   if (!config_.state_dir.empty()) RepublishRemembered();
   ready_ = true;  // from now on DDS callbacks handle their samples themselves (Handle)
 }
@@ -107,17 +108,14 @@ void GatewayService::Post(std::function<void()> event) {
 Clock::time_point GatewayService::NextTimer(Clock::time_point now) const {
   // Silent workers are looked for at least every 100 ms (the heartbeat timeout is seconds).
   Clock::time_point next = now + 100ms;
-  for (const auto& [id, st] : requests_)
-    if (!st.done && !st.deadline_passed && st.deadline) next = std::min(next, *st.deadline);
-  for (const auto& job_id : unconfirmed_) {
-    auto r = job_request_.find(job_id);
-    if (r == job_request_.end()) continue;
-    const auto& js = requests_.at(r->second).jobs.at(job_id);
-    if (js.confirm_by) next = std::min(next, *js.confirm_by);
+  for (const auto& [id, st] : requests_) {
+    if (st.warm_until) next = std::min(next, *st.warm_until);
+    if (st.done) continue;  // Finish cleared its jobs' confirm_by
+    if (!st.deadline_passed && st.deadline) next = std::min(next, *st.deadline);
+    for (const auto& [job_id, js] : st.jobs)
+      if (js.confirm_by) next = std::min(next, *js.confirm_by);
   }
   if (!forget_queue_.empty()) next = std::min(next, forget_queue_.front().at);
-  for (const auto& [id, st] : requests_)
-    if (st.warm_until) next = std::min(next, *st.warm_until);
   return next;
 }
 
@@ -221,26 +219,26 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     }
   }
   st.portfolio = pc;
-  st.received = Clock::now();
+  const auto received = Clock::now();
   if (r.deadline_s() > 0)
-    st.deadline = st.received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
+    st.deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
   RequestState& added = requests_.emplace(r.request_id(), std::move(st)).first->second;
   if (!r.warm_start_json().empty()) {
     // The request brings its own guess: that is the warm candidate.
     msg::WarmStartCandidate own;
     own.kind("request");
     own.plan_json(r.warm_start_json());
-    return Expand(added, {own});
+    return Expand(added, {&own});
   }
   if (warm_ && warm_->Ask(r.request_id(), r.problem_yaml(), config_.warmstart_candidates)) {
-    added.warm_until = added.received + config_.warmstart_window;
+    added.warm_until = received + config_.warmstart_window;
     spdlog::debug("request {}: asked the warm-start service", r.request_id());
     return;
   }
   Expand(added, {});
 }
 
-void GatewayService::Expand(RequestState& st, const std::vector<msg::WarmStartCandidate>& warm) {
+void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm) {
   st.warm_until.reset();
   const msg::PlanRequest& r = st.request;
   const auto variants = ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()));
@@ -256,7 +254,7 @@ void GatewayService::Expand(RequestState& st, const std::vector<msg::WarmStartCa
     job.backend(services::ToBackend(v.backend));
     std::string start = "cold";
     if (v.warm_candidate >= 0) {
-      const msg::WarmStartCandidate& c = warm[static_cast<size_t>(v.warm_candidate)];
+      const msg::WarmStartCandidate& c = *warm[static_cast<size_t>(v.warm_candidate)];
       job.warm_start_json(c.plan_json());
       start = "warm " + c.kind();
       for (size_t s = 0; s < c.source_ids().size(); ++s)
@@ -264,24 +262,27 @@ void GatewayService::Expand(RequestState& st, const std::vector<msg::WarmStartCa
                  (s < c.distances().size() ? fmt::format(" (d {:.3g})", c.distances()[s]) : "");
     }
     job.seed(v.seed);
-    st.start_of[v.job_id] = start;
-    st.jobs[v.job_id].job = std::move(job);
+    JobState& js = st.jobs[v.job_id];
+    js.job = std::move(job);
+    js.start = std::move(start);
     st.pending.push_back(v.job_id);
     job_request_[v.job_id] = r.request_id();
   }
   spdlog::info("request {} ({}): {} variants{}", r.request_id(), r.problem_name(), variants.size(),
-               warm.empty() ? "" : fmt::format(" ({} warm)", std::min<size_t>(warm.size(), st.portfolio.max_warm_candidates)));
+               warm.empty() ? "" : fmt::format(" ({} warm)", std::count_if(variants.begin(), variants.end(), [](const Variant& v) {
+                 return v.warm_candidate >= 0;
+               })));
   Dispatch();  // now, not after the rest of the event batch
 }
 
 void GatewayService::OnWarmStartReply(const msg::WarmStartReply& reply) {
   auto it = requests_.find(reply.request_id());
   if (it == requests_.end() || !it->second.warm_until) return;  // too late: it already solves cold
-  std::vector<msg::WarmStartCandidate> usable;
+  std::vector<const msg::WarmStartCandidate*> usable;  // point into the reply: no copies
   for (const auto& c : reply.candidates()) {
     try {
       (void)cito::PlanFromJson(c.plan_json());  // a broken candidate must not cost a job
-      usable.push_back(c);
+      usable.push_back(&c);
     } catch (const std::exception& e) {
       spdlog::warn("request {}: warm-start candidate from {} ignored: {}", reply.request_id(), reply.service_id(),
                    e.what());
@@ -312,11 +313,10 @@ void GatewayService::Dispatch() {
       job.worker_id(*worker);
       job.assigned_unix_ns(services::UnixNanoseconds());
       workers_.Assign(job.job_id(), *worker);
-      spdlog::info("job {} -> {} (attempt {}, {})", job.job_id(), *worker, job.attempt(), st.start_of[job.job_id()]);
+      spdlog::info("job {} -> {} (attempt {}, {})", job.job_id(), *worker, job.attempt(), js.start);
       js.written = job_writer_->Write(job) || js.written;
       services::TracePoint("gw_job_written", job.job_id());
       js.confirm_by = Clock::now() + config_.start_timeout;
-      unconfirmed_.insert(job.job_id());
     }
   }
 }
@@ -330,7 +330,6 @@ void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* w
     auto& js = st.jobs.at(job_id);
     js.job.attempt(js.job.attempt() + 1);
     js.confirm_by.reset();
-    unconfirmed_.erase(job_id);
     spdlog::warn("job {} requeued ({}), attempt {}", job_id, why, js.job.attempt());
     st.pending.push_front(job_id);
   }
@@ -338,17 +337,15 @@ void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* w
 
 void GatewayService::CheckStartConfirmations(Clock::time_point now) {
   std::vector<std::string> expired;
-  for (const auto& job_id : unconfirmed_) {
-    auto r = job_request_.find(job_id);
-    if (r == job_request_.end()) continue;
-    const auto& js = requests_.at(r->second).jobs.at(job_id);
-    if (js.confirm_by && now >= *js.confirm_by) expired.push_back(job_id);
+  for (const auto& [id, st] : requests_) {
+    if (st.done) continue;  // Finish cleared its jobs' confirm_by
+    for (const auto& [job_id, js] : st.jobs)
+      if (js.confirm_by && now >= *js.confirm_by) expired.push_back(job_id);
   }
   for (const auto& job_id : expired) {
     auto& st = requests_.at(job_request_.at(job_id));
     auto& js = st.jobs.at(job_id);
     const std::string worker = js.job.worker_id();
-    unconfirmed_.erase(job_id);
     js.confirm_by.reset();
     if (st.done || st.finished.count(job_id) || workers_.WorkerOf(job_id) != worker) continue;
     spdlog::warn("job {} not confirmed by {} within {} ms", job_id, worker, config_.start_timeout.count());
@@ -371,13 +368,13 @@ void GatewayService::OnWorkerStatus(const msg::WorkerStatus& s) {
   if (!workers_.alive(s.worker_id())) spdlog::info("worker {} joined", s.worker_id());
   workers_.Heartbeat(s.worker_id(), static_cast<int>(s.capacity()), Clock::now());
   // The start confirmation: the worker shows the job it runs.
-  if (!s.current_job_id().empty() && unconfirmed_.count(s.current_job_id())) {
-    auto& js = requests_.at(job_request_.at(s.current_job_id())).jobs.at(s.current_job_id());
-    if (js.job.worker_id() == s.worker_id()) {
-      js.confirm_by.reset();
-      unconfirmed_.erase(s.current_job_id());
-      spdlog::debug("job {} started on {}", s.current_job_id(), s.worker_id());
-    }
+  if (s.current_job_id().empty()) return;
+  auto r = job_request_.find(s.current_job_id());
+  if (r == job_request_.end()) return;
+  auto& js = requests_.at(r->second).jobs.at(s.current_job_id());
+  if (js.confirm_by && js.job.worker_id() == s.worker_id()) {
+    js.confirm_by.reset();
+    spdlog::debug("job {} started on {}", s.current_job_id(), s.worker_id());
   }
 }
 
@@ -410,7 +407,6 @@ void GatewayService::OnResult(const msg::JobResult& r) {
   if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return;  // stale
   workers_.Complete(r.job_id());
   js.confirm_by.reset();
-  unconfirmed_.erase(r.job_id());
   if (r.status() == msg::SOLVE_CANCELLED && !st.done) {
     // The worker shut down mid-solve: run the variant elsewhere.
     Requeue({r.job_id()}, "cancelled by its worker");
@@ -444,7 +440,7 @@ void GatewayService::OnResult(const msg::JobResult& r) {
     c.plan.status = services::FromSolveStatus(r.status());
   }
   spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {})", r.job_id(), r.worker_id(), c.plan.status,
-               c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), st.start_of[r.job_id()]);
+               c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
   const bool improved = st.selector.Offer(std::move(c));
   if (st.done) return;
   if (st.finished.size() == st.jobs.size()) {
@@ -518,7 +514,6 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
   for (auto& [job_id, js] : st.jobs) {
     ReleaseJob(js);
     js.confirm_by.reset();
-    unconfirmed_.erase(job_id);
   }
   forget_queue_.push_back({Clock::now() + config_.forget_after, st.request.request_id(), false, false});
 }
@@ -555,7 +550,6 @@ void GatewayService::Forget(Clock::time_point now) {
       RequestState& st = it->second;
       for (auto& [job_id, js] : st.jobs) {
         ReleaseJob(js);
-        unconfirmed_.erase(job_id);
         job_request_.erase(job_id);
       }
       if (st.revision > 0) (void)best_writer_->Unregister(best_key);

@@ -3,10 +3,10 @@
 /// @brief footfall-gateway's state machine: requests -> portfolio of jobs ->
 /// live workers (least loaded first) -> results re-verified with the core's
 /// independent check -> best plan (TRANSIENT_LOCAL) -> done -> forgotten after a
-/// grace period. Single-threaded: DDS callbacks only enqueue events (and wake
-/// Run() through a condition variable); Run() handles them in order and sleeps
-/// until the next event or the next timer (deadline, start confirmation,
-/// forgetting, heartbeat expiry).
+/// grace period. One event at a time under one state lock: a DDS callback
+/// handles its sample on its own thread (Handle); Run() sleeps until the next
+/// timer (deadline, start confirmation, warm-start window, forgetting, heartbeat
+/// expiry) and runs the samples that arrived while the service was constructed.
 
 #include <atomic>
 #include <condition_variable>
@@ -50,7 +50,7 @@ struct GatewayConfig {
 class GatewayService {
  public:
   GatewayService(services::Participant& participant, GatewayConfig config);
-  /// Handles events until shutdown is requested.
+  /// Runs the timers until shutdown is requested.
   void Run();
 
  private:
@@ -60,6 +60,7 @@ class GatewayService {
     bool released = false;  // ... and has been unregistered again
     std::optional<Clock::time_point> confirm_by;  // assigned, not yet seen started by its worker
     std::set<std::string> unconfirmed_by;         // workers that let it time out
+    std::string start;                            // "cold" or "warm <kind> from <sources>"
   };
   struct RequestState {
     msg::PlanRequest request;
@@ -69,23 +70,29 @@ class GatewayService {
     std::set<std::string> finished;
     BestPlanSelector selector;
     uint32_t revision = 0;
-    Clock::time_point received;
     std::optional<Clock::time_point> deadline;
     bool deadline_passed = false;
     bool done = false;
     PortfolioConfig portfolio;                    // this request's portfolio
     std::optional<Clock::time_point> warm_until;  // waiting for warm-start candidates until then
-    std::map<std::string, std::string> start_of;  // job_id -> "cold" or "warm <kind> from <sources>"
   };
 
   void Post(std::function<void()> event);
-  /// Runs a DDS callback's event on the calling (listener) thread under the state lock.
+  /// Runs a DDS callback's event on the calling (listener) thread under the state lock; before the
+  /// service is ready, posts it to the loop instead (so `event` must own what it captures).
   void Handle(const std::function<void()>& event);
+  /// Handle(on(sample)) without copying the sample; only before the service is ready, the posted
+  /// event holds a copy (the sample does not outlive the callback).
+  template <class Sample, class On>
+  void HandleSample(const Sample& sample, On on) {
+    if (!ready_) return Post([on, sample] { on(sample); });
+    Handle([&] { on(sample); });
+  }
   static void RunEvent(const std::function<void()>& event);
   Clock::time_point NextTimer(Clock::time_point now) const;
   void OnRequest(const msg::PlanRequest& r);
   /// Turns a request into its jobs: the portfolio over `warm` candidates plus cold variants.
-  void Expand(RequestState& st, const std::vector<msg::WarmStartCandidate>& warm);
+  void Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm);
   void OnWarmStartReply(const msg::WarmStartReply& r);
   void CheckWarmStartWindows(Clock::time_point now);
   void OnResult(const msg::JobResult& r);
@@ -110,7 +117,6 @@ class GatewayService {
   std::map<std::string, RequestState> requests_;
   std::map<std::string, std::string> job_request_;  // job_id -> request_id
   std::map<eprosima::fastrtps::rtps::InstanceHandle_t, std::string> worker_instances_;
-  std::set<std::string> unconfirmed_;  // job ids with JobState::confirm_by set
   struct ToForget {
     Clock::time_point at;
     std::string request_id;

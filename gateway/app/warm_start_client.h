@@ -15,7 +15,7 @@ namespace footfall::gateway {
 
 class WarmStartClient {
  public:
-  /// Called on a DDS dispatch thread for every reply: hand it over, do not work in it.
+  /// Called on the reply reader's dispatch thread for every reply (the sample lives only for the call).
   using ReplyHandler = std::function<void(const msg::WarmStartReply&)>;
 
   WarmStartClient(services::Participant& participant, ReplyHandler on_reply);

@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     int finished = 0;
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    const std::string request_id = std::string(host) + "-" + std::to_string(getpid()) + "-" +
-                                   std::to_string(services::UnixNanoseconds() % 1000000000ULL);
+    const std::string client_id = std::string(host) + "-" + std::to_string(getpid());
+    const std::string request_id = client_id + "-" + std::to_string(services::UnixNanoseconds() % 1000000000ULL);
     auto best_reader = services::MakeReader<msg::BestPlan>(
         participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
           if (b.request_id() != request_id) return;
@@ -114,20 +114,17 @@ int main(int argc, char** argv) {
           if (!best || b.revision() >= best->revision()) best = b;
           cv.notify_all();
         }});
-    auto done_reader = services::MakeReader<msg::RequestDone>(
-        participant, {.on_sample = [&](const msg::RequestDone& d, const auto&) {
-          if (d.request_id() != request_id) return;
-          std::lock_guard<std::mutex> lock(m);
-          done = d;
-          cv.notify_all();
-        }});
-    auto error_reader = services::MakeReader<msg::ErrorReport>(
-        participant, {.on_sample = [&](const msg::ErrorReport& e, const auto&) {
-          if (e.request_id() != request_id) return;
-          std::lock_guard<std::mutex> lock(m);
-          error = e;
-          cv.notify_all();
-        }});
+    // Keeps this request's latest sample in `slot` and wakes the wait below.
+    auto keep_in = [&m, &cv, &request_id](auto& slot) {
+      return [&m, &cv, &request_id, slot = &slot](const auto& sample, const auto&) {
+        if (sample.request_id() != request_id) return;
+        std::lock_guard<std::mutex> lock(m);
+        *slot = sample;
+        cv.notify_all();
+      };
+    };
+    auto done_reader = services::MakeReader<msg::RequestDone>(participant, {.on_sample = keep_in(done)});
+    auto error_reader = services::MakeReader<msg::ErrorReport>(participant, {.on_sample = keep_in(error)});
     auto result_reader = services::MakeReader<msg::JobResult>(
         participant, {.on_sample = [&](const msg::JobResult& r, const auto&) {
           if (r.request_id() != request_id) return;
@@ -147,7 +144,7 @@ int main(int argc, char** argv) {
     msg::PlanRequest req;
     req.request_id(request_id);
     req.schema_version(msg::CURRENT_SCHEMA_VERSION);
-    req.client_id(std::string(host) + "-" + std::to_string(getpid()));
+    req.client_id(client_id);
     req.problem_name(problem_path);
     req.problem_yaml(problem_yaml);
     req.deadline_s(deadline_s);

@@ -60,10 +60,10 @@ class JobQueue {
   std::deque<msg::Job> jobs_;
 };
 
-std::string DefaultWorkerId() {
+std::string HostName() {
   char host[256] = {0};
   gethostname(host, sizeof(host) - 1);
-  return std::string(host) + "-" + std::to_string(getpid());
+  return host;
 }
 
 }  // namespace
@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
   CLI::App app{"footfall-planner: solves CITO jobs assigned by the gateway"};
   services::CommonOptions common;
   services::AddCommonOptions(app, common);
-  std::string worker_id = DefaultWorkerId();
+  const std::string host = HostName();
+  std::string worker_id = host + "-" + std::to_string(getpid());
   double heartbeat_s = 0.5;
   app.add_option("--id", worker_id, "worker id (default host-pid)");
   app.add_option("--heartbeat", heartbeat_s, "seconds between status samples")->check(CLI::Range(0.05, 10.0));
@@ -140,8 +141,6 @@ int main(int argc, char** argv) {
       s.solved_count(solved);
       s.failed_count(failed);
       s.heartbeat_seq(++seq);
-      char host[256] = {0};
-      gethostname(host, sizeof(host) - 1);
       s.host(host);
       s.pid(static_cast<uint32_t>(getpid()));
       s.started_unix_ns(started);
@@ -209,13 +208,13 @@ int main(int argc, char** argv) {
       services::TracePoint("wk_job_start", job->job_id());
       const auto t0 = std::chrono::steady_clock::now();
       bool progress_written = false;
-      msg::JobProgress p;
+      msg::JobProgress p;  // the job's fields once; each update only its numbers
+      p.job_id(job->job_id());
+      p.schema_version(msg::CURRENT_SCHEMA_VERSION);
+      p.request_id(job->request_id());
+      p.worker_id(worker_id);
       // Cancellation (`cancel`): the request finished, the job was reassigned, or shutdown.
       const cito::Plan plan = planner::RunJob(spec, cancel, [&](const planner::JobProgressUpdate& u) {
-        p.job_id(u.job_id);
-        p.schema_version(msg::CURRENT_SCHEMA_VERSION);
-        p.request_id(job->request_id());
-        p.worker_id(worker_id);
         p.stage(u.stage);
         p.parameter(u.parameter);
         p.total_iterations(u.iterations);

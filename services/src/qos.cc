@@ -5,11 +5,11 @@ namespace footfall::services {
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 
-namespace {
-
-Duration_t ToDuration(std::chrono::milliseconds ms) {
+Duration_t detail::ToDuration(std::chrono::milliseconds ms) {
   return Duration_t(static_cast<int32_t>(ms.count() / 1000), static_cast<uint32_t>((ms.count() % 1000) * 1'000'000));
 }
+
+namespace {
 
 enum class Reliability { kReliable, kBestEffort };
 enum class Durability { kVolatile, kTransientLocal };
@@ -77,10 +77,10 @@ EndpointQos WorkerStatusQos() {
   // Offered lease <= requested lease for the two to match; equal here. Fast DDS requires the
   // announcement period < lease (and advises < 0.7 lease): 0.5 s tolerates three lost assertions.
   qos.writer.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  qos.writer.liveliness().lease_duration = ToDuration(kWorkerLivelinessLease);
-  qos.writer.liveliness().announcement_period = ToDuration(kWorkerLivelinessAnnouncement);
+  qos.writer.liveliness().lease_duration = detail::ToDuration(kWorkerLivelinessLease);
+  qos.writer.liveliness().announcement_period = detail::ToDuration(kWorkerLivelinessAnnouncement);
   qos.reader.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  qos.reader.liveliness().lease_duration = ToDuration(kWorkerLivelinessLease);
+  qos.reader.liveliness().lease_duration = detail::ToDuration(kWorkerLivelinessLease);
   return qos;
 }
 

@@ -21,9 +21,4 @@ const char* QosPolicyName(dds::QosPolicyId_t id) {
   }
 }
 
-eprosima::fastrtps::Duration_t ToDuration(std::chrono::milliseconds ms) {
-  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ms.count() / 1000),
-                                        static_cast<uint32_t>((ms.count() % 1000) * 1'000'000));
-}
-
 }  // namespace footfall::services::detail

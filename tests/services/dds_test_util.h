@@ -5,6 +5,8 @@
 // run (test name + pid + clock), so parallel ctest jobs and another engineer running the same tests
 // on this host at the same time never match each other's endpoints.
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <string>
 #include <vector>
@@ -38,6 +40,13 @@ std::string UniquePartition(const std::string& what);
 /// Turns Fast DDS's intraprocess shortcut off so that participants of one process talk through the
 /// transports (shared memory / UDP), as separate processes do. Call before creating participants.
 void DisableIntraprocessDelivery();
+
+/// A gtest environment that calls DisableIntraprocessDelivery() before any test of the binary runs.
+/// Register it once per test file: `::testing::AddGlobalTestEnvironment(new test::WireEnvironment)`.
+class WireEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override { DisableIntraprocessDelivery(); }
+};
 
 /// Deterministic text of about `bytes` bytes shaped like the core's plan JSON (knots of q, v, u,
 /// lambda with full-precision doubles), with some non-ASCII UTF-8 in it.

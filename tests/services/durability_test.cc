@@ -13,11 +13,7 @@ namespace {
 using namespace std::chrono_literals;
 using test::kDomainBase;
 
-class WireEnvironment : public ::testing::Environment {
- public:
-  void SetUp() override { test::DisableIntraprocessDelivery(); }
-};
-const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
+const auto* const kWire = ::testing::AddGlobalTestEnvironment(new test::WireEnvironment);
 
 using test::Options;
 

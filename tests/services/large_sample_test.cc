@@ -21,11 +21,7 @@ using test::kDomainBase;
 using ResultWriter = TypedWriter<msg::JobResult, msg::JobResultPubSubType>;
 using ResultReader = TypedReader<msg::JobResult, msg::JobResultPubSubType>;
 
-class WireEnvironment : public ::testing::Environment {
- public:
-  void SetUp() override { test::DisableIntraprocessDelivery(); }
-};
-const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
+const auto* const kWire = ::testing::AddGlobalTestEnvironment(new test::WireEnvironment);
 
 constexpr size_t kLargeBytes = 300 * 1024;
 
@@ -118,26 +114,30 @@ void ExpectRoundTripsIntact(EchoClient& client, const std::string& label, size_t
   ::testing::Test::RecordProperty(key + "max_us", std::to_string(worst));
 }
 
-TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
-  const std::string partition = test::UniquePartition("large-shm");
-  Participant test_side(Options(kDomainBase + 3, partition, "test", Transport::kSharedMemoryOnly));
-  Participant echo_side(Options(kDomainBase + 3, partition, "echo", Transport::kSharedMemoryOnly));
+/// 21 round trips of kLargeBytes (the first one warms up), then 3 of 1 MiB.
+void ExpectLargeRoundTripsIntact(EchoClient& client, const std::string& label) {
+  ExpectRoundTripsIntact(client, label, kLargeBytes, 21);
+  ExpectRoundTripsIntact(client, label, 1024 * 1024, 3);
+}
+
+/// Two participants of this process on `domain` over `transport` only, one of them echoing.
+void ExpectLargeRoundTripsInProcess(int domain, const std::string& what, Transport transport,
+                                    const std::string& label) {
+  const std::string partition = test::UniquePartition(what);
+  Participant test_side(Options(domain, partition, "test", transport));
+  Participant echo_side(Options(domain, partition, "echo", transport));
   InProcessEcho echo(echo_side);
   EchoClient client(test_side);
   WaitUntilEchoing(client, &echo);
-  ExpectRoundTripsIntact(client, "shm_in_process", kLargeBytes, 21);
-  ExpectRoundTripsIntact(client, "shm_in_process", 1024 * 1024, 3);
+  ExpectLargeRoundTripsIntact(client, label);
+}
+
+TEST(LargeSampleTest, JobResultOver300kBIntactOverSharedMemoryInProcess) {
+  ExpectLargeRoundTripsInProcess(kDomainBase + 3, "large-shm", Transport::kSharedMemoryOnly, "shm_in_process");
 }
 
 TEST(LargeSampleTest, JobResultOver300kBIntactOverUdpInProcess) {
-  const std::string partition = test::UniquePartition("large-udp");
-  Participant test_side(Options(kDomainBase + 4, partition, "test", Transport::kUdpOnly));
-  Participant echo_side(Options(kDomainBase + 4, partition, "echo", Transport::kUdpOnly));
-  InProcessEcho echo(echo_side);
-  EchoClient client(test_side);
-  WaitUntilEchoing(client, &echo);
-  ExpectRoundTripsIntact(client, "udp_in_process", kLargeBytes, 21);
-  ExpectRoundTripsIntact(client, "udp_in_process", 1024 * 1024, 3);
+  ExpectLargeRoundTripsInProcess(kDomainBase + 4, "large-udp", Transport::kUdpOnly, "udp_in_process");
 }
 
 TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
@@ -148,8 +148,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
   Participant test_side(Options(domain, partition, "test", Transport::kSharedMemoryAndUdp));
   EchoClient client(test_side);
   WaitUntilEchoing(client, nullptr);
-  ExpectRoundTripsIntact(client, "two_processes", kLargeBytes, 21);
-  ExpectRoundTripsIntact(client, "two_processes", 1024 * 1024, 3);
+  ExpectLargeRoundTripsIntact(client, "two_processes");
   echo.Signal(SIGTERM);
   int status = 0;
   ASSERT_TRUE(echo.Wait(5s, &status)) << "footfall_dds_echo did not exit on SIGTERM";

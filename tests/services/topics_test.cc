@@ -18,13 +18,18 @@ namespace {
 using namespace std::chrono_literals;
 using test::kDomainBase;
 
-class WireEnvironment : public ::testing::Environment {
- public:
-  void SetUp() override { test::DisableIntraprocessDelivery(); }
-};
-const auto* const kWire = ::testing::AddGlobalTestEnvironment(new WireEnvironment);
+const auto* const kWire = ::testing::AddGlobalTestEnvironment(new test::WireEnvironment);
 
 using test::Options;
+
+/// Whether every endpoint (writer or reader) matched, each waited for in turn up to 5 s; the
+/// failure names the first that did not (0-based, in argument order).
+template <class... Endpoints>
+::testing::AssertionResult AllMatched(const Endpoints&... endpoints) {
+  int matched = 0;  // stops at the first one that does not match, as consecutive ASSERTs would
+  if ((... && (endpoints.WaitForMatch(5s) && ++matched > 0))) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "endpoint " << matched << " never matched";
+}
 
 msg::PlanRequest FullPlanRequest() {
   msg::PlanRequest request;
@@ -179,10 +184,7 @@ TEST(TopicsTest, KeyedTopicsTakeMoreThanTenInstances) {
   auto status_writer = MakeWriter<msg::WorkerStatus>(a);
   auto request_reader = MakeReader<msg::PlanRequest>(b);
   auto request_writer = MakeWriter<msg::PlanRequest>(a);
-  ASSERT_TRUE(status_writer->WaitForMatch(5s));
-  ASSERT_TRUE(request_writer->WaitForMatch(5s));
-  ASSERT_TRUE(status_reader->WaitForMatch(5s));
-  ASSERT_TRUE(request_reader->WaitForMatch(5s));
+  ASSERT_TRUE(AllMatched(*status_writer, *request_writer, *status_reader, *request_reader));
   for (int i = 0; i < kInstances; ++i) {
     msg::WorkerStatus status;
     status.worker_id("worker-" + std::to_string(i));
@@ -219,10 +221,7 @@ TEST(TopicsTest, WriteFinalSamplesReachAReaderThatTakesThemLate) {
   auto result_reader = MakeReader<msg::JobResult>(b);
   auto request_writer = MakeWriter<msg::PlanRequest>(a);
   auto result_writer = MakeWriter<msg::JobResult>(a);
-  ASSERT_TRUE(request_writer->WaitForMatch(5s));
-  ASSERT_TRUE(result_writer->WaitForMatch(5s));
-  ASSERT_TRUE(request_reader->WaitForMatch(5s));
-  ASSERT_TRUE(result_reader->WaitForMatch(5s));
+  ASSERT_TRUE(AllMatched(*request_writer, *result_writer, *request_reader, *result_reader));
   for (int i = 0; i < kSamples; ++i) {
     msg::PlanRequest request = FullPlanRequest();
     request.request_id("request-" + std::to_string(i));

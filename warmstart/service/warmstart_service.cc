@@ -122,7 +122,7 @@ void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
       spdlog::warn("best plan of {} fails the independent check: not added to the library", b.request_id());
       return;
     }
-    LibraryEntry entry = MakeEntry(b.request_id(), yaml, plan);
+    LibraryEntry entry = MakeEntry(b.request_id(), yaml, problem, plan);
     std::vector<std::string> evicted;
     std::lock_guard<std::mutex> lock(mutex_);
     const AddOutcome outcome = library_.Add(std::move(entry), &evicted);

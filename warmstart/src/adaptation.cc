@@ -140,6 +140,9 @@ struct DynamicsProjection::Impl {
   mutable cholmod_common common;
   mutable cholmod_triplet* triplet = nullptr;
   mutable cholmod_factor* factor = nullptr;
+  // Reused by every Project() step: right-hand side, step, and cholmod_solve2's solution and workspace.
+  mutable cholmod_dense *rhs = nullptr, *dx = nullptr, *w = nullptr, *solve_y = nullptr, *solve_e = nullptr;
+  mutable Eigen::VectorXd r, x_prev, x_full;
   mutable std::vector<double> local_x, local_y, local_J;
   // 0 for a variable held at a bound it was clipped to (an active bound: the step must not move
   // it), 1 otherwise. Zeroing its column keeps the sparsity pattern of J.
@@ -204,6 +207,8 @@ DynamicsProjection::DynamicsProjection(const cito::CitoTranscription& transcript
 }
 
 DynamicsProjection::~DynamicsProjection() {
+  for (cholmod_dense** d : {&impl_->rhs, &impl_->dx, &impl_->w, &impl_->solve_y, &impl_->solve_e})
+    if (*d) cholmod_free_dense(d, &impl_->common);
   if (impl_->factor) cholmod_free_factor(&impl_->factor, &impl_->common);
   if (impl_->triplet) cholmod_free_triplet(&impl_->triplet, &impl_->common);
   cholmod_finish(&impl_->common);
@@ -211,7 +216,7 @@ DynamicsProjection::~DynamicsProjection() {
 }
 
 double DynamicsProjection::Residual(const Eigen::VectorXd& x) const {
-  Eigen::VectorXd r;
+  Eigen::VectorXd& r = impl_->r;
   impl_->Evaluate(x, r, false);
   return r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
 }
@@ -219,11 +224,16 @@ double DynamicsProjection::Residual(const Eigen::VectorXd& x) const {
 ProjectionReport DynamicsProjection::Project(Eigen::VectorXd& x, const ProjectionOptions& options) const {
   Impl& s = *impl_;
   ProjectionReport rep;
-  Eigen::VectorXd r;
+  Eigen::VectorXd &r = s.r, &x_prev = s.x_prev, &x_full = s.x_full;
   std::fill(s.weight.begin(), s.weight.end(), 1.0);
   s.Evaluate(x, r, true);
   rep.residual_before = rep.residual_after = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
   if (s.rows == 0 || s.column_variable.empty()) return rep;
+  if (!s.rhs) {
+    s.rhs = cholmod_allocate_dense(s.rows, 1, s.rows, CHOLMOD_REAL, &s.common);
+    s.dx = cholmod_allocate_dense(s.column_variable.size(), 1, s.column_variable.size(), CHOLMOD_REAL, &s.common);
+  }
+  auto* d = static_cast<double*>(s.dx->x);
   for (int it = 0; it < options.max_iterations && rep.residual_after > options.tolerance; ++it) {
     cholmod_sparse* J = cholmod_triplet_to_sparse(s.triplet, s.triplet->nnz, &s.common);
     // CHOLMOD factors J J^T + beta I for an unsymmetric J (stype 0): the normal matrix of the
@@ -237,14 +247,13 @@ ProjectionReport DynamicsProjection::Project(Eigen::VectorXd& x, const Projectio
       cholmod_free_sparse(&J, &s.common);
       break;
     }
-    cholmod_dense* rhs = cholmod_allocate_dense(s.rows, 1, s.rows, CHOLMOD_REAL, &s.common);
-    std::copy(r.data(), r.data() + s.rows, static_cast<double*>(rhs->x));
-    cholmod_dense* w = cholmod_solve(CHOLMOD_A, s.factor, rhs, &s.common);
-    cholmod_dense* dx = cholmod_zeros(s.column_variable.size(), 1, CHOLMOD_REAL, &s.common);
-    double alpha[2] = {-1.0, 0.0}, zero[2] = {0.0, 0.0};
-    cholmod_sdmult(J, 1, alpha, zero, w, dx, &s.common);  // dx = -J^T w
-    const auto* d = static_cast<const double*>(dx->x);
-    const Eigen::VectorXd x_prev = x;
+    std::copy(r.data(), r.data() + s.rows, static_cast<double*>(s.rhs->x));
+    std::fill(d, d + s.column_variable.size(), 0.0);  // a failed solve leaves a zero step
+    if (cholmod_solve2(CHOLMOD_A, s.factor, s.rhs, nullptr, &s.w, nullptr, &s.solve_y, &s.solve_e, &s.common)) {
+      double alpha[2] = {-1.0, 0.0}, zero[2] = {0.0, 0.0};
+      cholmod_sdmult(J, 1, alpha, zero, s.w, s.dx, &s.common);  // dx = -J^T w
+    }
+    x_prev = x;
     int newly_active = 0;
     for (size_t c = 0; c < s.column_variable.size(); ++c) {
       const int v = s.column_variable[c];
@@ -255,9 +264,6 @@ ProjectionReport DynamicsProjection::Project(Eigen::VectorXd& x, const Projectio
         ++newly_active;
       }
     }
-    cholmod_free_dense(&dx, &s.common);
-    cholmod_free_dense(&w, &s.common);
-    cholmod_free_dense(&rhs, &s.common);
     cholmod_free_sparse(&J, &s.common);
     s.Evaluate(x, r, true);
     double res = r.cwiseAbs().maxCoeff();
@@ -273,7 +279,7 @@ ProjectionReport DynamicsProjection::Project(Eigen::VectorXd& x, const Projectio
       // Nothing new hit a bound: the full step overshoots the nonlinearity (the guess is far
       // from the dynamics manifold). Halve it until the residual falls; stopping here left
       // some hopper candidates at max |r| 0.7-1.5.
-      const Eigen::VectorXd x_full = x;
+      x_full = x;
       bool improved = false;
       for (double a = 0.5; a >= 1.0 / 64 && !improved; a *= 0.5) {
         x = x_prev + a * (x_full - x_prev);  // between two points inside the bounds: inside them

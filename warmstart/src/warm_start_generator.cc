@@ -7,7 +7,11 @@
 namespace footfall::warmstart {
 
 LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, const cito::Plan& plan) {
-  const cito::ProblemDefinition problem = cito::ParseProblem(problem_yaml, "library entry " + id);
+  return MakeEntry(id, problem_yaml, cito::ParseProblem(problem_yaml, "library entry " + id), plan);
+}
+
+LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, const cito::ProblemDefinition& problem,
+                       const cito::Plan& plan) {
   LibraryEntry e;
   e.id = id;
   e.model = problem.model->name();
@@ -31,6 +35,7 @@ GeneratorResult GenerateWarmStarts(TrajectoryLibrary& library, const cito::Probl
     out.compute_time_s = std::chrono::duration<double>(Clock::now() - start).count();
     return out;
   };
+  auto note = [&](const std::string& what) { out.message += (out.message.empty() ? "" : "; ") + what; };
   if (library.size() == 0) {
     out.message = "the library is empty";
     return finish();
@@ -53,25 +58,25 @@ GeneratorResult GenerateWarmStarts(TrajectoryLibrary& library, const cito::Probl
           cito::ParseProblem(n.entry->problem_yaml, "library entry " + n.entry->id)));
       sources.push_back({n.entry->id, n.distance, &n.entry->plan, problems.back().get()});
     } catch (const std::exception& e) {
-      out.message += std::string(out.message.empty() ? "" : "; ") + "skipped " + n.entry->id + ": " + e.what();
+      note("skipped " + n.entry->id + ": " + e.what());
     }
   }
   for (const Source& s : sources) {
     if (Clock::now() - start > options.budget) {
-      out.message += std::string(out.message.empty() ? "" : "; ") + "time budget reached";
+      note("time budget reached");
       return finish();
     }
     try {
       out.candidates.push_back(AdaptNeighbour(s, problem, transcription, projection, options.projection));
     } catch (const std::exception& e) {
-      out.message += std::string(out.message.empty() ? "" : "; ") + "adapting " + s.id + ": " + e.what();
+      note("adapting " + s.id + ": " + e.what());
     }
   }
   if (options.blend && sources.size() >= 2 && Clock::now() - start <= options.budget) {
     try {
       out.candidates.push_back(BlendNeighbours(sources, problem, transcription, projection, options.projection));
     } catch (const std::exception& e) {
-      out.message += std::string(out.message.empty() ? "" : "; ") + "blend: " + e.what();
+      note(std::string("blend: ") + e.what());
     }
   }
   return finish();

@@ -41,10 +41,7 @@ int main(int argc, char** argv) {
     if (*build) return RunBuild(b);
     if (*stats) return RunStats(s);
     return RunQuery(q);
-  } catch (const InputError& e) {
-    std::cerr << "footfall-library: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {  // I/O failures (e.g. saving the library)
+  } catch (const std::exception& e) {  // InputError, and I/O failures (e.g. saving the library)
     std::cerr << "footfall-library: error: " << e.what() << "\n";
     return 2;
   }

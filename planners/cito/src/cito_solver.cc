@@ -16,15 +16,12 @@ namespace {
 // slides in the plan then violates maximum dissipation by face * |v_t| (measured on the
 // hopper-platform library guesses: max |a b| 1-40, so the warm solve ran every homotopy stage).
 // The values consistent with the plan are speed = |v_t| and, for the pyramid, beta+- = max(+-lambda_t, 0).
-void FrictionMultipliersFromPlan(const CitoTranscription& tr, int num_contacts, Eigen::VectorXd& x) {
+void FrictionMultipliersFromPlan(const CitoTranscription& tr, Eigen::VectorXd& x) {
+  const int num_contacts = tr.model().num_contacts();
+  if (num_contacts <= 0) return;
   const Problem& nlp = tr.mpcc().nlp();
-  bool pyramid = false;
-  int offset = -1;
-  for (const VariableSet& v : nlp.variable_sets()) {
-    if (v.name == "gamma") offset = v.offset;
-    if (v.name == "beta_zeta") offset = v.offset, pyramid = true;
-  }
-  if (offset < 0 || num_contacts <= 0) return;
+  const bool pyramid = tr.spec().friction == FrictionModel::kPyramid;
+  const int offset = nlp.variable_set(pyramid ? "beta_zeta" : "gamma").offset;
   // With the speed at 0 the sliding slacks are max(+-v_t, 0): their sum is |v_t|.
   for (const auto& pr : tr.mpcc().pairs()) {
     const bool plus = pr.name.rfind("MaximumDissipation+[", 0) == 0;
@@ -58,7 +55,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     CitoTranscription transcription(problem.model, problem.spec);
     PrimalDual start;
     start.x = options.warm_start ? transcription.GuessFromPlan(*options.warm_start) : transcription.InitialGuess();
-    if (options.warm_start) FrictionMultipliersFromPlan(transcription, problem.model->num_contacts(), start.x);
+    if (options.warm_start) FrictionMultipliersFromPlan(transcription, start.x);
     if (!options.warm_start && options.seed != 0) start.x = transcription.PerturbGuess(start.x, options.seed);
     auto solver = MakeSolver(st.backend);
     auto strategy = MakeStrategy(st.strategy, st.continuation);

@@ -38,14 +38,15 @@ void SlackDifference::Hessian(const double* x, const double* w, double* H) const
     for (int i = 0; i < N; ++i) H[i + j * N] = (i < n && j < n) ? buffer_[i + j * n] : 0.0;
 }
 
-void SlackDifference::PatternDerivatives(const double* x, const double* w, double* y, double* J,
+bool SlackDifference::PatternDerivatives(const double* x, const double* w, double* y, double* J,
                                          double* H) const {
   const int n = f_->cols(), N = n + 1;
-  f_->PatternDerivatives(x, w, y, J, buffer_.data());
+  if (!f_->PatternDerivatives(x, w, y, J, buffer_.data())) return false;
   y[0] -= x[n];
   J[n] = -1.0;
   for (int j = 0; j < N; ++j)
     for (int i = 0; i < N; ++i) H[i + j * N] = (i < n && j < n) ? buffer_[i + j * n] : 0.0;
+  return true;
 }
 
 void Mpcc::AddComplementarity(const std::string& name, int a, int b) {

@@ -104,20 +104,19 @@ void Problem::BuildPattern(const LocalFunction& f, bool is_cost, int row_offset,
       w(m);
   std::mt19937 rng(12345u + static_cast<unsigned>(row_offset));
   std::uniform_real_distribution<double> u(0.2, 1.3);
+  auto mark = [&] {
+    for (size_t k = 0; k < J.size(); ++k)
+      if (J[k] != 0.0) jac_nz[k] = 1;
+    for (size_t k = 0; k < H.size(); ++k)
+      if (H[k] != 0.0) hess_nz[k] = 1;
+  };
   for (int probe = 0; probe < 3; ++probe) {
     for (int i = 0; i < n; ++i) x[i] = u(rng) * (rng() % 2 ? 1.0 : -1.0);
     for (int r = 0; r < m; ++r) w[r] = u(rng);
     f.Jacobian(x.data(), y.data(), J.data());
-    for (size_t k = 0; k < J.size(); ++k)
-      if (J[k] != 0.0) jac_nz[k] = 1;
     f.Hessian(x.data(), w.data(), H.data());
-    for (size_t k = 0; k < H.size(); ++k)
-      if (H[k] != 0.0) hess_nz[k] = 1;
-    f.PatternDerivatives(x.data(), w.data(), y.data(), J.data(), H.data());
-    for (size_t k = 0; k < J.size(); ++k)
-      if (J[k] != 0.0) jac_nz[k] = 1;
-    for (size_t k = 0; k < H.size(); ++k)
-      if (H[k] != 0.0) hess_nz[k] = 1;
+    mark();
+    if (f.PatternDerivatives(x.data(), w.data(), y.data(), J.data(), H.data())) mark();
   }
   if (!is_cost) {
     for (int c = 0; c < n; ++c)

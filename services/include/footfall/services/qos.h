@@ -43,6 +43,11 @@ inline constexpr std::chrono::milliseconds kWorkerLivelinessAnnouncement{500};
 /// How often a worker should publish its WorkerStatus (application heartbeat, heartbeat_seq + 1).
 inline constexpr std::chrono::milliseconds kWorkerStatusPeriod{1000};
 
+namespace detail {
+/// A Fast DDS duration of `ms` milliseconds.
+eprosima::fastrtps::Duration_t ToDuration(std::chrono::milliseconds ms);
+}  // namespace detail
+
 /// @brief The QoS pair of one topic: what its writers offer and its readers request.
 struct EndpointQos {
   eprosima::fastdds::dds::DataWriterQos writer;

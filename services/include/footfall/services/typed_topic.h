@@ -44,6 +44,7 @@
 #include <utility>
 
 #include "footfall/services/participant.h"
+#include "footfall/services/qos.h"  // detail::ToDuration
 
 namespace footfall::services {
 
@@ -76,8 +77,6 @@ class MatchCounter {
 
 /// "RELIABILITY", "DURABILITY", ... for log messages about incompatible QoS.
 const char* QosPolicyName(eprosima::fastdds::dds::QosPolicyId_t id);
-
-eprosima::fastrtps::Duration_t ToDuration(std::chrono::milliseconds ms);
 
 }  // namespace detail
 
@@ -296,7 +295,7 @@ class TypedReader {
     if (reader_ == nullptr)
       throw std::runtime_error("Fast DDS could not create a reader on topic '" + topic_name_ +
                                "' (inconsistent QoS?)");
-    if ((callbacks_.on_sample && !callbacks_.on_listener_thread) || callbacks_.on_liveliness_changed)
+    if (DispatchesSamples() || callbacks_.on_liveliness_changed)
       dispatcher_ = std::thread([this] { Dispatch(); });
   }
   ~TypedReader() {
@@ -353,9 +352,7 @@ class TypedReader {
     void on_data_available(eprosima::fastdds::dds::DataReader*) override {
       if (owner_.callbacks_.on_sample && owner_.callbacks_.on_listener_thread) {
         std::lock_guard<std::mutex> lock(owner_.inline_mutex_);
-        if (owner_.inline_stopping_) return;
-        while (auto sample = owner_.TakeOne())
-          owner_.Guarded("on_sample", [&] { owner_.callbacks_.on_sample(sample->data, sample->info); });
+        if (!owner_.inline_stopping_) owner_.DeliverSamples();
         return;
       }
       {
@@ -408,6 +405,14 @@ class TypedReader {
     }
   }
 
+  /// on_sample runs on the dispatch thread (not on Fast DDS's listener thread, not pulled by Take()).
+  bool DispatchesSamples() const { return callbacks_.on_sample && !callbacks_.on_listener_thread; }
+
+  /// Hands every valid sample in the DataReader's history to on_sample.
+  void DeliverSamples() {
+    while (auto sample = TakeOne()) Guarded("on_sample", [&] { callbacks_.on_sample(sample->data, sample->info); });
+  }
+
   void Dispatch() {
     uint64_t seen = 0;
     bool first = true;
@@ -418,7 +423,7 @@ class TypedReader {
         if (!first)
           changed_.wait(lock, [&] {
             return stopping_ || !liveliness_events_.empty() ||
-                   (callbacks_.on_sample && !callbacks_.on_listener_thread && data_generation_ != seen);
+                   (DispatchesSamples() && data_generation_ != seen);
           });
         first = false;
         if (stopping_) return;
@@ -427,8 +432,7 @@ class TypedReader {
       }
       for (const auto& event : events)
         Guarded("on_liveliness_changed", [&] { callbacks_.on_liveliness_changed(event); });
-      if (callbacks_.on_sample && !callbacks_.on_listener_thread)
-        while (auto sample = TakeOne()) Guarded("on_sample", [&] { callbacks_.on_sample(sample->data, sample->info); });
+      if (DispatchesSamples()) DeliverSamples();
     }
   }
 

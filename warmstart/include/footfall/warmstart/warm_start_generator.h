@@ -33,5 +33,8 @@ GeneratorResult GenerateWarmStarts(TrajectoryLibrary& library, const cito::Probl
 /// A library entry from a solved plan of `problem_yaml` (features and signature computed here).
 /// Throws cito::ProblemError for a bad problem text.
 LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, const cito::Plan& plan);
+/// The same when the caller has already parsed `problem_yaml` into `problem`.
+LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, const cito::ProblemDefinition& problem,
+                       const cito::Plan& plan);
 
 }  // namespace footfall::warmstart

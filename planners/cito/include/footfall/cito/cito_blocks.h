@@ -118,6 +118,15 @@ void SeedJets(const double* x, int count, Jet<N, Order>* jets) {
   for (int i = 0; i < count; ++i) jets[i] = Jet<N, Order>::Variable(x[i], i);
 }
 
+/// ContactDirections as jets over q = x[0, nq) (seeded here).
+template <class Q, class Model>
+void ContactDirectionJets(const Model& m, const Terrain& terrain, const double* x, int c, Q* tangent,
+                          Q* normal = nullptr) {
+  Q q[Model::kNq];
+  SeedJets(x, Model::kNq, q);
+  ContactDirections(m, terrain, q, c, tangent, normal);
+}
+
 /// H(i, j) += value and H(j, i) += value (once on the diagonal); H is n x n column-major.
 inline void AddSymmetric(double* H, int n, int i, int j, double value) {
   H[i + j * n] += value;
@@ -151,12 +160,6 @@ struct TimeSteppingDynamics {
   const Terrain* terrain;
   Eigen::MatrixXd B;
   double dt;
-  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
-  TimeSteppingDynamics PatternProbe() const {
-    TimeSteppingDynamics f = *this;
-    f.terrain = terrain->PatternProbe();
-    return f;
-  }
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
@@ -218,11 +221,9 @@ struct TimeSteppingDynamics {
     thread_local MatX<double> M;
     InverseDynamicsJets(m, x, tau);
     m.template MassMatrixT<double>(x, M);
-    Q q[nq];
     std::array<std::array<Q, nq>, nc> normal, tangent;
-    cito_blocks_detail::SeedJets(x, nq, q);
     for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c].data(), normal[c].data());
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, c, tangent[c].data(), normal[c].data());
     // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t.
     auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
     for (int i = 0; i < nq; ++i) {
@@ -262,11 +263,9 @@ struct TimeSteppingDynamics {
     Q1 q1[nq];
     cito_blocks_detail::SeedJets(x, nq, q1);
     m.template MassMatrixT<Q1>(q1, M);
-    Q q[nq];
     std::array<std::array<Q, nq>, nc> normal, tangent;
-    cito_blocks_detail::SeedJets(x, nq, q);
     for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirections(m, *terrain, q, c, tangent[c].data(), normal[c].data());
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, c, tangent[c].data(), normal[c].data());
     std::fill(H, H + n * n, 0.0);
     double psi[X::kPacked] = {};  // packed over (q, v_k)
     double phi[Q::kPacked] = {};  // packed over q
@@ -348,12 +347,6 @@ struct ContactDistance : ConfigurationFunction<ContactDistance> {
     cito_blocks_detail::ContactPoint(m, q, contact, p);
     y[0] = terrain->SignedDistance(p[0], p[1]);
   }
-  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
-  ContactDistance PatternProbe() const {
-    ContactDistance f = *this;
-    f.terrain = terrain->PatternProbe();
-    return f;
-  }
 };
 
 /// @brief Tangential velocity of contact c plus a friction multiplier:
@@ -368,12 +361,6 @@ struct SlidingVelocity {
   const Terrain* terrain;
   int contact;
   double sign;
-  /// Same structure on a terrain without exact-zero derivative regions (LocalFunction::PatternDerivatives).
-  SlidingVelocity PatternProbe() const {
-    SlidingVelocity f = *this;
-    f.terrain = terrain->PatternProbe();
-    return f;
-  }
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
@@ -391,9 +378,8 @@ struct SlidingVelocity {
     return VisitJetModel(model, [&](const auto& m) {
       constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
       using Q = Jet<nq, 1>;
-      Q q[nq], tangent[nq];
-      cito_blocks_detail::SeedJets(x, nq, q);
-      cito_blocks_detail::ContactDirections(m, *terrain, q, contact, tangent);
+      Q tangent[nq];
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, contact, tangent);
       const double* v = x + nq;
       double vt = 0.0;
       for (int a = 0; a < nq; ++a) J[a] = 0.0;
@@ -411,9 +397,8 @@ struct SlidingVelocity {
     return VisitJetModel(model, [&](const auto& m) {
       constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq, n = 2 * nq + 1;
       using Q = Jet<nq, 2>;
-      Q q[nq], tangent[nq];
-      cito_blocks_detail::SeedJets(x, nq, q);
-      cito_blocks_detail::ContactDirections(m, *terrain, q, contact, tangent);
+      Q tangent[nq];
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, contact, tangent);
       const double* v = x + nq;
       const double s = w[0] * sign;
       std::fill(H, H + n * n, 0.0);

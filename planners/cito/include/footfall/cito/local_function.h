@@ -49,15 +49,16 @@ class LocalFunction {
   virtual void Jacobian(const double* x, double* y, double* J) const = 0;
   /// H = sum_i w_i d^2 y_i / dx^2 (cols x cols, column-major, symmetric).
   virtual void Hessian(const double* x, const double* w, double* H) const = 0;
-  /// Derivatives used only to find the sparsity pattern (Problem::Finalize probes them
-  /// together with Jacobian/Hessian). A block whose derivatives vanish exactly on whole
-  /// regions overrides this so that random probes still see every entry that can be
-  /// nonzero somewhere: e.g. away from a terrain edge tanh saturates to exactly +-1 in
-  /// double, so d phi / d x is exactly 0 at almost every probe point (59.2.3 pitfall: a
-  /// missing pattern entry silently drops that derivative from Ipopt's Newton system).
-  virtual void PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const {
-    Jacobian(x, y, J);
-    Hessian(x, w, H);
+  /// Extra derivatives used only to find the sparsity pattern (Problem::Finalize probes
+  /// them in addition to Jacobian/Hessian); returns false, writing nothing, if the block
+  /// has none. A block whose derivatives vanish exactly on whole regions overrides this
+  /// so that random probes still see every entry that can be nonzero somewhere: e.g. away
+  /// from a terrain edge tanh saturates to exactly +-1 in double, so d phi / d x is exactly
+  /// 0 at almost every probe point (59.2.3 pitfall: a missing pattern entry silently drops
+  /// that derivative from Ipopt's Newton system).
+  virtual bool PatternDerivatives(const double* /*x*/, const double* /*w*/, double* /*y*/, double* /*J*/,
+                                  double* /*H*/) const {
+    return false;
   }
 
  private:
@@ -86,12 +87,11 @@ template <class F>
 concept HasHessianHook = requires(const F& f, const double* x, double* H) {
   { f.Hessian(x, x, H) } -> std::same_as<bool>;
 };
-/// `F PatternProbe() const`: a copy of the functor whose derivatives have the same
-///  structure but no exact zeros on whole regions (LocalFunction::PatternDerivatives).
+///  - a member `terrain` (a `const Terrain*`): the sparsity pattern is also probed on
+///    `terrain->PatternProbe()`, a terrain with the same structure but no exact-zero
+///    derivative regions (LocalFunction::PatternDerivatives).
 template <class F>
-concept PatternProbeFunctor = requires(const F& f) {
-  { f.PatternProbe() } -> std::same_as<F>;
-};
+concept TerrainFunctor = requires(F f) { f.terrain = f.terrain->PatternProbe(); };
 template <class F>
 concept JetFunctor = requires(const F& f, const Jet<1, 1>* x, Jet<1, 1>* y) { f(x, y); };
 
@@ -141,13 +141,16 @@ class AutoDiffFunction final : public LocalFunction {
     }
   }
 
-  void PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const override {
-    if constexpr (PatternProbeFunctor<F>) {
-      const AutoDiffFunction probe(name(), rows(), vars(), f_.PatternProbe());
+  bool PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const override {
+    if constexpr (TerrainFunctor<F>) {
+      F on_probe = f_;
+      on_probe.terrain = on_probe.terrain->PatternProbe();
+      const AutoDiffFunction probe(name(), rows(), vars(), on_probe);
       probe.Jacobian(x, y, J);
       probe.Hessian(x, w, H);
+      return true;
     } else {
-      LocalFunction::PatternDerivatives(x, w, y, J, H);
+      return false;
     }
   }
 

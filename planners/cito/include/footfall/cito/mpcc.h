@@ -61,7 +61,7 @@ class SlackDifference final : public LocalFunction {
   void Jacobian(const double* x, double* y, double* J) const override;
   void Hessian(const double* x, const double* w, double* H) const override;
   /// Forwards to f's pattern derivatives (a lifted phi keeps its terrain-edge entries).
-  void PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const override;
+  bool PatternDerivatives(const double* x, const double* w, double* y, double* J, double* H) const override;
 
  private:
   std::shared_ptr<LocalFunction> f_;
