@@ -4,10 +4,12 @@
 //  2. throughput: the ball example solved N times with 1 planner and with 2.
 // Run from the repository root after building:
 //   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown]
-// --breakdown runs the processes with --log-level trace and prints the median time of each
-// stage of the overhead requests from their trace points (services::TracePoint, wall clock).
+// The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
+// clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
+// overhead requests from them.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +17,7 @@
 #include <sstream>
 
 #include "footfall/services/conversions.h"
+#include "footfall/services/logging.h"
 
 #include "footfall/cito/plan.h"
 #include "footfall/services/topics.h"
@@ -33,19 +36,21 @@ struct Pipeline {
   std::unique_ptr<Process> gateway;
   std::vector<std::unique_ptr<Process>> planners;
 
-  Pipeline(int domain_id, int n_planners, const std::string& gateway_log = "warn",
-           const std::string& planner_log = "warn")
-      : domain(domain_id) {
+  // Log level warn, as a deployment that logs only problems (FOOTFALL_LOG_LEVEL overrides it).
+  Pipeline(int domain_id, int n_planners) : domain(domain_id) {
     dir = fs::temp_directory_path() / ("footfall_bench_" + std::to_string(domain));
     fs::create_directories(dir);
     gateway = std::make_unique<Process>(
-        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", gateway_log},
+        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", "warn"},
         dir / "gateway.log");
-    for (int i = 0; i < n_planners; ++i)
+    for (int i = 0; i < n_planners; ++i) {
+      std::string id = "p";  // (not "p" + to_string: GCC 12 warns falsely, -Wrestrict)
+      id += std::to_string(i);
       planners.push_back(std::make_unique<Process>(
-          std::vector<std::string>{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id",
-                                   "p" + std::to_string(i), "--heartbeat", "0.2", "--log-level", planner_log},
+          std::vector<std::string>{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id", id, "--heartbeat",
+                                   "0.2", "--log-level", "warn"},
           dir / ("planner" + std::to_string(i) + ".log")));
+    }
     std::this_thread::sleep_for(1500ms);  // discovery and first heartbeats
   }
 };
@@ -56,9 +61,8 @@ using Stamps = std::map<std::pair<std::string, std::string>, long long>;
 void ParseTrace(const fs::path& log, Stamps& stamps) {
   std::ifstream in(log);
   for (std::string line; std::getline(in, line);) {
-    const size_t p = line.find(" trace ");
-    if (p == std::string::npos) continue;
-    std::istringstream f(line.substr(p + 7));
+    if (line.rfind("trace ", 0) != 0) continue;  // services::FlushTrace's lines
+    std::istringstream f(line.substr(6));
     std::string event, id;
     long long ns;
     if (f >> event >> id >> ns) stamps.emplace(std::make_pair(event, id), ns);
@@ -145,18 +149,18 @@ int main(int argc, char** argv) {
   const int n_overhead = argc > 1 ? std::atoi(argv[1]) : 100;
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
   const bool breakdown = argc > 3 && std::string(argv[3]) == "--breakdown";
+  setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it
   // A tiny problem: the thrown ball with 4 steps (whatever its status, the plan is final).
   const std::string tiny =
       "model: bouncing_ball\nhorizon: {steps: 4, dt: 0.1}\nfriction: {mu: 0.5}\n"
       "initial: {q: [0.0, 0.3], v: [0, 0]}\ncosts: {}\n";
   {
     Stamps stamps;
-    // The planner always logs its trace points (wk_job_start / wk_solve_end bracket RunJob, the
-    // core's whole work on the job); the gateway only with --breakdown.
-    Pipeline p(180, 1, breakdown ? "trace" : "warn", "trace");
+    // wk_job_start / wk_solve_end bracket RunJob, the core's whole work on the job.
+    Pipeline p(180, 1);
     auto [samples, wall] = Run(p.domain, tiny, n_overhead, true, "overhead-", &stamps);
-    p.gateway.reset();  // flush and close the logs
-    p.planners.clear();
+    p.gateway->Stop();  // SIGTERM: a clean exit writes the trace points
+    for (auto& planner : p.planners) planner->Stop();
     ParseTrace(p.dir / "gateway.log", stamps);
     ParseTrace(p.dir / "planner0.log", stamps);
     std::vector<double> overhead, pipeline;
@@ -176,19 +180,22 @@ int main(int argc, char** argv) {
                 pipeline.size(), Percentile(pipeline, 0.5), Percentile(pipeline, 0.99));
     if (breakdown) {
       // (from, to, on the job's id?) in pipeline order; "solve" is the worker's own solve_time_s.
+      // The critical path first (each stage ends where the next starts), then how long each
+      // Write call took to return (the peer may have the sample before it returns).
       const std::vector<std::tuple<const char*, const char*, const char*>> stages = {
           {"client write -> gateway reader callback", "cl_write", "gw_request_rx"},
-          {"gateway callback -> event loop", "gw_request_rx", "gw_request_handled"},
-          {"request handling (parse, portfolio, dispatch) -> job written", "gw_request_handled", "gw_job_written"},
-          {"job written -> worker reader callback", "gw_job_written", "wk_job_rx"},
+          {"gateway: request checks, parse, portfolio -> job Write", "gw_request_rx", "gw_job_write"},
+          {"job Write -> worker reader callback", "gw_job_write", "wk_job_rx"},
           {"worker callback -> job loop picks it up", "wk_job_rx", "wk_job_start"},
-          {"RunJob minus solve_time_s (parse, transcription, check)", "wk_job_start", "wk_solve_end"},
-          {"solve end -> result written (JSON, write)", "wk_solve_end", "wk_result_written"},
-          {"result written -> gateway reader callback", "wk_result_written", "gw_result_rx"},
-          {"gateway callback -> event loop", "gw_result_rx", "gw_result_handled"},
-          {"re-verification (JSON parse + CheckPlan)", "gw_result_handled", "gw_verified"},
-          {"verified -> final best plan written", "gw_verified", "gw_best_written"},
-          {"best plan written -> client reader callback", "gw_best_written", "cl_rx"},
+          {"(RunJob minus solve_time_s: parse, transcription, check)", "wk_job_start", "wk_solve_end"},
+          {"solve end -> result Write (message, plan JSON)", "wk_solve_end", "wk_result_write"},
+          {"result Write -> gateway reader callback", "wk_result_write", "gw_result_rx"},
+          {"gateway: re-verification (JSON parse + CheckPlan)", "gw_result_rx", "gw_verified"},
+          {"gateway: verified -> best plan Write", "gw_verified", "gw_best_write"},
+          {"best plan Write -> client reader callback", "gw_best_write", "cl_rx"},
+          {"(gateway's job Write call returns)", "gw_job_write", "gw_job_written"},
+          {"(worker's result WriteFinal call returns)", "wk_result_write", "wk_result_written"},
+          {"(gateway's best plan Write call returns)", "gw_best_write", "gw_best_written"},
       };
       std::printf("breakdown (median / p99 over the requests, ms):\n");
       for (const auto& [label, from, to] : stages) {
@@ -197,6 +204,7 @@ int main(int argc, char** argv) {
           const std::string request = "overhead-" + std::to_string(i), job = request + "/0";
           auto id_of = [&](const std::string& event) { return event.rfind("cl_", 0) == 0 || event == "gw_request_rx" ||
                                                                       event == "gw_request_handled" ||
+                                                                      event == "gw_best_write" ||
                                                                       event == "gw_best_written"
                                                                   ? request
                                                                   : job; };

@@ -222,7 +222,8 @@ TEST_F(Pipeline, MalformedRequestsGetErrorsAndTheGatewayKeepsServing) {
     std::this_thread::sleep_for(100ms);
   }
   std::lock_guard<std::mutex> lock(m);
-  EXPECT_NE(errors["bad-steps"].field().find("horizon.steps"), std::string::npos) << errors["bad-steps"].field();
+  EXPECT_EQ(errors["bad-steps"].field(), "problem_yaml: horizon.steps");
+  EXPECT_EQ(errors["bad-yaml"].field(), "problem_yaml");
   EXPECT_NE(errors["bad-yaml"].message().find("line"), std::string::npos) << errors["bad-yaml"].message();
   EXPECT_EQ(errors["bad-strategy"].field(), "strategies[1]");
   EXPECT_EQ(errors["bad-version"].field(), "schema_version");

@@ -188,11 +188,6 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
   if (r.seeds_per_variant() > 64) return Reject(r.request_id(), "seeds_per_variant", "at most 64");
   RequestState st;
   st.request = r;
-  try {
-    st.problem = cito::ParseProblem(r.problem_yaml(), "problem_yaml");
-  } catch (const cito::ProblemError& e) {
-    return Reject(r.request_id(), "problem_yaml: " + e.field(), e.what());
-  }
   PortfolioConfig pc = config_.portfolio;
   if (!r.strategies().empty()) pc.strategies.assign(r.strategies().begin(), r.strategies().end());
   if (!r.backends().empty()) pc.backends.assign(r.backends().begin(), r.backends().end());
@@ -228,14 +223,41 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     msg::WarmStartCandidate own;
     own.kind("request");
     own.plan_json(r.warm_start_json());
-    return Expand(added, {&own});
-  }
-  if (warm_ && warm_->Ask(r.request_id(), r.problem_yaml(), config_.warmstart_candidates)) {
+    Expand(added, {&own});
+  } else if (warm_ && warm_->Ask(r.request_id(), r.problem_yaml(), config_.warmstart_candidates)) {
     added.warm_until = received + config_.warmstart_window;
     spdlog::debug("request {}: asked the warm-start service", r.request_id());
-    return;
+  } else {
+    Expand(added, {});
   }
-  Expand(added, {});
+  // The problem is parsed after the jobs are written: the workers parse and solve it meanwhile, so
+  // the gateway's parse (which only the re-verification of results needs) is off the request's
+  // critical path. A problem that does not parse withdraws the request: its workers drop the jobs
+  // on the RequestDone, and their error results find no request.
+  try {
+    added.problem = cito::ParseProblem(r.problem_yaml(), "problem_yaml");
+  } catch (const cito::ProblemError& e) {
+    Withdraw(added);
+    // "problem_yaml: horizon.steps" / "must be a positive integer" (what() repeats the field).
+    const std::string field = e.field() == "problem_yaml" ? e.field() : "problem_yaml: " + e.field();
+    std::string message = e.what();
+    if (message.rfind(e.field() + ": ", 0) == 0) message.erase(0, e.field().size() + 2);
+    return Reject(r.request_id(), field, message);
+  } catch (const std::exception& e) {  // the request must not stay without its problem
+    Withdraw(added);
+    return Reject(r.request_id(), "problem_yaml", e.what());
+  }
+}
+
+void GatewayService::Withdraw(RequestState& st) {
+  for (auto& [job_id, js] : st.jobs) {
+    ReleaseJob(js);
+    job_request_.erase(job_id);
+    // Its worker drops the job on the RequestDone and may never report it: free the slot now (a
+    // late result of it finds no request and no slot).
+    workers_.Complete(job_id);
+  }
+  requests_.erase(st.request.request_id());
 }
 
 void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm) {
@@ -314,6 +336,7 @@ void GatewayService::Dispatch() {
       job.assigned_unix_ns(services::UnixNanoseconds());
       workers_.Assign(job.job_id(), *worker);
       spdlog::info("job {} -> {} (attempt {}, {})", job.job_id(), *worker, job.attempt(), js.start);
+      services::TracePoint("gw_job_write", job.job_id());
       js.written = job_writer_->Write(job) || js.written;
       services::TracePoint("gw_job_written", job.job_id());
       js.confirm_by = Clock::now() + config_.start_timeout;
@@ -413,7 +436,6 @@ void GatewayService::OnResult(const msg::JobResult& r) {
     return;
   }
   st.finished.insert(r.job_id());
-  ReleaseJob(js);
   Candidate c;
   c.job_id = r.job_id();
   if (!r.plan_json().empty()) {
@@ -442,17 +464,19 @@ void GatewayService::OnResult(const msg::JobResult& r) {
   spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {})", r.job_id(), r.worker_id(), c.plan.status,
                c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
   const bool improved = st.selector.Offer(std::move(c));
-  if (st.done) return;
-  if (st.finished.size() == st.jobs.size()) {
+  if (!st.done && st.finished.size() == st.jobs.size()) {
     // The last variant: one final best plan (not a revision and then the same plan as final).
     std::optional<msg::BestPlan> best;
     if (st.selector.best()) best = PublishBest(st, true);
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
            std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
     if (best) Remember(*best);  // after the RequestDone: the client need not wait for the disk
-  } else if (improved) {
+  } else if (!st.done && improved) {
     Remember(PublishBest(st, false));
   }
+  // After the best plan: unregistering the job's instance is a DDS write to its worker that the
+  // client need not wait for (it was 0.13 ms of the result's critical path, pipeline bench).
+  ReleaseJob(js);
 }
 
 void GatewayService::CheckDeadlines() {
@@ -491,6 +515,7 @@ msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   best.improved_after_deadline(st.deadline_passed && !final_plan && st.revision > 1);
   best.plan_json(b.plan_json.empty() ? cito::PlanToJson(b.plan, -1) : b.plan_json);
   best.published_unix_ns(services::UnixNanoseconds());
+  if (final_plan) services::TracePoint("gw_best_write", best.request_id());
   (void)best_writer_->Write(best);
   if (final_plan) services::TracePoint("gw_best_written", best.request_id());
   return best;
@@ -547,14 +572,9 @@ void GatewayService::Forget(Clock::time_point now) {
     } else {
       auto it = requests_.find(f.request_id);
       if (it == requests_.end()) continue;
-      RequestState& st = it->second;
-      for (auto& [job_id, js] : st.jobs) {
-        ReleaseJob(js);
-        job_request_.erase(job_id);
-      }
-      if (st.revision > 0) (void)best_writer_->Unregister(best_key);
+      if (it->second.revision > 0) (void)best_writer_->Unregister(best_key);
       (void)done_writer_->Unregister(done_key);
-      requests_.erase(it);
+      Withdraw(it->second);
     }
     RememberFinishedId(f.request_id);
     spdlog::info("request {} forgotten", f.request_id);

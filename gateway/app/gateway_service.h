@@ -91,6 +91,8 @@ class GatewayService {
   static void RunEvent(const std::function<void()>& event);
   Clock::time_point NextTimer(Clock::time_point now) const;
   void OnRequest(const msg::PlanRequest& r);
+  /// Drops a request and its jobs' instances (forgotten, or withdrawn after its jobs went out).
+  void Withdraw(RequestState& st);
   /// Turns a request into its jobs: the portfolio over `warm` candidates plus cold variants.
   void Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm);
   void OnWarmStartReply(const msg::WarmStartReply& r);

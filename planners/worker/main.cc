@@ -246,6 +246,7 @@ int main(int argc, char** argv) {
       r.finished_unix_ns(services::UnixNanoseconds());
       // Written once per (job, attempt): unregistered once acknowledged, so the writer does not keep
       // every result's copy for its whole life (docs/topics.md, Instance lifecycle).
+      services::TracePoint("wk_result_write", job->job_id());
       (void)result_writer->WriteFinal(r);
       services::TracePoint("wk_result_written", job->job_id());
       // The job's progress instance is over (best effort, nothing to repair): free the writer's copy

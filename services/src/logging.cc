@@ -4,9 +4,12 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <vector>
 
 namespace footfall::services {
 
@@ -71,10 +74,55 @@ spdlog::level::level_enum SetupLogging(const std::string& process_name, const st
   return level;
 }
 
+namespace {
+
+struct TraceStamp {
+  const char* event;
+  std::string id;
+  long long unix_ns;
+};
+
+/// The trace points of this process, kept in memory: writing each to the log as it happens cost
+/// more than some of the hand-overs it timed (a write(2) on unbuffered stderr per point).
+struct TraceBuffer {
+  std::mutex mutex;
+  std::vector<TraceStamp> stamps;
+};
+
+TraceBuffer* ActiveTrace() {
+  static TraceBuffer* const buffer = [] {
+    const char* env = std::getenv(kTraceEnv);
+    if (env == nullptr || *env == '\0' || std::string(env) == "0") return static_cast<TraceBuffer*>(nullptr);
+    auto* b = new TraceBuffer;  // never freed: atexit may run after static destructors
+    b->stamps.reserve(1 << 14);
+    std::atexit(FlushTrace);
+    return b;
+  }();
+  return buffer;
+}
+
+}  // namespace
+
 void TracePoint(const char* event, const std::string& id) {
-  if (!spdlog::should_log(spdlog::level::trace)) return;
+  TraceBuffer* trace = ActiveTrace();
+  if (trace == nullptr) return;
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
-  spdlog::trace("trace {} {} {}", event, id, static_cast<long long>(ns.count()));
+  std::lock_guard<std::mutex> lock(trace->mutex);
+  trace->stamps.push_back({event, id, static_cast<long long>(ns.count())});
+}
+
+void FlushTrace() {
+  TraceBuffer* trace = ActiveTrace();
+  if (trace == nullptr) return;
+  std::lock_guard<std::mutex> lock(trace->mutex);
+  std::string out;
+  for (const auto& s : trace->stamps) {
+    out.append("trace ").append(s.event).append(" ").append(s.id).append(" ");
+    out.append(std::to_string(s.unix_ns)).append("\n");
+  }
+  trace->stamps.clear();
+  std::fwrite(out.data(), 1, out.size(), stderr);
+  std::fflush(stderr);
 }
 
 }  // namespace footfall::services

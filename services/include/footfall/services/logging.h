@@ -31,9 +31,16 @@ std::string EffectiveLogLevel(const std::string& flag_level);
 /// @throws std::invalid_argument if the effective level is not a known name (says where it came from).
 spdlog::level::level_enum SetupLogging(const std::string& process_name, const std::string& flag_level = "info");
 
-/// A pipeline timing point, logged at trace level only: "trace <event> <id> <unix ns>" (wall clock, so
-/// the stamps of the processes of one host compare). bench/pipeline_bench.cc --breakdown runs the
-/// processes with --log-level trace and turns these lines into the per-stage breakdown.
+/// Environment variable that turns on the pipeline's trace points (any value but empty or "0").
+inline constexpr const char* kTraceEnv = "FOOTFALL_TRACE";
+
+/// A pipeline timing point "<event> <id> <unix ns>" (wall clock, so the stamps of the processes of
+/// one host compare), recorded only when FOOTFALL_TRACE is set. Kept in memory and written to stderr
+/// at exit (FlushTrace) as lines "trace <event> <id> <unix ns>", so tracing adds no I/O to the
+/// paths it times. bench/pipeline_bench.cc turns them into the per-stage breakdown.
 void TracePoint(const char* event, const std::string& id);
+
+/// Writes the recorded trace points to stderr and clears them (also run at exit).
+void FlushTrace();
 
 }  // namespace footfall::services
