@@ -96,7 +96,7 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
     if (!last) opt.tolerance = std::max(opt.tolerance, IntermediateTolerance());
     if (k == 0 && !warm) {
-      opt.bound_push = ColdBoundPush();
+      opt.bound_push = options_.cold_bound_push;
       const std::string mu = options_.cold_mu_strategy.empty() ? ColdMuStrategy() : options_.cold_mu_strategy;
       if (!mu.empty()) opt.mu_strategy = mu;
     }

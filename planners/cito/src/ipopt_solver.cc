@@ -3,6 +3,7 @@
 // changes (59.2.3 pitfall).
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -180,7 +181,7 @@ class IpoptSolver final : public NlpSolver {
     if (!opt.mu_strategy.empty()) o.SetStringValue("mu_strategy", opt.mu_strategy);
     if (opt.bound_push > 0) {
       o.SetNumericValue("bound_push", opt.bound_push);
-      o.SetNumericValue("bound_frac", opt.bound_push);
+      o.SetNumericValue("bound_frac", std::min(opt.bound_push, 0.5));  // Ipopt: bound_frac <= 0.5
     }
     if (opt.warm_start_duals && start.has_duals()) {
       o.SetStringValue("warm_start_init_point", "yes");

@@ -41,9 +41,21 @@ struct ContinuationOptions {
   double alm_decrease_required = 0.25;  ///< rho grows unless c_k <= 0.25 c_{k-1}
   int alm_max_outer = 15;
   double complementarity_tolerance = 1e-6;  ///< a solve succeeds only if max |a b| <= this
+  /// Ipopt bound_push of a cold first stage (every strategy): how far inside its bounds each
+  /// variable starts. Every pair variable a, b >= 0 then starts at >= 0.5, inside the loose
+  /// first stage (relax a b <= 0.1, FB a b = sigma^2/2) rather than 0.01 from its bound.
+  /// Measured, cold solves of the three examples with multistart seeds 0-7 (iterations summed
+  /// per strategy; before: 0.01, fb 0.1): relax 4030 -> 3100, fb 17745 -> 6788 (failed runs
+  /// 5 -> 1 of 24), alm 8073 -> 7500; seed 0 alone, relax: ball 153 -> 116, hop 106 -> 125,
+  /// platform 156 -> 115. Relax gained at any of 0.2-0.7; fb is fragile below 0.5 (0.3: ball
+  /// seeds 0-1 over 3000 iterations; 0.4: 3 failures).
+  double cold_bound_push = 0.5;
   /// Barrier parameter for the warm-started stages (each starts close to its solution).
   double warm_mu_init = 1e-5;
-  double warm_bound_push = 1e-6;  ///< bound_push/bound_frac for warm-started stages
+  /// bound_push/bound_frac for warm-started stages. Ipopt uses it only for a stage that starts
+  /// without duals (a --warm-start's first stage); a stage that takes the previous stage's
+  /// duals is pushed by SolverOptions::warm_start_bound_push instead.
+  double warm_bound_push = 1e-6;
   bool warm_start_duals = true;  ///< pass the previous stage's multipliers on
   /// NLP tolerance of the intermediate stages: only the last stage needs a tight answer.
   double intermediate_tolerance = 1e-3;
@@ -120,8 +132,6 @@ class ComplementarityStrategy {
   virtual double ToleratedViolation(double) const { return kInf; }
   /// A warm start skips the stages whose parameter is above this (kInf: none).
   virtual double WarmStartParameter() const { return kInf; }
-  /// Ipopt bound_push for a cold first stage (< 0: the backend's default).
-  virtual double ColdBoundPush() const { return -1.0; }
   /// Ipopt mu_strategy for a cold first stage (empty: the NLP options').
   virtual std::string ColdMuStrategy() const { return {}; }
   /// NLP tolerance of the stages before the last.
@@ -160,11 +170,10 @@ class FischerBurmeisterSmoothing final : public ComplementarityStrategy {
 
  protected:
   std::vector<double> Schedule() const override;
+  /// The smoothed path a b = sigma^2/2 lies strictly inside a, b > 0, so FB needs the cold
+  /// start pushed inside (ContinuationOptions::cold_bound_push; from Ipopt's 0.01 the ball went
+  /// straight into a failed restoration phase).
   double ToleratedViolation(double sigma) const override { return 0.5 * sigma * sigma; }
-  /// The smoothed path a b = sigma^2/2 lies strictly inside a, b > 0; a start
-  /// pushed well inside (0.1 instead of Ipopt's 0.01) avoided an immediate
-  /// restoration phase on the ball (measured: infeasible -> solved).
-  double ColdBoundPush() const override { return 0.1; }
   std::function<void(Problem&, double)> Build(const Mpcc& mpcc, Problem& problem) const override;
 };
 

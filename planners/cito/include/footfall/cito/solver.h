@@ -46,7 +46,7 @@ struct SolverOptions {
   bool warm_start_duals = false;      ///< use PrimalDual duals (Ipopt warm_start_init_point)
   double warm_start_bound_push = 1e-6;
   double mu_init = -1.0;              ///< < 0: backend default
-  double bound_push = -1.0;           ///< Ipopt bound_push and bound_frac; < 0: default (0.01)
+  double bound_push = -1.0;           ///< Ipopt bound_push and bound_frac (<= 0.5); < 0: default (0.01)
   std::string mu_strategy;            ///< Ipopt mu_strategy ("monotone" | "adaptive"); empty: default (monotone)
   int print_level = 0;
   std::string nlopt_algorithm = "slsqp";  ///< slsqp | auglag (NLopt backend)
