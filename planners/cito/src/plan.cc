@@ -15,6 +15,7 @@
 #include "footfall/cito/plan.h"
 
 #include <nlohmann/json.hpp>
+#include <simdjson.h>
 
 #include <cerrno>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -31,7 +33,6 @@ namespace footfall::cito {
 namespace {
 
 using OJson = nlohmann::ordered_json;  // keeps the field order above for readers
-using Json = nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -48,6 +49,13 @@ OJson Numbers(const Eigen::VectorXd& v) {
 
 // ---------------------------------------------------------------------------------------
 // Reading. Every error is "plan: <path>: <what>".
+//
+// simdjson, not nlohmann: the gateway parses every result's plan to re-verify it, on the path
+// from result to best plan. Measured on this machine, warm: 2.8 kB plan 28.6 -> 3.8 us,
+// 16 kB (hopper_platform) 166 -> 24 us; a 300 kB plan took ~3 ms with nlohmann.
+
+using Element = simdjson::dom::element;
+using simdjson::dom::element_type;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) {
   throw std::runtime_error("plan: " + path + ": " + what);
@@ -57,86 +65,107 @@ std::string Join(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
 
-const char* TypeName(const Json& j) { return j.type_name(); }
-
-double ToDouble(const Json& j, const std::string& path) {
-  if (j.is_null()) return kNaN;
-  if (!j.is_number()) Fail(path, std::string("expected a number, got ") + TypeName(j));
-  return j.get<double>();
+const char* TypeName(const Element& j) {
+  switch (j.type()) {
+    case element_type::ARRAY: return "array";
+    case element_type::OBJECT: return "object";
+    case element_type::INT64:
+    case element_type::UINT64:
+    case element_type::DOUBLE: return "number";
+    case element_type::STRING: return "string";
+    case element_type::BOOL: return "boolean";
+    case element_type::NULL_VALUE: return "null";
+  }
+  return "value";
 }
 
-int ToInt(const Json& j, const std::string& path) {
-  if (j.is_number_integer()) {
-    const auto x = j.get<long long>();
-    if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+bool IsNumber(const Element& j) {
+  const element_type t = j.type();
+  return t == element_type::INT64 || t == element_type::UINT64 || t == element_type::DOUBLE;
+}
+
+double ToDouble(const Element& j, const std::string& path) {
+  if (j.is_null()) return kNaN;
+  double x;
+  if (!IsNumber(j) || j.get_double().get(x)) Fail(path, std::string("expected a number, got ") + TypeName(j));
+  return x;
+}
+
+int ToInt(const Element& j, const std::string& path) {
+  if (j.type() == element_type::INT64 || j.type() == element_type::UINT64) {
+    int64_t x;
+    if (j.get_int64().get(x) || x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
       Fail(path, "integer out of range");
     return static_cast<int>(x);
   }
-  if (j.is_number_float()) {
-    const double x = j.get<double>();
+  if (j.type() == element_type::DOUBLE) {
+    const double x = j.get_double().value_unsafe();
     if (std::floor(x) == x && std::abs(x) <= std::numeric_limits<int>::max()) return static_cast<int>(x);
   }
   Fail(path, std::string("expected an integer, got ") + TypeName(j));
 }
 
-Eigen::VectorXd ToVector(const Json& j, const std::string& path) {
-  if (!j.is_array()) Fail(path, std::string("expected an array of numbers, got ") + TypeName(j));
-  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
-  for (size_t i = 0; i < j.size(); ++i) {
-    const Json& e = j[i];
+Eigen::VectorXd ToVector(const Element& j, const std::string& path) {
+  simdjson::dom::array a;
+  if (j.get_array().get(a)) Fail(path, std::string("expected an array of numbers, got ") + TypeName(j));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
+  Eigen::Index i = 0;
+  for (Element e : a) {
     if (e.is_null()) {
-      v[static_cast<Eigen::Index>(i)] = kNaN;
-    } else if (e.is_number()) {
-      v[static_cast<Eigen::Index>(i)] = e.get<double>();
+      v[i] = kNaN;
+    } else if (IsNumber(e)) {
+      v[i] = e.get_double().value_unsafe();
     } else {
       Fail(path, "expected an array of numbers, element " + std::to_string(i) + " is " + TypeName(e));
     }
+    ++i;
   }
   return v;
 }
 
-/// Field `key` of object `obj` (whose path is `parent`), or nullptr when absent.
-const Json* Field(const Json& obj, const std::string& parent, const char* key, bool required) {
-  auto it = obj.find(key);
-  if (it == obj.end()) {
+/// Field `key` of object `obj` (whose path is `parent`), or nullopt when absent.
+std::optional<Element> Field(const Element& obj, const std::string& parent, const char* key, bool required) {
+  Element e;
+  if (obj.get_object().at_key(key).get(e)) {
     if (required) Fail(Join(parent, key), "missing required field");
-    return nullptr;
+    return std::nullopt;
   }
-  return &*it;
+  return e;
 }
 
-void ReadDouble(const Json& obj, const std::string& parent, const char* key, bool required, double& out) {
-  if (const Json* j = Field(obj, parent, key, required)) out = ToDouble(*j, Join(parent, key));
+void ReadDouble(const Element& obj, const std::string& parent, const char* key, bool required, double& out) {
+  if (const auto j = Field(obj, parent, key, required)) out = ToDouble(*j, Join(parent, key));
 }
 
-void ReadInt(const Json& obj, const std::string& parent, const char* key, int& out) {
-  if (const Json* j = Field(obj, parent, key, false)) out = ToInt(*j, Join(parent, key));
+void ReadInt(const Element& obj, const std::string& parent, const char* key, int& out) {
+  if (const auto j = Field(obj, parent, key, false)) out = ToInt(*j, Join(parent, key));
 }
 
-void ReadString(const Json& obj, const std::string& parent, const char* key, bool required, std::string& out) {
-  if (const Json* j = Field(obj, parent, key, required)) {
-    if (!j->is_string()) Fail(Join(parent, key), std::string("expected a string, got ") + TypeName(*j));
-    out = j->get<std::string>();
-  }
-}
-
-void ReadBool(const Json& obj, const std::string& parent, const char* key, bool& out) {
-  if (const Json* j = Field(obj, parent, key, false)) {
-    if (!j->is_boolean()) Fail(Join(parent, key), std::string("expected true or false, got ") + TypeName(*j));
-    out = j->get<bool>();
+void ReadString(const Element& obj, const std::string& parent, const char* key, bool required, std::string& out) {
+  if (const auto j = Field(obj, parent, key, required)) {
+    std::string_view v;
+    if (j->get_string().get(v)) Fail(Join(parent, key), std::string("expected a string, got ") + TypeName(*j));
+    out = v;
   }
 }
 
-void ReadVector(const Json& obj, const std::string& parent, const char* key, bool required, Eigen::VectorXd& out) {
-  if (const Json* j = Field(obj, parent, key, required)) out = ToVector(*j, Join(parent, key));
+void ReadBool(const Element& obj, const std::string& parent, const char* key, bool& out) {
+  if (const auto j = Field(obj, parent, key, false)) {
+    if (j->get_bool().get(out)) Fail(Join(parent, key), std::string("expected true or false, got ") + TypeName(*j));
+  }
 }
 
-const Json& ExpectArray(const Json& j, const std::string& path) {
-  if (!j.is_array()) Fail(path, std::string("expected an array, got ") + TypeName(j));
-  return j;
+void ReadVector(const Element& obj, const std::string& parent, const char* key, bool required, Eigen::VectorXd& out) {
+  if (const auto j = Field(obj, parent, key, required)) out = ToVector(*j, Join(parent, key));
 }
 
-void ExpectObject(const Json& j, const std::string& path) {
+simdjson::dom::array ExpectArray(const Element& j, const std::string& path) {
+  simdjson::dom::array a;
+  if (j.get_array().get(a)) Fail(path, std::string("expected an array, got ") + TypeName(j));
+  return a;
+}
+
+void ExpectObject(const Element& j, const std::string& path) {
   if (!j.is_object()) Fail(path, std::string("expected an object, got ") + TypeName(j));
 }
 
@@ -196,13 +225,12 @@ std::string PlanToJson(const Plan& plan, int indent) {
 }
 
 Plan PlanFromJson(const std::string& text) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw std::runtime_error(std::string("plan: not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw std::runtime_error(std::string("plan: expected a JSON object at the top level, got ") + j.type_name());
+  // One parser per thread, reused: it keeps its buffers (sized to the largest plan it has read).
+  thread_local simdjson::dom::parser parser;
+  Element j;
+  if (const auto error = parser.parse(text).get(j))
+    throw std::runtime_error(std::string("plan: not valid JSON: ") + simdjson::error_message(error));
+  if (!j.is_object()) throw std::runtime_error(std::string("plan: expected a JSON object at the top level, got ") + TypeName(j));
 
   Plan p;
   ReadString(j, "", "model", false, p.model);
@@ -224,11 +252,10 @@ Plan PlanFromJson(const std::string& text) {
   ReadString(j, "", "stationarity", false, p.stationarity);
   ReadInt(j, "", "biactive_pairs", p.biactive_pairs);
 
-  if (const Json* stages = Field(j, "", "stages", false)) {
-    ExpectArray(*stages, "stages");
-    for (size_t i = 0; i < stages->size(); ++i) {
-      const std::string path = "stages[" + std::to_string(i) + "]";
-      const Json& e = (*stages)[i];
+  if (const auto stages = Field(j, "", "stages", false)) {
+    size_t i = 0;
+    for (Element e : ExpectArray(*stages, "stages")) {
+      const std::string path = "stages[" + std::to_string(i++) + "]";
       ExpectObject(e, path);
       PlanStage s;
       ReadDouble(e, path, "parameter", false, s.parameter);
@@ -241,11 +268,11 @@ Plan PlanFromJson(const std::string& text) {
     }
   }
 
-  const Json& traj = ExpectArray(*Field(j, "", "trajectory", true), "trajectory");
+  const simdjson::dom::array traj = ExpectArray(*Field(j, "", "trajectory", true), "trajectory");
   p.trajectory.reserve(traj.size());
-  for (size_t i = 0; i < traj.size(); ++i) {
-    const std::string path = "trajectory[" + std::to_string(i) + "]";
-    const Json& e = traj[i];
+  size_t i = 0;
+  for (Element e : traj) {
+    const std::string path = "trajectory[" + std::to_string(i++) + "]";
     ExpectObject(e, path);
     Knot k;
     ReadDouble(e, path, "t", true, k.t);
