@@ -152,6 +152,17 @@ int main(int argc, char** argv) {
     std::mutex heartbeat_mutex;
     std::condition_variable heartbeat_cv;
     bool poked = false, stop_heartbeat = false;
+    // Progress instances of finished jobs (best effort, nothing to repair): the heartbeat thread
+    // unregisters them, so that the writer drops its copies, off the job loop (an unregister right
+    // after the result is a DDS write to every progress reader while the gateway takes the result).
+    std::vector<msg::JobProgress> finished_progress;  // under heartbeat_mutex
+    auto unregister_finished_progress = [&](std::unique_lock<std::mutex>& hb_lock) {
+      std::vector<msg::JobProgress> done;
+      done.swap(finished_progress);
+      hb_lock.unlock();
+      for (const auto& key : done) (void)progress_writer->Unregister(key);
+      hb_lock.lock();
+    };
     auto poke_heartbeat = [&] {
       {
         std::lock_guard<std::mutex> lock(heartbeat_mutex);
@@ -172,6 +183,7 @@ int main(int argc, char** argv) {
         publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
                                                      : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
         hb_lock.lock();
+        unregister_finished_progress(hb_lock);
         heartbeat_cv.wait_for(hb_lock, std::chrono::duration<double>(heartbeat_s),
                               [&] { return poked || stop_heartbeat; });
       }
@@ -249,9 +261,10 @@ int main(int argc, char** argv) {
       services::TracePoint("wk_result_write", job->job_id());
       (void)result_writer->WriteFinal(r);
       services::TracePoint("wk_result_written", job->job_id());
-      // The job's progress instance is over (best effort, nothing to repair): free the writer's copy
-      // (after the result: the gateway waits for that, nobody for this).
-      if (progress_written) (void)progress_writer->Unregister(p);
+      if (progress_written) {
+        std::lock_guard<std::mutex> lock(heartbeat_mutex);
+        finished_progress.push_back(p);  // no poke: unregistered at the next heartbeat
+      }
       (plan.check.valid ? solved : failed)++;
       {
         std::lock_guard<std::mutex> lock(current_mutex);
@@ -269,6 +282,10 @@ int main(int argc, char** argv) {
     }
     heartbeat_cv.notify_one();
     heartbeat.join();
+    {
+      std::unique_lock<std::mutex> hb_lock(heartbeat_mutex);
+      unregister_finished_progress(hb_lock);
+    }
     publish_status(msg::WORKER_STOPPED);
     (void)result_writer->WaitForAcknowledgments(2s);
     (void)status_writer->WaitForAcknowledgments(1s);

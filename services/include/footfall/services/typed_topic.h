@@ -132,7 +132,9 @@ class TypedWriter {
       finals_.push_back({sample, std::chrono::steady_clock::now() + ack_timeout});
       if (!unregisterer_.joinable()) unregisterer_ = std::thread([this] { UnregisterWhenAcknowledged(); });
     }
-    finals_changed_.notify_one();
+    // No notify: the unregisterer looks every kFinalPoll. Waking it here put a thread on a CPU
+    // while the reader was still taking the sample (pipeline bench, 2 cores: the gateway's
+    // "verified -> best plan written" step 0.08 -> 0.01 ms without it and the progress unregister).
     return true;
   }
   /// Instances written with WriteFinal and not unregistered yet.
@@ -203,11 +205,9 @@ class TypedWriter {
       std::deque<PendingFinal> batch;
       {
         std::unique_lock<std::mutex> lock(finals_mutex_);
-        finals_changed_.wait(lock, [&] { return stopping_ || !finals_.empty(); });
-        // Acknowledgments come with the readers' answers to heartbeats, not at once: let the
-        // writing thread and its readers finish the hand-over first instead of waking now to wait
-        // (on 2 cores this thread competed with them for a CPU on every result).
-        finals_changed_.wait_for(lock, kFinalSettle, [&] { return stopping_; });
+        // Acknowledgments come with the readers' answers to heartbeats, not at once: looking
+        // every kFinalPoll lets the writing thread and its readers finish the hand-over first.
+        while (!stopping_ && finals_.empty()) finals_changed_.wait_for(lock, kFinalPoll, [&] { return stopping_; });
         if (finals_.empty()) return;  // stopping, nothing left
         batch.swap(finals_);
         unregistering_ = batch.size();
@@ -233,7 +233,7 @@ class TypedWriter {
     }
   }
 
-  static constexpr std::chrono::milliseconds kFinalSettle{20};
+  static constexpr std::chrono::milliseconds kFinalPoll{50};
 
   struct PendingFinal {
     T sample;
