@@ -9,6 +9,11 @@ target_compile_definitions(footfall_pipeline_bench PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_pipeline_bench footfall-gateway footfall-planner)
+if(TARGET footfall_dds_echo)  # with the tests: the bare DDS hop, measured in the same run
+  target_link_libraries(footfall_pipeline_bench PRIVATE footfall_dds_test_util)
+  target_compile_definitions(footfall_pipeline_bench PRIVATE FOOTFALL_DDS_ECHO="$<TARGET_FILE:footfall_dds_echo>")
+  add_dependencies(footfall_pipeline_bench footfall_dds_echo)
+endif()
 
 # Jacobian and Hessian cost of the hopper's blocks (fast jet paths vs dense Eigen AD).
 add_executable(footfall_hessian_bench hessian_blocks.cc)

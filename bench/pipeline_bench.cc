@@ -22,6 +22,9 @@
 #include "footfall/cito/plan.h"
 #include "footfall/services/topics.h"
 #include "process.h"
+#ifdef FOOTFALL_DDS_ECHO
+#include "dds_test_util.h"
+#endif
 
 using namespace footfall;
 using footfall::testing_support::Process;
@@ -143,6 +146,47 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+#ifdef FOOTFALL_DDS_ECHO
+/// The floor of one hop on this machine now: `n` sequential round trips of a JobResult carrying
+/// `plan_bytes` of plan JSON to footfall_dds_echo (echoing on its listener thread, JobResult QoS)
+/// and back; returns the one-way times (round trip / 2) in ms.
+std::vector<double> BareHops(int domain, int n, size_t plan_bytes) {
+  Process echo({FOOTFALL_DDS_ECHO, "--domain", std::to_string(domain), "--echo", "--inline"},
+               fs::temp_directory_path() / ("footfall_bench_echo_" + std::to_string(domain) + ".log"));
+  services::ParticipantOptions po;
+  po.domain_id = domain;
+  services::Participant participant(po);
+  std::mutex m;
+  std::condition_variable cv;
+  std::string last;
+  services::TypedWriter<msg::JobResult, msg::JobResultPubSubType> requests(
+      participant, test::kEchoRequestTopic, services::JobResultQos().writer);
+  services::TypedReader<msg::JobResult, msg::JobResultPubSubType> replies(
+      participant, test::kEchoReplyTopic, services::JobResultQos().reader,
+      {.on_sample =
+           [&](const msg::JobResult& r, const auto&) {
+             std::lock_guard<std::mutex> lock(m);
+             last = r.job_id();
+             cv.notify_all();
+           },
+       .on_listener_thread = true});
+  requests.WaitForMatch(10s);
+  replies.WaitForMatch(10s);
+  std::this_thread::sleep_for(500ms);  // the echo's reply writer matches our reader too
+  std::vector<double> one_way;
+  for (int i = -5; i < n; ++i) {  // 5 unmeasured round trips first
+    const std::string id = "hop-" + std::to_string(plan_bytes) + "-" + std::to_string(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    (void)requests.WriteFinal(test::MakeJobResult(id, std::string(plan_bytes, 'x')));
+    std::unique_lock<std::mutex> lock(m);
+    if (!cv.wait_for(lock, 5s, [&] { return last == id; })) continue;
+    if (i >= 0)
+      one_way.push_back(0.5e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return one_way;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -218,6 +262,14 @@ int main(int argc, char** argv) {
       }
     }
   }
+#ifdef FOOTFALL_DDS_ECHO
+  for (size_t bytes : {size_t{0}, size_t{2800}}) {
+    const auto hops = BareHops(179, n_overhead, bytes);
+    std::printf("bare DDS hop (round trip to footfall_dds_echo / 2, JobResult with %zu B of plan JSON), %zu trips: "
+                "median %.3f ms, p99 %.3f ms\n",
+                bytes, hops.size(), Percentile(hops, 0.5), Percentile(hops, 0.99));
+  }
+#endif
   const std::string ball = ReadFile(std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml");
   double walls[2];
   for (int planners : {1, 2}) {

@@ -108,9 +108,9 @@ void GatewayService::Post(std::function<void()> event) {
 Clock::time_point GatewayService::NextTimer(Clock::time_point now) const {
   // Silent workers are looked for at least every 100 ms (the heartbeat timeout is seconds).
   Clock::time_point next = now + 100ms;
-  for (const auto& [id, st] : requests_) {
+  for (const auto& [id, open] : open_) {
+    const RequestState& st = *open;
     if (st.warm_until) next = std::min(next, *st.warm_until);
-    if (st.done) continue;  // Finish cleared its jobs' confirm_by
     if (!st.deadline_passed && st.deadline) next = std::min(next, *st.deadline);
     for (const auto& [job_id, js] : st.jobs)
       if (js.confirm_by) next = std::min(next, *js.confirm_by);
@@ -218,6 +218,7 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
   if (r.deadline_s() > 0)
     st.deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
   RequestState& added = requests_.emplace(r.request_id(), std::move(st)).first->second;
+  open_[r.request_id()] = &added;
   if (!r.warm_start_json().empty()) {
     // The request brings its own guess: that is the warm candidate.
     msg::WarmStartCandidate own;
@@ -257,6 +258,7 @@ void GatewayService::Withdraw(RequestState& st) {
     // late result of it finds no request and no slot).
     workers_.Complete(job_id);
   }
+  open_.erase(st.request.request_id());
   requests_.erase(st.request.request_id());
 }
 
@@ -299,7 +301,7 @@ void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmS
 
 void GatewayService::OnWarmStartReply(const msg::WarmStartReply& reply) {
   auto it = requests_.find(reply.request_id());
-  if (it == requests_.end() || !it->second.warm_until) return;  // too late: it already solves cold
+  if (it == requests_.end() || !it->second.warm_until) return;  // too late: it solves cold, or it is done
   std::vector<const msg::WarmStartCandidate*> usable;  // point into the reply: no copies
   for (const auto& c : reply.candidates()) {
     try {
@@ -317,16 +319,17 @@ void GatewayService::OnWarmStartReply(const msg::WarmStartReply& reply) {
 }
 
 void GatewayService::CheckWarmStartWindows(Clock::time_point now) {
-  for (auto& [id, st] : requests_)
-    if (st.warm_until && now >= *st.warm_until) {
+  for (auto& [id, st] : open_)
+    if (st->warm_until && now >= *st->warm_until) {
       spdlog::warn("request {}: no warm-start reply within {} ms: solving cold", id, config_.warmstart_window.count());
-      Expand(st, {});
+      Expand(*st, {});
     }
 }
 
 void GatewayService::Dispatch() {
-  for (auto& [id, st] : requests_) {
-    while (!st.done && !st.pending.empty()) {
+  for (auto& [id, open] : open_) {
+    RequestState& st = *open;
+    while (!st.pending.empty()) {
       JobState& js = st.jobs.at(st.pending.front());
       const auto worker = workers_.PickWorker(js.unconfirmed_by);
       if (!worker) return;  // every live worker is busy
@@ -360,9 +363,8 @@ void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* w
 
 void GatewayService::CheckStartConfirmations(Clock::time_point now) {
   std::vector<std::string> expired;
-  for (const auto& [id, st] : requests_) {
-    if (st.done) continue;  // Finish cleared its jobs' confirm_by
-    for (const auto& [job_id, js] : st.jobs)
+  for (const auto& [id, st] : open_) {
+    for (const auto& [job_id, js] : st->jobs)
       if (js.confirm_by && now >= *js.confirm_by) expired.push_back(job_id);
   }
   for (const auto& job_id : expired) {
@@ -481,8 +483,11 @@ void GatewayService::OnResult(const msg::JobResult& r) {
 
 void GatewayService::CheckDeadlines() {
   const auto now = Clock::now();
-  for (auto& [id, st] : requests_) {
-    if (st.done || st.deadline_passed || !st.deadline || now < *st.deadline) continue;
+  std::vector<RequestState*> due;  // (Finish closes a request: not while iterating open_)
+  for (auto& [id, st] : open_)
+    if (!st->deadline_passed && st->deadline && now >= *st->deadline) due.push_back(st);
+  for (RequestState* open : due) {
+    RequestState& st = *open;
     st.deadline_passed = true;
     if (st.request.improve_after_deadline()) {
       if (st.selector.best()) Remember(PublishBest(st, false));  // best so far; later ones are flagged
@@ -524,6 +529,8 @@ msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
 void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std::string& detail) {
   st.done = true;
   st.pending.clear();
+  st.warm_until.reset();  // a reply that comes now adds no jobs
+  open_.erase(st.request.request_id());
   msg::RequestDone d;
   d.request_id(st.request.request_id());
   d.schema_version(msg::CURRENT_SCHEMA_VERSION);

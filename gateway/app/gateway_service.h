@@ -117,6 +117,9 @@ class GatewayService {
   GatewayConfig config_;
   WorkerRegistry workers_;
   std::map<std::string, RequestState> requests_;
+  // The requests not done yet: timers and dispatch look only at these, not at the finished ones
+  // kept for --forget-after (their number grows with the request rate).
+  std::map<std::string, RequestState*> open_;
   std::map<std::string, std::string> job_request_;  // job_id -> request_id
   std::map<eprosima::fastrtps::rtps::InstanceHandle_t, std::string> worker_instances_;
   struct ToForget {

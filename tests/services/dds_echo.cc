@@ -1,6 +1,8 @@
 // footfall_dds_echo: the peer process of the DDS tests.
 //   --echo            write every JobResult received on footfall/test/echo_request back, unchanged,
 //                     on footfall/test/echo_reply (JobResult QoS on both)
+//   --inline          echo on Fast DDS's listener thread (as the gateway handles samples), not on the
+//                     reader's dispatch thread (bench/pipeline_bench.cc's hop calibration)
 //   --worker-id ID    publish a WorkerStatus for ID every 200 ms on footfall/worker_status
 // Runs until SIGTERM / SIGINT. Exit codes: 0 clean shutdown, 2 bad arguments or DDS setup failed.
 #include <CLI/CLI.hpp>
@@ -24,11 +26,12 @@ int main(int argc, char** argv) {
   CommonOptions common;
   common.log_level = "warn";
   std::string partition, worker_id, transport = "both";
-  bool echo = false;
+  bool echo = false, inline_echo = false;
   AddCommonOptions(app, common);
   app.add_option("--partition", partition, "DDS partition of all endpoints");
   app.add_option("--transport", transport, "both | shm | udp")->check(CLI::IsMember({"both", "shm", "udp"}));
   app.add_flag("--echo", echo, "echo JobResult samples from echo_request to echo_reply");
+  app.add_flag("--inline", inline_echo, "echo on Fast DDS's listener thread");
   app.add_option("--worker-id", worker_id, "publish WorkerStatus heartbeats as this worker");
   try {
     app.parse(argc, argv);
@@ -57,7 +60,8 @@ int main(int argc, char** argv) {
             // The request may arrive before our reply writer matched the test's reader (VOLATILE).
             if (!replies->WaitForMatch(5s)) spdlog::warn("echo: no reply reader matched; replying anyway");
             if (!replies->WriteFinal(result)) spdlog::error("echo: reply to '{}' failed", result.job_id());
-          }});
+          },
+                                .on_listener_thread = inline_echo});
     }
 
     std::unique_ptr<Writer<msg::WorkerStatus>> status_writer;
