@@ -3,7 +3,7 @@
 //     tiny problem, sequential requests: median and p99;
 //  2. throughput: the ball example solved N times with 1 planner and with 2.
 // Run from the repository root after building:
-//   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown]
+//   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown] [--warmup=N]
 // The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
 // clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
 // overhead requests from them.
@@ -96,7 +96,8 @@ std::pair<std::vector<std::pair<double, double>>, double> Run(int domain, const 
         const long long now_ns = static_cast<long long>(services::UnixNanoseconds());
         const double st = cito::PlanFromJson(b.plan_json()).solve_time_s;
         std::lock_guard<std::mutex> lock(m);
-        if (!got.count(b.request_id())) {
+        // (A late joiner also gets the best plans of earlier runs: count this run's only.)
+        if (sent.count(b.request_id()) && !got.count(b.request_id())) {
           got[b.request_id()] = now;
           solve_time[b.request_id()] = st;
           if (stamps) (*stamps)[{"cl_rx", b.request_id()}] = now_ns;
@@ -192,7 +193,13 @@ std::vector<double> BareHops(int domain, int n, size_t plan_bytes) {
 int main(int argc, char** argv) {
   const int n_overhead = argc > 1 ? std::atoi(argv[1]) : 100;
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
-  const bool breakdown = argc > 3 && std::string(argv[3]) == "--breakdown";
+  bool breakdown = false;
+  int warmup = 0;
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--breakdown") breakdown = true;
+    if (a.rfind("--warmup=", 0) == 0) warmup = std::atoi(a.c_str() + 9);
+  }
   setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it
   // A tiny problem: the thrown ball with 4 steps (whatever its status, the plan is final).
   const std::string tiny =
@@ -202,6 +209,11 @@ int main(int argc, char** argv) {
     Stamps stamps;
     // wk_job_start / wk_solve_end bracket RunJob, the core's whole work on the job.
     Pipeline p(180, 1);
+    // --warmup=N: N unmeasured requests first. Each process's shared-memory segment (4 MB) is
+    // touched for the first time as samples are written into it, a page fault per fresh page
+    // (bare hop of 2.8 kB: 0.175 ms over the first 100 round trips, 0.090 ms over 3000); a
+    // long-running deployment has cycled through it (about 800 tiny requests per pass).
+    if (warmup > 0) (void)Run(p.domain, tiny, warmup, true, "warmup-");
     auto [samples, wall] = Run(p.domain, tiny, n_overhead, true, "overhead-", &stamps);
     p.gateway->Stop();  // SIGTERM: a clean exit writes the trace points
     for (auto& planner : p.planners) planner->Stop();
