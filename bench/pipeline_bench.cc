@@ -150,8 +150,8 @@ double Percentile(std::vector<double> v, double p) {
 #ifdef FOOTFALL_DDS_ECHO
 /// The floor of one hop on this machine now: `n` sequential round trips of a JobResult carrying
 /// `plan_bytes` of plan JSON to footfall_dds_echo (echoing on its listener thread, JobResult QoS)
-/// and back; returns the one-way times (round trip / 2) in ms.
-std::vector<double> BareHops(int domain, int n, size_t plan_bytes) {
+/// and back, `idle` apart; returns the one-way times (round trip / 2) in ms.
+std::vector<double> BareHops(int domain, int n, size_t plan_bytes, std::chrono::milliseconds idle) {
   Process echo({FOOTFALL_DDS_ECHO, "--domain", std::to_string(domain), "--echo", "--inline"},
                fs::temp_directory_path() / ("footfall_bench_echo_" + std::to_string(domain) + ".log"));
   services::ParticipantOptions po;
@@ -176,6 +176,7 @@ std::vector<double> BareHops(int domain, int n, size_t plan_bytes) {
   std::this_thread::sleep_for(500ms);  // the echo's reply writer matches our reader too
   std::vector<double> one_way;
   for (int i = -5; i < n; ++i) {  // 5 unmeasured round trips first
+    std::this_thread::sleep_for(idle);
     const std::string id = "hop-" + std::to_string(plan_bytes) + "-" + std::to_string(i);
     const auto t0 = std::chrono::steady_clock::now();
     (void)requests.WriteFinal(test::MakeJobResult(id, std::string(plan_bytes, 'x')));
@@ -275,12 +276,15 @@ int main(int argc, char** argv) {
     }
   }
 #ifdef FOOTFALL_DDS_ECHO
-  for (size_t bytes : {size_t{0}, size_t{2800}}) {
-    const auto hops = BareHops(179, n_overhead, bytes);
-    std::printf("bare DDS hop (round trip to footfall_dds_echo / 2, JobResult with %zu B of plan JSON), %zu trips: "
-                "median %.3f ms, p99 %.3f ms\n",
-                bytes, hops.size(), Percentile(hops, 0.5), Percentile(hops, 0.99));
-  }
+  // Back to back, and 5 ms apart: in the pipeline the result's and the best plan's receivers
+  // have been idle for the whole solve.
+  for (int idle_ms : {0, 5})
+    for (size_t bytes : {size_t{0}, size_t{2800}}) {
+      const auto hops = BareHops(179, n_overhead, bytes, std::chrono::milliseconds(idle_ms));
+      std::printf("bare DDS hop (round trip to footfall_dds_echo / 2, JobResult with %zu B of plan JSON, %d ms "
+                  "apart), %zu trips: median %.3f ms, p99 %.3f ms\n",
+                  bytes, idle_ms, hops.size(), Percentile(hops, 0.5), Percentile(hops, 0.99));
+    }
 #endif
   const std::string ball = ReadFile(std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml");
   double walls[2];
