@@ -83,8 +83,10 @@ TEST_P(BallTest, ThrowLandsSlidesAndStops) {
 // Not in the matrix: Fischer–Burmeister with the polyhedral (pyramid) cone.
 // FB holds a b = sigma^2/2 > 0 on every pair, but in flight the pyramid's cone
 // slack mu lambda_n - beta+ - beta- is identically zero unless a hover force
-// appears; measured on this ball it ends at another local solution (cost 28.2
-// vs 12.8) with Ipopt's restoration failing at sigma = 1e-3. See docs/strategies.md.
+// appears. Since the cold start moved 0.5 inside the bounds it ends "solved" on
+// this ball (cost 12.8055 vs 12.7908), but with max |a b| = 9.999998e-7: at the
+// 1e-6 tolerance by construction, so a test of it would pass or fail on rounding.
+// (Before: cost 28.2, restoration failed at sigma = 1e-3.) See docs/strategies.md.
 INSTANTIATE_TEST_SUITE_P(
     AllStrategies, BallTest,
     ::testing::Values(Case{"ball_throw.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
