@@ -85,8 +85,10 @@ struct TraceStamp {
 /// The trace points of this process, kept in memory: writing each to the log as it happens cost
 /// more than some of the hand-overs it timed (a write(2) on unbuffered stderr per point).
 struct TraceBuffer {
+  static constexpr size_t kMaxStamps = size_t{1} << 20;  // ~100k requests; then new points are dropped
   std::mutex mutex;
   std::vector<TraceStamp> stamps;
+  size_t dropped = 0;
 };
 
 TraceBuffer* ActiveTrace() {
@@ -108,6 +110,10 @@ void TracePoint(const char* event, const std::string& id) {
   if (trace == nullptr) return;
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
   std::lock_guard<std::mutex> lock(trace->mutex);
+  if (trace->stamps.size() >= TraceBuffer::kMaxStamps) {
+    ++trace->dropped;  // bounded memory in a long-running process
+    return;
+  }
   trace->stamps.push_back({event, id, static_cast<long long>(ns.count())});
 }
 
@@ -120,7 +126,9 @@ void FlushTrace() {
     out.append("trace ").append(s.event).append(" ").append(s.id).append(" ");
     out.append(std::to_string(s.unix_ns)).append("\n");
   }
+  if (trace->dropped > 0) out.append("trace: ").append(std::to_string(trace->dropped)).append(" points dropped (buffer full)\n");
   trace->stamps.clear();
+  trace->dropped = 0;
   std::fwrite(out.data(), 1, out.size(), stderr);
   std::fflush(stderr);
 }

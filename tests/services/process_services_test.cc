@@ -123,5 +123,19 @@ TEST(LoggingTest, UnknownLevelNamesItsSource) {
   EXPECT_THROW(ParseLogLevel("warning"), std::invalid_argument);
 }
 
+// FOOTFALL_TRACE is read once, at the first trace point of the process: this is the only test
+// here that records one.
+TEST(LoggingTest, TracePointsAreKeptUntilFlushed) {
+  setenv(kTraceEnv, "1", 1);
+  TracePoint("test_event", "job-7");
+  testing::internal::CaptureStderr();
+  FlushTrace();
+  const std::string out = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out.rfind("trace test_event job-7 ", 0), 0u) << out;
+  testing::internal::CaptureStderr();
+  FlushTrace();  // flushed points are gone
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
 }  // namespace
 }  // namespace footfall::services
