@@ -259,13 +259,12 @@ int main(int argc, char** argv) {
         std::vector<double> d;
         for (int i = 0; i < n_overhead; ++i) {
           const std::string request = "overhead-" + std::to_string(i), job = request + "/0";
-          auto id_of = [&](const std::string& event) { return event.rfind("cl_", 0) == 0 || event == "gw_request_rx" ||
-                                                                      event == "gw_request_handled" ||
-                                                                      event == "gw_best_write" ||
-                                                                      event == "gw_best_written"
-                                                                  ? request
-                                                                  : job; };
-          auto a = stamps.find({from, id_of(from)}), b = stamps.find({to, id_of(to)});
+          // A trace point carries its request's id or its job's ("<request>/0").
+          auto find = [&](const char* event) {
+            auto it = stamps.find({event, request});
+            return it != stamps.end() ? it : stamps.find({event, job});
+          };
+          auto a = find(from), b = find(to);
           if (a == stamps.end() || b == stamps.end()) continue;
           double ms = (b->second - a->second) * 1e-6;
           if (std::string(from) == "wk_job_start") ms -= stamps[{"solve", request}] * 1e-6;

@@ -79,7 +79,7 @@ void GatewayService::Handle(const std::function<void()>& event) {
     return;
   }
   std::lock_guard<std::mutex> state(state_mutex_);
-  std::deque<std::function<void()>> earlier;  // posted before the service was ready: keep the order
+  std::vector<std::function<void()>> earlier;  // posted before the service was ready: keep the order
   {
     std::lock_guard<std::mutex> lock(events_mutex_);
     earlier.swap(events_);
@@ -127,7 +127,7 @@ void GatewayService::Run() {
     next = wake_at_ = NextTimer(Clock::now());
   }
   while (!services::ShutdownRequested()) {
-    std::deque<std::function<void()>> batch;
+    std::vector<std::function<void()>> batch;
     {
       std::unique_lock<std::mutex> lock(events_mutex_);
       // DDS callbacks handle their samples themselves (Handle); the loop runs the timers, and
@@ -150,6 +150,17 @@ void GatewayService::Run() {
   (void)best_writer_->WaitForAcknowledgments(1s);
 }
 
+msg::RequestDone GatewayService::DoneSample(const std::string& request_id, msg::DoneReason reason,
+                                            const std::string& detail) {
+  msg::RequestDone d;
+  d.request_id(request_id);
+  d.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  d.reason(reason);
+  d.detail(detail);
+  d.done_unix_ns(services::UnixNanoseconds());
+  return d;
+}
+
 void GatewayService::Reject(const std::string& request_id, const std::string& field, const std::string& message) {
   spdlog::warn("request '{}' rejected: {}: {}", request_id, field, message);
   msg::ErrorReport e;
@@ -160,20 +171,13 @@ void GatewayService::Reject(const std::string& request_id, const std::string& fi
   e.message(message);
   e.reported_unix_ns(services::UnixNanoseconds());
   (void)error_writer_->Write(e);
-  msg::RequestDone d;
-  d.request_id(request_id);
-  d.schema_version(msg::CURRENT_SCHEMA_VERSION);
-  d.reason(msg::DONE_REJECTED);
-  d.detail(field + ": " + message);
-  d.done_unix_ns(services::UnixNanoseconds());
-  (void)done_writer_->Write(d);
+  (void)done_writer_->Write(DoneSample(request_id, msg::DONE_REJECTED, field + ": " + message));
   // The empty id is one instance whatever the number of such requests: nothing to forget.
   if (!request_id.empty() && rejected_.insert(request_id).second)
     forget_queue_.push_back({Clock::now() + config_.forget_after, request_id, true, false});
 }
 
 void GatewayService::OnRequest(const msg::PlanRequest& r) {
-  services::TracePoint("gw_request_handled", r.request_id());
   if (r.request_id().empty()) return Reject("", "request_id", "must not be empty");
   if (requests_.count(r.request_id()) || finished_ids_.count(r.request_id())) {
     spdlog::debug("request {} already accepted; duplicate sample ignored", r.request_id());
@@ -418,7 +422,6 @@ void GatewayService::ReleaseJob(JobState& js) {
 }
 
 void GatewayService::OnResult(const msg::JobResult& r) {
-  services::TracePoint("gw_result_handled", r.job_id());
   auto req = requests_.find(r.request_id());
   if (req == requests_.end()) {
     // A result of a forgotten request (e.g. a job cancelled after the deadline): only its worker's slot.
@@ -449,12 +452,7 @@ void GatewayService::OnResult(const msg::JobResult& r) {
       services::TracePoint("gw_verified", r.job_id());
       // The worker's JSON already says what the gateway found: publish it as is (no second
       // serialization of a plan that can be 300 kB). Otherwise PublishBest writes the gateway's.
-      const cito::PlanCheck& k = c.plan.check;
-      if (k.valid == claimed.valid && k.dynamics_residual == claimed.dynamics_residual &&
-          k.complementarity_violation == claimed.complementarity_violation && k.penetration == claimed.penetration &&
-          k.friction_violation == claimed.friction_violation &&
-          k.negative_normal_impulse == claimed.negative_normal_impulse)
-        c.plan_json = r.plan_json();
+      if (c.plan.check == claimed) c.plan_json = r.plan_json();
     } catch (const std::exception& e) {
       spdlog::warn("job {}: unusable plan from {}: {}", r.job_id(), r.worker_id(), e.what());
       c.plan = cito::Plan{};
@@ -467,12 +465,9 @@ void GatewayService::OnResult(const msg::JobResult& r) {
                c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
   const bool improved = st.selector.Offer(std::move(c));
   if (!st.done && st.finished.size() == st.jobs.size()) {
-    // The last variant: one final best plan (not a revision and then the same plan as final).
-    std::optional<msg::BestPlan> best;
-    if (st.selector.best()) best = PublishBest(st, true);
+    // The last variant: Finish publishes one final best plan (not a revision and then the same as final).
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
            std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
-    if (best) Remember(*best);  // after the RequestDone: the client need not wait for the disk
   } else if (!st.done && improved) {
     Remember(PublishBest(st, false));
   }
@@ -493,11 +488,8 @@ void GatewayService::CheckDeadlines() {
       if (st.selector.best()) Remember(PublishBest(st, false));  // best so far; later ones are flagged
       continue;
     }
-    std::optional<msg::BestPlan> best;
-    if (st.selector.best()) best = PublishBest(st, true);
     Finish(st, msg::DONE_DEADLINE,
            st.selector.best() ? "deadline: best so far published" : "deadline passed with no valid plan");
-    if (best) Remember(*best);
   }
 }
 
@@ -531,15 +523,12 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
   st.pending.clear();
   st.warm_until.reset();  // a reply that comes now adds no jobs
   open_.erase(st.request.request_id());
-  msg::RequestDone d;
-  d.request_id(st.request.request_id());
-  d.schema_version(msg::CURRENT_SCHEMA_VERSION);
-  d.reason(reason);
-  d.detail(detail);
+  std::optional<msg::BestPlan> best;
+  if (st.selector.best()) best = PublishBest(st, true);  // before the RequestDone that ends the request
+  msg::RequestDone d = DoneSample(st.request.request_id(), reason, detail);
   d.best_job_id(st.selector.best() ? st.selector.best()->job_id : "");
   d.jobs_total(static_cast<uint32_t>(st.jobs.size()));
   d.jobs_succeeded(static_cast<uint32_t>(st.selector.valid()));
-  d.done_unix_ns(services::UnixNanoseconds());
   (void)done_writer_->Write(d);
   spdlog::info("request {} done: {}", st.request.request_id(), detail);
   // Jobs still out (the deadline passed; their workers cancel them on the RequestDone) are over too.
@@ -548,6 +537,7 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
     js.confirm_by.reset();
   }
   forget_queue_.push_back({Clock::now() + config_.forget_after, st.request.request_id(), false, false});
+  if (best) Remember(*best);  // after the RequestDone: the client need not wait for the disk
 }
 
 void GatewayService::RememberFinishedId(const std::string& request_id) {

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <vector>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -108,7 +109,9 @@ class GatewayService {
   void Forget(Clock::time_point now);
   void RememberFinishedId(const std::string& request_id);
   msg::BestPlan PublishBest(RequestState& st, bool final_plan);
+  /// Ends a request: its final best plan (if any), then the RequestDone; releases its jobs.
   void Finish(RequestState& st, msg::DoneReason reason, const std::string& detail);
+  static msg::RequestDone DoneSample(const std::string& request_id, msg::DoneReason reason, const std::string& detail);
   void Reject(const std::string& request_id, const std::string& field, const std::string& message);
   void Remember(const msg::BestPlan& best);
   void RepublishRemembered();
@@ -141,7 +144,7 @@ class GatewayService {
 
   std::mutex events_mutex_;
   std::condition_variable events_cv_;
-  std::deque<std::function<void()>> events_;  ///< posted before ready_, run by the loop
+  std::vector<std::function<void()>> events_;  ///< posted before ready_, run by the loop
   bool wake_ = false;                          ///< (events_mutex_) recompute the next timer
 
   std::unique_ptr<services::Writer<msg::Job>> job_writer_;

@@ -156,12 +156,13 @@ int main(int argc, char** argv) {
     // unregisters them, so that the writer drops its copies, off the job loop (an unregister right
     // after the result is a DDS write to every progress reader while the gateway takes the result).
     std::vector<msg::JobProgress> finished_progress;  // under heartbeat_mutex
-    auto unregister_finished_progress = [&](std::unique_lock<std::mutex>& hb_lock) {
+    auto unregister_finished_progress = [&] {  // without heartbeat_mutex held
       std::vector<msg::JobProgress> done;
-      done.swap(finished_progress);
-      hb_lock.unlock();
+      {
+        std::lock_guard<std::mutex> lock(heartbeat_mutex);
+        done.swap(finished_progress);
+      }
       for (const auto& key : done) (void)progress_writer->Unregister(key);
-      hb_lock.lock();
     };
     auto poke_heartbeat = [&] {
       {
@@ -182,8 +183,8 @@ int main(int argc, char** argv) {
         }
         publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
                                                      : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
+        unregister_finished_progress();
         hb_lock.lock();
-        unregister_finished_progress(hb_lock);
         heartbeat_cv.wait_for(hb_lock, std::chrono::duration<double>(heartbeat_s),
                               [&] { return poked || stop_heartbeat; });
       }
@@ -282,10 +283,7 @@ int main(int argc, char** argv) {
     }
     heartbeat_cv.notify_one();
     heartbeat.join();
-    {
-      std::unique_lock<std::mutex> hb_lock(heartbeat_mutex);
-      unregister_finished_progress(hb_lock);
-    }
+    unregister_finished_progress();
     publish_status(msg::WORKER_STOPPED);
     (void)result_writer->WaitForAcknowledgments(2s);
     (void)status_writer->WaitForAcknowledgments(1s);

@@ -29,6 +29,7 @@ struct PlanCheck {
   double friction_violation = 0.0;         ///< max(0, |lambda_t| - mu lambda_n, lambda_t v_t)
   double negative_normal_impulse = 0.0;    ///< max(0, -lambda_n)
   bool valid = false;                      ///< every number within the tolerances below
+  bool operator==(const PlanCheck&) const = default;
 };
 
 /// Tolerances a plan must meet to be valid.
