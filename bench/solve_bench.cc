@@ -1,4 +1,5 @@
-// Solve time and iterations per example x strategy x backend (cold starts).
+// Solve time and iterations per example x strategy x backend (cold starts),
+// plus L-BFGS and MUMPS variants of the relaxation solves.
 // Run: build/bench/footfall_solve_bench --benchmark_repetitions=5
 //        --benchmark_report_aggregates_only=true [--benchmark_filter=hopper]
 // Each repetition is one full solve (all homotopy stages); counters report the
@@ -16,11 +17,12 @@ using namespace footfall::cito;
 namespace {
 
 void Solve(benchmark::State& state, const std::string& example, ComplementarityMethod strategy,
-           const std::string& backend, bool exact_hessian = true) {
+           const std::string& backend, bool exact_hessian = true, const std::string& linear_solver = "") {  // "": the default
   ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
   def.settings.strategy = strategy;
   def.settings.backend = backend;
   def.settings.nlp.exact_hessian = exact_hessian;
+  def.settings.nlp.linear_solver = linear_solver;
   Plan plan;
   for (auto _ : state) {
     plan = SolveCito(def);
@@ -54,6 +56,15 @@ const bool registered = [] {
     benchmark::RegisterBenchmark((std::string(e.name) + "/relax/ipopt/lbfgs").c_str(),
                                  [=](benchmark::State& s) {
                                    Solve(s, e.example, ComplementarityMethod::kRelaxation, "ipopt", false);
+                                 })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  // Ipopt's own MUMPS instead of the LDL^T KKT solver, same problems and run.
+  for (const auto& e : entries)
+    benchmark::RegisterBenchmark((std::string(e.name) + "/relax/ipopt/mumps").c_str(),
+                                 [=](benchmark::State& s) {
+                                   Solve(s, e.example, ComplementarityMethod::kRelaxation, "ipopt", true, "mumps");
                                  })
         ->Iterations(1)
         ->Unit(benchmark::kMillisecond)

@@ -32,6 +32,7 @@ target_compile_definitions(pipeline_test PRIVATE
   FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
 add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve)
 footfall_test(hessian_blocks_test)
+footfall_test(ldl_kkt_solver_test)
 footfall_test(warmstart_test footfall_warmstart)
 target_compile_definitions(warmstart_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(warmstart_pipeline_test footfall_warmstart)

@@ -94,6 +94,10 @@ TEST_F(SolveCli, NegativeFriction) { ExpectRejected(Replace(kBall, "mu: 0.5", "m
 TEST_F(SolveCli, WrongVectorLength) { ExpectRejected(Replace(kBall, "q: [1.5, null]", "q: [1.5]"), "final.q"); }
 TEST_F(SolveCli, NotANumber) { ExpectRejected(Replace(kBall, "dt: 0.05", "dt: fast"), "horizon.dt"); }
 TEST_F(SolveCli, MissingHorizon) { ExpectRejected(Replace(kBall, "horizon: {steps: 20, dt: 0.05}\n", ""), "horizon"); }
+TEST_F(SolveCli, UnknownLinearSolver) {
+  ExpectRejected(Replace(kBall, "costs: {launch: 1.0}\n", "costs: {launch: 1.0}\nsolver: {linear_solver: ma57}\n"),
+                 "solver.linear_solver");
+}
 TEST_F(SolveCli, BadModelParameter) {
   ExpectRejected(Replace(kBall, "model: bouncing_ball\n", "model: bouncing_ball\nparameters: {radius: -1}\n"),
                  "parameters.radius");

@@ -6,8 +6,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include <link.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "footfall/cito/solver.h"
+#include "footfall/cito/ldl_kkt_solver.h"
 
 namespace footfall::cito {
 namespace {
@@ -162,6 +171,17 @@ class IpoptSolver final : public NlpSolver {
                     std::to_string(problem.num_variables());
       return out;
     }
+    const std::string linear_solver = opt.linear_solver.empty() ? "ldl" : opt.linear_solver;
+    if (linear_solver != "ldl" && linear_solver != "mumps") {
+      out.message = "unknown linear solver '" + linear_solver + "' (expected ldl or mumps)";
+      return out;
+    }
+    KktBlockSizes kkt;
+    kkt.x = 0;
+    for (int i = 0; i < problem.num_variables(); ++i) kkt.x += problem.x_lower()[i] != problem.x_upper()[i];
+    for (int r = 0; r < problem.num_constraints(); ++r)
+      (problem.g_lower()[r] == problem.g_upper()[r] ? kkt.c : kkt.d) += 1;
+    LdlKktScope ldl_scope(kkt);  // outlives the application: Ipopt factors through it
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->RethrowNonIpoptException(false);
     auto& o = *app->Options();
@@ -171,11 +191,18 @@ class IpoptSolver final : public NlpSolver {
     o.SetNumericValue("tol", opt.tolerance);
     o.SetNumericValue("constr_viol_tol", opt.constraint_tolerance);
     o.SetNumericValue("max_cpu_time", opt.max_cpu_seconds);
-    o.SetStringValue("linear_solver", "mumps");
-    // MUMPS allocates its workspace anew at every factorization; the default
-    // 1000% headroom made page faults a large part of each iteration on
-    // these small KKT systems (measured: 1.69 s -> 1.19 s on the ball).
-    o.SetIntegerValue("mumps_mem_percent", 5);
+    if (linear_solver == "ldl") {
+      // Our LDL^T stands in for MA27 (ldl_kkt_solver.h); MA27's scaling
+      // (MC19) is not there, and the KKT needs none for it.
+      o.SetStringValue("linear_solver", "ma27");
+      o.SetStringValue("linear_system_scaling", "none");
+    } else {
+      o.SetStringValue("linear_solver", "mumps");
+      // MUMPS allocates its workspace anew at every factorization; the default
+      // 1000% headroom made page faults a large part of each iteration on
+      // these small KKT systems (measured: 1.69 s -> 1.19 s on the ball).
+      o.SetIntegerValue("mumps_mem_percent", 5);
+    }
     o.SetStringValue("hessian_approximation", opt.exact_hessian ? "exact" : "limited-memory");
     if (opt.mu_init > 0) o.SetNumericValue("mu_init", opt.mu_init);
     if (!opt.mu_strategy.empty()) o.SetStringValue("mu_strategy", opt.mu_strategy);
@@ -240,3 +267,55 @@ std::unique_ptr<NlpSolver> MakeSolver(const std::string& name) {
 }
 
 }  // namespace footfall::cito
+
+// Ipopt 3.11 times every evaluation, factorization and solve phase with
+// getrusage, a system call: about 370 calls per iteration, which on this
+// project's VMs cost more than the KKT solves themselves. Ipopt 3.14 stopped
+// recording these timings by default for this reason (coin-or/Ipopt#299);
+// 3.11 has no switch. So getrusage called from inside libipopt answers from
+// the vDSO monotonic clock (Ipopt only takes differences, and its time limit
+// then counts wall time, which is never less than CPU time); every other
+// caller gets the real system call.
+namespace {
+
+struct IpoptText {
+  std::uintptr_t begin = 0, end = 0;
+};
+
+int FindIpoptText(dl_phdr_info* info, std::size_t, void* data) {
+  auto* text = static_cast<IpoptText*>(data);
+  if (info->dlpi_name == nullptr || std::strstr(info->dlpi_name, "libipopt") == nullptr) return 0;
+  for (int i = 0; i < info->dlpi_phnum; ++i) {
+    const auto& ph = info->dlpi_phdr[i];
+    if (ph.p_type != PT_LOAD || (ph.p_flags & PF_X) == 0) continue;
+    text->begin = info->dlpi_addr + ph.p_vaddr;
+    text->end = text->begin + ph.p_memsz;
+    return 1;
+  }
+  return 0;
+}
+
+const IpoptText& IpoptCode() {
+  static const IpoptText text = [] {
+    IpoptText t;
+    dl_iterate_phdr(&FindIpoptText, &t);
+    return t;
+  }();
+  return text;
+}
+
+}  // namespace
+
+extern "C" int getrusage(int who, struct rusage* usage) {
+  const auto caller = reinterpret_cast<std::uintptr_t>(__builtin_return_address(0));
+  const IpoptText& ipopt = IpoptCode();
+  if (usage != nullptr && caller >= ipopt.begin && caller < ipopt.end) {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    *usage = {};
+    usage->ru_utime.tv_sec = now.tv_sec;
+    usage->ru_utime.tv_usec = now.tv_nsec / 1000;
+    return 0;
+  }
+  return static_cast<int>(syscall(SYS_getrusage, who, usage));
+}

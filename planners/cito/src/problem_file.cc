@@ -244,7 +244,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     SolveSettings& st = def.settings;
     if (root.has("solver")) {
       const Field sv = root["solver"];
-      sv.expect_map({"strategy", "backend", "max_iterations", "hessian", "time_limit", "tolerance"});
+      sv.expect_map({"strategy", "backend", "linear_solver", "max_iterations", "hessian", "time_limit", "tolerance"});
       if (sv.has("strategy")) {
         try {
           st.strategy = ParseComplementarityMethod(sv["strategy"].text());
@@ -256,6 +256,11 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         st.backend = sv["backend"].text();
         if (st.backend != "ipopt" && st.backend != "nlopt")
           sv["backend"].fail("expected ipopt or nlopt, got '" + st.backend + "'");
+      }
+      if (sv.has("linear_solver")) {
+        st.nlp.linear_solver = sv["linear_solver"].text();
+        if (st.nlp.linear_solver != "ldl" && st.nlp.linear_solver != "mumps")
+          sv["linear_solver"].fail("expected ldl or mumps, got '" + st.nlp.linear_solver + "'");
       }
       if (sv.has("max_iterations")) {
         st.nlp.max_iterations = sv["max_iterations"].integer();

@@ -49,6 +49,10 @@ struct SolverOptions {
   double bound_push = -1.0;           ///< Ipopt bound_push and bound_frac (<= 0.5); < 0: default (0.01)
   std::string mu_strategy;            ///< Ipopt mu_strategy ("monotone" | "adaptive"); empty: default (monotone)
   int print_level = 0;
+  /// Ipopt's KKT solver: "ldl" (LDL^T with static 2x2 pivots,
+  /// ldl_kkt_solver.h; 3-6x faster per iteration here) or "mumps"; empty:
+  /// "ldl" (SolveCito picks per strategy, see DefaultLinearSolver).
+  std::string linear_solver;
   std::string nlopt_algorithm = "slsqp";  ///< slsqp | auglag (NLopt backend)
 };
 
