@@ -17,11 +17,11 @@ add_library(footfall_cito
   src/problem_file.cc
   src/cito_solver.cc
 )
-# SuiteSparse 5.12 (Debian) ships no CMake package: AMD and LDL by hand.
-find_path(SUITESPARSE_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse REQUIRED)
+# SuiteSparse 5.12 (Debian) ships no CMake package: AMD (the KKT solver's
+# fill-reducing order) by hand.
+find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
-find_library(LDL_LIBRARY ldl REQUIRED)
 target_include_directories(footfall_cito PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt yaml-cpp nlohmann_json::nlohmann_json
-                      simdjson::simdjson ${AMD_LIBRARY} ${LDL_LIBRARY})
+                      simdjson::simdjson ${AMD_LIBRARY})
