@@ -189,9 +189,13 @@ TEST(FootfallLibraryCli, BadInputIsOneLineAndExitTwo) {
 }
 
 TEST(FootfallLibraryCli, InterruptStopsTheSolvesAndKeepsTheFinishedPlans) {
-  // Hopper solves take seconds: the build is surely still running when the signal comes.
+  // 40 hopper solves of about 0.25 s each on 2 jobs: the build is surely still running when the
+  // signal comes half a second in.
+  std::string heights;
+  for (int i = 0; i < 40; ++i) heights += (i ? ", " : "") + std::to_string(0.40 + 0.01 * i);
   const std::string family = Write("hop.yaml", "base: " + kExamples + "/hopper_platform.yaml\nname: hop\ngrid:\n"
-                                               "  - {name: h, set: {\"terrain.boxes[0].height\": 0}, values: [0.5, 0.6, 0.7]}\n");
+                                               "  - {name: h, set: {\"terrain.boxes[0].height\": 0}, values: [" +
+                                                   heights + "]}\n");
   const fs::path tmp = Dir() / "tmp";
   fs::create_directories(tmp);
   const std::string lib = (Dir() / "hop.ffl").string();
@@ -200,7 +204,7 @@ TEST(FootfallLibraryCli, InterruptStopsTheSolvesAndKeepsTheFinishedPlans) {
   setenv("TMPDIR", tmp.c_str(), 1);  // the build's temporary plans go here: checked below
   testing_support::Process p({kTool, "build", "--family", family, "--library", lib, "--jobs", "2"}, log);
   unsetenv("TMPDIR");
-  ASSERT_TRUE(p.WaitForLog("3 problems, 2 jobs", std::chrono::seconds(20))) << p.Log();
+  ASSERT_TRUE(p.WaitForLog("40 problems, 2 jobs", std::chrono::seconds(20))) << p.Log();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto t0 = std::chrono::steady_clock::now();
   const int code = p.Stop(SIGINT);
@@ -209,7 +213,7 @@ TEST(FootfallLibraryCli, InterruptStopsTheSolvesAndKeepsTheFinishedPlans) {
   EXPECT_LT(s, 5.0) << "the build did not stop promptly";
   EXPECT_NE(p.Log().find("interrupted"), std::string::npos) << p.Log();
   EXPECT_TRUE(fs::is_empty(tmp)) << "temporary plans left behind";
-  // The library was saved (with whatever had finished: nothing, this early).
+  // The library was saved, with whatever had finished.
   EXPECT_NO_THROW(warmstart::TrajectoryLibrary::Load(lib));
   EXPECT_TRUE(fs::exists(lib));
 }

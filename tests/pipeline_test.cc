@@ -336,16 +336,19 @@ TEST_F(Pipeline, FinishedRequestIsForgottenAndItsInstancesReleased) {
       }});
   ASSERT_TRUE(job_reader->WaitForMatch(10s));
   ASSERT_TRUE(best_reader->WaitForMatch(10s));
-  // The duplicate first (ignored), then a new request: its job and best plan reach the late readers
-  // after whatever history they were sent on matching.
+  // The duplicate first (ignored), then a new request: its best plan reaches the late reader after
+  // whatever history it was sent on matching. (Its job need not: the reader's WaitForMatch does not
+  // say the gateway's writer has matched it too, and a ball solve now takes 70 ms, after which the
+  // job's instance is released; with the writer matched late, the reader gets only that release.)
   ASSERT_TRUE(writer->Write(first));
   ASSERT_TRUE(writer->Write(BallRequest("forget-b")));
   {
     std::unique_lock<std::mutex> lock(m);
     ASSERT_TRUE(cv.wait_for(lock, 60s, [&] {
-      return done.count("forget-b") > 0 && std::count(bests.begin(), bests.end(), "forget-b") > 0 &&
-             std::count(jobs.begin(), jobs.end(), "forget-b/0") > 0;
-    })) << gateway_->Log();
+      return done.count("forget-b") > 0 && std::count(bests.begin(), bests.end(), "forget-b") > 0;
+    })) << "done " << done.count("forget-b") << ", best plans " << std::count(bests.begin(), bests.end(), "forget-b")
+        << "\n"
+        << gateway_->Log();
   }
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(std::count(jobs.begin(), jobs.end(), "forget-a/0"), 0) << "the finished job is still in the writer's history";
