@@ -130,7 +130,8 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
   domain_ = 102;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
-  std::thread client([&] { EXPECT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "alm"}), 0); });
+  // fb (about 1.8 s here) and alm (0.55 s): both still running 300 ms in; relax (0.25 s) might not be.
+  std::thread client([&] { EXPECT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "fb", "alm"}), 0); });
   // Kill whichever planner got a job first, mid-solve.
   ASSERT_TRUE(gateway_->WaitForLog("-> w", 20s)) << gateway_->Log();
   std::this_thread::sleep_for(300ms);
