@@ -1,9 +1,10 @@
 // Pipeline benchmarks over real processes and Fast DDS (shared memory, one host):
 //  1. overhead: request -> final best plan, minus the worker's solve time, for a
 //     tiny problem, sequential requests: median and p99;
-//  2. throughput: the ball example solved N times with 1 planner and with 2.
+//  2. throughput: an example (default the ball) solved N times with 1 planner and with 2.
 // Run from the repository root after building:
 //   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown] [--warmup=N]
+//       [--throughput-example=hopper_platform.yaml]
 // The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
 // clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
 // overhead requests from them.
@@ -196,10 +197,12 @@ int main(int argc, char** argv) {
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
   bool breakdown = false;
   int warmup = 0;
+  std::string throughput_example = "ball_throw.yaml";
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--breakdown") breakdown = true;
     if (a.rfind("--warmup=", 0) == 0) warmup = std::atoi(a.c_str() + 9);
+    if (a.rfind("--throughput-example=", 0) == 0) throughput_example = a.substr(21);
   }
   setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it
   // A tiny problem: the thrown ball with 4 steps (whatever its status, the plan is final).
@@ -285,15 +288,19 @@ int main(int argc, char** argv) {
                   bytes, idle_ms, hops.size(), Percentile(hops, 0.5), Percentile(hops, 0.99));
     }
 #endif
-  const std::string ball = ReadFile(std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml");
+  const std::string example = ReadFile(std::string(FOOTFALL_EXAMPLES) + "/" + throughput_example);
+  if (n_throughput > 0 && example.empty()) {
+    std::fprintf(stderr, "--throughput-example: cannot read %s/%s\n", FOOTFALL_EXAMPLES, throughput_example.c_str());
+    return 2;
+  }
   double walls[2];
   for (int planners : {1, 2}) {
     if (n_throughput <= 0) break;
     Pipeline p(181 + planners, planners);
-    auto [samples, wall] = Run(p.domain, ball, n_throughput, false, "tp-");
+    auto [samples, wall] = Run(p.domain, example, n_throughput, false, "tp-");
     walls[planners - 1] = wall;
-    std::printf("throughput, %d planner(s): %zu ball solves in %.2f s = %.2f solves/s\n", planners,
-                samples.size(), wall, samples.size() / wall);
+    std::printf("throughput, %d planner(s): %zu %s solves in %.2f s = %.2f solves/s\n", planners, samples.size(),
+                throughput_example.c_str(), wall, samples.size() / wall);
   }
   if (n_throughput > 0) std::printf("speed-up 2 vs 1 planners: %.2fx\n", walls[0] / walls[1]);
   return 0;
