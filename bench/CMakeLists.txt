@@ -23,3 +23,8 @@ target_link_libraries(footfall_hessian_bench PRIVATE footfall_cito benchmark::be
 add_executable(footfall_warmstart_bench warmstart_bench.cc)
 target_link_libraries(footfall_warmstart_bench PRIVATE footfall_warmstart footfall_cito CLI11::CLI11
                       nlohmann_json::nlohmann_json)
+
+# The KKT solvers (LDL^T, MUMPS) over multistart seeds: failures and iterations (docs/linear_solver.md).
+add_executable(footfall_multistart_bench multistart_bench.cc)
+target_link_libraries(footfall_multistart_bench PRIVATE footfall_cito)
+target_compile_definitions(footfall_multistart_bench PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
