@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <thread>
 #include <utility>
 
 #include "footfall/cito/cito_problem.h"
@@ -187,4 +188,27 @@ TEST(SparsityPattern, HoldsTerrainEdgeDerivatives) {
   }
   EXPECT_GT(edge_entries, 0) << "the test point does not exercise the edge";
   EXPECT_EQ(missing, 0) << first_missing;
+}
+
+// The LDL^T KKT solver keeps its factors per thread (LdlKktScope): two solves
+// on two threads at once give exactly the plans of the same solves one after
+// the other.
+TEST(LdlKktSolver, ConcurrentSolvesOnTwoThreadsMatchSequentialOnes) {
+  auto solve = [](const std::string& example) {
+    ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
+    def.settings.nlp.linear_solver = "ldl";
+    return SolveCito(def);
+  };
+  const Plan ball = solve("ball_throw.yaml"), hop = solve("hopper_hop.yaml");
+  ASSERT_EQ(ball.status, "solved");
+  ASSERT_EQ(hop.status, "solved");
+  Plan ball2, hop2;
+  std::thread a([&] { ball2 = solve("ball_throw.yaml"); });
+  std::thread b([&] { hop2 = solve("hopper_hop.yaml"); });
+  a.join();
+  b.join();
+  EXPECT_EQ(ball2.iterations, ball.iterations);
+  EXPECT_EQ(ball2.cost, ball.cost);
+  EXPECT_EQ(hop2.iterations, hop.iterations);
+  EXPECT_EQ(hop2.cost, hop.cost);
 }
