@@ -142,6 +142,26 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
   EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
 }
 
+// A per-request deadline: the best plan so far is final at the deadline, and the variant still
+// running is cancelled on its planner. On the hop, relax ends in about 0.2 s (cost 6.31) and fb
+// in about 1.5 s (cost 6.02, better): a 0.7 s deadline falls between them.
+TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
+  domain_ = 113;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "0.7s"}), 0)
+      << gateway_->Log();
+  const cito::Plan plan = cito::ReadPlanFile(out);
+  EXPECT_TRUE(plan.check.valid);
+  EXPECT_EQ(plan.strategy, "relax") << "the fb variant should still have been running at the deadline\n"
+                                    << gateway_->Log();
+  EXPECT_TRUE(gateway_->WaitForLog("deadline: best so far published", 5s)) << gateway_->Log();
+  bool cancelled = false;
+  for (auto& [id, planner] : planners_)
+    cancelled = cancelled || planner->WaitForLog("cancelling job", 5s);
+  EXPECT_TRUE(cancelled) << "no planner cancelled the fb job";
+}
+
 TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {
   domain_ = 103;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
