@@ -7,7 +7,7 @@ include(GoogleTest)
 find_program(FASTDDS_TOOL fastdds REQUIRED)  # `fastdds shm clean` after the SIGKILL test (fastdds-tools)
 
 add_library(footfall_dds_test_util STATIC dds_test_util.cc)
-target_include_directories(footfall_dds_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(footfall_dds_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(footfall_dds_test_util PUBLIC footfall_services)
 target_compile_definitions(footfall_dds_test_util PRIVATE FASTDDS_TOOL="${FASTDDS_TOOL}")
 

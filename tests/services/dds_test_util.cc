@@ -1,5 +1,7 @@
 #include "dds_test_util.h"
 
+#include "process.h"
+
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
@@ -10,13 +12,10 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
-#include <spawn.h>
 #include <stdexcept>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
-
-extern char** environ;
 
 namespace footfall::test {
 
@@ -87,49 +86,6 @@ msg::JobResult MakeJobResult(const std::string& job_id, std::string plan_json) {
   return result;
 }
 
-ChildProcess::ChildProcess(const std::string& path, const std::vector<std::string>& args) {
-  std::vector<std::string> argv_storage;
-  argv_storage.push_back(path);
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& arg : argv_storage) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, path.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) throw std::runtime_error("posix_spawn " + path + ": " + std::strerror(rc));
-  pid_ = pid;
-}
-
-ChildProcess::~ChildProcess() {
-  if (pid_ <= 0 || reaped_) return;
-  ::kill(pid_, SIGTERM);
-  if (!Wait(std::chrono::milliseconds(2000))) {
-    ::kill(pid_, SIGKILL);
-    Wait(std::chrono::milliseconds(2000));
-  }
-}
-
-void ChildProcess::Signal(int signal_number) {
-  if (pid_ > 0 && !reaped_) ::kill(pid_, signal_number);
-}
-
-bool ChildProcess::Wait(std::chrono::milliseconds timeout, int* status) {
-  if (reaped_) return true;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  for (;;) {
-    int wait_status = 0;
-    const pid_t done = ::waitpid(pid_, &wait_status, WNOHANG);
-    if (done == pid_) {
-      reaped_ = true;
-      if (status != nullptr) *status = wait_status;
-      return true;
-    }
-    if (done < 0 && errno != EINTR) return false;
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-}
-
 std::vector<std::string> OrphanPortFiles(int domain) {
   // RTPS well-known ports (also used for shared-memory port ids): 7400 + 250 * domain + offset.
   const int first = 7400 + 250 * domain, last = first + 249;
@@ -148,7 +104,7 @@ std::vector<std::string> OrphanPortFiles(int domain) {
 int CleanSharedMemory(int domain) {
   int code = -1;
   try {
-    ChildProcess clean(FASTDDS_TOOL, {"shm", "clean"});
+    testing_support::Process clean({FASTDDS_TOOL, "shm", "clean"});
     int status = 0;
     if (clean.Wait(std::chrono::milliseconds(10000), &status)) code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   } catch (const std::exception&) {

@@ -55,25 +55,6 @@ std::string PlanLikeJson(size_t bytes, unsigned seed);
 /// A JobResult with every field set to something recognisable; plan_json = `plan_json`.
 msg::JobResult MakeJobResult(const std::string& job_id, std::string plan_json);
 
-/// A child process started with posix_spawn (safe from a multithreaded parent). The destructor
-/// sends SIGTERM, waits up to 2 s, then SIGKILLs and reaps it.
-class ChildProcess {
- public:
-  ChildProcess(const std::string& path, const std::vector<std::string>& args);
-  ~ChildProcess();
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-
-  int pid() const { return pid_; }
-  /// Sends `signal_number`.
-  void Signal(int signal_number);
-  /// Waits for the exit; true and the raw wait status if it exited within `timeout`.
-  bool Wait(std::chrono::milliseconds timeout, int* status = nullptr);
-
- private:
-  int pid_ = -1;
-  bool reaped_ = false;
-};
 
 /// Cleans the shared-memory files a killed Fast DDS process leaves: runs `fastdds shm clean` (segments
 /// and ports whose owner died; returns its exit code, -1 if it could not run), then removes the ports

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 
 #include "dds_test_util.h"
+#include "process.h"
 #include "footfall/services/topics.h"
 
 namespace footfall::services {
@@ -143,8 +144,7 @@ TEST(LargeSampleTest, JobResultOver300kBIntactOverUdpInProcess) {
 TEST(LargeSampleTest, JobResultOver300kBIntactAcrossProcesses) {
   const int domain = kDomainBase + 5;
   const std::string partition = test::UniquePartition("large-process");
-  test::ChildProcess echo(FOOTFALL_DDS_ECHO,
-                          {"--echo", "--domain", std::to_string(domain), "--partition", partition});
+  testing_support::Process echo({FOOTFALL_DDS_ECHO, "--echo", "--domain", std::to_string(domain), "--partition", partition});
   Participant test_side(Options(domain, partition, "test", Transport::kSharedMemoryAndUdp));
   EchoClient client(test_side);
   WaitUntilEchoing(client, nullptr);

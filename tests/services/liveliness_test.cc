@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "dds_test_util.h"
+#include "process.h"
 #include "footfall/services/topics.h"
 
 namespace footfall::services {
@@ -67,8 +68,8 @@ TEST(LivelinessTest, SigkilledWorkerIsReportedNotAliveWithinTheLease) {
                       ++instance_notifications;
                     }});
 
-  test::ChildProcess worker(FOOTFALL_DDS_ECHO,
-                            {"--worker-id", worker_id, "--domain", std::to_string(domain), "--partition", partition});
+  testing_support::Process worker(
+      {FOOTFALL_DDS_ECHO, "--worker-id", worker_id, "--domain", std::to_string(domain), "--partition", partition});
   {
     std::unique_lock<std::mutex> lock(mutex);
     ASSERT_TRUE(changed.wait_for(lock, 5s, [&] { return worker_writer.has_value(); }))
