@@ -41,7 +41,7 @@ struct SolverOptions {
   int max_iterations = 3000;
   double tolerance = 1e-8;           ///< Ipopt tol / NLopt xtol_rel
   double constraint_tolerance = 1e-8;
-  double max_cpu_seconds = 60.0;       ///< per solve; Ipopt counts it in wall time (its getrusage calls answer from the monotonic clock)
+  double max_cpu_seconds = 60.0;      ///< per solve; wall time with Ipopt (docs/linear_solver.md)
   bool exact_hessian = true;          ///< false: limited-memory BFGS
   bool warm_start_duals = false;      ///< use PrimalDual duals (Ipopt warm_start_init_point)
   double warm_start_bound_push = 1e-6;
