@@ -239,26 +239,26 @@ int main(int argc, char** argv) {
                 "parse, transcription, stages, check), %zu requests: median %.2f ms, p99 %.2f ms\n",
                 pipeline.size(), Percentile(pipeline, 0.5), Percentile(pipeline, 0.99));
     if (breakdown) {
-      // (from, to, on the job's id?) in pipeline order; "solve" is the worker's own solve_time_s.
+      // (label, from, to, minus the worker's own solve_time_s?) in pipeline order.
       // The critical path first (each stage ends where the next starts), then how long each
       // Write call took to return (the peer may have the sample before it returns).
-      const std::vector<std::tuple<const char*, const char*, const char*>> stages = {
-          {"client write -> gateway reader callback", "cl_write", "gw_request_rx"},
-          {"gateway: request checks, parse, portfolio -> job Write", "gw_request_rx", "gw_job_write"},
-          {"job Write -> worker reader callback", "gw_job_write", "wk_job_rx"},
-          {"worker callback -> job loop picks it up", "wk_job_rx", "wk_job_start"},
-          {"(RunJob minus solve_time_s: parse, transcription, check)", "wk_job_start", "wk_solve_end"},
-          {"solve end -> result Write (message, plan JSON)", "wk_solve_end", "wk_result_write"},
-          {"result Write -> gateway reader callback", "wk_result_write", "gw_result_rx"},
-          {"gateway: re-verification (JSON parse + CheckPlan)", "gw_result_rx", "gw_verified"},
-          {"gateway: verified -> best plan Write", "gw_verified", "gw_best_write"},
-          {"best plan Write -> client reader callback", "gw_best_write", "cl_rx"},
-          {"(gateway's job Write call returns)", "gw_job_write", "gw_job_written"},
-          {"(worker's result WriteFinal call returns)", "wk_result_write", "wk_result_written"},
-          {"(gateway's best plan Write call returns)", "gw_best_write", "gw_best_written"},
+      const std::vector<std::tuple<const char*, const char*, const char*, bool>> stages = {
+          {"client write -> gateway reader callback", "cl_write", "gw_request_rx", false},
+          {"gateway: request checks, parse, portfolio -> job Write", "gw_request_rx", "gw_job_write", false},
+          {"job Write -> worker reader callback", "gw_job_write", "wk_job_rx", false},
+          {"worker callback -> job loop picks it up", "wk_job_rx", "wk_job_start", false},
+          {"(RunJob minus solve_time_s: parse, transcription, check)", "wk_job_start", "wk_solve_end", true},
+          {"solve end -> result Write (message, plan JSON)", "wk_solve_end", "wk_result_write", false},
+          {"result Write -> gateway reader callback", "wk_result_write", "gw_result_rx", false},
+          {"gateway: re-verification (JSON parse + CheckPlan)", "gw_result_rx", "gw_verified", false},
+          {"gateway: verified -> best plan Write", "gw_verified", "gw_best_write", false},
+          {"best plan Write -> client reader callback", "gw_best_write", "cl_rx", false},
+          {"(gateway's job Write call returns)", "gw_job_write", "gw_job_written", false},
+          {"(worker's result WriteFinal call returns)", "wk_result_write", "wk_result_written", false},
+          {"(gateway's best plan Write call returns)", "gw_best_write", "gw_best_written", false},
       };
       std::printf("breakdown (median / p99 over the requests, ms):\n");
-      for (const auto& [label, from, to] : stages) {
+      for (const auto& [label, from, to, minus_solve] : stages) {
         std::vector<double> d;
         for (int i = 0; i < n_overhead; ++i) {
           const std::string request = "overhead-" + std::to_string(i), job = request + "/0";
@@ -270,7 +270,10 @@ int main(int argc, char** argv) {
           auto a = find(from), b = find(to);
           if (a == stamps.end() || b == stamps.end()) continue;
           double ms = (b->second - a->second) * 1e-6;
-          if (std::string(from) == "wk_job_start") ms -= stamps[{"solve", request}] * 1e-6;
+          if (minus_solve) {
+            const auto solve = stamps.find({"solve", request});
+            if (solve != stamps.end()) ms -= solve->second * 1e-6;
+          }
           d.push_back(ms);
         }
         std::printf("  %-62s %7.3f / %7.3f  (%zu)\n", label, Percentile(d, 0.5), Percentile(d, 0.99), d.size());

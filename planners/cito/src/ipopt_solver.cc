@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 
 #include <link.h>
 #include <sys/resource.h>
@@ -156,6 +157,17 @@ SolveStatus MapStatus(Ipopt::ApplicationReturnStatus s) {
   }
 }
 
+// The KKT block sizes Ipopt's TNLPAdapter produces: it removes fixed variables
+// and splits the rows into equalities c and inequalities d.
+KktBlockSizes KktBlocksOf(const Problem& problem) {
+  KktBlockSizes kkt;
+  kkt.x = 0;
+  for (int i = 0; i < problem.num_variables(); ++i) kkt.x += problem.x_lower()[i] != problem.x_upper()[i];
+  for (int r = 0; r < problem.num_constraints(); ++r)
+    (problem.g_lower()[r] == problem.g_upper()[r] ? kkt.c : kkt.d) += 1;
+  return kkt;
+}
+
 class IpoptSolver final : public NlpSolver {
  public:
   std::string name() const override { return "ipopt"; }
@@ -176,12 +188,8 @@ class IpoptSolver final : public NlpSolver {
       out.message = "unknown linear solver '" + linear_solver + "' (expected ldl or mumps)";
       return out;
     }
-    KktBlockSizes kkt;
-    kkt.x = 0;
-    for (int i = 0; i < problem.num_variables(); ++i) kkt.x += problem.x_lower()[i] != problem.x_upper()[i];
-    for (int r = 0; r < problem.num_constraints(); ++r)
-      (problem.g_lower()[r] == problem.g_upper()[r] ? kkt.c : kkt.d) += 1;
-    LdlKktScope ldl_scope(kkt);  // outlives the application: Ipopt factors through it
+    std::optional<LdlKktScope> ldl_scope;  // outlives the application: Ipopt factors through it
+    if (linear_solver == "ldl") ldl_scope.emplace(KktBlocksOf(problem));
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->RethrowNonIpoptException(false);
     auto& o = *app->Options();

@@ -90,7 +90,7 @@ bool LdlKktFactorization::Analyze(int n, int nz, const int* irn, const int* icn,
   // for this problem; the variable block grows in the restoration phase (its
   // n and p variables), so it is whatever remains.
   const int nd = blocks.d, nc = blocks.c, nx = n - 2 * blocks.d - blocks.c;
-  const bool known = blocks.x >= 0 && nx >= 0;
+  const bool known = blocks.x >= 0 && nx >= blocks.x;  // else the matrix does not fit the hint
   if (known)
     for (int r = 0; r < n; ++r) sign_[r] = r < nx + nd ? 1 : -1;
 
@@ -226,7 +226,6 @@ bool LdlKktFactorization::Analyze(int n, int nz, const int* irn, const int* icn,
 
 bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues) {
   const int nb = nb_;
-  std::copy(values, values + nz_, values_.begin());
   std::fill(bx_.begin(), bx_.end(), 0.0);
   std::fill(row_scale_.begin(), row_scale_.end(), 0.0);
   for (int t = 0; t < nz_; ++t) {
@@ -316,6 +315,8 @@ bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues
       di[3] = d[0] / det;
     }
   }
+  // The true matrix, for the solves' refinement; only a regularized factorization needs it.
+  if (regularized_ > 0) std::copy(values, values + nz_, values_.begin());
   *negative_eigenvalues = negative;
   return true;
 }

@@ -65,6 +65,16 @@ std::string Join(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
 
+// Where a value sits: its object's path and its key. Made into a string only for an error
+// message, so that reading a plan allocates no path per field.
+struct Where {
+  const std::string& parent;
+  const char* key;
+  std::string str() const { return Join(parent, key); }
+};
+
+[[noreturn]] void Fail(const Where& where, const std::string& what) { Fail(where.str(), what); }
+
 const char* TypeName(const Element& j) {
   switch (j.type()) {
     case element_type::ARRAY: return "array";
@@ -84,14 +94,14 @@ bool IsNumber(const Element& j) {
   return t == element_type::INT64 || t == element_type::UINT64 || t == element_type::DOUBLE;
 }
 
-double ToDouble(const Element& j, const std::string& path) {
+double ToDouble(const Element& j, const Where& path) {
   if (j.is_null()) return kNaN;
   double x;
   if (!IsNumber(j) || j.get_double().get(x)) Fail(path, std::string("expected a number, got ") + TypeName(j));
   return x;
 }
 
-int ToInt(const Element& j, const std::string& path) {
+int ToInt(const Element& j, const Where& path) {
   if (j.type() == element_type::INT64 || j.type() == element_type::UINT64) {
     int64_t x;
     if (j.get_int64().get(x) || x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
@@ -105,7 +115,7 @@ int ToInt(const Element& j, const std::string& path) {
   Fail(path, std::string("expected an integer, got ") + TypeName(j));
 }
 
-Eigen::VectorXd ToVector(const Element& j, const std::string& path) {
+Eigen::VectorXd ToVector(const Element& j, const Where& path) {
   simdjson::dom::array a;
   if (j.get_array().get(a)) Fail(path, std::string("expected an array of numbers, got ") + TypeName(j));
   Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
@@ -127,36 +137,36 @@ Eigen::VectorXd ToVector(const Element& j, const std::string& path) {
 std::optional<Element> Field(const Element& obj, const std::string& parent, const char* key, bool required) {
   Element e;
   if (obj.get_object().at_key(key).get(e)) {
-    if (required) Fail(Join(parent, key), "missing required field");
+    if (required) Fail(Where{parent, key}, "missing required field");
     return std::nullopt;
   }
   return e;
 }
 
 void ReadDouble(const Element& obj, const std::string& parent, const char* key, bool required, double& out) {
-  if (const auto j = Field(obj, parent, key, required)) out = ToDouble(*j, Join(parent, key));
+  if (const auto j = Field(obj, parent, key, required)) out = ToDouble(*j, Where{parent, key});
 }
 
 void ReadInt(const Element& obj, const std::string& parent, const char* key, int& out) {
-  if (const auto j = Field(obj, parent, key, false)) out = ToInt(*j, Join(parent, key));
+  if (const auto j = Field(obj, parent, key, false)) out = ToInt(*j, Where{parent, key});
 }
 
 void ReadString(const Element& obj, const std::string& parent, const char* key, bool required, std::string& out) {
   if (const auto j = Field(obj, parent, key, required)) {
     std::string_view v;
-    if (j->get_string().get(v)) Fail(Join(parent, key), std::string("expected a string, got ") + TypeName(*j));
+    if (j->get_string().get(v)) Fail(Where{parent, key}, std::string("expected a string, got ") + TypeName(*j));
     out = v;
   }
 }
 
 void ReadBool(const Element& obj, const std::string& parent, const char* key, bool& out) {
   if (const auto j = Field(obj, parent, key, false)) {
-    if (j->get_bool().get(out)) Fail(Join(parent, key), std::string("expected true or false, got ") + TypeName(*j));
+    if (j->get_bool().get(out)) Fail(Where{parent, key}, std::string("expected true or false, got ") + TypeName(*j));
   }
 }
 
 void ReadVector(const Element& obj, const std::string& parent, const char* key, bool required, Eigen::VectorXd& out) {
-  if (const auto j = Field(obj, parent, key, required)) out = ToVector(*j, Join(parent, key));
+  if (const auto j = Field(obj, parent, key, required)) out = ToVector(*j, Where{parent, key});
 }
 
 simdjson::dom::array ExpectArray(const Element& j, const std::string& path) {

@@ -13,7 +13,7 @@ namespace footfall::cito {
 /// fixed ones); the factorization takes the x block as what c and d leave, so
 /// the restoration phase's larger systems are covered too.
 struct KktBlockSizes {
-  int x = -1;  ///< < 0: unknown (no pairs; a zero pivot is reported singular)
+  int x = -1;  ///< < 0: unknown (no pairs; a zero pivot is reported singular); a matrix whose x block is smaller does not fit
   int c = 0;
   int d = 0;
 };
