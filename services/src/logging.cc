@@ -3,7 +3,6 @@
 #include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -108,13 +107,13 @@ TraceBuffer* ActiveTrace() {
 void TracePoint(const char* event, const std::string& id) {
   TraceBuffer* trace = ActiveTrace();
   if (trace == nullptr) return;
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
+  const auto unix_ns = static_cast<long long>(UnixNanoseconds());
   std::lock_guard<std::mutex> lock(trace->mutex);
   if (trace->stamps.size() >= TraceBuffer::kMaxStamps) {
     ++trace->dropped;  // bounded memory in a long-running process
     return;
   }
-  trace->stamps.push_back({event, id, static_cast<long long>(ns.count())});
+  trace->stamps.push_back({event, id, unix_ns});
 }
 
 void FlushTrace() {

@@ -3,12 +3,12 @@
 /// @brief Between the core's words ("relax", "solved", Plan) and the IDL's
 /// enums and structs, in one place so every process maps them the same way.
 
-#include <chrono>
 #include <stdexcept>
 #include <string>
 
 #include "footfall/cito/plan.h"
 #include "footfall/idl/footfall.h"
+#include "footfall/services/logging.h"  // UnixNanoseconds
 
 namespace footfall::services {
 
@@ -65,12 +65,6 @@ inline msg::PlanCheckNumbers ToCheckNumbers(const footfall::cito::PlanCheck& c) 
   n.negative_normal_impulse(c.negative_normal_impulse);
   n.valid(c.valid);
   return n;
-}
-
-inline unsigned long long UnixNanoseconds() {
-  return static_cast<unsigned long long>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
 }
 
 }  // namespace footfall::services

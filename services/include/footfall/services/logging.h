@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,14 @@ std::string EffectiveLogLevel(const std::string& flag_level);
 /// @return the effective level.
 /// @throws std::invalid_argument if the effective level is not a known name (says where it came from).
 spdlog::level::level_enum SetupLogging(const std::string& process_name, const std::string& flag_level = "info");
+
+/// Wall-clock nanoseconds since the Unix epoch: the clock of the trace points and of the samples'
+/// *_unix_ns fields, so that stamps from the processes of one host compare.
+inline unsigned long long UnixNanoseconds() {
+  return static_cast<unsigned long long>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
 
 /// Environment variable that turns on the pipeline's trace points (any value but empty or "0").
 inline constexpr const char* kTraceEnv = "FOOTFALL_TRACE";
