@@ -243,11 +243,9 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     added.problem = cito::ParseProblem(r.problem_yaml(), "problem_yaml");
   } catch (const cito::ProblemError& e) {
     Withdraw(added);
-    // "problem_yaml: horizon.steps" / "must be a positive integer" (what() repeats the field).
+    // "problem_yaml: horizon.steps" / "must be a positive integer".
     const std::string field = e.field() == "problem_yaml" ? e.field() : "problem_yaml: " + e.field();
-    std::string message = e.what();
-    if (message.rfind(e.field() + ": ", 0) == 0) message.erase(0, e.field().size() + 2);
-    return Reject(r.request_id(), field, message);
+    return Reject(r.request_id(), field, e.message());
   } catch (const std::exception& e) {  // the request must not stay without its problem
     Withdraw(added);
     return Reject(r.request_id(), "problem_yaml", e.what());

@@ -15,15 +15,19 @@
 
 namespace footfall::cito {
 
-/// @brief A bad problem file or request: `field()` is the dotted path, e.g. "horizon.steps".
+/// @brief A bad problem file or request: `field()` is the dotted path, e.g. "horizon.steps";
+/// `what()` is "<field>: <message>".
 class ProblemError : public std::runtime_error {
  public:
-  ProblemError(std::string field, const std::string& message)
-      : std::runtime_error(field + ": " + message), field_(std::move(field)) {}
+  ProblemError(std::string field, std::string message)
+      : std::runtime_error(field + ": " + message), field_(std::move(field)), message_(std::move(message)) {}
   const std::string& field() const { return field_; }
+  /// What is wrong, without the field.
+  const std::string& message() const { return message_; }
 
  private:
   std::string field_;
+  std::string message_;
 };
 
 /// @brief How to solve: strategy, backend and their settings.
