@@ -4,10 +4,13 @@
 //  2. throughput: an example (default the ball) solved N times with 1 planner and with 2.
 // Run from the repository root after building:
 //   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown] [--warmup=N]
-//       [--throughput-example=hopper_platform.yaml]
+//       [--throughput-example=hopper_platform.yaml] [--heap-reserve=MiB] [--pin]
 // The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
 // clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
-// overhead requests from them.
+// overhead requests from them. --heap-reserve (default: the services' default, memory.h) is given to
+// every process of the run, this one included (its client stands for a long-running consumer);
+// 0 measures with glibc's defaults. --pin runs the overhead part with the planner on CPU 1 and the
+// gateway and this client on CPU 0 (--cpus), the solver off the control plane's core.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -16,9 +19,11 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <unistd.h>
 
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
+#include "footfall/services/tuning.h"
 
 #include "footfall/cito/plan.h"
 #include "footfall/services/topics.h"
@@ -34,6 +39,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// MiB of heap every process of the run reserves (services::ReserveHeap).
+int g_heap_reserve_mib = services::kDefaultHeapReserveMiB;
+
 struct Pipeline {
   fs::path dir;
   int domain;
@@ -41,19 +49,21 @@ struct Pipeline {
   std::vector<std::unique_ptr<Process>> planners;
 
   // Log level warn, as a deployment that logs only problems (FOOTFALL_LOG_LEVEL overrides it).
-  Pipeline(int domain_id, int n_planners) : domain(domain_id) {
+  // pin: the gateway on CPU 0, planner i on CPU i + 1 (see --pin).
+  Pipeline(int domain_id, int n_planners, bool pin = false) : domain(domain_id) {
     dir = fs::temp_directory_path() / ("footfall_bench_" + std::to_string(domain));
     fs::create_directories(dir);
-    gateway = std::make_unique<Process>(
-        std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", "warn"},
-        dir / "gateway.log");
+    std::vector<std::string> gateway_args{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", "warn",
+                                          "--heap-reserve", std::to_string(g_heap_reserve_mib)};
+    if (pin) gateway_args.insert(gateway_args.end(), {"--cpus", "0"});
+    gateway = std::make_unique<Process>(gateway_args, dir / "gateway.log");
     for (int i = 0; i < n_planners; ++i) {
       std::string id = "p";  // (not "p" + to_string: GCC 12 warns falsely, -Wrestrict)
       id += std::to_string(i);
-      planners.push_back(std::make_unique<Process>(
-          std::vector<std::string>{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id", id, "--heartbeat",
-                                   "0.2", "--log-level", "warn"},
-          dir / ("planner" + std::to_string(i) + ".log")));
+      std::vector<std::string> args{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id", id, "--heartbeat",
+                                    "0.2", "--log-level", "warn", "--heap-reserve", std::to_string(g_heap_reserve_mib)};
+      if (pin) args.insert(args.end(), {"--cpus", std::to_string(i + 1)});
+      planners.push_back(std::make_unique<Process>(args, dir / ("planner" + std::to_string(i) + ".log")));
     }
     std::this_thread::sleep_for(1500ms);  // discovery and first heartbeats
   }
@@ -153,7 +163,8 @@ double Percentile(std::vector<double> v, double p) {
 /// `plan_bytes` of plan JSON to footfall_dds_echo (echoing on its listener thread, JobResult QoS)
 /// and back, `idle` apart; returns the one-way times (round trip / 2) in ms.
 std::vector<double> BareHops(int domain, int n, size_t plan_bytes, std::chrono::milliseconds idle) {
-  Process echo({FOOTFALL_DDS_ECHO, "--domain", std::to_string(domain), "--echo", "--inline"},
+  Process echo({FOOTFALL_DDS_ECHO, "--domain", std::to_string(domain), "--echo", "--inline", "--heap-reserve",
+                std::to_string(g_heap_reserve_mib)},
                fs::temp_directory_path() / ("footfall_bench_echo_" + std::to_string(domain) + ".log"));
   services::ParticipantOptions po;
   po.domain_id = domain;
@@ -195,15 +206,18 @@ std::vector<double> BareHops(int domain, int n, size_t plan_bytes, std::chrono::
 int main(int argc, char** argv) {
   const int n_overhead = argc > 1 ? std::atoi(argv[1]) : 100;
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
-  bool breakdown = false;
+  bool breakdown = false, pin = false;
   int warmup = 0;
   std::string throughput_example = "ball_throw.yaml";
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--breakdown") breakdown = true;
+    if (a == "--pin") pin = true;
     if (a.rfind("--warmup=", 0) == 0) warmup = std::atoi(a.c_str() + 9);
     if (a.rfind("--throughput-example=", 0) == 0) throughput_example = a.substr(21);
+    if (a.rfind("--heap-reserve=", 0) == 0) g_heap_reserve_mib = std::atoi(a.c_str() + 15);
   }
+  services::ReserveHeap(static_cast<size_t>(g_heap_reserve_mib) << 20);
   setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it
   // A tiny problem: the thrown ball with 4 steps (whatever its status, the plan is final).
   const std::string tiny =
@@ -212,7 +226,8 @@ int main(int argc, char** argv) {
   {
     Stamps stamps;
     // wk_job_start / wk_solve_end bracket RunJob, the core's whole work on the job.
-    Pipeline p(180, 1);
+    Pipeline p(180, 1, pin);
+    if (pin) services::PinToCpus({0});  // this client with the gateway (until the bare hops)
     // --warmup=N: N unmeasured requests first. Each process's shared-memory segment (4 MB) is
     // touched for the first time as samples are written into it, a page fault per fresh page
     // (bare hop of 2.8 kB: 0.175 ms over the first 100 round trips, 0.090 ms over 3000); a
@@ -279,6 +294,11 @@ int main(int argc, char** argv) {
         std::printf("  %-62s %7.3f / %7.3f  (%zu)\n", label, Percentile(d, 0.5), Percentile(d, 0.99), d.size());
       }
     }
+  }
+  if (pin) {  // the rest runs on every CPU again
+    std::vector<int> all(static_cast<size_t>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    services::PinToCpus(all);
   }
 #ifdef FOOTFALL_DDS_ECHO
   // Back to back, and 5 ms apart: in the pipeline the result's and the best plan's receivers

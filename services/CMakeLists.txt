@@ -1,5 +1,5 @@
 # footfall_services: the DDS plumbing every Footfall process shares (participant from profiles, the
-# topic QoS table, typed writers/readers, signals, logging, common options). The CITO core
+# topic QoS table, typed writers/readers, signals, logging, heap reserve, common options). The CITO core
 # (planners/cito) does not link it and stays free of DDS.
 find_package(fastrtps REQUIRED)
 find_package(spdlog REQUIRED)
@@ -12,6 +12,7 @@ add_library(footfall_services STATIC
   src/typed_topic.cc
   src/signals.cc
   src/logging.cc
+  src/tuning.cc
   src/options.cc)
 target_include_directories(footfall_services PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(footfall_services PUBLIC footfall_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads)

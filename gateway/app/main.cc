@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
   services::SetupLogging("footfall-gateway", common.log_level);
   services::InstallShutdownHandlers();
+  if (!services::ApplyProcessTuning(common)) return 2;
   config.portfolio.strategies = strategies;
   config.heartbeat_timeout = std::chrono::milliseconds(static_cast<int>(heartbeat_timeout_s * 1000));
   config.state_dir = state_dir;

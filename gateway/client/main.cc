@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   CLI::App app{"footfall: client of the Footfall planning pipeline"};
   services::CommonOptions common;
   common.log_level = "warn";
+  common.heap_reserve_mib = 0;  // one request, then exit: a reserve would only delay the start
   auto* plan_cmd = app.add_subcommand("plan", "solve a problem file through the gateway");
   services::AddCommonOptions(*plan_cmd, common);
   std::string problem_path, out_path, deadline_text = "0", warm_path, svg_path;
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
   }
   services::SetupLogging("footfall", common.log_level);
   services::InstallShutdownHandlers();
+  if (!services::ApplyProcessTuning(common)) return 2;
 
   double deadline_s = 0;
   std::string problem_yaml, warm_json;

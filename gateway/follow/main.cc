@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   services::SetupLogging("footfall-follow", common.log_level);
   services::InstallShutdownHandlers();
+  if (!services::ApplyProcessTuning(common)) return 2;
   std::FILE* out = stdout;
   if (!csv_path.empty() && !(out = std::fopen(csv_path.c_str(), "w"))) {
     std::fprintf(stderr, "footfall-follow: error: cannot write '%s'\n", csv_path.c_str());

@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   services::SetupLogging("footfall-planner", common.log_level);
   services::InstallShutdownHandlers();
+  if (!services::ApplyProcessTuning(common)) return 2;
 
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-planner " + worker_id));

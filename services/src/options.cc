@@ -1,5 +1,7 @@
 #include "footfall/services/options.h"
 
+#include <spdlog/spdlog.h>
+
 #include "footfall/services/logging.h"
 
 namespace footfall::services {
@@ -26,6 +28,31 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
                  std::string("log level; the environment variable ") + kLogLevelEnv + " overrides it")
       ->check(CLI::IsMember(LogLevelNames()))
       ->capture_default_str();
+  app.add_option("--heap-reserve", options.heap_reserve_mib,
+                 "MiB of heap touched at start-up and kept, so that handling samples does not fault in "
+                 "fresh pages (0: glibc's defaults)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  app.add_option("--cpus", options.cpus, "run on these CPUs only, e.g. 1 or 0,2-3 (default: all)")
+      ->check([](const std::string& text) {
+        try {
+          (void)ParseCpuList(text);
+          return std::string();
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+      });
+}
+
+bool ApplyProcessTuning(const CommonOptions& options) {
+  try {
+    PinToCpus(ParseCpuList(options.cpus));
+  } catch (const std::exception& e) {
+    spdlog::critical("--cpus {}: {}", options.cpus, e.what());
+    return false;
+  }
+  ReserveHeap(static_cast<size_t>(options.heap_reserve_mib) << 20);
+  return true;
 }
 
 }  // namespace footfall::services

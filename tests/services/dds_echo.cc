@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   CLI::App app{"footfall_dds_echo: peer process of Footfall's DDS tests"};
   CommonOptions common;
   common.log_level = "warn";
+  common.heap_reserve_mib = 0;  // started by many tests: no start-up delay unless asked (the pipeline bench)
   std::string partition, worker_id, transport = "both";
   bool echo = false, inline_echo = false;
   AddCommonOptions(app, common);
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   try {
     SetupLogging("footfall_dds_echo", common.log_level);
     InstallShutdownHandlers();
+    if (!ApplyProcessTuning(common)) return 2;
 
     ParticipantOptions participant_options = common.ToParticipantOptions("footfall_dds_echo");
     participant_options.partition = partition;

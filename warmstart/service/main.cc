@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   config.grow = !read_only;
   services::SetupLogging("footfall-warmstart", common.log_level);
   services::InstallShutdownHandlers();
+  if (!services::ApplyProcessTuning(common)) return 2;
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-warmstart " + config.service_id));
     warmstart::WarmStartService service(participant, config);

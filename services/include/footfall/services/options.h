@@ -8,11 +8,15 @@
 ///                       without it Footfall's default participant QoS is used (participant.h)
 ///   --log-level LEVEL   trace | debug | info | warn | error | critical | off (default info;
 ///                       FOOTFALL_LOG_LEVEL overrides it, see logging.h)
+///   --heap-reserve MIB  heap touched at start-up and kept (tuning.h; default 64 for the services,
+///                       0 for the command-line client; 0 = glibc's defaults)
+///   --cpus LIST         run on these CPUs only, e.g. 1 or 0,2-3 (tuning.h; default: all)
 
 #include <CLI/CLI.hpp>
 
 #include <string>
 
+#include "footfall/services/tuning.h"
 #include "footfall/services/participant.h"
 
 namespace footfall::services {
@@ -25,13 +29,20 @@ struct CommonOptions {
   std::string profile_file;
   std::string profile_name;
   std::string log_level = "info";
+  int heap_reserve_mib = kDefaultHeapReserveMiB;
+  std::string cpus;  ///< --cpus; empty: all
 
   /// The participant these options describe, named `participant_name` (ignored with a profile).
   ParticipantOptions ToParticipantOptions(const std::string& participant_name) const;
 };
 
-/// Adds --domain, --profile, --profile-name and --log-level to `app`, writing into `options`
+/// Adds --domain, --profile, --profile-name, --log-level, --heap-reserve and --cpus to `app`, writing into `options`
 /// (which must outlive the parse). The current values of `options` are the defaults.
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
+
+/// The process-level settings of `options` (tuning.h): CPU affinity, then the heap reserve. Call
+/// early in main, before threads start (after SetupLogging, whose lines it writes). False, with
+/// an error logged that names --cpus, if the system refuses the CPU list (the process should exit).
+[[nodiscard]] bool ApplyProcessTuning(const CommonOptions& options);
 
 }  // namespace footfall::services
