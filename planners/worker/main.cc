@@ -7,8 +7,10 @@
 
 #include <CLI/CLI.hpp>
 #include <condition_variable>
+#include <algorithm>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "footfall/services/conversions.h"
@@ -147,12 +149,17 @@ int main(int argc, char** argv) {
       s.started_unix_ns(started);
       (void)status_writer->Write(s);
     };
-    // The heartbeat thread publishes every heartbeat_s, and at once when poked: a job started (the
-    // gateway's start confirmation: current_job_id). Poking keeps the DDS write off the job loop. (No
-    // poke when a job ends: the result says it, and the gateway should verify it undisturbed.)
+    // The heartbeat thread publishes every heartbeat_s, and when poked: a job started (the gateway's
+    // start confirmation: current_job_id). It confirms kStartConfirmDelay after the start, and only if
+    // the job is still running: a shorter job's result confirms it (the gateway takes a result as
+    // the start confirmation too), so a short job costs no status write and no status handling in
+    // the gateway while it runs. Poking keeps the DDS write off the job loop. (No poke when a job
+    // ends: the result says it, and the gateway should verify it undisturbed.)
+    constexpr auto kStartConfirmDelay = 50ms;  // far below the gateway's --start-timeout (3 s)
     std::mutex heartbeat_mutex;
     std::condition_variable heartbeat_cv;
     bool poked = false, stop_heartbeat = false;
+    std::string poked_job;  // under heartbeat_mutex: the job whose start is to be confirmed
     // Progress instances of finished jobs (best effort, nothing to repair): the heartbeat thread
     // unregisters them, so that the writer drops its copies, off the job loop (an unregister right
     // after the result is a DDS write to every progress reader while the gateway takes the result).
@@ -165,29 +172,47 @@ int main(int argc, char** argv) {
       }
       for (const auto& key : done) (void)progress_writer->Unregister(key);
     };
-    auto poke_heartbeat = [&] {
+    auto poke_heartbeat = [&](const std::string& job_id) {
       {
         std::lock_guard<std::mutex> lock(heartbeat_mutex);
         poked = true;
+        poked_job = job_id;
       }
       heartbeat_cv.notify_one();
     };
     std::thread heartbeat([&] {
+      using Clock = std::chrono::steady_clock;
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(heartbeat_s));
       std::unique_lock<std::mutex> hb_lock(heartbeat_mutex);
+      Clock::time_point next_beat = Clock::now();  // the first status at once
+      std::optional<std::pair<std::string, Clock::time_point>> confirm;  // (job, when)
       while (!stop_heartbeat) {
-        poked = false;
+        if (poked) {
+          poked = false;
+          confirm.emplace(poked_job, Clock::now() + kStartConfirmDelay);
+        }
+        const auto now = Clock::now();
+        const bool beat = now >= next_beat, confirm_due = confirm && now >= confirm->second;
+        if (!beat && !confirm_due) {
+          heartbeat_cv.wait_until(hb_lock, confirm ? std::min(next_beat, confirm->second) : next_beat,
+                                  [&] { return poked || stop_heartbeat; });
+          continue;
+        }
+        const std::string to_confirm = confirm_due ? confirm->first : std::string();
+        if (confirm_due) confirm.reset();
         hb_lock.unlock();
         std::string busy;
         {
           std::lock_guard<std::mutex> lock(current_mutex);
           busy = current_job;
         }
-        publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
-                                                     : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
-        unregister_finished_progress();
+        if (beat || busy == to_confirm) {  // a confirmation only while its job still runs
+          publish_status(services::ShutdownRequested() ? msg::WORKER_DRAINING
+                                                       : (busy.empty() ? msg::WORKER_IDLE : msg::WORKER_BUSY));
+          next_beat = now + period;
+        }
+        if (beat) unregister_finished_progress();
         hb_lock.lock();
-        heartbeat_cv.wait_for(hb_lock, std::chrono::duration<double>(heartbeat_s),
-                              [&] { return poked || stop_heartbeat; });
       }
     });
     // Cancellation on shutdown: one watcher for the process's life (a per-job thread polling every
@@ -212,7 +237,7 @@ int main(int argc, char** argv) {
         cancel = services::ShutdownRequested();
       }
       // The start confirmation: the gateway requeues a job that no WorkerStatus shows taken in time.
-      poke_heartbeat();
+      poke_heartbeat(job->job_id());
       planner::JobSpec spec{job->job_id(),
                             job->problem_yaml(),
                             services::FromStrategy(job->strategy()),
