@@ -7,10 +7,11 @@
 //       [--throughput-example=hopper_platform.yaml] [--heap-reserve=MiB] [--pin]
 // The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
 // clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
-// overhead requests from them. --heap-reserve (default: the services' default, memory.h) is given to
+// overhead requests from them. --heap-reserve (default: the services' default, services/tuning.h) is given to
 // every process of the run, this one included (its client stands for a long-running consumer);
 // 0 measures with glibc's defaults. --pin runs the overhead part with the planner on CPU 1 and the
-// gateway and this client on CPU 0 (--cpus), the solver off the control plane's core.
+// gateway and this client on CPU 0 (--cpus; needs CPUs 0 and 1), the solver off the control
+// plane's core. (Fast DDS threads of this process that start during the pinned part stay there.)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -19,7 +20,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
-#include <unistd.h>
+#include <sched.h>
 
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
@@ -207,6 +208,8 @@ int main(int argc, char** argv) {
   const int n_overhead = argc > 1 ? std::atoi(argv[1]) : 100;
   const int n_throughput = argc > 2 ? std::atoi(argv[2]) : 20;
   bool breakdown = false, pin = false;
+  cpu_set_t all_cpus;  // this thread's CPUs before --pin
+  CPU_ZERO(&all_cpus);
   int warmup = 0;
   std::string throughput_example = "ball_throw.yaml";
   for (int i = 3; i < argc; ++i) {
@@ -215,7 +218,7 @@ int main(int argc, char** argv) {
     if (a == "--pin") pin = true;
     if (a.rfind("--warmup=", 0) == 0) warmup = std::atoi(a.c_str() + 9);
     if (a.rfind("--throughput-example=", 0) == 0) throughput_example = a.substr(21);
-    if (a.rfind("--heap-reserve=", 0) == 0) g_heap_reserve_mib = std::atoi(a.c_str() + 15);
+    if (a.rfind("--heap-reserve=", 0) == 0) g_heap_reserve_mib = std::clamp(std::atoi(a.c_str() + 15), 0, 1024);
   }
   services::ReserveHeap(static_cast<size_t>(g_heap_reserve_mib) << 20);
   setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it
@@ -227,7 +230,10 @@ int main(int argc, char** argv) {
     Stamps stamps;
     // wk_job_start / wk_solve_end bracket RunJob, the core's whole work on the job.
     Pipeline p(180, 1, pin);
-    if (pin) services::PinToCpus({0});  // this client with the gateway (until the bare hops)
+    if (pin) {  // this client with the gateway (until the bare hops)
+      (void)sched_getaffinity(0, sizeof(all_cpus), &all_cpus);
+      services::PinToCpus({0});
+    }
     // --warmup=N: N unmeasured requests first. Each process's shared-memory segment (4 MB) is
     // touched for the first time as samples are written into it, a page fault per fresh page
     // (bare hop of 2.8 kB: 0.175 ms over the first 100 round trips, 0.090 ms over 3000); a
@@ -295,11 +301,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (pin) {  // the rest runs on every CPU again
-    std::vector<int> all(static_cast<size_t>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
-    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    services::PinToCpus(all);
-  }
+  if (pin) (void)sched_setaffinity(0, sizeof(all_cpus), &all_cpus);  // the rest on the CPUs it had
 #ifdef FOOTFALL_DDS_ECHO
   // Back to back, and 5 ms apart: in the pipeline the result's and the best plan's receivers
   // have been idle for the whole solve.

@@ -31,7 +31,7 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
   app.add_option("--heap-reserve", options.heap_reserve_mib,
                  "MiB of heap touched at start-up and kept, so that handling samples does not fault in "
                  "fresh pages (0: glibc's defaults)")
-      ->check(CLI::Range(0, 4096))
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   app.add_option("--cpus", options.cpus, "run on these CPUs only, e.g. 1 or 0,2-3 (default: all)")
       ->check([](const std::string& text) {

@@ -7,10 +7,13 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
+#include <string_view>
 
 namespace footfall::services {
 
@@ -22,7 +25,9 @@ void ReserveHeap(size_t bytes) {
   constexpr size_t kMaxHeapBlock = size_t{32} << 20;
   (void)mallopt(M_ARENA_MAX, 1);
   (void)mallopt(M_MMAP_THRESHOLD, static_cast<int>(kMaxHeapBlock));
-  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);  // keep what was touched
+  // Keep what was touched: glibc trims the top chunk once it reaches the threshold, and the freed
+  // reserve is one top chunk (--heap-reserve is at most 1 GiB, below this).
+  (void)mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
   const long page_size = sysconf(_SC_PAGESIZE);
   const size_t page = page_size > 0 ? static_cast<size_t>(page_size) : 4096;
   // All blocks first, then free them all: they coalesce into one top chunk of touched pages.
@@ -42,31 +47,37 @@ void ReserveHeap(size_t bytes) {
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
+namespace {
+
+/// A CPU number: digits only (no sign, no spaces), below CPU_SETSIZE.
+bool ParseCpu(std::string_view digits, int& cpu) {
+  if (digits.empty()) return false;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), cpu);
+  return ec == std::errc() && end == digits.data() + digits.size() && cpu >= 0 && cpu < CPU_SETSIZE;
+}
+
+}  // namespace
+
 std::vector<int> ParseCpuList(const std::string& text) {
   std::vector<int> cpus;
+  if (text.empty()) return cpus;
   size_t start = 0;
-  while (start < text.size()) {
+  for (;;) {  // every comma-separated part, empty ones included ("1," and ",1" are errors)
     const size_t comma = text.find(',', start);
-    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? text.size() : comma + 1;
+    const std::string_view part = std::string_view(text).substr(start, comma == std::string::npos ? std::string::npos
+                                                                                                 : comma - start);
     const size_t dash = part.find('-');
-    try {
-      size_t used = 0;
-      const int first = std::stoi(part.substr(0, dash), &used);
-      if (used != (dash == std::string::npos ? part.size() : dash)) throw std::invalid_argument(part);
-      int last = first;
-      if (dash != std::string::npos) {
-        last = std::stoi(part.substr(dash + 1), &used);
-        if (used != part.size() - dash - 1) throw std::invalid_argument(part);
-      }
-      if (first < 0 || last < first || last >= CPU_SETSIZE) throw std::invalid_argument(part);
-      for (int c = first; c <= last; ++c) cpus.push_back(c);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("CPU list '" + text + "': '" + part +
+    int first = 0, last = 0;
+    const bool ok = dash == std::string_view::npos
+                        ? ParseCpu(part, first) && ParseCpu(part, last)
+                        : ParseCpu(part.substr(0, dash), first) && ParseCpu(part.substr(dash + 1), last) && first <= last;
+    if (!ok)
+      throw std::invalid_argument("CPU list '" + text + "': '" + std::string(part) +
                                   "' is not a CPU number or range (e.g. 0,2-3)");
-    }
+    for (int c = first; c <= last; ++c) cpus.push_back(c);
+    if (comma == std::string::npos) return cpus;
+    start = comma + 1;
   }
-  return cpus;
 }
 
 void PinToCpus(const std::vector<int>& cpus) {

@@ -47,7 +47,7 @@ TEST(CpuList, ParsesNumbersAndRanges) {
 }
 
 TEST(CpuList, BadPartsAreNamed) {
-  for (const char* bad : {"x", "3-1", "1,,2", "-1", "1-", "2x"}) {
+  for (const char* bad : {"x", "3-1", "1,,2", "-1", "1-", "2x", "1,", ",1", " 1", "+1", "1- 2", "99999"}) {
     try {
       (void)ParseCpuList(bad);
       ADD_FAILURE() << bad << " was accepted";
@@ -57,12 +57,15 @@ TEST(CpuList, BadPartsAreNamed) {
   }
 }
 
-TEST(CpuAffinity, PinsTheProcessAndRefusesAMissingCpu) {
-  PinToCpus({0});
+TEST(CpuAffinity, PinsTheThreadAndRefusesAMissingCpu) {
   cpu_set_t set;
   ASSERT_EQ(sched_getaffinity(0, sizeof(set), &set), 0);
+  int allowed = 0;  // the first CPU this test may run on (not necessarily 0)
+  while (!CPU_ISSET(allowed, &set)) ++allowed;
+  PinToCpus({allowed});
+  ASSERT_EQ(sched_getaffinity(0, sizeof(set), &set), 0);
   EXPECT_EQ(CPU_COUNT(&set), 1);
-  EXPECT_TRUE(CPU_ISSET(0, &set));
+  EXPECT_TRUE(CPU_ISSET(allowed, &set));
   try {
     PinToCpus({1000});
     ADD_FAILURE() << "CPU 1000 was accepted";

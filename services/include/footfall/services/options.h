@@ -8,7 +8,7 @@
 ///                       without it Footfall's default participant QoS is used (participant.h)
 ///   --log-level LEVEL   trace | debug | info | warn | error | critical | off (default info;
 ///                       FOOTFALL_LOG_LEVEL overrides it, see logging.h)
-///   --heap-reserve MIB  heap touched at start-up and kept (tuning.h; default 64 for the services,
+///   --heap-reserve MIB  heap touched at start-up and kept, 0-1024 (tuning.h; default 64 for the services,
 ///                       0 for the command-line client; 0 = glibc's defaults)
 ///   --cpus LIST         run on these CPUs only, e.g. 1 or 0,2-3 (tuning.h; default: all)
 

@@ -18,8 +18,9 @@
 ///   here: 64 MiB take about 0.25 s at start-up).
 /// ReserveHeap(0) changes nothing (glibc's defaults), e.g. for a short-lived command-line client.
 ///
-/// CPU affinity — PinToCpus({1}) keeps a process (and the threads it starts afterwards) on the
-/// listed CPUs, e.g. a planner's solver off the core where the gateway and the consumers run.
+/// CPU affinity — PinToCpus({1}) keeps the calling thread and the threads it starts afterwards on
+/// the listed CPUs (so a main calls it before any thread exists: the whole process), e.g. a
+/// planner's solver off the core where the gateway and the consumers run.
 
 #include <cstddef>
 #include <string>
@@ -30,10 +31,11 @@ namespace footfall::services {
 /// The reserve the services use unless `--heap-reserve` says otherwise (MiB).
 inline constexpr int kDefaultHeapReserveMiB = 64;
 
-/// See the file comment. Logs (debug) what it did; never fails (a failed allocation is skipped).
+/// See the file comment; `bytes` up to 1 GiB (the option's range). Logs (debug) what it did; never
+/// fails (a failed allocation ends the touching early).
 void ReserveHeap(size_t bytes);
 
-/// Restricts this process to `cpus` (empty: no change).
+/// Restricts the calling thread, and threads it starts afterwards, to `cpus` (empty: no change).
 /// @throws std::runtime_error naming the CPU list if the system refuses it (e.g. no such CPU).
 void PinToCpus(const std::vector<int>& cpus);
 
