@@ -44,9 +44,9 @@ class Pipeline : public ProcessTest {
     gateway_ = std::make_unique<Process>(args, dir_ / ("gateway" + std::to_string(gateway_starts_++) + ".log"));
     ASSERT_TRUE(gateway_->WaitForLog("gateway ready", 10s)) << gateway_->Log();
   }
-  void StartPlanner(const std::string& id) {
+  void StartPlanner(const std::string& id, const std::string& heartbeat_s = "0.2") {
     planners_[id] = std::make_unique<Process>(
-        std::vector<std::string>{FOOTFALL_PLANNER, "--domain", Domain(), "--id", id, "--heartbeat", "0.2"},
+        std::vector<std::string>{FOOTFALL_PLANNER, "--domain", Domain(), "--id", id, "--heartbeat", heartbeat_s},
         dir_ / (id + ".log"));
     ASSERT_TRUE(planners_[id]->WaitForLog("ready", 10s)) << planners_[id]->Log();
   }
@@ -415,4 +415,21 @@ TEST_F(Pipeline, UnconfirmedJobIsRequeuedOnAnotherWorker) {
   EXPECT_GE(CountOf(log, "not confirmed by ghost"), 1) << log;
   EXPECT_GE(CountOf(log, "-> w1 (attempt"), 1) << log;
   EXPECT_EQ(CountOf(log, "not confirmed by w1"), 0) << "a real worker's start was not seen\n" << log;
+}
+
+// The start confirmation (docs/topics.md): a worker shows a job that still runs 50 ms after it
+// started, not only on its next heartbeat. With heartbeats 1 s apart and a 0.3 s --start-timeout,
+// only that status can confirm the job in time (a heartbeat would do it in 3 of 10 starts): the
+// Fischer-Burmeister hop (about 1.5 s here) must not be requeued.
+TEST_F(Pipeline, LongJobIsConfirmedBeforeTheStartTimeoutBetweenHeartbeats) {
+  domain_ = 114;
+  StartGateway({"--start-timeout", "0.3"});
+  StartPlanner("w1", "1");
+  ASSERT_TRUE(gateway_->WaitForLog("worker w1 joined", 10s)) << gateway_->Log();
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "fb"}), 0) << gateway_->Log();
+  EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "not confirmed by w1"), 0) << "the long job's start was not confirmed in time\n" << log;
+  EXPECT_EQ(CountOf(log, "(attempt 1"), 0) << log;
 }
