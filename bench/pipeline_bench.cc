@@ -19,6 +19,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <sched.h>
 
@@ -43,27 +44,33 @@ namespace {
 /// MiB of heap every process of the run reserves (services::ReserveHeap).
 int g_heap_reserve_mib = services::kDefaultHeapReserveMiB;
 
+/// `binary` on `domain` with the options every process of the run shares (common options,
+/// services/options.h): log level warn, as a deployment that logs only problems
+/// (FOOTFALL_LOG_LEVEL overrides it), the run's heap reserve, and `cpus` if not empty.
+std::vector<std::string> ProcessArgs(const char* binary, int domain, const std::string& cpus = "") {
+  std::vector<std::string> args{binary,          "--domain",       std::to_string(domain),
+                                "--log-level",   "warn",           "--heap-reserve",
+                                std::to_string(g_heap_reserve_mib)};
+  if (!cpus.empty()) args.insert(args.end(), {"--cpus", cpus});
+  return args;
+}
+
 struct Pipeline {
   fs::path dir;
   int domain;
   std::unique_ptr<Process> gateway;
   std::vector<std::unique_ptr<Process>> planners;
 
-  // Log level warn, as a deployment that logs only problems (FOOTFALL_LOG_LEVEL overrides it).
   // pin: the gateway on CPU 0, planner i on CPU i + 1 (see --pin).
   Pipeline(int domain_id, int n_planners, bool pin = false) : domain(domain_id) {
     dir = fs::temp_directory_path() / ("footfall_bench_" + std::to_string(domain));
     fs::create_directories(dir);
-    std::vector<std::string> gateway_args{FOOTFALL_GATEWAY, "--domain", std::to_string(domain), "--log-level", "warn",
-                                          "--heap-reserve", std::to_string(g_heap_reserve_mib)};
-    if (pin) gateway_args.insert(gateway_args.end(), {"--cpus", "0"});
-    gateway = std::make_unique<Process>(gateway_args, dir / "gateway.log");
+    gateway = std::make_unique<Process>(ProcessArgs(FOOTFALL_GATEWAY, domain, pin ? "0" : ""), dir / "gateway.log");
     for (int i = 0; i < n_planners; ++i) {
       std::string id = "p";  // (not "p" + to_string: GCC 12 warns falsely, -Wrestrict)
       id += std::to_string(i);
-      std::vector<std::string> args{FOOTFALL_PLANNER, "--domain", std::to_string(domain), "--id", id, "--heartbeat",
-                                    "0.2", "--log-level", "warn", "--heap-reserve", std::to_string(g_heap_reserve_mib)};
-      if (pin) args.insert(args.end(), {"--cpus", std::to_string(i + 1)});
+      std::vector<std::string> args = ProcessArgs(FOOTFALL_PLANNER, domain, pin ? std::to_string(i + 1) : "");
+      args.insert(args.end(), {"--id", id, "--heartbeat", "0.2"});
       planners.push_back(std::make_unique<Process>(args, dir / ("planner" + std::to_string(i) + ".log")));
     }
     std::this_thread::sleep_for(1500ms);  // discovery and first heartbeats
@@ -164,9 +171,9 @@ double Percentile(std::vector<double> v, double p) {
 /// `plan_bytes` of plan JSON to footfall_dds_echo (echoing on its listener thread, JobResult QoS)
 /// and back, `idle` apart; returns the one-way times (round trip / 2) in ms.
 std::vector<double> BareHops(int domain, int n, size_t plan_bytes, std::chrono::milliseconds idle) {
-  Process echo({FOOTFALL_DDS_ECHO, "--domain", std::to_string(domain), "--echo", "--inline", "--heap-reserve",
-                std::to_string(g_heap_reserve_mib)},
-               fs::temp_directory_path() / ("footfall_bench_echo_" + std::to_string(domain) + ".log"));
+  std::vector<std::string> echo_args = ProcessArgs(FOOTFALL_DDS_ECHO, domain);
+  echo_args.insert(echo_args.end(), {"--echo", "--inline"});
+  Process echo(echo_args, fs::temp_directory_path() / ("footfall_bench_echo_" + std::to_string(domain) + ".log"));
   services::ParticipantOptions po;
   po.domain_id = domain;
   services::Participant participant(po);
@@ -214,11 +221,16 @@ int main(int argc, char** argv) {
   std::string throughput_example = "ball_throw.yaml";
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
+    // The value of a "--name=value" argument, if `a` is one.
+    auto value = [&a](const std::string& name) -> std::optional<std::string> {
+      if (a.rfind(name + "=", 0) != 0) return std::nullopt;
+      return a.substr(name.size() + 1);
+    };
     if (a == "--breakdown") breakdown = true;
     if (a == "--pin") pin = true;
-    if (a.rfind("--warmup=", 0) == 0) warmup = std::atoi(a.c_str() + 9);
-    if (a.rfind("--throughput-example=", 0) == 0) throughput_example = a.substr(21);
-    if (a.rfind("--heap-reserve=", 0) == 0) g_heap_reserve_mib = std::clamp(std::atoi(a.c_str() + 15), 0, 1024);
+    if (auto v = value("--warmup")) warmup = std::atoi(v->c_str());
+    if (auto v = value("--throughput-example")) throughput_example = *v;
+    if (auto v = value("--heap-reserve")) g_heap_reserve_mib = std::clamp(std::atoi(v->c_str()), 0, 1024);
   }
   services::ReserveHeap(static_cast<size_t>(g_heap_reserve_mib) << 20);
   setenv(services::kTraceEnv, "1", 1);  // the child processes inherit it

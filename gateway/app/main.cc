@@ -3,9 +3,7 @@
 // publishes the best plan (TRANSIENT_LOCAL) for online consumers.
 #include <CLI/CLI.hpp>
 
-#include "footfall/services/logging.h"
 #include "footfall/services/options.h"
-#include "footfall/services/signals.h"
 #include "gateway_service.h"
 
 int main(int argc, char** argv) {
@@ -39,9 +37,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 17));
   CLI11_PARSE(app, argc, argv);
   config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
-  services::SetupLogging("footfall-gateway", common.log_level);
-  services::InstallShutdownHandlers();
-  if (!services::ApplyProcessTuning(common)) return 2;
+  if (!services::StartProcess("footfall-gateway", common)) return 2;
   config.portfolio.strategies = strategies;
   config.heartbeat_timeout = std::chrono::milliseconds(static_cast<int>(heartbeat_timeout_s * 1000));
   config.state_dir = state_dir;

@@ -66,9 +66,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  services::SetupLogging("footfall", common.log_level);
-  services::InstallShutdownHandlers();
-  if (!services::ApplyProcessTuning(common)) return 2;
+  if (!services::StartProcess("footfall", common)) return 2;
 
   double deadline_s = 0;
   std::string problem_yaml, warm_json;

@@ -9,7 +9,6 @@
 #include <thread>
 
 #include "footfall/cito/plan.h"
-#include "footfall/services/logging.h"
 #include "footfall/services/options.h"
 #include "footfall/services/signals.h"
 #include "footfall/services/topics.h"
@@ -67,9 +66,7 @@ int main(int argc, char** argv) {
   app.add_flag("--once", once, "exit after streaming one final plan");
   app.add_option("--wait", wait_s, "with --once: give up after this many seconds (0: forever)");
   CLI11_PARSE(app, argc, argv);
-  services::SetupLogging("footfall-follow", common.log_level);
-  services::InstallShutdownHandlers();
-  if (!services::ApplyProcessTuning(common)) return 2;
+  if (!services::StartProcess("footfall-follow", common)) return 2;
   std::FILE* out = stdout;
   if (!csv_path.empty() && !(out = std::fopen(csv_path.c_str(), "w"))) {
     std::fprintf(stderr, "footfall-follow: error: cannot write '%s'\n", csv_path.c_str());

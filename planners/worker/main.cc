@@ -12,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
@@ -80,9 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--id", worker_id, "worker id (default host-pid)");
   app.add_option("--heartbeat", heartbeat_s, "seconds between status samples")->check(CLI::Range(0.05, 10.0));
   CLI11_PARSE(app, argc, argv);
-  services::SetupLogging("footfall-planner", common.log_level);
-  services::InstallShutdownHandlers();
-  if (!services::ApplyProcessTuning(common)) return 2;
+  if (!services::StartProcess("footfall-planner", common)) return 2;
 
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-planner " + worker_id));
@@ -158,8 +157,8 @@ int main(int argc, char** argv) {
     constexpr auto kStartConfirmDelay = 50ms;  // far below the gateway's --start-timeout (3 s)
     std::mutex heartbeat_mutex;
     std::condition_variable heartbeat_cv;
-    bool poked = false, stop_heartbeat = false;
-    std::string poked_job;  // under heartbeat_mutex: the job whose start is to be confirmed
+    bool stop_heartbeat = false;
+    std::string poked_job;  // under heartbeat_mutex: a job that started, not yet scheduled for confirmation
     // Progress instances of finished jobs (best effort, nothing to repair): the heartbeat thread
     // unregisters them, so that the writer drops its copies, off the job loop (an unregister right
     // after the result is a DDS write to every progress reader while the gateway takes the result).
@@ -175,7 +174,6 @@ int main(int argc, char** argv) {
     auto poke_heartbeat = [&](const std::string& job_id) {
       {
         std::lock_guard<std::mutex> lock(heartbeat_mutex);
-        poked = true;
         poked_job = job_id;
       }
       heartbeat_cv.notify_one();
@@ -187,15 +185,12 @@ int main(int argc, char** argv) {
       Clock::time_point next_beat = Clock::now();  // the first status at once
       std::optional<std::pair<std::string, Clock::time_point>> confirm;  // (job, when)
       while (!stop_heartbeat) {
-        if (poked) {
-          poked = false;
-          confirm.emplace(poked_job, Clock::now() + kStartConfirmDelay);
-        }
+        if (!poked_job.empty()) confirm.emplace(std::exchange(poked_job, {}), Clock::now() + kStartConfirmDelay);
         const auto now = Clock::now();
         const bool beat = now >= next_beat, confirm_due = confirm && now >= confirm->second;
         if (!beat && !confirm_due) {
           heartbeat_cv.wait_until(hb_lock, confirm ? std::min(next_beat, confirm->second) : next_beat,
-                                  [&] { return poked || stop_heartbeat; });
+                                  [&] { return !poked_job.empty() || stop_heartbeat; });
           continue;
         }
         const std::string to_confirm = confirm_due ? confirm->first : std::string();

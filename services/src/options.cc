@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "footfall/services/logging.h"
+#include "footfall/services/signals.h"
 
 namespace footfall::services {
 
@@ -44,7 +45,9 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
       });
 }
 
-bool ApplyProcessTuning(const CommonOptions& options) {
+bool StartProcess(const std::string& name, const CommonOptions& options) {
+  SetupLogging(name, options.log_level);
+  InstallShutdownHandlers();
   try {
     PinToCpus(ParseCpuList(options.cpus));
   } catch (const std::exception& e) {

@@ -68,9 +68,13 @@ std::vector<int> ParseCpuList(const std::string& text) {
                                                                                                  : comma - start);
     const size_t dash = part.find('-');
     int first = 0, last = 0;
-    const bool ok = dash == std::string_view::npos
-                        ? ParseCpu(part, first) && ParseCpu(part, last)
-                        : ParseCpu(part.substr(0, dash), first) && ParseCpu(part.substr(dash + 1), last) && first <= last;
+    bool ok;
+    if (dash == std::string_view::npos) {
+      ok = ParseCpu(part, first);
+      last = first;
+    } else {
+      ok = ParseCpu(part.substr(0, dash), first) && ParseCpu(part.substr(dash + 1), last) && first <= last;
+    }
     if (!ok)
       throw std::invalid_argument("CPU list '" + text + "': '" + std::string(part) +
                                   "' is not a CPU number or range (e.g. 0,2-3)");

@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include "dds_test_util.h"
-#include "footfall/services/logging.h"
 #include "footfall/services/options.h"
 #include "footfall/services/participant.h"
 #include "footfall/services/signals.h"
@@ -41,9 +40,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    SetupLogging("footfall_dds_echo", common.log_level);
-    InstallShutdownHandlers();
-    if (!ApplyProcessTuning(common)) return 2;
+    if (!StartProcess("footfall_dds_echo", common)) return 2;
 
     ParticipantOptions participant_options = common.ToParticipantOptions("footfall_dds_echo");
     participant_options.partition = partition;

@@ -4,9 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "footfall/services/logging.h"
 #include "footfall/services/options.h"
-#include "footfall/services/signals.h"
 #include "warmstart_service.h"
 
 using namespace footfall;
@@ -33,9 +31,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   config.generator.budget = std::chrono::milliseconds(budget_ms);
   config.grow = !read_only;
-  services::SetupLogging("footfall-warmstart", common.log_level);
-  services::InstallShutdownHandlers();
-  if (!services::ApplyProcessTuning(common)) return 2;
+  if (!services::StartProcess("footfall-warmstart", common)) return 2;
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-warmstart " + config.service_id));
     warmstart::WarmStartService service(participant, config);

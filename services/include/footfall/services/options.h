@@ -40,9 +40,11 @@ struct CommonOptions {
 /// (which must outlive the parse). The current values of `options` are the defaults.
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
 
-/// The process-level settings of `options` (tuning.h): CPU affinity, then the heap reserve. Call
-/// early in main, before threads start (after SetupLogging, whose lines it writes). False, with
-/// an error logged that names --cpus, if the system refuses the CPU list (the process should exit).
-[[nodiscard]] bool ApplyProcessTuning(const CommonOptions& options);
+/// The start of every Footfall process's main, after the options are parsed and before any thread
+/// starts: spdlog set up as `name` at options.log_level (logging.h), the SIGINT/SIGTERM handlers
+/// (signals.h), then the process tuning (tuning.h): --cpus affinity and the --heap-reserve. False,
+/// with an error logged that names --cpus, if the system refuses the CPU list (the process should
+/// exit).
+[[nodiscard]] bool StartProcess(const std::string& name, const CommonOptions& options);
 
 }  // namespace footfall::services
