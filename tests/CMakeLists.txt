@@ -3,8 +3,15 @@ include(GoogleTest)
 function(footfall_test name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE footfall_cito GTest::gtest_main ${ARGN})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm)
 endfunction()
+
+# Processes killed by the tests leave Fast DDS shared-memory files. Each test removes its own
+# domain's ports (shm_cleanup.h); `fastdds shm clean` (fastdds-tools) runs once, after every test,
+# since during the run it could free ports another test still needs kept (docs/topics.md).
+find_program(FASTDDS_TOOL fastdds REQUIRED)
+add_test(NAME footfall_shm_clean COMMAND ${FASTDDS_TOOL} shm clean)
+set_tests_properties(footfall_shm_clean PROPERTIES FIXTURES_CLEANUP footfall_shm)
 
 footfall_test(mpcc_test)
 footfall_test(nlopt_solver_test PkgConfig::IPOPT)
@@ -23,13 +30,11 @@ footfall_test(gateway_core_test footfall_gateway_core)
 add_subdirectory(services)
 
 # Real processes over real Fast DDS.
-find_program(FASTDDS_TOOL_FOR_PIPELINE fastdds REQUIRED)
 footfall_test(pipeline_test footfall_services)
 target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_FOLLOW="$<TARGET_FILE:footfall-follow>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
-  FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve)
 footfall_test(hessian_blocks_test)
 footfall_test(ldl_kkt_solver_test)
@@ -39,7 +44,7 @@ footfall_test(warmstart_pipeline_test footfall_warmstart)
 target_compile_definitions(warmstart_pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples" FASTDDS_TOOL="${FASTDDS_TOOL_FOR_PIPELINE}")
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(warmstart_pipeline_test footfall-gateway footfall-planner footfall footfall-warmstart)
 
 # Problem families and the footfall-library tool (issue 4).

@@ -1,11 +1,13 @@
 #pragma once
 // A GoogleTest fixture for tests that run real processes: a fresh directory named after the test
-// (kept when the test fails, for its logs) and Fast DDS shared-memory segments cleaned afterwards.
+// (kept when the test fails, for its logs) and the Fast DDS shared-memory ports of its domain
+// removed afterwards (shm_cleanup.h).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include "shm_cleanup.h"
 
 namespace footfall::testing_support {
 
@@ -20,7 +22,7 @@ class ProcessTest : public ::testing::Test {
   }
   /// Call after the fixture's processes are stopped.
   void CleanUp() {
-    std::system((std::string(FASTDDS_TOOL) + " shm clean > /dev/null 2>&1").c_str());
+    RemoveDomainPortFiles(domain_);
     if (!HasFailure()) std::filesystem::remove_all(dir_);
   }
   std::string Domain() const { return std::to_string(domain_); }

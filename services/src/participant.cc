@@ -3,10 +3,16 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <stdexcept>
 
 namespace footfall::services {
@@ -24,7 +30,46 @@ std::string ProfileLabel(const std::string& file, const std::string& name) {
   return "Fast DDS participant profile '" + name + "'" + (file.empty() ? "" : " (file '" + file + "')");
 }
 
+/// Whether Fast DDS's shared-memory port `port` exists on this host: the SHM transport names a
+/// port's segment "fastrtps_port<N>" (its default domain name "fastrtps"), and the segment outlives
+/// a process killed with SIGKILL.
+bool SharedMemoryPortExists(uint32_t port) {
+  const std::string name = "/fastrtps_port" + std::to_string(port);
+  const int fd = shm_open(name.c_str(), O_RDONLY, 0);
+  if (fd < 0) return errno != ENOENT;  // e.g. EACCES: another user's port, in use
+  close(fd);
+  return true;
+}
+
+// The ids this process's Participants chose: Fast DDS refuses a second participant with the same
+// id in one process (on any domain), and with UDP only no port file tells. Held while creating.
+std::mutex g_chosen_ids_mutex;
+std::set<int32_t> g_chosen_ids;
+
 }  // namespace
+
+namespace {
+
+/// ParticipantIdWithFreshPorts with g_chosen_ids_mutex held.
+int32_t FreshParticipantId(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
+  const uint32_t base = port.portBase + port.domainIDGain * static_cast<uint32_t>(domain_id);
+  // Stay inside the domain's port range: the next domain's ports start domainIDGain further on.
+  const int32_t ids = (port.domainIDGain - port.offsetd3) / std::max<int32_t>(1, port.participantIDGain);
+  for (int32_t id = 0; id < ids; ++id) {
+    if (g_chosen_ids.count(id) != 0) continue;
+    const uint32_t gain = port.participantIDGain * static_cast<uint32_t>(id);
+    if (!SharedMemoryPortExists(base + port.offsetd1 + gain) && !SharedMemoryPortExists(base + port.offsetd3 + gain))
+      return id;
+  }
+  return -1;
+}
+
+}  // namespace
+
+int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
+  std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
+  return FreshParticipantId(domain_id, port);
+}
 
 dds::DomainParticipantQos DefaultParticipantQos(const ParticipantOptions& options) {
   dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
@@ -82,7 +127,33 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     if (!options.profile_file.empty()) LoadProfilesFile(options.profile_file);  // for writer/reader profiles
     qos = DefaultParticipantQos(options);
   }
-  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
+  if (qos.wire_protocol().participant_id < 0) {
+    // Fast DDS would take the lowest participant id whose ports it can open, and it resets the
+    // shared-memory port a killed process left behind ("Port N Zombie. Reset the port"). A peer
+    // that wrote to the killed process keeps its handle on the old segment and, unless the killed
+    // listener was blocked waiting when it died, never notices: everything it sends to the new
+    // participant is lost (a client got no answer from the gateway for 120 s). Taking an id whose
+    // ports were never opened avoids the reuse (docs/topics.md "Transport").
+    std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);  // choose and create as one step
+    const int32_t id = FreshParticipantId(options.domain_id, qos.wire_protocol().port);
+    if (id >= 0) {
+      qos.wire_protocol().participant_id = id;
+      participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
+      if (participant_ != nullptr) {
+        g_chosen_ids.insert(id);
+        chosen_id_ = id;
+      } else {
+        spdlog::warn("domain {}: Fast DDS refused participant id {}; letting it choose", options.domain_id, id);
+      }
+      qos.wire_protocol().participant_id = -1;
+    } else {
+      spdlog::warn("domain {}: every participant id's shared-memory ports exist (left by killed processes?): "
+                   "letting Fast DDS reuse one; `fastdds shm clean` while no Footfall process runs frees them",
+                   options.domain_id);
+    }
+  }
+  if (participant_ == nullptr)
+    participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id) +
                              (options.profile_name.empty() ? std::string(" with Footfall's default QoS")
@@ -99,6 +170,8 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
+    std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
+    g_chosen_ids.erase(chosen_id_);
     throw std::runtime_error("Fast DDS could not create the publisher/subscriber on domain " +
                              std::to_string(options.domain_id));
   }
@@ -113,6 +186,10 @@ Participant::~Participant() {
     spdlog::warn("participant on domain {}: deleting its entities failed", domain_id_);
   if (dds::DomainParticipantFactory::get_instance()->delete_participant(participant_) != ReturnCode_t::RETCODE_OK)
     spdlog::warn("participant on domain {}: delete_participant failed", domain_id_);
+  if (chosen_id_ >= 0) {  // after Fast DDS released it
+    std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
+    g_chosen_ids.erase(chosen_id_);
+  }
 }
 
 dds::Topic* Participant::GetTopic(const std::string& name, dds::TypeSupport type) {

@@ -4,12 +4,10 @@
 # Every DDS test uses its own domain id (40 + index, see dds_test_util.h) and a partition unique to
 # the run, so `ctest -j` and concurrent runs by other people on the same host do not interfere.
 include(GoogleTest)
-find_program(FASTDDS_TOOL fastdds REQUIRED)  # `fastdds shm clean` after the SIGKILL test (fastdds-tools)
 
 add_library(footfall_dds_test_util STATIC dds_test_util.cc)
 target_include_directories(footfall_dds_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(footfall_dds_test_util PUBLIC footfall_services)
-target_compile_definitions(footfall_dds_test_util PRIVATE FASTDDS_TOOL="${FASTDDS_TOOL}")
 
 # The peer process of the cross-process tests.
 add_executable(footfall_dds_echo dds_echo.cc)
@@ -23,7 +21,8 @@ function(footfall_services_test name)
   target_compile_definitions(${target} PRIVATE FOOTFALL_DDS_ECHO="$<TARGET_FILE:footfall_dds_echo>")
   add_dependencies(${target} footfall_dds_echo)
   # Each test case runs as its own process (own participants, own signal state).
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS dds)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS dds
+                       FIXTURES_REQUIRED footfall_shm)
 endfunction()
 
 footfall_services_test(topics_test)

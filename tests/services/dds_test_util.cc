@@ -1,6 +1,5 @@
 #include "dds_test_util.h"
 
-#include "process.h"
 
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
@@ -86,45 +85,19 @@ msg::JobResult MakeJobResult(const std::string& job_id, std::string plan_json) {
   return result;
 }
 
-std::vector<std::string> OrphanPortFiles(int domain) {
-  // RTPS well-known ports (also used for shared-memory port ids): 7400 + 250 * domain + offset.
-  const int first = 7400 + 250 * domain, last = first + 249;
-  std::vector<std::string> orphans;
-  const auto files = FastDdsShmFiles();
-  for (const auto& name : files) {
-    int port = 0;
-    char rest = 0;
-    if (std::sscanf(name.c_str(), "fastrtps_port%d%c", &port, &rest) != 1) continue;  // skips "_el" etc.
-    if (port < first || port > last) continue;
-    if (std::find(files.begin(), files.end(), name + "_el") == files.end()) orphans.push_back(name);
+bool PingUntilAnswered(EchoClient& client, int pings) {
+  using namespace std::chrono_literals;
+  for (int ping = 0; ping < pings; ++ping) {
+    if (!client.requests.WriteFinal(MakeJobResult("ping/" + std::to_string(ping), "{}"))) return false;
+    const auto deadline = std::chrono::steady_clock::now() + 500ms;
+    while (std::chrono::steady_clock::now() < deadline)
+      if (auto reply = client.replies.Take(100ms); reply && reply->data.job_id().rfind("ping/", 0) == 0) {
+        while (client.replies.Take(100ms)) {  // drain later pongs
+        }
+        return true;
+      }
   }
-  return orphans;
-}
-
-int CleanSharedMemory(int domain) {
-  int code = -1;
-  try {
-    testing_support::Process clean({FASTDDS_TOOL, "shm", "clean"});
-    int status = 0;
-    if (clean.Wait(std::chrono::milliseconds(10000), &status)) code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  } catch (const std::exception&) {
-  }
-  for (const auto& port : OrphanPortFiles(domain)) {
-    std::error_code ec;
-    std::filesystem::remove("/dev/shm/" + port, ec);
-    std::filesystem::remove("/dev/shm/sem." + port + "_mutex", ec);
-  }
-  return code;
-}
-
-std::vector<std::string> FastDdsShmFiles() {
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0) names.push_back(name);
-  }
-  return names;
+  return false;
 }
 
 }  // namespace footfall::test

@@ -13,6 +13,7 @@
 
 #include "footfall/idl/footfall.h"
 #include "footfall/services/participant.h"
+#include "footfall/services/topics.h"
 
 namespace footfall::test {
 
@@ -33,6 +34,23 @@ inline services::ParticipantOptions Options(int domain, const std::string& parti
 /// writes every received sample back unchanged as a reply.
 inline constexpr const char* kEchoRequestTopic = "footfall/test/echo_request";
 inline constexpr const char* kEchoReplyTopic = "footfall/test/echo_reply";
+
+using ResultWriter = services::TypedWriter<msg::JobResult, msg::JobResultPubSubType>;
+using ResultReader = services::TypedReader<msg::JobResult, msg::JobResultPubSubType>;
+
+/// The test's side of the echo: writes requests, reads replies.
+struct EchoClient {
+  explicit EchoClient(services::Participant& participant)
+      : requests(participant, kEchoRequestTopic, services::JobResultQos().writer),
+        replies(participant, kEchoReplyTopic, services::JobResultQos().reader) {}
+  ResultWriter requests;
+  ResultReader replies;
+};
+
+/// Pings the echo peer ("ping/<i>" JobResults, 0.5 s apart, up to `pings` of them) until one comes
+/// back, then drains later pongs. False if none came back. A process's first samples can be lost
+/// right after discovery (docs/topics.md "Discovery"), hence several pings.
+bool PingUntilAnswered(EchoClient& client, int pings = 20);
 
 /// "footfall-test-<what>-<pid>-<ns>": unique per call.
 std::string UniquePartition(const std::string& what);
@@ -55,18 +73,5 @@ std::string PlanLikeJson(size_t bytes, unsigned seed);
 /// A JobResult with every field set to something recognisable; plan_json = `plan_json`.
 msg::JobResult MakeJobResult(const std::string& job_id, std::string plan_json);
 
-
-/// Cleans the shared-memory files a killed Fast DDS process leaves: runs `fastdds shm clean` (segments
-/// and ports whose owner died; returns its exit code, -1 if it could not run), then removes the ports
-/// of `domain` that nobody listens on any more (no "_el" lock file: the tool skips those, but a
-/// killed process that had opened a live participant's port leaves them behind when that
-/// participant closes) with their "sem.*_mutex" files.
-int CleanSharedMemory(int domain);
-
-/// Port files of `domain` ("fastrtps_port<N>", N in the domain's RTPS port range) without a lock file.
-std::vector<std::string> OrphanPortFiles(int domain);
-
-/// Names in /dev/shm starting with "fastrtps_" or "sem.fastrtps_".
-std::vector<std::string> FastDdsShmFiles();
 
 }  // namespace footfall::test

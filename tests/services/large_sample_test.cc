@@ -19,8 +19,9 @@ namespace {
 
 using namespace std::chrono_literals;
 using test::kDomainBase;
-using ResultWriter = TypedWriter<msg::JobResult, msg::JobResultPubSubType>;
-using ResultReader = TypedReader<msg::JobResult, msg::JobResultPubSubType>;
+using test::EchoClient;
+using test::ResultReader;
+using test::ResultWriter;
 
 const auto* const kWire = ::testing::AddGlobalTestEnvironment(new test::WireEnvironment);
 
@@ -28,14 +29,6 @@ constexpr size_t kLargeBytes = 300 * 1024;
 
 using test::Options;
 
-/// The test's side of the echo: writes requests, reads replies.
-struct EchoClient {
-  explicit EchoClient(Participant& participant)
-      : requests(participant, test::kEchoRequestTopic, JobResultQos().writer),
-        replies(participant, test::kEchoReplyTopic, JobResultQos().reader) {}
-  ResultWriter requests;
-  ResultReader replies;
-};
 
 /// The echo inside this process (the peer process does the same in dds_echo.cc).
 struct InProcessEcho {
@@ -67,18 +60,7 @@ void WaitUntilEchoing(EchoClient& client, InProcessEcho* echo) {
     ASSERT_TRUE(echo->replies.WaitForMatch(5s));
     return;
   }
-  for (int ping = 0; ping < 20; ++ping) {
-    const std::string id = "ping/" + std::to_string(ping);
-    ASSERT_TRUE(client.requests.WriteFinal(test::MakeJobResult(id, "{}")));
-    const auto deadline = std::chrono::steady_clock::now() + 500ms;
-    while (std::chrono::steady_clock::now() < deadline)
-      if (auto reply = client.replies.Take(100ms); reply && reply->data.job_id().rfind("ping/", 0) == 0) {
-        while (client.replies.Take(100ms)) {  // drain later pongs
-        }
-        return;
-      }
-  }
-  FAIL() << "the echo process never answered a ping";
+  ASSERT_TRUE(test::PingUntilAnswered(client)) << "the echo process never answered a ping";
 }
 
 /// Sends `count` results of `bytes` bytes of plan JSON and checks each comes back byte-equal.

@@ -13,6 +13,7 @@
 
 #include "dds_test_util.h"
 #include "process.h"
+#include "shm_cleanup.h"
 #include "footfall/services/topics.h"
 
 namespace footfall::services {
@@ -117,13 +118,12 @@ TEST(LivelinessTest, SigkilledWorkerIsReportedNotAliveWithinTheLease) {
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
   }
 
-  // The killed process could not remove its shared-memory segment and ports, and it left references
-  // to the gateway's ports, which therefore stay behind too.
-  const size_t before = test::FastDdsShmFiles().size();
-  EXPECT_EQ(test::CleanSharedMemory(domain), 0) << "`fastdds shm clean` failed";
-  std::printf("[ shm      ] /dev/shm fastrtps files: %zu before cleaning, %zu after\n", before,
-              test::FastDdsShmFiles().size());
-  EXPECT_TRUE(test::OrphanPortFiles(domain).empty());
+  // The killed process could not remove its shared-memory ports (what ParticipantIdWithFreshPorts
+  // relies on), and it left references to the gateway's ports, which therefore stay behind too.
+  // The domain's port files go now; the killed process's segment goes with the fixture footfall_shm.
+  const int removed = testing_support::RemoveDomainPortFiles(domain);
+  std::printf("[ shm      ] removed %d port files of domain %d\n", removed, domain);
+  EXPECT_GE(removed, 2) << "the killed worker's unicast ports were not left behind";
 }
 
 }  // namespace

@@ -2,11 +2,14 @@
 // name, a missing file or an unparsable file is a std::runtime_error that names it.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
 #include "dds_test_util.h"
 #include "footfall/services/participant.h"
+#include "process.h"
+#include "shm_cleanup.h"
 
 namespace footfall::services {
 namespace {
@@ -96,6 +99,38 @@ TEST_F(ParticipantTest, DefaultParticipantQosUsesSharedMemoryAndTunedUdp) {
             eprosima::fastrtps::Duration_t(0, 500'000'000));
   options.transport = Transport::kUdpOnly;
   EXPECT_EQ(DefaultParticipantQos(options).transport().user_transports.size(), 1u);
+}
+
+// A peer killed with SIGKILL leaves its shared-memory ports. Fast DDS would give the next process
+// that id and reset the ports under this participant, which still writes to the old segment
+// (participant.cc): the new process must take a fresh id instead, and be heard.
+TEST(ParticipantAfterAKill, NextProcessTakesFreshPortsAndIsHeard) {
+  const int domain = test::kDomainBase + 11;
+  const std::string partition = test::UniquePartition("after-kill");
+  const fs::path dir = fs::temp_directory_path() / partition;
+  fs::create_directories(dir);
+  const auto port = DefaultParticipantQos({}).wire_protocol().port;
+  const std::vector<std::string> echo_args{FOOTFALL_DDS_ECHO, "--echo", "--domain", std::to_string(domain),
+                                           "--partition", partition};
+  {
+    Participant self(test::Options(domain, partition, "self"));
+    EXPECT_EQ(self.get()->get_qos().wire_protocol().participant_id, 0);
+    test::EchoClient client(self);
+    {
+      testing_support::Process first(echo_args, dir / "first.log");
+      ASSERT_TRUE(test::PingUntilAnswered(client)) << first.Log();
+      EXPECT_EQ(first.Stop(SIGKILL), -SIGKILL);
+    }
+    // Id 0 is this process, id 1 the killed one: its ports stay.
+    EXPECT_EQ(ParticipantIdWithFreshPorts(domain, port), 2);
+    testing_support::Process second(echo_args, dir / "second.log");
+    EXPECT_TRUE(test::PingUntilAnswered(client)) << second.Log();
+    EXPECT_EQ(second.Log().find("Zombie"), std::string::npos) << "took over the killed process's ports:\n"
+                                                              << second.Log();
+    EXPECT_EQ(second.Stop(SIGTERM), 0) << second.Log();
+  }
+  testing_support::RemoveDomainPortFiles(domain);
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace

@@ -84,6 +84,13 @@ eprosima::fastdds::dds::DomainParticipantQos DefaultParticipantQos(const Partici
 eprosima::fastdds::dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_file,
                                                                        const std::string& profile_name);
 
+/// The lowest participant id on `domain_id` (with the port mapping `port`) for which neither unicast
+/// port (metatraffic, user) exists as a shared-memory port on this host, i.e. no process, live or
+/// killed, has opened them since the last `fastdds shm clean`, and no Participant of this process
+/// holds it; -1 if every id in the domain's port range is taken. Participant uses it whenever the
+/// QoS leaves the id automatic (participant.cc says why).
+int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port);
+
 /// Loads a Fast DDS XML profiles file (idempotent for the same file).
 /// @throws std::runtime_error naming the file if it is missing or does not parse.
 void LoadProfilesFile(const std::string& profile_file);
@@ -117,6 +124,7 @@ class Participant {
 
  private:
   int domain_id_ = 0;
+  int32_t chosen_id_ = -1;  ///< the participant id ParticipantIdWithFreshPorts gave it; -1: Fast DDS chose
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
