@@ -144,12 +144,14 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
 
 // A per-request deadline: the best plan so far is final at the deadline, and the variant still
 // running is cancelled on its planner. On the hop, relax ends in about 0.2 s (cost 6.31) and fb
-// in about 1.5 s (cost 6.02, better): a 0.7 s deadline falls between them.
+// in about 1.7 s (cost 6.02, better). The 0.9 s deadline lets relax be 4.5 times slower than
+// that (a 0.7 s deadline failed once with three pipeline tests sharing the 2 cores) while fb
+// would have to be 1.8 times faster to finish first.
 TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
   domain_ = 113;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "0.7s"}), 0)
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "0.9s"}), 0)
       << gateway_->Log();
   const cito::Plan plan = cito::ReadPlanFile(out);
   EXPECT_TRUE(plan.check.valid);

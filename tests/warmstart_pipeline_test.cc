@@ -103,7 +103,7 @@ TEST_F(WarmStartPipeline, SecondSimilarRequestIsWarmStartedAndTheLibraryGrows) {
   StartWarmStart();
   StartGatewayAndPlanner();
   // First request: the library is empty, so it solves cold; its best plan joins the library.
-  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log") << gateway_->Log();
   ASSERT_TRUE(warmstart_->WaitForLog("library saved: 1 entries", 10s)) << warmstart_->Log();
   EXPECT_NE(warmstart_->Log().find("the library is empty"), std::string::npos) << warmstart_->Log();
   // Second, similar request: a warm candidate from the first one joins the portfolio.
@@ -135,7 +135,7 @@ TEST_F(WarmStartPipeline, CorruptLibraryFileMeansAnEmptyLibraryNotACrash) {
   EXPECT_NE(warmstart_->Log().find("checksum"), std::string::npos) << warmstart_->Log();
   EXPECT_TRUE(fs::exists(library_.string() + ".corrupt"));
   StartGatewayAndPlanner();
-  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log") << gateway_->Log();
   ASSERT_TRUE(warmstart_->WaitForLog("library saved: 1 entries", 10s)) << warmstart_->Log();
   EXPECT_EQ(warmstart::TrajectoryLibrary::Load(library_.string()).size(), 1u);
 }
@@ -147,7 +147,7 @@ TEST_F(WarmStartPipeline, DeadWarmStartServiceMeansColdSolves) {
   std::this_thread::sleep_for(1s);  // let the gateway discover the service
   warmstart_->Stop(SIGKILL);
   // The gateway may still believe the service is there: it waits its window, then solves cold.
-  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log");
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log") << gateway_->Log();
   const auto results = Results(gateway_->Log(), "");
   ASSERT_EQ(results.size(), 1u) << gateway_->Log();
   EXPECT_FALSE(results[0].warm);
