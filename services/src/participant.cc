@@ -46,10 +46,6 @@ bool SharedMemoryPortExists(uint32_t port) {
 std::mutex g_chosen_ids_mutex;
 std::set<int32_t> g_chosen_ids;
 
-}  // namespace
-
-namespace {
-
 /// ParticipantIdWithFreshPorts with g_chosen_ids_mutex held.
 int32_t FreshParticipantId(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
   const uint32_t base = port.portBase + port.domainIDGain * static_cast<uint32_t>(domain_id);
