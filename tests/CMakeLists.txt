@@ -1,9 +1,19 @@
 include(GoogleTest)
 
+# footfall_test(name [libraries...] [ALONE gtest_filter]): the tests matching ALONE run with
+# no other test at the same time (RUN_SERIAL).
 function(footfall_test name)
+  cmake_parse_arguments(ARG "" "ALONE" "" ${ARGN})
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE footfall_cito GTest::gtest_main ${ARGN})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm)
+  target_link_libraries(${name} PRIVATE footfall_cito GTest::gtest_main ${ARG_UNPARSED_ARGUMENTS})
+  if(ARG_ALONE)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_ALONE}"
+      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_ALONE}"
+      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm)
+  endif()
 endfunction()
 
 # Processes killed by the tests leave Fast DDS shared-memory files. Each test removes its own
@@ -30,7 +40,10 @@ footfall_test(gateway_core_test footfall_gateway_core)
 add_subdirectory(services)
 
 # Real processes over real Fast DDS.
-footfall_test(pipeline_test footfall_services)
+# The deadline test races a wall-clock deadline against two solves, so it runs alone: with six
+# tests at once on the 2 cores, relax took 4.5 times longer than alone and missed it (3 of 4
+# `ctest -j6` runs).
+footfall_test(pipeline_test footfall_services ALONE "Pipeline.Deadline*")
 target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_FOLLOW="$<TARGET_FILE:footfall-follow>"
