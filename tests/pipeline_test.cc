@@ -158,9 +158,10 @@ TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
   EXPECT_EQ(plan.strategy, "relax") << "the fb variant should still have been running at the deadline\n"
                                     << gateway_->Log();
   EXPECT_TRUE(gateway_->WaitForLog("deadline: best so far published", 5s)) << gateway_->Log();
-  bool cancelled = false;
-  for (auto& [id, planner] : planners_)
-    cancelled = cancelled || planner->WaitForLog("cancelling job", 5s);
+  bool cancelled = false;  // by either planner: look at both (the test runs alone, so keep it short)
+  for (const auto until = std::chrono::steady_clock::now() + 5s; !cancelled && std::chrono::steady_clock::now() < until;
+       std::this_thread::sleep_for(50ms))
+    for (auto& [id, planner] : planners_) cancelled = cancelled || planner->Log().find("cancelling job") != std::string::npos;
   EXPECT_TRUE(cancelled) << "no planner cancelled the fb job";
 }
 
