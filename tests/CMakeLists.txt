@@ -53,7 +53,7 @@ footfall_test(hessian_blocks_test)
 footfall_test(ldl_kkt_solver_test)
 footfall_test(warmstart_test footfall_warmstart)
 target_compile_definitions(warmstart_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
-footfall_test(warmstart_pipeline_test footfall_warmstart)
+footfall_test(warmstart_pipeline_test footfall_warmstart footfall_services)
 target_compile_definitions(warmstart_pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"

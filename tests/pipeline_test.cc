@@ -6,6 +6,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -158,11 +159,15 @@ TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
   EXPECT_EQ(plan.strategy, "relax") << "the fb variant should still have been running at the deadline\n"
                                     << gateway_->Log();
   EXPECT_TRUE(gateway_->WaitForLog("deadline: best so far published", 5s)) << gateway_->Log();
-  bool cancelled = false;  // by either planner: look at both (the test runs alone, so keep it short)
-  for (const auto until = std::chrono::steady_clock::now() + 5s; !cancelled && std::chrono::steady_clock::now() < until;
-       std::this_thread::sleep_for(50ms))
-    for (auto& [id, planner] : planners_) cancelled = cancelled || planner->Log().find("cancelling job") != std::string::npos;
-  EXPECT_TRUE(cancelled) << "no planner cancelled the fb job";
+  // By either planner: both logs are watched at once (the test runs alone, so keep it short).
+  auto cancelled = [&] {
+    return std::any_of(planners_.begin(), planners_.end(), [](const auto& planner) {
+      return planner.second->Log().find("cancelling job") != std::string::npos;
+    });
+  };
+  for (const auto until = std::chrono::steady_clock::now() + 5s; !cancelled() && std::chrono::steady_clock::now() < until;)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_TRUE(cancelled()) << "no planner cancelled the fb job";
 }
 
 TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {

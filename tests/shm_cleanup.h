@@ -4,24 +4,29 @@
 // killed process of another test left while that test's gateway still writes to them, and a new
 // participant there could then take them over (services/src/participant.cc). The ctest fixture
 // footfall_shm runs `fastdds shm clean` once, after every test.
+#include <fastdds/rtps/common/PortParameters.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <system_error>
 
+#include "footfall/services/participant.h"
+
 namespace footfall::testing_support {
 
 /// The Fast DDS shared-memory files of `domain`'s ports: "fastrtps_port<N>" with its "_el"/"_sl"
-/// lock files and "sem.fastrtps_port<N>_mutex", N in the domain's RTPS port range
-/// 7400 + 250 * domain + [0, 250) (shared-memory port ids are the RTPS port numbers).
+/// lock files and "sem.fastrtps_port<N>_mutex", N in the domain's RTPS port range (the default
+/// mapping: portBase + domainIDGain * domain, domainIDGain ports).
 inline bool IsDomainPortFile(const std::string& name, int domain) {
-  const std::string tag = "fastrtps_port";
+  const std::string tag = services::kSharedMemoryPortFilePrefix;
   const size_t at = name.rfind("sem.", 0) == 0 ? 4 : 0;
   if (name.compare(at, tag.size(), tag) != 0) return false;
   int port = 0;
   if (std::sscanf(name.c_str() + at + tag.size(), "%d", &port) != 1) return false;
-  const int first = 7400 + 250 * domain;
-  return port >= first && port < first + 250;
+  const eprosima::fastrtps::rtps::PortParameters mapping;
+  const int first = mapping.portBase + mapping.domainIDGain * domain;
+  return port >= first && port < first + mapping.domainIDGain;
 }
 
 /// Removes every shared-memory port file of `domain`. Call only once no participant of `domain`

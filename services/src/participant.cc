@@ -30,11 +30,12 @@ std::string ProfileLabel(const std::string& file, const std::string& name) {
   return "Fast DDS participant profile '" + name + "'" + (file.empty() ? "" : " (file '" + file + "')");
 }
 
-/// Whether Fast DDS's shared-memory port `port` exists on this host: the SHM transport names a
-/// port's segment "fastrtps_port<N>" (its default domain name "fastrtps"), and the segment outlives
-/// a process killed with SIGKILL.
+/// Whether Fast DDS's shared-memory port `port` exists on this host (its segment outlives a process
+/// killed with SIGKILL).
 bool SharedMemoryPortExists(uint32_t port) {
-  const std::string name = "/fastrtps_port" + std::to_string(port);
+  std::string name = "/";  // (appended, not "/" + ...: GCC 12 warns falsely, -Wrestrict)
+  name += kSharedMemoryPortFilePrefix;
+  name += std::to_string(port);
   const int fd = shm_open(name.c_str(), O_RDONLY, 0);
   if (fd < 0) return errno != ENOENT;  // e.g. EACCES: another user's port, in use
   close(fd);
@@ -58,6 +59,38 @@ int32_t FreshParticipantId(int domain_id, const eprosima::fastrtps::rtps::PortPa
       return id;
   }
   return -1;
+}
+
+/// Creates the participant on `domain_id`. If `qos` leaves the participant id automatic, it takes
+/// the one FreshParticipantId gives and reports it in `chosen_id` (-1 otherwise): Fast DDS would
+/// take the lowest id whose ports it can open, and it resets the shared-memory port a killed
+/// process left behind ("Port N Zombie. Reset the port"). A peer that wrote to the killed process
+/// keeps its handle on the old segment and, unless the killed listener was blocked waiting when it
+/// died, never notices: everything it sends to the new participant is lost (a client got no answer
+/// from the gateway for 120 s). An id whose ports were never opened avoids the reuse (docs/topics.md
+/// "Transport"). If there is none, or Fast DDS refuses it, Fast DDS chooses.
+dds::DomainParticipant* CreateWithFreshPorts(int domain_id, dds::DomainParticipantQos qos, int32_t& chosen_id) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const auto domain = static_cast<dds::DomainId_t>(domain_id);
+  chosen_id = -1;
+  if (qos.wire_protocol().participant_id >= 0) return factory->create_participant(domain, qos);
+  std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);  // choose and create as one step
+  const int32_t id = FreshParticipantId(domain_id, qos.wire_protocol().port);
+  if (id < 0) {
+    spdlog::warn("domain {}: every participant id's shared-memory ports exist (left by killed processes?): "
+                 "letting Fast DDS reuse one; `fastdds shm clean` while no Footfall process runs frees them",
+                 domain_id);
+    return factory->create_participant(domain, qos);
+  }
+  qos.wire_protocol().participant_id = id;
+  if (auto* participant = factory->create_participant(domain, qos)) {
+    g_chosen_ids.insert(id);
+    chosen_id = id;
+    return participant;
+  }
+  spdlog::warn("domain {}: Fast DDS refused participant id {}; letting it choose", domain_id, id);
+  qos.wire_protocol().participant_id = -1;
+  return factory->create_participant(domain, qos);
 }
 
 }  // namespace
@@ -115,7 +148,6 @@ dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_f
 }
 
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
-  auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos qos;
   if (!options.profile_name.empty()) {
     qos = ParticipantQosFromProfile(options.profile_file, options.profile_name);
@@ -123,33 +155,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     if (!options.profile_file.empty()) LoadProfilesFile(options.profile_file);  // for writer/reader profiles
     qos = DefaultParticipantQos(options);
   }
-  if (qos.wire_protocol().participant_id < 0) {
-    // Fast DDS would take the lowest participant id whose ports it can open, and it resets the
-    // shared-memory port a killed process left behind ("Port N Zombie. Reset the port"). A peer
-    // that wrote to the killed process keeps its handle on the old segment and, unless the killed
-    // listener was blocked waiting when it died, never notices: everything it sends to the new
-    // participant is lost (a client got no answer from the gateway for 120 s). Taking an id whose
-    // ports were never opened avoids the reuse (docs/topics.md "Transport").
-    std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);  // choose and create as one step
-    const int32_t id = FreshParticipantId(options.domain_id, qos.wire_protocol().port);
-    if (id >= 0) {
-      qos.wire_protocol().participant_id = id;
-      participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
-      if (participant_ != nullptr) {
-        g_chosen_ids.insert(id);
-        chosen_id_ = id;
-      } else {
-        spdlog::warn("domain {}: Fast DDS refused participant id {}; letting it choose", options.domain_id, id);
-      }
-      qos.wire_protocol().participant_id = -1;
-    } else {
-      spdlog::warn("domain {}: every participant id's shared-memory ports exist (left by killed processes?): "
-                   "letting Fast DDS reuse one; `fastdds shm clean` while no Footfall process runs frees them",
-                   options.domain_id);
-    }
-  }
-  if (participant_ == nullptr)
-    participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
+  participant_ = CreateWithFreshPorts(options.domain_id, qos, chosen_id_);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id) +
                              (options.profile_name.empty() ? std::string(" with Footfall's default QoS")
@@ -164,10 +170,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   publisher_ = participant_->create_publisher(publisher_qos);
   subscriber_ = participant_->create_subscriber(subscriber_qos);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
-    participant_->delete_contained_entities();
-    factory->delete_participant(participant_);
-    std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
-    g_chosen_ids.erase(chosen_id_);
+    Destroy();
     throw std::runtime_error("Fast DDS could not create the publisher/subscriber on domain " +
                              std::to_string(options.domain_id));
   }
@@ -176,12 +179,15 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                 options.partition.empty() ? "" : ", partition '" + options.partition + "'");
 }
 
-Participant::~Participant() {
+Participant::~Participant() { Destroy(); }
+
+void Participant::Destroy() {
   if (participant_ == nullptr) return;
   if (participant_->delete_contained_entities() != ReturnCode_t::RETCODE_OK)
     spdlog::warn("participant on domain {}: deleting its entities failed", domain_id_);
   if (dds::DomainParticipantFactory::get_instance()->delete_participant(participant_) != ReturnCode_t::RETCODE_OK)
     spdlog::warn("participant on domain {}: delete_participant failed", domain_id_);
+  participant_ = nullptr;
   if (chosen_id_ >= 0) {  // after Fast DDS released it
     std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
     g_chosen_ids.erase(chosen_id_);

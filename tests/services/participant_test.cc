@@ -9,7 +9,7 @@
 #include "dds_test_util.h"
 #include "footfall/services/participant.h"
 #include "process.h"
-#include "shm_cleanup.h"
+#include "process_test_fixture.h"
 
 namespace footfall::services {
 namespace {
@@ -104,33 +104,34 @@ TEST_F(ParticipantTest, DefaultParticipantQosUsesSharedMemoryAndTunedUdp) {
 // A peer killed with SIGKILL leaves its shared-memory ports. Fast DDS would give the next process
 // that id and reset the ports under this participant, which still writes to the old segment
 // (participant.cc): the new process must take a fresh id instead, and be heard.
-TEST(ParticipantAfterAKill, NextProcessTakesFreshPortsAndIsHeard) {
-  const int domain = test::kDomainBase + 11;
+class ParticipantAfterAKill : public testing_support::ProcessTest {
+ protected:
+  ParticipantAfterAKill() : ProcessTest("footfall_participant_after_kill_") {}
+  void TearDown() override { CleanUp(); }  // the test's processes and participant are gone by now
+};
+
+TEST_F(ParticipantAfterAKill, NextProcessTakesFreshPortsAndIsHeard) {
+  domain_ = test::kDomainBase + 11;
   const std::string partition = test::UniquePartition("after-kill");
-  const fs::path dir = fs::temp_directory_path() / partition;
-  fs::create_directories(dir);
   const auto port = DefaultParticipantQos({}).wire_protocol().port;
-  const std::vector<std::string> echo_args{FOOTFALL_DDS_ECHO, "--echo", "--domain", std::to_string(domain),
-                                           "--partition", partition};
+  const std::vector<std::string> echo_args{FOOTFALL_DDS_ECHO, "--echo", "--domain", Domain(), "--partition", partition};
   {
-    Participant self(test::Options(domain, partition, "self"));
+    Participant self(test::Options(domain_, partition, "self"));
     EXPECT_EQ(self.get()->get_qos().wire_protocol().participant_id, 0);
     test::EchoClient client(self);
     {
-      testing_support::Process first(echo_args, dir / "first.log");
+      testing_support::Process first(echo_args, dir_ / "first.log");
       ASSERT_TRUE(test::PingUntilAnswered(client)) << first.Log();
       EXPECT_EQ(first.Stop(SIGKILL), -SIGKILL);
     }
     // Id 0 is this process, id 1 the killed one: its ports stay.
-    EXPECT_EQ(ParticipantIdWithFreshPorts(domain, port), 2);
-    testing_support::Process second(echo_args, dir / "second.log");
+    EXPECT_EQ(ParticipantIdWithFreshPorts(domain_, port), 2);
+    testing_support::Process second(echo_args, dir_ / "second.log");
     EXPECT_TRUE(test::PingUntilAnswered(client)) << second.Log();
     EXPECT_EQ(second.Log().find("Zombie"), std::string::npos) << "took over the killed process's ports:\n"
                                                               << second.Log();
     EXPECT_EQ(second.Stop(SIGTERM), 0) << second.Log();
   }
-  testing_support::RemoveDomainPortFiles(domain);
-  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace

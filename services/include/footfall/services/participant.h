@@ -84,6 +84,10 @@ eprosima::fastdds::dds::DomainParticipantQos DefaultParticipantQos(const Partici
 eprosima::fastdds::dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_file,
                                                                        const std::string& profile_name);
 
+/// Fast DDS's shared-memory transport names port N's segment "fastrtps_port<N>" (its default
+/// domain name "fastrtps"); N is the RTPS port number.
+inline constexpr const char* kSharedMemoryPortFilePrefix = "fastrtps_port";
+
 /// The lowest participant id on `domain_id` (with the port mapping `port`) for which neither unicast
 /// port (metatraffic, user) exists as a shared-memory port on this host, i.e. no process, live or
 /// killed, has opened them since the last `fastdds shm clean`, and no Participant of this process
@@ -130,6 +134,9 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex topics_mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+
+  /// Deletes the participant and everything in it, and gives its chosen id back.
+  void Destroy();
 };
 
 }  // namespace footfall::services
