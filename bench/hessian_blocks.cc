@@ -14,9 +14,9 @@
 #include <random>
 #include <vector>
 
-#include "footfall/cito/cito_blocks.h"
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/local_function.h"
+#include "footfall/cito/transcription/cito_blocks.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/nlp/local_function.h"
 #include "footfall/cito/models/planar_hopper.h"
 
 namespace footfall::cito {

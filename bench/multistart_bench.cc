@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "footfall/cito/cito_solver.h"
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 using namespace footfall::cito;
 

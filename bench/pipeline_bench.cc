@@ -27,7 +27,7 @@
 #include "footfall/services/logging.h"
 #include "footfall/services/tuning.h"
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 #include "footfall/services/topics.h"
 #include "process.h"
 #ifdef FOOTFALL_DDS_ECHO

@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 
 using namespace footfall::cito;
 

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/warmstart/features.h"
 #include "footfall/warmstart/problem_family.h"
 #include "footfall/warmstart/warm_start_generator.h"

@@ -7,8 +7,8 @@
 #include <thread>
 #include <utility>
 
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/transcription/cito_solver.h"
 
 using namespace footfall::cito;
 

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <string>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 
 namespace fs = std::filesystem;
 

@@ -26,10 +26,10 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/cito_blocks.h"
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/complementarity.h"
-#include "footfall/cito/local_function.h"
+#include "footfall/cito/transcription/cito_blocks.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/mpcc/complementarity.h"
+#include "footfall/cito/nlp/local_function.h"
 #include "footfall/cito/models/bouncing_ball.h"
 #include "footfall/cito/models/planar_hopper.h"
 

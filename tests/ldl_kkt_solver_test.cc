@@ -1,7 +1,7 @@
 // The LDL^T KKT solver against dense Eigen: solutions and inertia of random
 // KKT matrices shaped like Ipopt's (x, s, c, d blocks, zero constraint
 // diagonals, duplicate diagonal entries, one triangle).
-#include "footfall/cito/ldl_kkt_solver.h"
+#include "footfall/cito/nlp/ldl_kkt_solver.h"
 
 #include <gtest/gtest.h>
 

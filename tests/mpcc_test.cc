@@ -2,9 +2,9 @@
 // complementarity strategy and both backends, and the stationarity analysis.
 #include <gtest/gtest.h>
 
-#include "footfall/cito/complementarity.h"
+#include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/models/complementarity_exercise.h"
-#include "footfall/cito/stationarity.h"
+#include "footfall/cito/mpcc/stationarity.h"
 
 using namespace footfall::cito;
 

@@ -2,16 +2,16 @@
 // cross-checked against the Ipopt backend.
 #include <gtest/gtest.h>
 
-// Eigen/Core first: footfall/cito/autodiff.h includes unsupported/Eigen/AutoDiff
+// Eigen/Core first: footfall/cito/nlp/autodiff.h includes unsupported/Eigen/AutoDiff
 // before Eigen/Core and is not self-contained.
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "footfall/cito/local_function.h"
-#include "footfall/cito/problem.h"
-#include "footfall/cito/solver.h"
+#include "footfall/cito/nlp/local_function.h"
+#include "footfall/cito/nlp/problem.h"
+#include "footfall/cito/nlp/solver.h"
 
 namespace footfall::cito {
 namespace {

@@ -13,7 +13,7 @@
 #include <set>
 #include <thread>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/topics.h"
 #include "process.h"

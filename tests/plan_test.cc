@@ -2,7 +2,7 @@
 /// @brief Tests of plan.json (plan.h): exact round trip, NaN as null, errors that name
 /// the field or the file, atomic writing.
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 /// @brief Tests of the planar rigid-body dynamics (planar_rigid_body.h): CRBA vs kinetic
 /// energy, RNEA vs the Lagrangian form, energy conservation, Jacobians and autodiff.
 
-#include "footfall/cito/planar_rigid_body.h"
+#include "footfall/cito/models/planar_rigid_body.h"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/autodiff.h"
+#include "footfall/cito/nlp/autodiff.h"
 
 namespace footfall::cito {
 namespace {

@@ -2,7 +2,7 @@
 /// @brief Tests of the motion picture (svg.h): well-formed standalone SVG for a synthetic
 /// hop of a point ball, and for degenerate plans (empty, all-zero impulses, NaN, wrong sizes).
 
-#include "footfall/cito/svg.h"
+#include "footfall/cito/pictures/svg.h"
 
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <set>
 
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/warmstart/problem_family.h"
 
 namespace fs = std::filesystem;

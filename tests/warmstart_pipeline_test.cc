@@ -10,7 +10,7 @@
 #include <regex>
 #include <thread>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 #include "footfall/warmstart/trajectory_library.h"
 #include "process.h"
 #include "process_test_fixture.h"

@@ -7,7 +7,7 @@
 #include <random>
 #include <sstream>
 
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/warmstart/adaptation.h"
 #include "footfall/warmstart/features.h"
 #include "footfall/warmstart/trajectory_library.h"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "footfall/cito/validation.h"
+#include "footfall/cito/plan/validation.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/signals.h"

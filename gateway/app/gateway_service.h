@@ -20,7 +20,7 @@
 #include <set>
 #include <string>
 
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/gateway/portfolio.h"
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "footfall/cito/plan.h"
-#include "footfall/cito/problem_file.h"
-#include "footfall/cito/svg.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
+#include "footfall/cito/pictures/svg.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <thread>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 #include "footfall/services/options.h"
 #include "footfall/services/signals.h"
 #include "footfall/services/topics.h"

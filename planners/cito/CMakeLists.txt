@@ -1,21 +1,24 @@
 # footfall_cito: the CITO core. Plain C++ (Eigen, Ipopt, NLopt); no DDS.
+# One folder per concern: nlp (variable/constraint/cost sets, autodiff, backends), mpcc
+# (complementarity strategies, stationarity), models, terrain, transcription (the CITO NLP,
+# problem files), plan (plans, validation), pictures (SVG).
 add_library(footfall_cito
-  src/problem.cc
-  src/mpcc.cc
-  src/complementarity.cc
-  src/stationarity.cc
-  src/ipopt_solver.cc
-  src/ldl_kkt_solver.cc
-  src/nlopt_solver.cc
-  src/models/complementarity_exercise.cc
+  src/nlp/ipopt_solver.cc
+  src/nlp/ldl_kkt_solver.cc
+  src/nlp/nlopt_solver.cc
+  src/nlp/problem.cc
+  src/mpcc/complementarity.cc
+  src/mpcc/mpcc.cc
+  src/mpcc/stationarity.cc
   src/models/bouncing_ball.cc
+  src/models/complementarity_exercise.cc
   src/models/planar_hopper.cc
-  src/cito_problem.cc
-  src/validation.cc
-  src/plan.cc
-  src/svg.cc
-  src/problem_file.cc
-  src/cito_solver.cc
+  src/transcription/cito_problem.cc
+  src/transcription/cito_solver.cc
+  src/transcription/problem_file.cc
+  src/plan/plan.cc
+  src/plan/validation.cc
+  src/pictures/svg.cc
 )
 # SuiteSparse 5.12 (Debian) ships no CMake package: AMD (the KKT solver's
 # fill-reducing order) by hand.

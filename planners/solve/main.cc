@@ -6,8 +6,8 @@
 #include <iostream>
 #include <unistd.h>
 
-#include "footfall/cito/cito_solver.h"
-#include "footfall/cito/svg.h"
+#include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/cito/pictures/svg.h"
 
 using namespace footfall::cito;
 

@@ -1,6 +1,6 @@
 #include "job_runner.h"
 
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::planner {
 

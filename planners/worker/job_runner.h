@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 
 namespace footfall::planner {
 

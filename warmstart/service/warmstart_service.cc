@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "footfall/cito/validation.h"
+#include "footfall/cito/plan/validation.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/signals.h"
 

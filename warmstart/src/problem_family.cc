@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::warmstart {
 

@@ -15,7 +15,7 @@
 #include <optional>
 
 #include "commands.h"
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/warmstart/problem_family.h"
 #include "footfall/warmstart/trajectory_library.h"
 #include "footfall/warmstart/warm_start_generator.h"

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 
 namespace footfall::gateway {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 #include "footfall/idl/footfall.h"
 #include "footfall/services/logging.h"  // UnixNanoseconds
 

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/plan.h"
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::warmstart {
 

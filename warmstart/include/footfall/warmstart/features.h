@@ -21,7 +21,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::warmstart {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 
 namespace footfall::warmstart {
 

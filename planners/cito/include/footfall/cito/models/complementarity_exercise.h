@@ -7,7 +7,7 @@
 /// 59.3b:   targets (2, 3): global optimum (a, b) = (0, 3), cost 4; local optimum (2, 0), cost 9.
 /// 59.3.5a: targets (1, 1): optima (1, 0) and (0, 1), cost 1; the origin is C- but not S-stationary.
 
-#include "footfall/cito/mpcc.h"
+#include "footfall/cito/mpcc/mpcc.h"
 
 namespace footfall::cito {
 

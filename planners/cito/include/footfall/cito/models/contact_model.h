@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/autodiff.h"
+#include "footfall/cito/nlp/autodiff.h"
 
 namespace footfall::cito {
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "footfall/cito/models/contact_model.h"
-#include "footfall/cito/planar_rigid_body.h"
+#include "footfall/cito/models/planar_rigid_body.h"
 
 namespace footfall::cito {
 

@@ -1,4 +1,4 @@
-#include "footfall/cito/mpcc.h"
+#include "footfall/cito/mpcc/mpcc.h"
 
 #include <algorithm>
 #include <cmath>

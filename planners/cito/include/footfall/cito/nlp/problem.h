@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/local_function.h"
+#include "footfall/cito/nlp/local_function.h"
 
 namespace footfall::cito {
 

@@ -22,10 +22,10 @@
 #include <type_traits>
 #include <typeinfo>
 
-#include "footfall/cito/autodiff.h"
+#include "footfall/cito/nlp/autodiff.h"
 #include "footfall/cito/models/contact_model.h"
 #include "footfall/cito/models/planar_hopper.h"
-#include "footfall/cito/terrain.h"
+#include "footfall/cito/terrain/terrain.h"
 
 namespace footfall::cito {
 

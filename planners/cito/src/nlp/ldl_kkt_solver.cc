@@ -21,7 +21,7 @@
 // 1999). Without the block sizes (a matrix that does not match the hint) there
 // are no pairs and a negligible pivot is reported as singular, so that Ipopt
 // perturbs the constraint block itself.
-#include "footfall/cito/ldl_kkt_solver.h"
+#include "footfall/cito/nlp/ldl_kkt_solver.h"
 
 #include <HSLLoader.h>
 #include <amd.h>

@@ -16,7 +16,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "footfall/cito/autodiff.h"
+#include "footfall/cito/nlp/autodiff.h"
 
 namespace footfall::cito {
 

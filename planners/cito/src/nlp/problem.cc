@@ -1,4 +1,4 @@
-#include "footfall/cito/problem.h"
+#include "footfall/cito/nlp/problem.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "footfall/cito/problem.h"
+#include "footfall/cito/nlp/problem.h"
 
 namespace footfall::cito {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/problem.h"
+#include "footfall/cito/nlp/problem.h"
 
 namespace footfall::cito {
 

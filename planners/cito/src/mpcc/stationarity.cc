@@ -1,4 +1,4 @@
-#include "footfall/cito/stationarity.h"
+#include "footfall/cito/mpcc/stationarity.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 /// Doubles are written in shortest round-trip form; NaN and +-inf (which JSON cannot
 /// hold) are written as null and read back as NaN.
 
-#include "footfall/cito/plan.h"
+#include "footfall/cito/plan/plan.h"
 
 #include <nlohmann/json.hpp>
 #include <simdjson.h>

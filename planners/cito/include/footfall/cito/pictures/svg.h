@@ -17,8 +17,8 @@
 #include <string>
 
 #include "footfall/cito/models/contact_model.h"
-#include "footfall/cito/plan.h"
-#include "footfall/cito/terrain.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/terrain/terrain.h"
 
 namespace footfall::cito {
 

@@ -1,4 +1,4 @@
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 #include <yaml-cpp/yaml.h>
 

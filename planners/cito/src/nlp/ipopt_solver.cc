@@ -16,8 +16,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "footfall/cito/solver.h"
-#include "footfall/cito/ldl_kkt_solver.h"
+#include "footfall/cito/nlp/solver.h"
+#include "footfall/cito/nlp/ldl_kkt_solver.h"
 
 namespace footfall::cito {
 namespace {

@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/complementarity.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/models/contact_model.h"
-#include "footfall/cito/solver.h"
+#include "footfall/cito/nlp/solver.h"
 
 namespace footfall::cito {
 

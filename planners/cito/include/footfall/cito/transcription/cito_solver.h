@@ -5,8 +5,8 @@
 
 #include <functional>
 
-#include "footfall/cito/plan.h"
-#include "footfall/cito/problem_file.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::cito {
 

@@ -1,4 +1,4 @@
-#include "footfall/cito/validation.h"
+#include "footfall/cito/plan/validation.h"
 
 #include <algorithm>
 #include <cmath>

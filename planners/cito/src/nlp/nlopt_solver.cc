@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/solver.h"
+#include "footfall/cito/nlp/solver.h"
 
 namespace footfall::cito {
 namespace {

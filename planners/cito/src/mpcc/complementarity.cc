@@ -1,4 +1,4 @@
-#include "footfall/cito/complementarity.h"
+#include "footfall/cito/mpcc/complementarity.h"
 
 #include <algorithm>
 #include <cmath>

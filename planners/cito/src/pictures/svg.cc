@@ -5,7 +5,7 @@
 /// Every number that reaches the SVG text passes through Coord() or Text(), and every
 /// point through a finiteness test, so NaN/inf in a plan never produce invalid markup.
 
-#include "footfall/cito/svg.h"
+#include "footfall/cito/pictures/svg.h"
 
 #include <algorithm>
 #include <array>

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "footfall/cito/mpcc.h"
-#include "footfall/cito/solver.h"
+#include "footfall/cito/mpcc/mpcc.h"
+#include "footfall/cito/nlp/solver.h"
 
 namespace footfall::cito {
 

@@ -1,11 +1,11 @@
-#include "footfall/cito/cito_problem.h"
+#include "footfall/cito/transcription/cito_problem.h"
 
 #include <cmath>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 
-#include "footfall/cito/cito_blocks.h"
+#include "footfall/cito/transcription/cito_blocks.h"
 
 namespace footfall::cito {
 

@@ -6,8 +6,8 @@
 /// the terrain's signed distance and Coulomb friction on the plan's
 /// q, v, u, lambda and reports the worst residual of each kind (59.2.1).
 
-#include "footfall/cito/cito_problem.h"
-#include "footfall/cito/plan.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/plan/plan.h"
 
 namespace footfall::cito {
 

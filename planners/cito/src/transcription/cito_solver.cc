@@ -1,11 +1,11 @@
-#include "footfall/cito/cito_solver.h"
+#include "footfall/cito/transcription/cito_solver.h"
 
 #include <chrono>
 #include <cstdio>
 #include <exception>
 
-#include "footfall/cito/stationarity.h"
-#include "footfall/cito/validation.h"
+#include "footfall/cito/mpcc/stationarity.h"
+#include "footfall/cito/plan/validation.h"
 
 namespace footfall::cito {
 

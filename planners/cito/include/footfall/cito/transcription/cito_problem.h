@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "footfall/cito/models/contact_model.h"
-#include "footfall/cito/mpcc.h"
-#include "footfall/cito/plan.h"
-#include "footfall/cito/terrain.h"
+#include "footfall/cito/mpcc/mpcc.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/terrain/terrain.h"
 
 namespace footfall::cito {
 
