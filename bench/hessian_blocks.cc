@@ -122,8 +122,8 @@ TimeSteppingDynamics Dynamics() {
 SlidingVelocity Sliding() { return {TheHopper().model.get(), &TheHopper().terrain, 0, 1.0}; }
 ContactDistance Distance() { return {TheHopper().model.get(), &TheHopper().terrain, 0}; }
 
-void BM_DynamicsJacobian(benchmark::State& s) { JacobianOf(s, Dynamics(), 5, 19, s.range(0)); }
-void BM_DynamicsHessian(benchmark::State& s) { HessianOf(s, Dynamics(), 5, 19, s.range(0)); }
+void BM_DynamicsJacobian(benchmark::State& s) { JacobianOf(s, Dynamics(), 5, 24, s.range(0)); }
+void BM_DynamicsHessian(benchmark::State& s) { HessianOf(s, Dynamics(), 5, 24, s.range(0)); }
 void BM_SlidingVelocityJacobian(benchmark::State& s) { JacobianOf(s, Sliding(), 1, 11, s.range(0)); }
 void BM_SlidingVelocityHessian(benchmark::State& s) { HessianOf(s, Sliding(), 1, 11, s.range(0)); }
 void BM_ContactDistanceJacobian(benchmark::State& s) { JacobianOf(s, Distance(), 1, 5, s.range(0)); }

@@ -4,7 +4,7 @@
 model: planar_hopper
 horizon: {steps: 30, dt: 0.05}
 terrain:
-  edge_width: 0.01
+  edge_radius: 0.01
   boxes:
     - {x_min: 0.6, x_max: 3.0, height: 0.5}
 friction: {mu: 0.8, model: cone}

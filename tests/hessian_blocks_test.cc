@@ -306,11 +306,11 @@ TEST(HessianBlocks, FastPathsMatchDenseAD) {
   for (const Terrain* t : {&flat, &step}) {
     const std::string on = t == &flat ? " (flat)" : " (step)";
     CheckAgainstDenseAD("hopper TimeSteppingDynamics" + on,
-                        TimeSteppingDynamics{hopper.get(), t, hopper->InputMatrix(), 0.05}, 5, 19, 11);
+                        TimeSteppingDynamics{hopper.get(), t, hopper->InputMatrix(), 0.05}, 5, 24, 11);
     CheckAgainstDenseAD("hopper SlidingVelocity" + on, SlidingVelocity{hopper.get(), t, 0, -1.0}, 1, 11, 12);
     CheckAgainstDenseAD("hopper ContactDistance" + on, ContactDistance{hopper.get(), t, 0}, 1, 5, 13);
     CheckAgainstDenseAD("ball TimeSteppingDynamics" + on, TimeSteppingDynamics{&ball, t, ball.InputMatrix(), 0.05},
-                        2, 8, 14);
+                        2, 10, 14);
     CheckAgainstDenseAD("ball SlidingVelocity" + on, SlidingVelocity{&ball, t, 0, 1.0}, 1, 5, 15);
   }
   CheckAgainstDenseAD("hopper ContactAbscissa", ContactAbscissa{hopper.get(), 0}, 1, 5, 16);

@@ -82,6 +82,12 @@ Plan RandomPlan(unsigned seed, int knots = 7) {
     kn.lambda_n = r.Vector(2);
     kn.lambda_t = r.Vector(2);
     kn.phi = r.Vector(2);
+    if (k + 1 < knots)
+      for (int c = 0; c < 2; ++c) {
+        kn.contact_point.push_back(r.Vector(2));
+        kn.contact_normal.push_back(r.Vector(2));
+        kn.contact_impulse.push_back(r.Vector(2));
+      }
     p.trajectory.push_back(kn);
   }
   p.trajectory.back().u.setZero();
@@ -145,6 +151,11 @@ void ExpectSamePlan(const Plan& a, const Plan& b) {
     ExpectSame(a.trajectory[k].lambda_n, b.trajectory[k].lambda_n, at + "lambda_n");
     ExpectSame(a.trajectory[k].lambda_t, b.trajectory[k].lambda_t, at + "lambda_t");
     ExpectSame(a.trajectory[k].phi, b.trajectory[k].phi, at + "phi");
+    for (auto field : {&Knot::contact_point, &Knot::contact_normal, &Knot::contact_impulse}) {
+      const auto &va = a.trajectory[k].*field, &vb = b.trajectory[k].*field;
+      ASSERT_EQ(va.size(), vb.size()) << at << "contact fields";
+      for (size_t c = 0; c < va.size(); ++c) ExpectSame(va[c], vb[c], at + "contact field");
+    }
   }
 }
 
@@ -185,7 +196,8 @@ TEST(PlanJson, WritesEveryDocumentedFieldAtTopLevel) {
        {"model", "status", "message", "strategy", "solver", "cost", "dt", "iterations", "solve_time_s",
         "solver_complementarity", "complementarity_violation", "dynamics_residual", "penetration",
         "friction_violation", "negative_normal_impulse", "valid", "stationarity", "biactive_pairs", "stages",
-        "trajectory", "parameter", "objective", "complementarity", "lambda_n", "lambda_t", "phi"})
+        "trajectory", "parameter", "objective", "complementarity", "lambda_n", "lambda_t", "phi", "contact_point",
+        "contact_normal", "contact_impulse"})
     EXPECT_NE(text.find(std::string("\"") + key + "\":"), std::string::npos) << key;
   // The check is flattened, not nested.
   EXPECT_EQ(text.find("\"check\""), std::string::npos);
@@ -268,6 +280,13 @@ TEST(PlanJson, WrongScalarTypeNamesTheField) {
   EXPECT_NE(msg.find("stages[0].iterations"), std::string::npos) << msg;
   msg = ErrorOf([] { PlanFromJson(R"({"status": "solved", "dt": 0.1, "trajectory": {}})"); });
   EXPECT_NE(msg.find("trajectory"), std::string::npos) << msg;
+}
+
+TEST(PlanJson, ContactPairOfWrongLengthNamesTheEntry) {
+  EXPECT_NE(ErrorOf([] {
+              PlanFromJson(MinimalJson(R"([{"t": 0, "q": [0], "v": [0], "contact_point": [[1, 2], [3]]}])"));
+            }).find("plan: trajectory[0].contact_point[1]: expected [x, z], got 1 numbers"),
+            std::string::npos);
 }
 
 TEST(PlanJson, InconsistentKnotSizesNameTheKnot) {

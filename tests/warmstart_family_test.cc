@@ -42,9 +42,7 @@ grid:
 )";
 
 double PlatformHeight(const cito::ProblemDefinition& p) {
-  double h, slope;
-  p.spec.terrain.HeightAndSlope(2.0, h, slope);  // well inside the box (x 0.6 .. 3.0)
-  return h;
+  return p.spec.terrain.Height(2.0);  // well inside the box (x 0.6 .. 3.0)
 }
 
 // Expects a FamilyError whose field contains `field` and whose message contains `text`.

@@ -97,10 +97,9 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
       double p_old[2], p_new[2];
       m.ContactPoint(qN.data(), c, p_old);
       m.ContactPoint(qN_new.data(), c, p_new);
-      double h_old, h_new, slope;
-      from.spec.terrain.HeightAndSlope(p_old[0], h_old, slope);
-      if (p_old[1] - h_old > 0.05) continue;  // airborne at the end: no terrain to follow
-      s.terrain.HeightAndSlope(p_new[0], h_new, slope);
+      const double h_old = from.spec.terrain.Height(p_old[0]);
+      if (p_old[1] - m.contact_radius(c) - h_old > 0.05) continue;  // airborne at the end: no terrain to follow
+      const double h_new = s.terrain.Height(p_new[0]);
       sum += h_new - h_old;
       ++standing;
     }
@@ -310,7 +309,12 @@ Eigen::VectorXd AdaptedVector(const Source& source, const cito::ProblemDefinitio
   p = ShiftTowards(p, *source.problem, target);
   p.model = target.model->name();
   // GuessFromPlan clips to the bounds: boundary conditions (fixed bounds) become exact here.
-  return transcription.GuessFromPlan(p);
+  Eigen::VectorXd x = transcription.GuessFromPlan(p);
+  // A shifted contact that ends inside the new terrain (a stance on a higher platform) is put
+  // back onto it: inside a box the closest face, and with it the impulse's normal, changes from
+  // knot to knot, which the projection cannot repair by moving the foot.
+  transcription.LiftAboveTerrain(x, 0.0);
+  return x;
 }
 
 Candidate Finish(Eigen::VectorXd x, const cito::CitoTranscription& transcription,

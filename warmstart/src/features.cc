@@ -54,9 +54,7 @@ Eigen::VectorXd ProblemFeatures(const cito::ProblemDefinition& problem) {
     f.push_back((std::isfinite(hi) ? hi - x0 : 0.0) / kPositionUnit);
   }
   for (int j = 0; j < kProfileSamples; ++j) {
-    double h, dh;
-    s.terrain.HeightAndSlope(x0 + kProfileStart + j * kProfileStep, h, dh);
-    f.push_back(h / kProfileUnit);
+    f.push_back(s.terrain.Height(x0 + kProfileStart + j * kProfileStep) / kProfileUnit);
   }
   f.push_back(Horizon(problem) / kHorizonUnit);
   f.push_back(s.mu / kFrictionUnit);

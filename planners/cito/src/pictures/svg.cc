@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "footfall/cito/terrain/contact_geometry.h"
+
 namespace footfall::cito {
 namespace {
 
@@ -319,20 +321,22 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   // Contact points p[c][k] (NaN where unavailable).
   const Eigen::Vector2d nan2(kNaN, kNaN);
   std::vector<std::vector<Eigen::Vector2d>> cp(nc, std::vector<Eigen::Vector2d>(N, nan2));
+  std::vector<std::vector<double>> cphi(nc, std::vector<double>(N, kNaN));
   Range wx, wz;
   for (int k = 0; k < N; ++k) {
     if (!q_ok[k]) continue;
     for (int c = 0; c < nc_model; ++c) {
-      double p[2] = {kNaN, kNaN};
+      ContactGeometry g;
       try {
-        model.ContactPoint(traj[k].q.data(), c, p);
+        g = EvaluateContact(model, terrain, traj[k].q.data(), c);
       } catch (...) {
         continue;
       }
-      cp[c][k] = Eigen::Vector2d(p[0], p[1]);
+      cp[c][k] = g.point;
+      cphi[c][k] = g.phi;
       if (Finite(cp[c][k])) {
-        wx.Add(p[0]);
-        wz.Add(p[1]);
+        wx.Add(g.point.x());
+        wz.Add(g.point.y());
       }
     }
   }
@@ -394,10 +398,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   auto phi = [&](int c, int k) {
     const auto& ph = traj[k].phi;
     if (c < ph.size()) return Finite(ph[c]) ? ph[c] : kNaN;
-    if (c < nc_model && Finite(cp[c][k])) {
-      const double d = terrain.SignedDistance(cp[c][k].x(), cp[c][k].y());
-      return Finite(d) ? d : kNaN;
-    }
+    if (c < nc_model && Finite(cphi[c][k])) return cphi[c][k];
     return kNaN;
   };
 
@@ -420,11 +421,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   const double margin_z = 0.1 * sz.span() + 0.02 * base;
   double x0 = sx.lo - margin, x1 = sx.hi + margin;
   // Terrain heights over the motion (and a little beyond).
-  auto height = [&](double x) {
-    double h = kNaN, dh = kNaN;
-    terrain.HeightAndSlope<double>(x, h, dh);
-    return h;
-  };
+  auto height = [&](double x) { return terrain.Height(x); };
   Range hz;
   for (int i = 0; i <= 200; ++i) hz.Add(height(x0 + (x1 - x0) * i / 200.0));
   for (const auto& b : terrain.boxes())
@@ -519,23 +516,18 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   // ---------------------------------------------------------------- scene
   out += "<g clip-path=\"url(#footfall-scene-clip)\">\n";
   {
-    // Terrain: uniform samples plus extra ones around each rounded box edge.
-    std::vector<double> xs;
-    for (int i = 0; i <= 400; ++i) xs.push_back(x0 + (x1 - x0) * i / 400.0);
-    const double w = terrain.edge_width();
-    for (const auto& b : terrain.boxes())
-      for (double e : {b.x_min, b.x_max})
-        for (int j = -12; j <= 12; ++j) {
-          const double x = e + 0.5 * j * w;
-          if (Finite(x) && x > x0 && x < x1) xs.push_back(x);
-        }
-    std::sort(xs.begin(), xs.end());
+    // Terrain: its exact outline (vertical walls, rounded edges) between uniform samples.
+    std::vector<Eigen::Vector2d> outline = terrain.Outline(x0, x1);
+    for (int i = 0; i <= 400; ++i) {
+      const double x = x0 + (x1 - x0) * i / 400.0;
+      outline.emplace_back(x, terrain.Height(x));
+    }
+    std::stable_sort(outline.begin(), outline.end(), [](const auto& a, const auto& b) { return a.x() < b.x(); });
     std::vector<Eigen::Vector2d> profile;
     std::string poly;
-    for (double x : xs) {
-      const double h = height(x);
-      if (!Finite(h)) continue;
-      const Eigen::Vector2d p(SX(x), SZ(h));
+    for (const auto& o : outline) {
+      if (!Finite(o)) continue;
+      const Eigen::Vector2d p(SX(o.x()), SZ(o.y()));
       if (!Finite(p)) continue;
       profile.push_back(p);
       poly += Coord(p.x()) + "," + Coord(p.y()) + " ";

@@ -8,7 +8,8 @@
 ///   negative_normal_impulse, valid            (PlanCheck, flattened so a person reads it directly)
 ///   stationarity, biactive_pairs,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
-///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi}].
+///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
+///                 contact_impulse}], the last three [[x, z] per contact] (plan.h).
 /// Doubles are written in shortest round-trip form; NaN and +-inf (which JSON cannot
 /// hold) are written as null and read back as NaN.
 
@@ -47,6 +48,12 @@ OJson Numbers(const Eigen::VectorXd& v) {
   return a;
 }
 
+OJson Pairs(const std::vector<Eigen::Vector2d>& v) {
+  OJson a = OJson::array();
+  for (const auto& p : v) a.push_back(OJson::array({Number(p.x()), Number(p.y())}));
+  return a;
+}
+
 // ---------------------------------------------------------------------------------------
 // Reading. Every error is "plan: <path>: <what>".
 //
@@ -62,6 +69,7 @@ using simdjson::dom::element_type;
 }
 
 std::string Join(const std::string& parent, const std::string& key) {
+  if (key.empty()) return parent;
   return parent.empty() ? key : parent + "." + key;
 }
 
@@ -175,6 +183,20 @@ simdjson::dom::array ExpectArray(const Element& j, const std::string& path) {
   return a;
 }
 
+// An optional array of [x, z] pairs.
+void ReadPairs(const Element& obj, const std::string& parent, const char* key, std::vector<Eigen::Vector2d>& out) {
+  const auto j = Field(obj, parent, key, false);
+  if (!j) return;
+  const std::string path = Join(parent, key);
+  size_t i = 0;
+  for (Element e : ExpectArray(*j, path)) {
+    const std::string at = path + "[" + std::to_string(i++) + "]";
+    const Eigen::VectorXd v = ToVector(e, Where{at, ""});
+    if (v.size() != 2) Fail(at, "expected [x, z], got " + std::to_string(v.size()) + " numbers");
+    out.emplace_back(v[0], v[1]);
+  }
+}
+
 void ExpectObject(const Element& j, const std::string& path) {
   if (!j.is_object()) Fail(path, std::string("expected an object, got ") + TypeName(j));
 }
@@ -227,6 +249,9 @@ std::string PlanToJson(const Plan& plan, int indent) {
     e["lambda_n"] = Numbers(k.lambda_n);
     e["lambda_t"] = Numbers(k.lambda_t);
     e["phi"] = Numbers(k.phi);
+    e["contact_point"] = Pairs(k.contact_point);
+    e["contact_normal"] = Pairs(k.contact_normal);
+    e["contact_impulse"] = Pairs(k.contact_impulse);
     traj.push_back(std::move(e));
   }
   j["trajectory"] = std::move(traj);
@@ -292,6 +317,9 @@ Plan PlanFromJson(const std::string& text) {
     ReadVector(e, path, "lambda_n", false, k.lambda_n);
     ReadVector(e, path, "lambda_t", false, k.lambda_t);
     ReadVector(e, path, "phi", false, k.phi);
+    ReadPairs(e, path, "contact_point", k.contact_point);
+    ReadPairs(e, path, "contact_normal", k.contact_normal);
+    ReadPairs(e, path, "contact_impulse", k.contact_impulse);
     if (!p.trajectory.empty()) {
       const Knot& k0 = p.trajectory.front();
       if (k.q.size() != k0.q.size())

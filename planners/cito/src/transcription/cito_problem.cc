@@ -5,6 +5,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "footfall/cito/plan/validation.h"
+#include "footfall/cito/terrain/contact_geometry.h"
 #include "footfall/cito/transcription/cito_blocks.h"
 
 namespace footfall::cito {
@@ -70,7 +72,7 @@ void CitoTranscription::AddDynamics() {
   for (int k = 0; k < N_; ++k) {
     const auto vars = Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(v_index(k + 1), nq_),
                               Range(u_index(k), nu_), Range(lambda_n_index(k), nc_),
-                              Range(lambda_t_index(k), nc_)});
+                              Range(lambda_t_index(k), nc_), Range(q_index(k + 1), nq_)});
     p.AddConstraint(MakeAutoDiff("TimeSteppingDynamics[" + std::to_string(k) + "]", nq_, vars,
                                  TimeSteppingDynamics{model_.get(), &spec_.terrain, B, spec_.dt}),
                     0.0, 0.0);
@@ -223,6 +225,7 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
     const double s = static_cast<double>(k) / N_;
     x.segment(q_index(k), nq_) = (1.0 - s) * q0 + s * q1;
   }
+  LiftAboveTerrain(x, kContactGuessDistance);
   for (int k = 1; k <= N_; ++k)
     x.segment(v_index(k), nq_) = (x.segment(q_index(k), nq_) - x.segment(q_index(k - 1), nq_)) / spec_.dt;
   for (int i = 0; i < nq_; ++i)
@@ -233,15 +236,32 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
     const double weight_impulse = model_->total_mass() * kGravity * spec_.dt / nc_;
     for (int k = 0; k < N_; ++k)
       for (int c = 0; c < nc_; ++c) {
-        double pt[2];
-        model_->ContactPoint(x.data() + q_index(k + 1), c, pt);
-        const double phi = spec_.terrain.SignedDistance(pt[0], pt[1]);
+        const double phi = EvaluateContact(*model_, spec_.terrain, x.data() + q_index(k + 1), c).phi;
         x[lambda_n_index(k) + c] = phi < kContactGuessDistance ? weight_impulse : 0.0;
       }
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   mpcc_.InitializeSlacks(x);
   return x;
+}
+
+void CitoTranscription::LiftAboveTerrain(Eigen::VectorXd& x, double clearance) const {
+  // A straight line from start to goal runs through a platform; inside it the exact distance
+  // points to the nearest face (often a wall, backwards), so the NLP starts far from feasible
+  // (hopper_platform's first relaxation stage hit 3000 iterations). Raise the base (q[1] of a
+  // planar floating base) at each knot whose height is free until every contact clears the
+  // terrain.
+  const auto names = model_->coordinate_names();
+  if (nq_ < 2 || names[1] != "z" || nc_ == 0) return;
+  const Problem& p = mpcc_.nlp();
+  for (int k = 0; k <= N_; ++k) {
+    const int z = q_index(k) + 1;
+    if (!(p.x_lower()[z] < p.x_upper()[z])) continue;
+    double lowest = kInf;
+    for (int c = 0; c < nc_; ++c)
+      lowest = std::min(lowest, EvaluateContact(*model_, spec_.terrain, x.data() + q_index(k), c).phi);
+    if (lowest < 0.0) x[z] = std::min(p.x_upper()[z], x[z] - lowest + clearance);
+  }
 }
 
 Eigen::VectorXd CitoTranscription::GuessFromPlan(const Plan& plan) const {
@@ -302,12 +322,9 @@ Plan CitoTranscription::ExtractPlan(const Eigen::VectorXd& x) const {
     kn.lambda_n = k < N_ ? Eigen::VectorXd(x.segment(lambda_n_index(k), nc_)) : Eigen::VectorXd::Zero(nc_);
     kn.lambda_t = k < N_ ? Eigen::VectorXd(x.segment(lambda_t_index(k), nc_)) : Eigen::VectorXd::Zero(nc_);
     kn.phi.resize(nc_);
-    for (int c = 0; c < nc_; ++c) {
-      double pt[2];
-      model_->ContactPoint(kn.q.data(), c, pt);
-      kn.phi[c] = spec_.terrain.SignedDistance(pt[0], pt[1]);
-    }
+    for (int c = 0; c < nc_; ++c) kn.phi[c] = EvaluateContact(*model_, spec_.terrain, kn.q.data(), c).phi;
   }
+  RecomputeContactFields(plan, *model_, spec_.terrain);
   return plan;
 }
 

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -15,6 +16,12 @@
 namespace footfall::cito {
 
 namespace {
+
+std::string Number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
 
 /// A YAML node with its dotted path, so that every error names its field.
 struct Field {
@@ -162,9 +169,11 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     if (root.has("terrain")) {
       const Field t = root["terrain"];
-      t.expect_map({"edge_width", "boxes"});
-      const double w = t["edge_width"].number_or(0.02);
-      if (!(w > 0.0)) t["edge_width"].fail("must be positive");
+      t.expect_map({"edge_radius", "boxes"});
+      // Radius of the boxes' rounded top edges: the terrain's distance is exact and C^1 outside
+      // a box for any r > 0 (terrain.h); below 1 mm the curvature 1/r makes the NLP stiff.
+      const double w = t["edge_radius"].number_or(0.01);
+      if (!(w >= 1e-3 && w <= 1.0)) t["edge_radius"].fail("must be in [0.001, 1] m, got " + Number(w));
       std::vector<TerrainBox> boxes;
       if (t.has("boxes")) {
         const Field b = t["boxes"];
@@ -174,7 +183,12 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
           const Field e = b.at(i);
           e.expect_map({"x_min", "x_max", "height"});
           TerrainBox box{e["x_min"].number(), e["x_max"].number(), e["height"].number()};
-          if (!(box.x_max > box.x_min)) e["x_max"].fail("must exceed x_min");
+          for (const char* key : {"x_min", "x_max", "height"})
+            if (std::abs(e[key].number()) > 1e4) e[key].fail("must be within +-1e4 m, got " + Number(e[key].number()));
+          if (!(box.x_max - box.x_min >= 2.0 * w))
+            e["x_max"].fail("the box must be at least 2 edge_radius wide (x_max - x_min >= " + Number(2.0 * w) +
+                            " m), got x_min " + Number(box.x_min) + ", x_max " + Number(box.x_max));
+          if (!(box.height > 0.0)) e["height"].fail("must be positive (a box stands on the ground), got " + Number(box.height));
           boxes.push_back(box);
         }
       }

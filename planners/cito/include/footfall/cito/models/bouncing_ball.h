@@ -12,7 +12,8 @@
 
 namespace footfall::cito {
 
-/// @brief Point-mass ball with one contact point at its bottom.
+/// @brief Point-mass ball with one contact: a sphere of radius r at its centre (its gap is
+/// the centre's distance to the terrain minus r, so it rolls over an edge as a ball does).
 class BouncingBall final : public ContactModelBase<BouncingBall> {
  public:
   struct Parameters {
@@ -34,6 +35,7 @@ class BouncingBall final : public ContactModelBase<BouncingBall> {
   Eigen::VectorXd u_lower() const override { return Eigen::VectorXd(0); }
   Eigen::VectorXd u_upper() const override { return Eigen::VectorXd(0); }
   double total_mass() const override { return p_.mass; }
+  double contact_radius(int) const override { return p_.radius; }
   std::vector<Segment> Draw(const double* q) const override;
   const Parameters& parameters() const { return p_; }
 
@@ -51,7 +53,7 @@ class BouncingBall final : public ContactModelBase<BouncingBall> {
   template <class T>
   void ContactPointT(const T* q, int, T* p) const {
     p[0] = q[0];
-    p[1] = q[1] - p_.radius;
+    p[1] = q[1];
   }
   template <class T>
   void ContactJacobianT(const T*, int, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {

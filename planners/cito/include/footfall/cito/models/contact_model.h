@@ -34,7 +34,7 @@ struct Segment {
   virtual void MassMatrix(const T* q, MatX<T>& M) const = 0;                                     \
   /** h(q, v) = C(q, v) v + g(q): nq. */                                                         \
   virtual void Bias(const T* q, const T* v, VecX<T>& h) const = 0;                               \
-  /** World (x, z) of contact point c. */                                                        \
+  /** World (x, z) of contact point c (a sphere's centre, see contact_radius). */                 \
   virtual void ContactPoint(const T* q, int c, T* p) const = 0;                                  \
   /** d(contact point c)/dq: 2 x nq. */                                                          \
   virtual void ContactJacobian(const T* q, int c, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const = 0;
@@ -58,6 +58,9 @@ class ContactModel {
   virtual Eigen::VectorXd u_lower() const = 0;
   virtual Eigen::VectorXd u_upper() const = 0;
   virtual double total_mass() const = 0;
+  /// Radius of contact c's sphere (m): its gap is the distance of ContactPoint to the
+  /// terrain minus this (a ball's radius; 0 for a point foot).
+  virtual double contact_radius(int /*c*/) const { return 0.0; }
   /// Stick figure at q, for SVG output.
   virtual std::vector<Segment> Draw(const double* q) const = 0;
 

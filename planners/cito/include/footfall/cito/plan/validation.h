@@ -16,4 +16,8 @@ namespace footfall::cito {
 PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
                     const PlanTolerances& tolerances = {});
 
+/// Fills every knot's contact_point, contact_normal and contact_impulse (plan.h) from its
+/// q_{k+1} and lambda_k: world-frame vectors, so a consumer needs no frame convention.
+void RecomputeContactFields(Plan& plan, const ContactModel& model, const Terrain& terrain);
+
 }  // namespace footfall::cito

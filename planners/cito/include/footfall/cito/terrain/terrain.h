@@ -1,86 +1,177 @@
 #pragma once
 /// @file terrain.h
-/// @brief Piecewise terrain: flat ground at height 0 plus step/platform boxes,
-/// as a height field z = h(x) whose box edges are rounded over a width w.
+/// @brief Terrain as an exact signed distance: flat ground (the half-plane z <= 0) plus
+/// boxes, each the solid [x_min, x_max] x (-inf, height] whose two top edges are rounded
+/// with radius r (the terrain's edge radius).
 ///
-/// The rounding keeps phi(q) twice differentiable, which the NLP needs
-/// (59.3: the complementarity is non-smooth enough already). A box is
-/// h_i(x) = H_i (S((x - x_min)/w) - S((x - x_max)/w)), S(s) = (1 + tanh(s/2))/2;
-/// boxes should not overlap. The signed distance of a point (x, z) is
-/// approximated to first order by phi = (z - h(x)) / sqrt(1 + h'(x)^2),
-/// exact on flat parts, and the contact normal is n = (-h', 1)/sqrt(1 + h'^2).
+/// phi is the distance (Posa 2014, 59.4: phi(q) is "the signed distance to the closest
+/// surface"), not a vertical gap: a foot 5 cm in front of a wall has phi = 5 cm. The
+/// distance to a union of solids is the least of the distances to each, and the contact
+/// normal is the gradient of the closest one's distance, the direction from the closest
+/// point of that solid to the query point. A rounded box is the Minkowski sum of a sharp
+/// box shrunk by r with a disc of radius r, so its distance is dist(p, inner box) - r: C^1
+/// everywhere outside it (the distance to a convex set is), with curvature 1/rho around
+/// an edge and none along a face. Where two features are equally close (the concave
+/// corner between the ground and a wall, and the ridge above it) the closest feature
+/// changes and phi has a kink, as any exact distance has; a contact in that corner is
+/// pushed by the feature it is closest to.
+///
+/// Equivalently, for a physics engine (the MuJoCo referee): a sphere of radius r at a
+/// contact point against sharp boxes shrunk by r and a ground plane at z = -r has exactly
+/// this distance.
+///
+/// Templates over the scalar T (double, AD1, AD2, jets): branches compare values only, and
+/// within each branch the distance is smooth, so derivatives are exact one-sided ones.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace footfall::cito {
 
-/// @brief A raised region [x_min, x_max] of height `height` (a step or platform).
+/// @brief A raised solid [x_min, x_max] x (-inf, height] (a step, a platform, a block).
 struct TerrainBox {
   double x_min = 0.0;
   double x_max = 0.0;
   double height = 0.0;
 };
 
-/// @brief Flat ground plus boxes, with rounded edges.
+/// @brief Flat ground plus rounded boxes; exact signed distance and normal.
 class Terrain {
  public:
+  /// Index of the closest feature: the ground, or box i >= 0.
+  static constexpr int kGround = -1;
+
   Terrain() = default;
-  Terrain(std::vector<TerrainBox> boxes, double edge_width) : boxes_(std::move(boxes)), width_(edge_width) {}
+  /// Boxes must be at least 2 r wide (problem files check it; see ParseProblem).
+  Terrain(std::vector<TerrainBox> boxes, double edge_radius) : boxes_(std::move(boxes)), radius_(edge_radius) {}
 
   const std::vector<TerrainBox>& boxes() const { return boxes_; }
-  double edge_width() const { return width_; }
+  /// r: radius of the boxes' rounded top edges (m).
+  double edge_radius() const { return radius_; }
+  bool has_ground() const { return ground_; }
 
-  /// A terrain for sparsity probing only: flat ground stays itself (phi then does not
-  /// depend on the contact's x at all); any terrain with boxes maps to one wide box whose
-  /// height, slope and curvature are nonzero at every point a probe can reach, so the
-  /// probed pattern holds every entry the real edges can make nonzero (far from an edge
-  /// the real tanh saturates to exactly +-1 and its derivatives are exactly 0).
+  /// A terrain for sparsity probing only: flat ground stays itself (phi then does not depend
+  /// on the contact's x at all); any terrain with boxes maps to one far-away box whose
+  /// rounded edge is the closest feature of every point a probe can reach, so phi and the
+  /// normal have nonzero first and second derivatives in both x and z there (on a face of a
+  /// real box they are exactly 0, and a probe would miss entries an edge makes nonzero).
   const Terrain* PatternProbe() const {
-    static const Terrain kEverywhereSloped({TerrainBox{-0.37, 0.71, 0.3}}, 2.9);
-    return boxes_.empty() ? this : &kEverywhereSloped;
+    static const Terrain kEverywhereCurved = [] {
+      Terrain t({TerrainBox{-60.0, -52.0, -50.0}}, 1.0);
+      t.ground_ = false;
+      return t;
+    }();
+    return boxes_.empty() ? this : &kEverywhereCurved;
   }
 
-  /// Height h(x) and slope h'(x).
+  /// Signed distance of the point (x, z) (positive outside the terrain) and, if asked, the
+  /// unit normal (nx, nz) of the closest feature and which feature it is.
   template <class T>
-  void HeightAndSlope(const T& x, T& h, T& dh) const {
-    using std::tanh;
-    h = T(0.0) * x;
-    dh = T(0.0) * x;
-    for (const auto& b : boxes_) {
-      const T s0 = tanh((x - b.x_min) / (2.0 * width_));
-      const T s1 = tanh((x - b.x_max) / (2.0 * width_));
-      h += 0.5 * b.height * (s0 - s1);
-      dh += 0.25 * b.height / width_ * ((1.0 - s0 * s0) - (1.0 - s1 * s1));
+  T Distance(const T& x, const T& z, T* nx = nullptr, T* nz = nullptr, int* feature = nullptr) const {
+    T best = z;
+    T bx = T(0.0) * x, bz = T(1.0) + T(0.0) * z;
+    int which = kGround;
+    bool have = ground_;
+    for (int i = 0; i < static_cast<int>(boxes_.size()); ++i) {
+      T n0, n1;
+      const T d = BoxDistance(boxes_[i], x, z, n0, n1);
+      if (!have || d < best) {
+        best = d;
+        bx = n0;
+        bz = n1;
+        which = i;
+        have = true;
+      }
     }
+    if (nx != nullptr) *nx = bx;
+    if (nz != nullptr) *nz = bz;
+    if (feature != nullptr) *feature = which;
+    return best;
   }
 
-  /// Signed distance (first order) of point (x, z); positive above the ground.
   template <class T>
   T SignedDistance(const T& x, const T& z) const {
-    using std::sqrt;
-    T h, dh;
-    HeightAndSlope(x, h, dh);
-    return (z - h) / sqrt(1.0 + dh * dh);
+    return Distance(x, z);
   }
 
-  /// Unit normal (nx, nz) and tangent (tx, tz) = (nz, -nx) at abscissa x.
+  /// Contact frame at the point (x, z): unit normal n of the closest feature and tangent
+  /// t = (nz, -nx) (t = +x on flat ground).
   template <class T>
-  void Frame(const T& x, T& nx, T& nz, T& tx, T& tz) const {
-    using std::sqrt;
-    T h, dh;
-    HeightAndSlope(x, h, dh);
-    const T inv = 1.0 / sqrt(1.0 + dh * dh);
-    nx = -dh * inv;
-    nz = inv;
+  void Frame(const T& x, const T& z, T& nx, T& nz, T& tx, T& tz) const {
+    Distance(x, z, &nx, &nz);
     tx = nz;
     tz = -nx;
   }
 
+  /// Height of the top surface at abscissa x (ground 0, a box's face or its rounded edge; the
+  /// walls are vertical at x_min and x_max). For pictures and problem features.
+  double Height(double x) const {
+    double h = ground_ ? 0.0 : -std::numeric_limits<double>::infinity();
+    for (const auto& b : boxes_) {
+      if (x < b.x_min || x > b.x_max) continue;
+      const double inner = std::clamp(x, b.x_min + radius_, b.x_max - radius_);
+      const double dx = x - inner;
+      h = std::max(h, b.height - radius_ + std::sqrt(std::max(0.0, radius_ * radius_ - dx * dx)));
+    }
+    return h;
+  }
+
+  /// The terrain's boundary between x0 and x1 as a polyline (walls vertical, rounded edges
+  /// by `arc_points` points each), for pictures.
+  std::vector<Eigen::Vector2d> Outline(double x0, double x1, int arc_points = 12) const {
+    std::vector<double> xs{x0, x1};
+    for (const auto& b : boxes_) {
+      for (double e : {b.x_min, b.x_max}) {
+        xs.push_back(e);
+        xs.push_back(std::nextafter(e, e < 0.5 * (b.x_min + b.x_max) ? -INFINITY : INFINITY));
+      }
+      for (int j = 0; j <= arc_points; ++j) {
+        const double a = 0.5 * M_PI * j / arc_points;
+        xs.push_back(b.x_min + radius_ * (1.0 - std::cos(a)));
+        xs.push_back(b.x_max - radius_ * (1.0 - std::cos(a)));
+      }
+    }
+    std::sort(xs.begin(), xs.end());
+    std::vector<Eigen::Vector2d> out;
+    for (double x : xs)
+      if (x >= x0 && x <= x1) out.emplace_back(x, Height(x));
+    return out;
+  }
+
  private:
+  // Distance to one rounded box: dist(p, inner box) - r, inner box = [x_min + r, x_max - r]
+  // x (-inf, height - r]; (n0, n1) is the unit direction from the inner box's closest point.
+  template <class T>
+  T BoxDistance(const TerrainBox& b, const T& x, const T& z, T& n0, T& n1) const {
+    using std::sqrt;
+    const T left = (b.x_min + radius_) - x, right = x - (b.x_max - radius_);
+    const bool on_right = right > left;
+    const T qx = on_right ? right : left;  // > 0: beside the inner box
+    const double side = on_right ? 1.0 : -1.0;
+    const T qz = z - (b.height - radius_);  // > 0: above the inner box
+    const T zero = T(0.0) * x;
+    if (qx > 0.0 && qz > 0.0) {  // around the rounded edge
+      const T rho = sqrt(qx * qx + qz * qz);
+      n0 = side * qx / rho;
+      n1 = qz / rho;
+      return rho - radius_;
+    }
+    if (qx > qz) {  // beside the wall (or inside, closer to it)
+      n0 = zero + side;
+      n1 = zero;
+      return qx - radius_;
+    }
+    n0 = zero;  // above the top face (or inside, closer to it)
+    n1 = zero + 1.0;
+    return qz - radius_;
+  }
+
   std::vector<TerrainBox> boxes_;
-  double width_ = 0.01;
+  double radius_ = 0.01;
+  bool ground_ = true;
 };
 
 }  // namespace footfall::cito

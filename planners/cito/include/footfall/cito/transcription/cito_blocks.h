@@ -78,7 +78,7 @@ void ContactFrame(const Model& m, const Terrain& terrain, const T* q, int c, Eig
                   T n[2], T t[2]) {
   T p[2];
   ContactPointAndJacobian(m, q, c, p, J);
-  terrain.Frame(p[0], n[0], n[1], t[0], t[1]);
+  terrain.Frame(p[0], p[1], n[0], n[1], t[0], t[1]);
 }
 
 /// Generalized directions of contact c's terrain tangent and normal at q:
@@ -136,23 +136,28 @@ inline void AddSymmetric(double* H, int n, int i, int j, double value) {
 }  // namespace cito_blocks_detail
 
 /// @brief Velocity level of Stewart–Trinkle time stepping (59.2.2), nq rows:
-///   M(q_k)(v_{k+1} - v_k) - h_s (B u_k - h(q_k, v_k)) - sum_c J_c(q_k)^T (n_c lambda_n,c + t_c lambda_t,c)
-/// Local variables: q_k (nq), v_k (nq), v_{k+1} (nq), u_k (nu), lambda_n (nc), lambda_t (nc).
+///   M(q_k)(v_{k+1} - v_k) - h_s (B u_k - h(q_k, v_k)) - sum_c J_c(q_{k+1})^T (n_c lambda_n,c + t_c lambda_t,c)
+/// with the contact frame (n_c, t_c) of the closest terrain feature at the contact's position
+/// at q_{k+1}: the impulse acts where phi(q_{k+1}) and its complementarity are evaluated
+/// (Posa 2014, 59.4.1). In the frame at q_k, a foot that reaches a wall within the step
+/// would be pushed along the ground's normal, up, by a wall it does not press.
+/// Local variables: q_k (nq), v_k (nq), v_{k+1} (nq), u_k (nu), lambda_n (nc), lambda_t (nc),
+/// q_{k+1} (nq).
 /// Impulses, not forces: lambda = h_s f for sustained contact (h_s = dt > 0).
 ///
-/// Derivatives (jet models). With d = v_{k+1} - v_k and the contact directions
-/// N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q), the residual is
-///   y = M(q) d + h_s h(q, v_k) - h_s B u - sum_c (N_c(q) lambda_n,c + T_c(q) lambda_t,c),
+/// Derivatives (jet models). With d = v_{k+1} - v_k, q = q_k, q' = q_{k+1} and the contact
+/// directions N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q'), the residual is
+///   y = M(q) d + h_s h(q, v_k) - h_s B u - sum_c (N_c(q') lambda_n,c + T_c(q') lambda_t,c),
 /// affine in (v_{k+1}, u, lambda), and M d + h_s h = h_s tau(q, v_k) for the inverse dynamics
 /// tau = M(q) a + h(q, v) at the acceleration a = d / h_s. Jets differentiate tau over
-/// (q, v_k) with a held fixed (one RNEA pass), and M, N_c, T_c over q; the dependence of a
-/// on (v_k, v_{k+1}) is added by hand:
-///   dy/d(q, v_k) = h_s tau' - (0, M) - sum_c (N_c' lambda_n,c + T_c' lambda_t,c),
+/// (q, v_k) with a held fixed (one RNEA pass), M over q, and N_c, T_c over q'; the
+/// dependence of a on (v_k, v_{k+1}) is added by hand:
+///   dy/d(q, v_k) = h_s tau' - (0, M),  dy/dq' = - sum_c (N_c' lambda_n,c + T_c' lambda_t,c),
 ///   dy/dv_{k+1} = M,  dy/du = -h_s B,  dy/dlambda_n,c = -N_c,  dy/dlambda_t,c = -T_c;
 /// and for L = w^T y, with psi = h_s w^T tau, phi = -sum_c w^T (N_c lambda_n,c + T_c lambda_t,c),
 /// r = M w (M is symmetric), n_c = w^T N_c, t_c = w^T T_c:
-///   H_((q,v_k),(q,v_k)) = psi'' + (phi'', 0),  H_(q,v_k) -= r',  H_(q,v_{k+1}) = r',
-///   H_(q,lambda_n,c) = -n_c',  H_(q,lambda_t,c) = -t_c',  others 0.
+///   H_((q,v_k),(q,v_k)) = psi'',  H_(q',q') = phi'',  H_(q,v_k) -= r',  H_(q,v_{k+1}) = r',
+///   H_(q',lambda_n,c) = -n_c',  H_(q',lambda_t,c) = -t_c',  others 0.
 /// That is one 2nq-direction jet and a few nq-direction ones instead of a jet over all
 /// 3nq + nu + 2nc locals (bench/hessian_blocks.cc: ~30x faster Hessian for the hopper).
 struct TimeSteppingDynamics {
@@ -170,6 +175,7 @@ struct TimeSteppingDynamics {
     const T* u = x + 3 * nq;
     const T* ln = u + nu;
     const T* lt = ln + nc;
+    const T* q1 = lt + nc;
     thread_local MatX<T> M;  // per-thread scratch: no allocation per call
     thread_local VecX<T> h;
     thread_local Eigen::Matrix<T, 2, Eigen::Dynamic> J;
@@ -184,7 +190,7 @@ struct TimeSteppingDynamics {
     }
     for (int c = 0; c < nc; ++c) {
       T n[2], t[2];
-      cito_blocks_detail::ContactFrame(*model, *terrain, q, c, J, n, t);
+      cito_blocks_detail::ContactFrame(*model, *terrain, q1, c, J, n, t);
       const T fx = n[0] * ln[c] + t[0] * lt[c];
       const T fz = n[1] * ln[c] + t[1] * lt[c];
       for (int i = 0; i < nq; ++i) y[i] -= J(0, i) * fx + J(1, i) * fz;
@@ -217,14 +223,15 @@ struct TimeSteppingDynamics {
     const double* u = x + 3 * nq;
     const double* ln = u + nu;
     const double* lt = ln + nc;
+    const int q1 = 3 * nq + nu + 2 * nc;  // column of q_{k+1}
     thread_local VecX<Jet<2 * nq, 1>> tau;  // per-thread scratch: no allocation per call
     thread_local MatX<double> M;
     InverseDynamicsJets(m, x, tau);
     m.template MassMatrixT<double>(x, M);
     std::array<std::array<Q, nq>, nc> normal, tangent;
     for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, c, tangent[c].data(), normal[c].data());
-    // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t.
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x + q1, c, tangent[c].data(), normal[c].data());
+    // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t, q_{k+1}.
     auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
     for (int i = 0; i < nq; ++i) {
       double r = dt * tau[i].value;
@@ -232,6 +239,7 @@ struct TimeSteppingDynamics {
       for (int j = 0; j < nq; ++j) {
         Jy(i, nq + j) -= M(i, j);
         Jy(i, 2 * nq + j) = M(i, j);
+        Jy(i, q1 + j) = 0.0;
       }
       for (int a = 0; a < nu; ++a) {
         if (B(i, a) != 0.0) r -= dt * B(i, a) * u[a];
@@ -239,7 +247,7 @@ struct TimeSteppingDynamics {
       }
       for (int c = 0; c < nc; ++c) {
         r -= normal[c][i].value * ln[c] + tangent[c][i].value * lt[c];
-        for (int a = 0; a < nq; ++a) Jy(i, a) -= normal[c][i].grad[a] * ln[c] + tangent[c][i].grad[a] * lt[c];
+        for (int a = 0; a < nq; ++a) Jy(i, q1 + a) -= normal[c][i].grad[a] * ln[c] + tangent[c][i].grad[a] * lt[c];
         Jy(i, 3 * nq + nu + c) = -normal[c][i].value;
         Jy(i, 3 * nq + nu + nc + c) = -tangent[c][i].value;
       }
@@ -250,7 +258,8 @@ struct TimeSteppingDynamics {
   // d^2 (w^T y) / dx^2 from tau (Jet<2 nq, 2>), M (Jet<nq, 1>), N_c and T_c (Jet<nq, 2>).
   template <class Model>
   void StructuredHessian(const Model& m, const double* x, const double* w, double* H) const {
-    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc, n = 3 * nq + nu + 2 * nc;
+    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc, n = 4 * nq + nu + 2 * nc;
+    constexpr int q1 = 3 * nq + nu + 2 * nc;  // column of q_{k+1}
     using X = Jet<2 * nq, 2>;
     using Q = Jet<nq, 2>;
     using Q1 = Jet<nq, 1>;
@@ -260,15 +269,15 @@ struct TimeSteppingDynamics {
     thread_local VecX<X> tau;  // per-thread scratch: no allocation per call
     thread_local MatX<Q1> M;
     InverseDynamicsJets(m, x, tau);
-    Q1 q1[nq];
-    cito_blocks_detail::SeedJets(x, nq, q1);
-    m.template MassMatrixT<Q1>(q1, M);
+    Q1 qk[nq];
+    cito_blocks_detail::SeedJets(x, nq, qk);
+    m.template MassMatrixT<Q1>(qk, M);
     std::array<std::array<Q, nq>, nc> normal, tangent;
     for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirectionJets(m, *terrain, x, c, tangent[c].data(), normal[c].data());
+      cito_blocks_detail::ContactDirectionJets(m, *terrain, x + q1, c, tangent[c].data(), normal[c].data());
     std::fill(H, H + n * n, 0.0);
     double psi[X::kPacked] = {};  // packed over (q, v_k)
-    double phi[Q::kPacked] = {};  // packed over q
+    double phi[Q::kPacked] = {};  // packed over q_{k+1}
     for (int i = 0; i < nq; ++i) {
       const double s = dt * w[i];
       for (int k = 0; k < X::kPacked; ++k) psi[k] += s * tau[i].hess[k];
@@ -280,7 +289,7 @@ struct TimeSteppingDynamics {
     for (int a = 0; a < 2 * nq; ++a)
       for (int b = a; b < 2 * nq; ++b) AddSymmetric(H, n, a, b, psi[X::PackedIndex(a, b)]);
     for (int a = 0; a < nq; ++a)
-      for (int b = a; b < nq; ++b) AddSymmetric(H, n, a, b, phi[Q::PackedIndex(a, b)]);
+      for (int b = a; b < nq; ++b) AddSymmetric(H, n, q1 + a, q1 + b, phi[Q::PackedIndex(a, b)]);
     // Cross terms with the variables that enter linearly: gradients of r, n_c, t_c.
     for (int a = 0; a < nq; ++a) {
       for (int j = 0; j < nq; ++j) {
@@ -295,8 +304,8 @@ struct TimeSteppingDynamics {
           sn += w[i] * normal[c][i].grad[a];
           st += w[i] * tangent[c][i].grad[a];
         }
-        AddSymmetric(H, n, a, 3 * nq + nu + c, -sn);
-        AddSymmetric(H, n, a, 3 * nq + nu + nc + c, -st);
+        AddSymmetric(H, n, q1 + a, 3 * nq + nu + c, -sn);
+        AddSymmetric(H, n, q1 + a, 3 * nq + nu + nc + c, -st);
       }
     }
   }
@@ -314,8 +323,6 @@ struct SemiImplicitEuler {
   }
 };
 
-/// @brief Signed distance phi_c(q) of contact c to the terrain (59.2.1 non-penetration).
-/// Local variables: q (nq). One row.
 /// @brief Shared plumbing of the scalar functions of q alone (ContactDistance,
 /// ContactAbscissa): the generic model path for AD, and exact derivatives from
 /// jets over q through cito_blocks_detail. Derived provides `model` and `Eval`.
@@ -336,6 +343,9 @@ struct ConfigurationFunction {
   const Derived& self() const { return static_cast<const Derived&>(*this); }
 };
 
+/// @brief Gap phi_c(q) of contact c to the terrain (59.2.1 non-penetration): the exact
+/// distance of its centre to the terrain minus its radius (terrain.h).
+/// Local variables: q (nq). One row.
 struct ContactDistance : ConfigurationFunction<ContactDistance> {
   ContactDistance(const ContactModel* m, const Terrain* t, int c) : model(m), terrain(t), contact(c) {}
   const ContactModel* model;
@@ -345,7 +355,7 @@ struct ContactDistance : ConfigurationFunction<ContactDistance> {
   void Eval(const Model& m, const T* q, T* y) const {
     T p[2];
     cito_blocks_detail::ContactPoint(m, q, contact, p);
-    y[0] = terrain->SignedDistance(p[0], p[1]);
+    y[0] = terrain->Distance(p[0], p[1]) - m.contact_radius(contact);
   }
 };
 

@@ -67,7 +67,8 @@ class CitoTranscription {
   const ContactModel& model() const { return *model_; }
   const CitoSpec& spec() const { return spec_; }
 
-  /// Interpolated guess: q linear from initial to final, v by differences,
+  /// Interpolated guess: q linear from initial to final, the base raised where a contact would
+  /// be inside the terrain, v by differences,
   /// weight-supporting normal impulses (gravity-compensation prior, 59 troubleshooting).
   Eigen::VectorXd InitialGuess() const;
   /// Guess from a plan of the same model and N (a warm start); throws std::invalid_argument otherwise.
@@ -75,6 +76,9 @@ class CitoTranscription {
   /// A multistart guess (59 troubleshooting: "try several random initial guesses"):
   /// q at knots 1..N-1 moved by up to `amplitude` (m or rad), v re-derived by differences.
   Eigen::VectorXd PerturbGuess(const Eigen::VectorXd& x, unsigned seed, double amplitude = 0.05) const;
+  /// Raises the base (q[1] of a planar floating base, where its bound is free) at every knot
+  /// where a contact is inside the terrain, until all clear it by `clearance` (m).
+  void LiftAboveTerrain(Eigen::VectorXd& x, double clearance) const;
   /// Trajectory of a solution vector (status, costs and checks are filled by the caller).
   Plan ExtractPlan(const Eigen::VectorXd& x) const;
 
