@@ -46,11 +46,16 @@ Eigen::VectorXd PlanarHopper::u_upper() const { return Eigen::Vector2d(p_.hip_to
 std::vector<Segment> PlanarHopper::Draw(const double* q) const {
   const double c = std::cos(q[2]), s = std::sin(q[2]);
   auto body = [&](double px, double pz) { return Eigen::Vector2d(q[0] + c * px + s * pz, q[1] - s * px + c * pz); };
-  const double hw = 0.18, hh = 0.07;
+  const double hw = kBodyHalfWidth, hh = kBodyHalfHeight;
   const Eigen::Vector2d a = body(-hw, -hh), b = body(hw, -hh), d = body(hw, hh), e = body(-hw, hh);
   double foot[2];
   ContactPoint(q, 0, foot);
   return {{a, b, 2.0}, {b, d, 2.0}, {d, e, 2.0}, {e, a, 2.0}, {Eigen::Vector2d(q[0], q[1]), {foot[0], foot[1]}, 3.0}};
+}
+
+std::vector<Segment> PlanarHopper::CollisionSegments(const double* q) const {
+  // The stick figure is the collision geometry: the body's outline and the leg, hip to foot.
+  return Draw(q);
 }
 
 }  // namespace footfall::cito

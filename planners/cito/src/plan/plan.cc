@@ -5,7 +5,7 @@
 ///   model, status, message, strategy, solver, cost, dt, iterations, solve_time_s,
 ///   solver_complementarity,
 ///   complementarity_violation, dynamics_residual, penetration, friction_violation,
-///   negative_normal_impulse, valid            (PlanCheck, flattened so a person reads it directly)
+///   negative_normal_impulse, swept_penetration, valid   (PlanCheck, flattened so a person reads it directly)
 ///   stationarity, biactive_pairs,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
 ///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
@@ -222,6 +222,7 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["penetration"] = Number(plan.check.penetration);
   j["friction_violation"] = Number(plan.check.friction_violation);
   j["negative_normal_impulse"] = Number(plan.check.negative_normal_impulse);
+  j["swept_penetration"] = Number(plan.check.swept_penetration);
   j["valid"] = plan.check.valid;
   j["stationarity"] = plan.stationarity;
   j["biactive_pairs"] = plan.biactive_pairs;
@@ -283,6 +284,7 @@ Plan PlanFromJson(const std::string& text) {
   ReadDouble(j, "", "penetration", false, p.check.penetration);
   ReadDouble(j, "", "friction_violation", false, p.check.friction_violation);
   ReadDouble(j, "", "negative_normal_impulse", false, p.check.negative_normal_impulse);
+  ReadDouble(j, "", "swept_penetration", false, p.check.swept_penetration);
   ReadBool(j, "", "valid", p.check.valid);
   ReadString(j, "", "stationarity", false, p.stationarity);
   ReadInt(j, "", "biactive_pairs", p.biactive_pairs);

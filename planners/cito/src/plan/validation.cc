@@ -8,6 +8,36 @@
 
 namespace footfall::cito {
 
+namespace {
+
+constexpr int kSweptSubsteps = 10;     // configurations per step, knots included
+constexpr int kPointsPerSegment = 16;  // samples along a link
+
+// Deepest penetration of the contacts and the collision segments over the motion, linear in
+// q between knots (as q_{k+1} = q_k + h v_{k+1} moves), against the exact terrain.
+double SweptPenetration(const Plan& plan, const ContactModel& model, const Terrain& terrain) {
+  const int N = static_cast<int>(plan.trajectory.size()) - 1;
+  const int nc = model.num_contacts();
+  double deepest = 0.0;
+  Eigen::VectorXd q;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd& a = plan.trajectory[k].q;
+    const Eigen::VectorXd& b = plan.trajectory[k + 1].q;
+    for (int j = 0; j < kSweptSubsteps; ++j) {
+      q = a + (static_cast<double>(j) / kSweptSubsteps) * (b - a);
+      for (int c = 0; c < nc; ++c) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
+      for (const Segment& s : model.CollisionSegments(q.data()))
+        for (int i = 0; i <= kPointsPerSegment; ++i) {
+          const Eigen::Vector2d p = s.from + (static_cast<double>(i) / kPointsPerSegment) * (s.to - s.from);
+          deepest = std::max(deepest, -terrain.Distance(p.x(), p.y()));
+        }
+    }
+  }
+  return std::isfinite(deepest) ? deepest : INFINITY;
+}
+
+}  // namespace
+
 PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
                     const PlanTolerances& tol) {
   const int nq = model.nq(), nu = model.nu(), nc = model.num_contacts();
@@ -58,9 +88,12 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
     worse(out.dynamics_residual, r.cwiseAbs().maxCoeff());
     worse(out.dynamics_residual, (b.q - a.q - h * b.v).cwiseAbs().maxCoeff());
   }
+  out.swept_penetration = SweptPenetration(plan, model, spec.terrain);
   out.valid = out.dynamics_residual <= tol.dynamics && out.complementarity_violation <= tol.complementarity &&
               out.penetration <= tol.penetration && out.friction_violation <= tol.friction &&
               out.negative_normal_impulse <= tol.penetration;
+  // out.swept_penetration is reported, not yet part of `valid`: the transcription does not yet
+  // keep the links out of the terrain between knots (CitoSpec::swept_samples).
   return out;
 }
 

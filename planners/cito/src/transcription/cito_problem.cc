@@ -43,6 +43,7 @@ CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, 
   AddVariables();
   AddDynamics();
   AddContacts();
+  AddSweptNonPenetration();
   AddBoundaryConditions();
   AddCosts();
 }
@@ -139,6 +140,31 @@ void CitoTranscription::AddContacts() {
             MakeAutoDiff("FrictionCone" + tag, 1, {ln, bp, bm}, LinearForm{Eigen::Vector3d(mu, -1.0, -1.0)}));
         mpcc_.AddComplementarity("FrictionCone" + tag, zeta, slack);
       }
+    }
+  }
+}
+
+void CitoTranscription::AddSweptNonPenetration() {
+  // No tunnelling (a foot or a leg through a corner between knots): the collision points stay
+  // out of the terrain at every knot, and every contact and collision point at
+  // spec.swept_samples configurations inside each step, interpolated linearly in q as the
+  // position update does. Plain inequalities: no force acts there.
+  Problem& p = mpcc_.nlp();
+  const int ncol = model_->num_collision_points();
+  for (int k = 0; k < N_; ++k) {
+    const std::string knot = "[" + std::to_string(k) + "]";
+    for (int i = 0; i < ncol; ++i)
+      p.AddConstraint(MakeAutoDiff("CollisionDistance" + knot + "[" + std::to_string(i) + "]", 1,
+                                   Range(q_index(k + 1), nq_),
+                                   ContactDistance{model_.get(), &spec_.terrain, nc_ + i}),
+                      0.0, kInf);
+    for (int j = 1; j <= spec_.swept_samples; ++j) {
+      const double s = static_cast<double>(j) / (spec_.swept_samples + 1);
+      for (int c = 0; c < nc_ + ncol; ++c)
+        p.AddConstraint(MakeAutoDiff("SweptDistance" + knot + "[" + std::to_string(c) + "]", 1,
+                                     Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_)}),
+                                     SweptDistance{model_.get(), &spec_.terrain, c, s}),
+                        0.0, kInf);
     }
   }
 }

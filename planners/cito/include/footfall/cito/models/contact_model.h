@@ -61,6 +61,13 @@ class ContactModel {
   /// Radius of contact c's sphere (m): its gap is the distance of ContactPoint to the
   /// terrain minus this (a ball's radius; 0 for a point foot).
   virtual double contact_radius(int /*c*/) const { return 0.0; }
+  /// Points of the robot that must stay out of the terrain but carry no contact force (a
+  /// leg's shank, a body's corners): ContactPoint(q, c) for c in [num_contacts(),
+  /// num_contacts() + num_collision_points()), radius 0.
+  virtual int num_collision_points() const { return 0; }
+  /// The links that can touch the terrain, as segments at q, for the swept check of
+  /// validation (sampled densely between knots).
+  virtual std::vector<Segment> CollisionSegments(const double* /*q*/) const { return {}; }
   /// Stick figure at q, for SVG output.
   virtual std::vector<Segment> Draw(const double* q) const = 0;
 

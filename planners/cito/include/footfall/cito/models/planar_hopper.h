@@ -63,25 +63,33 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   void BiasT(const T* q, const T* v, VecX<T>& h) const {
     rbd_.Bias<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq), h);
   }
+  /// Point 0 is the foot (the contact); 1..kNcol are collision points (num_collision_points).
   template <class T>
-  void ContactPointT(const T* q, int, T* p) const {
-    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0});
+  void ContactPointT(const T* q, int c, T* p) const {
+    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c));
     p[0] = f[0];
     p[1] = f[1];
   }
   template <class T>
-  void ContactJacobianT(const T* q, int, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
-    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0}, J);
+  void ContactJacobianT(const T* q, int c, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c), J);
   }
   // Beyond ContactModelBase, for the structured derivatives of cito_blocks.h.
   /// ContactPointT and ContactJacobianT in one pass over the kinematic chain.
   template <class T>
-  void ContactPointAndJacobianT(const T* q, int, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+  void ContactPointAndJacobianT(const T* q, int c, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
     Eigen::Matrix<T, 2, 1> f;
-    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), foot_, {0.0, 0.0}, J, &f);
+    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c), J, &f);
     p[0] = f[0];
     p[1] = f[1];
   }
+  /// Collision points: two on the leg above the foot (always below the hip, leg >= leg_min),
+  /// the hip, and the body's two bottom corners.
+  static constexpr int kNcol = 5;
+  int num_collision_points() const override { return kNcol; }
+  std::vector<Segment> CollisionSegments(const double* q) const override;
+  /// Half extents of the body box (m), as drawn and collision-checked.
+  static constexpr double kBodyHalfWidth = 0.18, kBodyHalfHeight = 0.07;
   /// tau = M(q) a + h(q, v) in one RNEA pass.
   template <class T>
   void InverseDynamicsT(const T* q, const T* v, const T* a, VecX<T>& tau) const {
@@ -93,6 +101,18 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   Parameters p_;
   PlanarRigidBodyModel rbd_;
   int thigh_ = -1, foot_ = -1;
+  // Body and body-frame point of contact / collision point c.
+  int body_of(int c) const { return c <= 2 ? foot_ : -1; }
+  Eigen::Vector2d local(int c) const {
+    switch (c) {
+      case 0: return {0.0, 0.0};
+      case 1: return {0.0, 0.4 * p_.leg_min};
+      case 2: return {0.0, 0.8 * p_.leg_min};
+      case 3: return {0.0, 0.0};
+      case 4: return {-kBodyHalfWidth, -kBodyHalfHeight};
+      default: return {kBodyHalfWidth, -kBodyHalfHeight};
+    }
+  }
 };
 
 }  // namespace footfall::cito

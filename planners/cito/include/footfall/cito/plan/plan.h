@@ -33,6 +33,10 @@ struct PlanCheck {
   double penetration = 0.0;                ///< max(0, -phi)
   double friction_violation = 0.0;         ///< max(0, |lambda_t| - mu lambda_n, lambda_t v_t)
   double negative_normal_impulse = 0.0;    ///< max(0, -lambda_n)
+  /// Deepest point of the swept motion inside the terrain (m): contacts and the model's
+  /// collision segments, at 10 configurations per step (linear in q) and 17 points per
+  /// segment, against the exact terrain. Reported; not yet part of `valid`.
+  double swept_penetration = 0.0;
   bool valid = false;                      ///< every number within the tolerances below
   bool operator==(const PlanCheck&) const = default;
 };
@@ -43,6 +47,10 @@ struct PlanTolerances {
   double complementarity = 1e-6;
   double penetration = 1e-6;
   double friction = 1e-6;
+  /// For swept_penetration (not yet enforced): between knots the motion is an interpolation,
+  /// not a constraint at every instant; a millimetre is about what a stiff simulated contact
+  /// penetrates.
+  double swept = 1e-3;
 };
 
 /// One continuation stage of the solve.

@@ -359,6 +359,61 @@ struct ContactDistance : ConfigurationFunction<ContactDistance> {
   }
 };
 
+/// @brief Gap of contact or collision point c at a configuration between two knots,
+/// phi_c((1 - s) q_k + s q_{k+1}), 0 < s < 1: non-penetration without force along the step,
+/// so that a foot or a leg cannot pass through a corner between knots (knots alone are 0.05 s
+/// apart while a foot moves 0.2-0.3 m). Local variables: q_k (nq), q_{k+1} (nq). One row.
+///
+/// Derivatives (jet models): with q_s = (1 - s) q_k + s q_{k+1} and g, G the gradient and
+/// Hessian of phi at q_s (ContactDistance's jets), dy/dq_k = (1 - s) g, dy/dq_{k+1} = s g, and
+/// H = [(1-s)^2 G, (1-s) s G; s (1-s) G, s^2 G].
+struct SweptDistance {
+  const ContactModel* model;
+  const Terrain* terrain;
+  int contact;
+  double s;
+
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    const int nq = model->nq();
+    thread_local VecX<T> q;  // per-thread scratch: no allocation per call
+    q.resize(nq);
+    for (int i = 0; i < nq; ++i) q[i] = (1.0 - s) * x[i] + s * x[nq + i];
+    ContactDistance{model, terrain, contact}(q.data(), y);
+  }
+
+  bool Jacobian(const double* x, double* y, double* J) const {
+    const int nq = model->nq();
+    double q[kMaxLocalVars], g[kMaxLocalVars];
+    Interpolate(x, q);
+    if (!ContactDistance{model, terrain, contact}.Jacobian(q, y, g)) return false;
+    for (int i = 0; i < nq; ++i) {
+      J[i] = (1.0 - s) * g[i];
+      J[nq + i] = s * g[i];
+    }
+    return true;
+  }
+
+  bool Hessian(const double* x, const double* w, double* H) const {
+    const int nq = model->nq(), n = 2 * nq;
+    double q[kMaxLocalVars], G[kMaxLocalVars * kMaxLocalVars];
+    Interpolate(x, q);
+    if (!ContactDistance{model, terrain, contact}.Hessian(q, w, G)) return false;
+    const double a[2] = {1.0 - s, s};
+    for (int bi = 0; bi < 2; ++bi)
+      for (int bj = 0; bj < 2; ++bj)
+        for (int i = 0; i < nq; ++i)
+          for (int j = 0; j < nq; ++j) H[(bi * nq + i) + (bj * nq + j) * n] = a[bi] * a[bj] * G[i + j * nq];
+    return true;
+  }
+
+ private:
+  void Interpolate(const double* x, double* q) const {
+    const int nq = model->nq();
+    for (int i = 0; i < nq; ++i) q[i] = (1.0 - s) * x[i] + s * x[nq + i];
+  }
+};
+
 /// @brief Tangential velocity of contact c plus a friction multiplier:
 ///   zeta + sign * t_c(q) . J_c(q) v   (the "sliding" side of the friction pairs).
 /// Local variables: q (nq), v (nq), zeta. One row.

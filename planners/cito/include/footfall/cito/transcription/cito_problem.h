@@ -10,6 +10,8 @@
 ///      M(q_k)(v_{k+1} - v_k) = h_s (B u_k - h(q_k, v_k)) + J_c(q_k)^T (n lambda_n + t lambda_t)
 ///      q_{k+1} = q_k + h_s v_{k+1}
 ///  - NonPenetration: phi(q_{k+1}) >= 0, lambda_n >= 0, 0 <= phi ⊥ lambda_n >= 0
+///  - CollisionDistance, SweptDistance: collision points out of the terrain at every knot,
+///    contacts and collision points also inside every step (no tunnelling)
 ///  - FrictionCone + MaximumDissipation (59.2.4), either the cone (exact in
 ///    the plane) or the Stewart–Trinkle polyhedral LCP form.
 ///  - boundary conditions, joint and input limits.
@@ -56,6 +58,11 @@ struct CitoSpec {
   /// Per contact: [x_min, x_max] that contact must lie in at the last knot (NaN pair = free).
   std::vector<std::pair<double, double>> final_contact_x;
   CostWeights weights;
+  /// Configurations inside each step (linear in q) where contacts and collision points must
+  /// stay out of the terrain (SweptDistance); 0 checks the knots only. Off by default for
+  /// now: one midpoint took the 1 m hop from 0.38 to 2.8 s and still left the platform plan
+  /// 8 cm deep between samples (BENCHMARKS.md, "Tunnelling").
+  int swept_samples = 0;
 };
 
 /// @brief Builds the Mpcc of a CitoSpec and maps between its vector and a Plan.
@@ -93,6 +100,7 @@ class CitoTranscription {
   void AddVariables();
   void AddDynamics();
   void AddContacts();
+  void AddSweptNonPenetration();
   void AddBoundaryConditions();
   void AddCosts();
 
