@@ -1,3 +1,5 @@
 add_subdirectory(cito)
+add_subdirectory(referee)
 add_subdirectory(solve)
+add_subdirectory(verify)
 add_subdirectory(worker)

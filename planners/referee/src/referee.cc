@@ -1,0 +1,381 @@
+#include "footfall/referee/referee.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace footfall::referee {
+
+const char* ToString(InputInterpolation interpolation) {
+  return interpolation == InputInterpolation::kLinear ? "linear" : "zero_order_hold";
+}
+
+RefereePlan RefereePlanFromJson(const std::string& text, const std::string& source) {
+  RefereePlan out;
+  out.source = source;
+  try {
+    out.plan = cito::PlanFromJson(text);
+  } catch (const std::exception& e) {
+    throw RefereeInputError(source + ": " + e.what());
+  }
+  // The core's reader does not know this field (yet); read it here.
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_object() && j.contains("input_interpolation")) {
+    const nlohmann::json& f = j["input_interpolation"];
+    const std::string value = f.is_string() ? f.get<std::string>() : f.dump();
+    if (value == "linear")
+      out.interpolation = InputInterpolation::kLinear;
+    else if (value == "zero_order_hold")
+      out.interpolation = InputInterpolation::kZeroOrderHold;
+    else
+      throw RefereeInputError(source + ": input_interpolation: expected \"linear\" or \"zero_order_hold\", got " +
+                              value);
+  }
+  return out;
+}
+
+RefereePlan ReadRefereePlan(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RefereeInputError(path + ": cannot open the plan file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in.good() && !in.eof()) throw RefereeInputError(path + ": cannot read the plan file");
+  return RefereePlanFromJson(s.str(), path);
+}
+
+void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& problem) {
+  const cito::Plan& p = rp.plan;
+  const cito::ContactModel& m = *problem.model;
+  const std::string& src = rp.source;
+  if (p.model != m.name())
+    throw RefereeInputError(src + ": model: plan is for '" + p.model + "', the problem is '" + m.name() + "'");
+  const int knots = static_cast<int>(p.trajectory.size());
+  if (knots != problem.spec.steps + 1)
+    throw RefereeInputError(src + ": trajectory: " + std::to_string(knots) + " knots, the problem needs " +
+                            std::to_string(problem.spec.steps + 1) + " (horizon.steps + 1)");
+  if (!(std::abs(p.dt - problem.spec.dt) <= 1e-9 * std::max(1.0, problem.spec.dt)))
+    throw RefereeInputError(src + ": dt: plan has " + std::to_string(p.dt) + " s, the problem " +
+                            std::to_string(problem.spec.dt) + " s (horizon.dt)");
+  const int N = knots - 1;
+  for (int k = 0; k <= N; ++k) {
+    const cito::Knot& kn = p.trajectory[k];
+    const std::string at = src + ": trajectory[" + std::to_string(k) + "].";
+    auto expect = [&](const Eigen::VectorXd& x, int n, const char* name, bool may_be_empty) {
+      if (x.size() == n || (may_be_empty && x.size() == 0)) {
+        if (!x.allFinite()) throw RefereeInputError(at + name + ": not finite");
+        return;
+      }
+      throw RefereeInputError(at + name + ": has " + std::to_string(x.size()) + " entries, model " + m.name() +
+                              " needs " + std::to_string(n));
+    };
+    expect(kn.q, m.nq(), "q", false);
+    expect(kn.v, m.nq(), "v", false);
+    expect(kn.u, m.nu(), "u", k == N || m.nu() == 0);
+    expect(kn.lambda_n, m.num_contacts(), "lambda_n", k == N);
+  }
+}
+
+namespace {
+
+/// Planned state and input at time t (linear q and v between knots).
+struct Reference {
+  const cito::Plan& plan;
+  InputInterpolation interpolation;
+  int nu;
+  double dt;
+  int N;
+
+  void Locate(double t, int& k, double& s) const {
+    k = std::clamp(static_cast<int>(std::floor(t / dt + 1e-9)), 0, N - 1);
+    s = std::clamp(t / dt - k, 0.0, 1.0);
+  }
+  Eigen::VectorXd q(double t) const {
+    int k;
+    double s;
+    Locate(t, k, s);
+    return (1 - s) * plan.trajectory[k].q + s * plan.trajectory[k + 1].q;
+  }
+  /// dq/dt of the linear q: (q_{k+1} - q_k) / dt.
+  Eigen::VectorXd v(double t) const {
+    int k;
+    double s;
+    Locate(t, k, s);
+    return (plan.trajectory[k + 1].q - plan.trajectory[k].q) / dt;
+  }
+  Eigen::VectorXd KnotInput(int k) const {
+    const Eigen::VectorXd& u = plan.trajectory[k].u;
+    return u.size() == nu ? u : Eigen::VectorXd::Zero(nu);
+  }
+  /// Input at time t inside step k (t is clamped into [t_k, t_{k+1}]).
+  Eigen::VectorXd u(int k, double t) const {
+    if (interpolation == InputInterpolation::kZeroOrderHold) return KnotInput(k);
+    const double s = std::clamp(t / dt - k, 0.0, 1.0);
+    return (1 - s) * KnotInput(k) + s * KnotInput(k + 1);
+  }
+};
+
+/// Actuator a drives coordinate joint_of[a] (B's columns are unit vectors, mjcf.cc checks).
+std::vector<int> ActuatedCoordinates(const cito::ContactModel& m) {
+  const Eigen::MatrixXd B = m.InputMatrix();
+  std::vector<int> out;
+  for (int a = 0; a < B.cols(); ++a) {
+    int j = 0;
+    B.col(a).cwiseAbs().maxCoeff(&j);
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, format, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePlan& rp, const RefereeOptions& o) {
+  const cito::ContactModel& model = *problem.model;
+  const cito::CitoSpec& spec = problem.spec;
+  const cito::Plan& plan = rp.plan;
+  const int N = spec.steps, nq = model.nq(), nu = model.nu(), nc = model.num_contacts();
+  const double dt = spec.dt;
+
+  RefereeReport r;
+  r.model = model.name();
+  r.steps = N;
+  r.dt = dt;
+  r.interpolation = rp.interpolation;
+  r.substeps = std::max(1, static_cast<int>(std::ceil(dt / o.max_timestep - 1e-9)));
+  r.timestep = dt / r.substeps;
+  r.controller = o.feedback && nu > 0 ? "pd" : "feed-forward";
+
+  MjcfOptions mo = o.mjcf;
+  mo.timestep = r.timestep;
+  MujocoTwin twin(model, spec, mo);
+  mjModel* m = twin.model();
+  mjData* d = twin.data();
+  const Reference ref{plan, rp.interpolation, nu, dt, N};
+  const Eigen::VectorXd ul = model.u_lower(), uu = model.u_upper();
+  const std::vector<int> actuated = ActuatedCoordinates(model);
+  const double h = r.timestep;
+  // The input over one MuJoCo step [t, t + h): held inputs at t; linear ones at the midpoint.
+  auto input_at = [&](int k, double t) {
+    return ref.u(k, rp.interpolation == InputInterpolation::kLinear ? t + 0.5 * h : t);
+  };
+  auto clamp_and_set = [&](Eigen::VectorXd u) {
+    for (int a = 0; a < nu; ++a) {
+      if (u[a] < ul[a] || u[a] > uu[a]) r.saturated = true;
+      d->ctrl[a] = std::clamp(u[a], ul[a], uu[a]);
+    }
+  };
+
+  // (a) One-step defects.
+  r.defect_position.assign(N, 0.0);
+  r.defect_angle.assign(N, 0.0);
+  const bool saturated_before = r.saturated;
+  for (int k = 0; k < N; ++k) {
+    mj_resetData(m, d);
+    twin.SetState(plan.trajectory[k].q, plan.trajectory[k].v);
+    for (int j = 0; j < r.substeps; ++j) {
+      clamp_and_set(input_at(k, k * dt + j * h));
+      mj_step(m, d);
+    }
+    const Eigen::VectorXd gap = twin.q() - plan.trajectory[k + 1].q;
+    for (int i = 0; i < nq; ++i) {
+      double& slot = twin.is_angle(i) ? r.defect_angle[k] : r.defect_position[k];
+      slot = std::max(slot, std::abs(gap[i]));
+    }
+    if (r.worst_defect_knot < 0 || r.defect_position[k] > r.max_defect_position) {
+      r.max_defect_position = r.defect_position[k];
+      r.worst_defect_knot = k;
+    }
+    r.max_defect_angle = std::max(r.max_defect_angle, r.defect_angle[k]);
+  }
+  r.saturated = saturated_before;  // saturation is reported for the tracking run only
+
+  // (b) Tracking from the initial state, (c) contacts on the way.
+  const double weight_impulse = model.total_mass() * m->opt.gravity[2] * -1.0 * dt;
+  r.planned_contact.assign(N, std::vector<bool>(nc, false));
+  r.simulated_contact.assign(N, std::vector<bool>(nc, false));
+  for (int k = 0; k < N; ++k)
+    for (int c = 0; c < nc; ++c)
+      r.planned_contact[k][c] = plan.trajectory[k].lambda_n[c] > o.contact_impulse * weight_impulse;
+  double deepest = 0.0;
+  auto observe = [&](double t_state, int interval) {  // after collision detection at the state of t_state
+    deepest = std::min(deepest, twin.MinContactDistance());
+    if (interval >= 0 && interval < N)
+      for (int c = 0; c < nc; ++c)
+        if (twin.InContact(c)) r.simulated_contact[interval][c] = true;
+    (void)t_state;
+  };
+  auto track_error = [&](double t) {
+    const Eigen::VectorXd q = twin.q(), qr = ref.q(t);
+    const double e = std::hypot(q[0] - qr[0], q[1] - qr[1]);
+    if (e > r.max_base_error) {
+      r.max_base_error = e;
+      r.time_of_max_base_error = t;
+    }
+    for (int i = 0; i < nq; ++i)
+      if (twin.is_angle(i)) r.max_angle_error = std::max(r.max_angle_error, std::abs(q[i] - qr[i]));
+    return e;
+  };
+  mj_resetData(m, d);
+  twin.SetState(plan.trajectory[0].q, plan.trajectory[0].v);
+  track_error(0.0);
+  for (int k = 0; k < N; ++k) {
+    for (int j = 0; j < r.substeps; ++j) {
+      const double t = k * dt + j * h;
+      Eigen::VectorXd u = input_at(k, t);
+      if (o.feedback) {
+        const Eigen::VectorXd q = twin.q(), v = twin.v(), qr = ref.q(t), vr = ref.v(t);
+        for (int a = 0; a < nu; ++a) {
+          const int i = actuated[a];
+          const bool angle = twin.is_angle(i);
+          u[a] += (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) + (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
+        }
+      }
+      clamp_and_set(u);
+      mj_step(m, d);  // its contacts are those of the state at t
+      observe(t, j == 0 ? k - 1 : k);
+      track_error(t + h);
+    }
+  }
+  mj_forward(m, d);  // contacts of the final state
+  observe(N * dt, N - 1);
+  r.final_base_error = track_error(N * dt);
+  r.max_penetration = -deepest;
+  r.q_end = twin.q();
+  r.v_end = twin.v();
+  for (int k = 0; k < N; ++k)
+    for (int c = 0; c < nc; ++c)
+      if (r.planned_contact[k][c] != r.simulated_contact[k][c]) ++r.contact_mismatches;
+
+  // (c) The task.
+  const std::vector<std::string> names = model.coordinate_names();
+  for (int i = 0; i < nq; ++i) {
+    if (spec.q_final.size() == nq && !std::isnan(spec.q_final[i])) {
+      const double tol = std::max(spec.final_tolerance, twin.is_angle(i) ? o.angle_tolerance : o.position_tolerance);
+      r.task.push_back({"q_final." + names[i], r.q_end[i], spec.q_final[i], tol,
+                        std::abs(r.q_end[i] - spec.q_final[i]) <= tol});
+    }
+  }
+  for (int i = 0; i < nq; ++i) {
+    if (spec.v_final.size() == nq && !std::isnan(spec.v_final[i]))
+      r.task.push_back({"v_final." + names[i], r.v_end[i], spec.v_final[i], o.velocity_tolerance,
+                        std::abs(r.v_end[i] - spec.v_final[i]) <= o.velocity_tolerance});
+  }
+  for (int c = 0; c < nc && c < static_cast<int>(spec.final_contact_x.size()); ++c) {
+    const auto [lo, hi] = spec.final_contact_x[c];
+    if (std::isnan(lo) || std::isnan(hi)) continue;
+    double p[2];
+    model.ContactPoint(r.q_end.data(), c, p);
+    const double tol = (hi - lo) / 2 + o.foothold_tolerance;
+    r.task.push_back({"contact_x[" + std::to_string(c) + "]", p[0], (lo + hi) / 2, tol,
+                      std::abs(p[0] - (lo + hi) / 2) <= tol});
+  }
+  for (int c = 0; c < nc; ++c) {
+    if (!r.planned_contact[N - 1][c]) continue;  // the plan does not end standing on this contact
+    const bool standing = twin.InContact(c);
+    r.task.push_back({"standing[" + std::to_string(c) + "]", standing ? 1.0 : 0.0, 1.0, 0.0, standing});
+  }
+  r.task_success = std::all_of(r.task.begin(), r.task.end(), [](const TaskCheck& t) { return t.ok; });
+
+  // Verdict.
+  for (const TaskCheck& t : r.task)
+    if (!t.ok)
+      r.reasons.push_back("task: " + t.what + Fmt(" = %.4g, goal %.4g +- %.3g", t.value, t.target, t.tolerance));
+  if (r.max_base_error > o.max_base_error)
+    r.reasons.push_back(Fmt("tracking: base error %.4f m > %.4f m (at t = %.3f s)", r.max_base_error, o.max_base_error,
+                            r.time_of_max_base_error));
+  if (r.max_defect_position > o.max_position_defect)
+    r.reasons.push_back(Fmt("defect: one-step position defect %.4f m > %.4f m (step %.0f)", r.max_defect_position,
+                            o.max_position_defect, r.worst_defect_knot));
+  r.pass = r.reasons.empty();
+  return r;
+}
+
+std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["verdict"] = r.pass ? "pass" : "fail";
+  j["reasons"] = r.reasons;
+  j["model"] = r.model;
+  j["steps"] = r.steps;
+  j["dt"] = r.dt;
+  j["input_interpolation"] = ToString(r.interpolation);
+  j["mujoco"] = {{"version", mj_versionString()},
+                 {"timestep", r.timestep},
+                 {"substeps", r.substeps},
+                 {"integrator", "Euler"},
+                 {"cone", "elliptic"},
+                 {"solref", o.mjcf.solref},
+                 {"solimp", o.mjcf.solimp}};
+  j["thresholds"] = {{"max_position_defect", o.max_position_defect}, {"max_base_error", o.max_base_error},
+                     {"position_tolerance", o.position_tolerance}, {"angle_tolerance", o.angle_tolerance},
+                     {"velocity_tolerance", o.velocity_tolerance}, {"foothold_tolerance", o.foothold_tolerance},
+                     {"contact_impulse", o.contact_impulse}};
+  ordered_json per = ordered_json::array();
+  for (int k = 0; k < r.steps; ++k) per.push_back({{"k", k}, {"position", r.defect_position[k]}, {"angle", r.defect_angle[k]}});
+  j["defect"] = {{"max_position", r.max_defect_position}, {"max_angle", r.max_defect_angle},
+                 {"worst_knot", r.worst_defect_knot}, {"per_step", per}};
+  j["tracking"] = {{"controller", r.controller},
+                   {"max_base_error", r.max_base_error},
+                   {"time_of_max_base_error", r.time_of_max_base_error},
+                   {"final_base_error", r.final_base_error},
+                   {"max_angle_error", r.max_angle_error},
+                   {"saturated", r.saturated},
+                   {"q_end", std::vector<double>(r.q_end.data(), r.q_end.data() + r.q_end.size())},
+                   {"v_end", std::vector<double>(r.v_end.data(), r.v_end.data() + r.v_end.size())}};
+  ordered_json checks = ordered_json::array();
+  for (const TaskCheck& t : r.task)
+    checks.push_back({{"what", t.what}, {"value", t.value}, {"target", t.target}, {"tolerance", t.tolerance}, {"ok", t.ok}});
+  j["task"] = {{"success", r.task_success}, {"checks", checks}};
+  auto timeline = [](const std::vector<std::vector<bool>>& x) {
+    std::vector<std::string> out;
+    for (size_t c = 0; !x.empty() && c < x[0].size(); ++c) {
+      std::string s;
+      for (const auto& k : x) s += k[c] ? '#' : '.';
+      out.push_back(s);
+    }
+    return out;
+  };
+  j["contacts"] = {{"planned", timeline(r.planned_contact)},
+                   {"simulated", timeline(r.simulated_contact)},
+                   {"mismatches", r.contact_mismatches}};
+  j["max_penetration"] = r.max_penetration;
+  return j.dump(1) + "\n";
+}
+
+std::string ReportSummary(const RefereeReport& r) {
+  std::ostringstream s;
+  s << "verdict: " << (r.pass ? "PASS" : "FAIL") << "  (" << r.model << ", " << r.steps << " steps of " << r.dt
+    << " s; MuJoCo " << mj_versionString() << " at " << r.timestep * 1e3 << " ms, " << ToString(r.interpolation)
+    << " inputs)\n";
+  s << Fmt("  one-step defect: max %.4f m (step %.0f), %.4f rad\n", r.max_defect_position, r.worst_defect_knot,
+           r.max_defect_angle);
+  s << "  tracking (" << r.controller << "): "
+    << Fmt("base error max %.4f m at t = %.3f s, final %.4f m", r.max_base_error, r.time_of_max_base_error,
+           r.final_base_error)
+    << Fmt(", angle error max %.3f rad", r.max_angle_error) << (r.saturated ? ", inputs saturated" : "") << "\n";
+  s << "  task: " << (r.task_success ? "success" : "FAILED");
+  for (const TaskCheck& t : r.task)
+    if (!t.ok) s << "; " << t.what << Fmt(" = %.4g (goal %.4g +- %.3g)", t.value, t.target, t.tolerance);
+  s << "\n";
+  for (size_t c = 0; !r.planned_contact.empty() && c < r.planned_contact[0].size(); ++c) {
+    std::string p, q;
+    for (size_t k = 0; k < r.planned_contact.size(); ++k) {
+      p += r.planned_contact[k][c] ? '#' : '.';
+      q += r.simulated_contact[k][c] ? '#' : '.';
+    }
+    s << "  contact " << c << " planned   " << p << "\n  contact " << c << " simulated " << q << "\n";
+  }
+  s << "  contact mismatches: " << r.contact_mismatches << Fmt(", deepest penetration %.2e m\n", r.max_penetration);
+  for (const std::string& why : r.reasons) s << "  why: " << why << "\n";
+  return s.str();
+}
+
+}  // namespace footfall::referee
