@@ -68,3 +68,10 @@ target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOU
 target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_library_cli_test footfall-library footfall-solve)
+
+# The MuJoCo referee (docs/referee.md): its twin, its judgements and footfall-verify.
+footfall_test(referee_test footfall_referee)
+target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(referee_test footfall-verify footfall-solve)

@@ -1,2 +1,2 @@
 add_executable(footfall-solve main.cc)
-target_link_libraries(footfall-solve PRIVATE footfall_cito CLI11::CLI11)
+target_link_libraries(footfall-solve PRIVATE footfall_cito footfall_referee CLI11::CLI11)

@@ -8,13 +8,14 @@
 
 #include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/pictures/svg.h"
+#include "footfall/referee/referee.h"
 
 using namespace footfall::cito;
 
 int main(int argc, char** argv) {
   CLI::App app{"footfall-solve: contact-implicit trajectory optimization of one problem file"};
   std::string problem_path, out_path, svg_path, warm_path, strategy, solver;
-  bool progress_flag = false, quiet = false, stationarity = false;
+  bool progress_flag = false, quiet = false, stationarity = false, verify = false;
   app.add_option("--problem", problem_path, "problem file (YAML), e.g. examples/hopper_platform.yaml")->required();
   app.add_option("--out", out_path, "where to write the plan (JSON)")->required();
   app.add_option("--strategy", strategy, "complementarity strategy: relax | fb | alm (default: the file's)");
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   app.add_flag("--progress", progress_flag, "print every iteration even when stderr is not a terminal");
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--stationarity", stationarity, "classify the result as S/M/C-stationary (59.3.5)");
+  app.add_flag("--verify", verify, "then replay the plan in MuJoCo (footfall-verify's defaults); exit 1 if it fails");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -98,6 +100,20 @@ int main(int argc, char** argv) {
                       " biactive pairs")
                          .c_str(),
                plan.message.empty() || plan.status == "solved" ? "" : ("; " + plan.message).c_str());
-  const bool ok = (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
+  bool ok = (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
+  if (verify) {
+    footfall::referee::RefereePlan judged;
+    judged.plan = plan;
+    judged.source = out_path;
+    try {
+      footfall::referee::CheckPlanFitsProblem(judged, problem);
+      const footfall::referee::RefereeReport report = footfall::referee::RunReferee(problem, judged);
+      std::cout << out_path << ": " << footfall::referee::ReportSummary(report);
+      ok = ok && report.pass;
+    } catch (const std::exception& e) {
+      std::cerr << "footfall-solve: --verify: " << e.what() << "\n";
+      ok = false;
+    }
+  }
   return ok ? 0 : 1;
 }

@@ -80,7 +80,9 @@ void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& 
 
 namespace {
 
-/// Planned state and input at time t (linear q and v between knots).
+/// Planned state and input at time t. Between knots q follows the cubic Hermite curve through
+/// (q_k, v_k) and (q_{k+1}, v_{k+1}): exact for a constant acceleration (free flight), and the
+/// plan's own values at the knots whatever its integrator.
 struct Reference {
   const cito::Plan& plan;
   InputInterpolation interpolation;
@@ -96,14 +98,19 @@ struct Reference {
     int k;
     double s;
     Locate(t, k, s);
-    return (1 - s) * plan.trajectory[k].q + s * plan.trajectory[k + 1].q;
+    const cito::Knot &a = plan.trajectory[k], &b = plan.trajectory[k + 1];
+    const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+    const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+    return h00 * a.q + h10 * dt * a.v + h01 * b.q + h11 * dt * b.v;
   }
-  /// dq/dt of the linear q: (q_{k+1} - q_k) / dt.
+  /// dq/dt of the Hermite curve.
   Eigen::VectorXd v(double t) const {
     int k;
     double s;
     Locate(t, k, s);
-    return (plan.trajectory[k + 1].q - plan.trajectory[k].q) / dt;
+    const cito::Knot &a = plan.trajectory[k], &b = plan.trajectory[k + 1];
+    const double d00 = 6 * s * s - 6 * s, d10 = 3 * s * s - 4 * s + 1, d01 = -6 * s * s + 6 * s, d11 = 3 * s * s - 2 * s;
+    return (d00 * a.q + d01 * b.q) / dt + d10 * a.v + d11 * b.v;
   }
   Eigen::VectorXd KnotInput(int k) const {
     const Eigen::VectorXd& u = plan.trajectory[k].u;
@@ -205,15 +212,16 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     for (int c = 0; c < nc; ++c)
       r.planned_contact[k][c] = plan.trajectory[k].lambda_n[c] > o.contact_impulse * weight_impulse;
   double deepest = 0.0;
-  auto observe = [&](double t_state, int interval) {  // after collision detection at the state of t_state
+  auto observe = [&](int interval) {  // after collision detection at a state of (t_interval, t_interval+1]
     deepest = std::min(deepest, twin.MinContactDistance());
     if (interval >= 0 && interval < N)
       for (int c = 0; c < nc; ++c)
         if (twin.InContact(c)) r.simulated_contact[interval][c] = true;
-    (void)t_state;
   };
-  auto track_error = [&](double t) {
-    const Eigen::VectorXd q = twin.q(), qr = ref.q(t);
+  // Errors are taken at the knots: the plan's own data (between knots it says nothing exact).
+  auto track_error = [&](int k) {
+    const double t = k * dt;
+    const Eigen::VectorXd q = twin.q(), qr = plan.trajectory[k].q;
     const double e = std::hypot(q[0] - qr[0], q[1] - qr[1]);
     if (e > r.max_base_error) {
       r.max_base_error = e;
@@ -225,7 +233,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   };
   mj_resetData(m, d);
   twin.SetState(plan.trajectory[0].q, plan.trajectory[0].v);
-  track_error(0.0);
+  track_error(0);
   for (int k = 0; k < N; ++k) {
     for (int j = 0; j < r.substeps; ++j) {
       const double t = k * dt + j * h;
@@ -240,13 +248,13 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
       }
       clamp_and_set(u);
       mj_step(m, d);  // its contacts are those of the state at t
-      observe(t, j == 0 ? k - 1 : k);
-      track_error(t + h);
+      observe(j == 0 ? k - 1 : k);
     }
+    if (k + 1 < N) track_error(k + 1);
   }
   mj_forward(m, d);  // contacts of the final state
-  observe(N * dt, N - 1);
-  r.final_base_error = track_error(N * dt);
+  observe(N - 1);
+  r.final_base_error = track_error(N);
   r.max_penetration = -deepest;
   r.q_end = twin.q();
   r.v_end = twin.v();

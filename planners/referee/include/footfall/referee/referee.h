@@ -6,7 +6,8 @@
 ///  - one-step defect: from every knot (q_k, v_k), MuJoCo integrates one plan step dt with the
 ///    plan's inputs; the gap to q_{k+1}, in length (m) and angle (rad) separately;
 ///  - tracking: from (q_0, v_0) over the whole horizon, the plan's feed-forward inputs plus PD
-///    feedback on the actuated joints towards the planned trajectory, clamped to the limits;
+///    feedback on the actuated joints towards the planned trajectory (cubic Hermite through
+///    the knots), clamped to the limits; errors are measured at the knots;
 ///  - task: the problem's goal, footholds and standing at the end; the planned vs simulated
 ///    contact timeline; the deepest penetration.
 /// The verdict is pass only if the task succeeds, the base stays within max_base_error of the
@@ -91,10 +92,10 @@ struct RefereeReport {
   int worst_defect_knot = -1;                         ///< k of max_defect_position
 
   // (b) tracking
-  double max_base_error = 0.0;          ///< m, max over MuJoCo steps of |(x, z)_sim - (x, z)_plan|
+  double max_base_error = 0.0;          ///< m, max over the knots t_k of |(x, z)_sim - (x, z)_plan|
   double time_of_max_base_error = 0.0;  ///< s
   double final_base_error = 0.0;        ///< m at t_N
-  double max_angle_error = 0.0;         ///< rad, max over every angle coordinate and time
+  double max_angle_error = 0.0;         ///< rad, max over every angle coordinate and knot
   Eigen::VectorXd q_end, v_end;         ///< simulated state at t_N
   bool saturated = false;               ///< some input hit its limit
 

@@ -1,0 +1,516 @@
+// footfall_referee on real MuJoCo: the twin's model matches Footfall's, its distances are
+// Footfall's phi, known answers of the one-step defect, physically consistent plans pass,
+// today's Euler plans of the hopper platform fail for the reasons they should, and bad input
+// gets exit code 2 naming the file or field.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "footfall/cito/models/planar_hopper.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
+#include "footfall/referee/mjcf.h"
+#include "footfall/referee/referee.h"
+
+namespace fs = std::filesystem;
+using namespace footfall;
+using referee::MujocoTwin;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+cito::ProblemDefinition Example(const std::string& name) {
+  return cito::LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + name + ".yaml");
+}
+
+// A ball far above the ground with nothing asked of its end: free fall only.
+const char* kFallingBall = R"(model: bouncing_ball
+horizon: {steps: 10, dt: 0.05}
+friction: {mu: 0.5}
+initial: {q: [0.0, 5.0], v: [1.0, 2.0]}
+)";
+
+// The hopper standing still, asked to stay.
+const char* kStandingHopper = R"(model: planar_hopper
+horizon: {steps: 20, dt: 0.05}
+friction: {mu: 0.8}
+initial: {q: [0.0, 0.55, 0.0, 0.0, 0.55], v: [0, 0, 0, 0, 0]}
+final: {q: [0.0, null, 0.0, 0.0, 0.55], v: [0, 0, 0, 0, 0]}
+)";
+
+// The hopper hopping in place (a plan recorded from MuJoCo itself, see RecordPlan).
+const char* kHoppingHopper = R"(model: planar_hopper
+horizon: {steps: 24, dt: 0.05}
+friction: {mu: 0.8}
+initial: {q: [0.0, 0.55, 0.0, 0.0, 0.55], v: [0, 0, 0, 0, 0]}
+)";
+
+cito::Plan EmptyPlan(const cito::ProblemDefinition& p) {
+  cito::Plan plan;
+  plan.model = p.model->name();
+  plan.status = "solved";
+  plan.dt = p.spec.dt;
+  plan.trajectory.resize(p.spec.steps + 1);
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    cito::Knot& kn = plan.trajectory[k];
+    kn.t = k * p.spec.dt;
+    kn.q = Eigen::VectorXd::Zero(p.model->nq());
+    kn.v = Eigen::VectorXd::Zero(p.model->nq());
+    kn.u = Eigen::VectorXd::Zero(p.model->nu());
+    kn.lambda_n = Eigen::VectorXd::Zero(p.model->num_contacts());
+    kn.lambda_t = Eigen::VectorXd::Zero(p.model->num_contacts());
+  }
+  return plan;
+}
+
+referee::RefereePlan Wrap(cito::Plan plan) {
+  referee::RefereePlan rp;
+  rp.plan = std::move(plan);
+  rp.source = "test plan";
+  return rp;
+}
+
+// Free fall from (q0, v0): exact knots, or semi-implicit Euler knots (v_{k+1} = v_k - g dt,
+// q_{k+1} = q_k + dt v_{k+1}, as today's transcription).
+cito::Plan FreeFall(const cito::ProblemDefinition& p, bool exact) {
+  cito::Plan plan = EmptyPlan(p);
+  const double dt = p.spec.dt;
+  Eigen::Vector2d q = p.spec.q_initial, v = p.spec.v_initial;
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    const double t = k * dt;
+    if (exact) {
+      plan.trajectory[k].q = p.spec.q_initial + t * p.spec.v_initial + Eigen::Vector2d(0, -0.5 * kG * t * t);
+      plan.trajectory[k].v = p.spec.v_initial + Eigen::Vector2d(0, -kG * t);
+    } else {
+      plan.trajectory[k].q = q;
+      plan.trajectory[k].v = v;
+      v.y() -= kG * dt;
+      q += dt * v;
+    }
+  }
+  return plan;
+}
+
+// Runs MuJoCo itself with the given inputs per step and records the knots: a motion that
+// MuJoCo can certainly execute (lambda_n from MuJoCo's contact forces at the foot).
+cito::Plan RecordPlan(const cito::ProblemDefinition& p, const std::vector<Eigen::VectorXd>& inputs,
+                      const referee::RefereeOptions& o) {
+  cito::Plan plan = EmptyPlan(p);
+  const int n = static_cast<int>(std::ceil(p.spec.dt / o.max_timestep - 1e-9));
+  referee::MjcfOptions mo = o.mjcf;
+  mo.timestep = p.spec.dt / n;
+  MujocoTwin twin(*p.model, p.spec, mo);
+  mjModel* m = twin.model();
+  mjData* d = twin.data();
+  twin.SetState(p.spec.q_initial, p.spec.v_initial);
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    plan.trajectory[k].q = twin.q();
+    plan.trajectory[k].v = twin.v();
+    if (k == p.spec.steps) break;
+    plan.trajectory[k].u = inputs[k];
+    for (int a = 0; a < m->nu; ++a) d->ctrl[a] = inputs[k][a];
+    double impulse = 0;
+    for (int j = 0; j < n; ++j) {
+      mj_step(m, d);
+      for (int i = 0; i < d->ncon; ++i) {
+        if (d->contact[i].geom1 != twin.contact_geom(0) && d->contact[i].geom2 != twin.contact_geom(0)) continue;
+        mjtNum f[6];
+        mj_contactForce(m, d, i, f);
+        impulse += f[0] * mo.timestep;
+      }
+    }
+    plan.trajectory[k].lambda_n[0] = impulse;
+  }
+  return plan;
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+CliRun RunCommand(const std::string& command, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const int status = std::system((command + " > " + out.string() + " 2> " + err.string()).c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  r.out.assign(std::istreambuf_iterator<char>(o), {});
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+class RefereeDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("footfall_referee_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  CliRun Verify(const std::string& args) { return RunCommand(std::string(FOOTFALL_VERIFY) + " " + args, dir_); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The twin: masses, joints, actuators, q <-> qpos, mass matrix and bias forces.
+
+TEST(RefereeTwin, ExamplesLoadWithFootfallsMassesJointsAndActuators) {
+  for (const char* name : {"ball_throw", "hopper_hop", "hopper_platform"}) {
+    SCOPED_TRACE(name);
+    const cito::ProblemDefinition p = Example(name);
+    const MujocoTwin twin(*p.model, p.spec);
+    const mjModel* m = twin.model();
+    EXPECT_EQ(m->nq, p.model->nq());
+    EXPECT_EQ(m->nv, p.model->nq());
+    EXPECT_EQ(m->njnt, p.model->nq());
+    EXPECT_EQ(m->nu, p.model->nu());
+    EXPECT_NEAR(mj_getTotalmass(m), p.model->total_mass(), 1e-12);
+    EXPECT_LE(m->opt.timestep, 0.001);
+    EXPECT_EQ(m->opt.cone, mjCONE_ELLIPTIC);
+    const Eigen::VectorXd ql = p.model->q_lower(), qu = p.model->q_upper();
+    for (int i = 0; i < p.model->nq(); ++i) {
+      const int j = mj_name2id(m, mjOBJ_JOINT, p.model->coordinate_names()[i].c_str());
+      ASSERT_GE(j, 0);
+      EXPECT_TRUE(m->jnt_limited[j]);
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * j], ql[i]);
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * j + 1], qu[i]);
+      EXPECT_EQ(m->dof_damping[m->jnt_dofadr[j]], 0.0);
+      EXPECT_EQ(m->dof_armature[m->jnt_dofadr[j]], 0.0);
+    }
+    const Eigen::VectorXd ul = p.model->u_lower(), uu = p.model->u_upper();
+    const Eigen::MatrixXd B = p.model->InputMatrix();
+    for (int a = 0; a < m->nu; ++a) {
+      EXPECT_TRUE(m->actuator_ctrllimited[a]);
+      EXPECT_DOUBLE_EQ(m->actuator_ctrlrange[2 * a], ul[a]);
+      EXPECT_DOUBLE_EQ(m->actuator_ctrlrange[2 * a + 1], uu[a]);
+      EXPECT_DOUBLE_EQ(m->actuator_gear[6 * a], 1.0);
+      int coordinate = 0;
+      B.col(a).cwiseAbs().maxCoeff(&coordinate);
+      EXPECT_EQ(m->actuator_trnid[2 * a], mj_name2id(m, mjOBJ_JOINT, p.model->coordinate_names()[coordinate].c_str()));
+    }
+    EXPECT_EQ(m->geom_friction[3 * mj_name2id(m, mjOBJ_GEOM, "ground")], p.spec.mu);
+  }
+}
+
+TEST(RefereeTwin, FootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
+  std::mt19937 rng(7);
+  for (const char* name : {"ball_throw", "hopper_platform"}) {
+    SCOPED_TRACE(name);
+    const cito::ProblemDefinition p = Example(name);
+    const MujocoTwin twin(*p.model, p.spec);
+    const mjModel* m = twin.model();
+    mjData* d = twin.data();
+    const int nq = p.model->nq();
+    const Eigen::VectorXd lo = p.model->q_lower().cwiseMax(-2.0), hi = p.model->q_upper().cwiseMin(2.0);
+    std::uniform_real_distribution<double> unit(0.0, 1.0), speed(-3.0, 3.0);
+    for (int trial = 0; trial < 5; ++trial) {
+      Eigen::VectorXd q(nq), v(nq);
+      for (int i = 0; i < nq; ++i) {
+        q[i] = lo[i] + unit(rng) * (hi[i] - lo[i]);
+        v[i] = speed(rng);
+      }
+      twin.SetState(q, v);
+      mj_forward(m, d);
+      double foot[2];
+      p.model->ContactPoint(q.data(), 0, foot);
+      const int g = twin.contact_geom(0);
+      EXPECT_NEAR(d->geom_xpos[3 * g + 0], foot[0], 1e-12);
+      EXPECT_NEAR(d->geom_xpos[3 * g + 2], foot[1] + (p.model->name() == "bouncing_ball" ? 0.1 : 0.0), 1e-12)
+          << "the ball's sphere is centred at the ball, its contact point at the bottom";
+      EXPECT_NEAR(d->geom_xpos[3 * g + 1], 0.0, 1e-15);
+      // M(q) and h(q, v) in Footfall's coordinate order.
+      std::vector<mjtNum> dense(m->nv * m->nv);
+      mj_fullM(m, dense.data(), d->qM);
+      Eigen::MatrixXd M;
+      Eigen::VectorXd h;
+      p.model->MassMatrix(q.data(), M);
+      p.model->Bias(q.data(), v.data(), h);
+      for (int i = 0; i < nq; ++i) {
+        EXPECT_NEAR(d->qfrc_bias[twin.dof_index()[i]], h[i], 1e-9 * (1 + std::abs(h[i]))) << "h[" << i << "]";
+        for (int j = 0; j < nq; ++j)
+          EXPECT_NEAR(dense[twin.dof_index()[i] * m->nv + twin.dof_index()[j]], M(i, j), 1e-9) << i << "," << j;
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Distances: MuJoCo's sphere-to-terrain distance is Footfall's phi.
+
+namespace {
+// Smallest distance MuJoCo reports for contact 0's sphere, at a margin large enough to see
+// open contacts (the twin is built with margin 0.3 for this).
+double FootDistance(const MujocoTwin& twin, const Eigen::VectorXd& q) {
+  twin.SetState(q, Eigen::VectorXd::Zero(q.size()));
+  mj_forward(twin.model(), twin.data());
+  double best = INFINITY;
+  const mjData* d = twin.data();
+  for (int i = 0; i < d->ncon; ++i)
+    if (d->contact[i].geom1 == twin.contact_geom(0) || d->contact[i].geom2 == twin.contact_geom(0))
+      best = std::min(best, static_cast<double>(d->contact[i].dist));
+  return best;
+}
+// Hopper standing upright with its foot at (x, z).
+Eigen::VectorXd FootAt(double x, double z) {
+  Eigen::VectorXd q(5);
+  q << x, z + 0.55, 0.0, 0.0, 0.55;
+  return q;
+}
+// Exact distance to the rounded box [x0, x1] x (-inf, H] of edge radius r (Minkowski sum of the
+// box shrunk by r and a disc of radius r), unioned with the ground z <= 0.
+double ExactPhi(double x, double z, double x0, double x1, double H, double r) {
+  const double ground = z;
+  const double cx = std::clamp(x, x0 + r, x1 - r), cz = std::min(z, H - r);
+  const double outside = std::hypot(x - cx, z - cz);
+  const double box = (x > x0 + r && x < x1 - r && z < H - r) ? -std::min({x - x0, x1 - x, H - z}) : outside - r;
+  return std::min(ground, box);
+}
+}  // namespace
+
+TEST(RefereeTwin, FootDistanceOnFlatGroundIsPhi) {
+  const cito::ProblemDefinition p = Example("hopper_hop");
+  referee::MjcfOptions o;
+  o.margin = 0.3;
+  const MujocoTwin twin(*p.model, p.spec, o);
+  for (double z : {0.2, 0.05, 0.0, -0.002}) {
+    const Eigen::VectorXd q = FootAt(0.3, z);
+    double foot[2];
+    p.model->ContactPoint(q.data(), 0, foot);
+    EXPECT_NEAR(FootDistance(twin, q), p.spec.terrain.SignedDistance(foot[0], foot[1]), 1e-9) << z;
+  }
+}
+
+TEST(RefereeTwin, FootDistanceToPlatformFaceIsPhi) {
+  const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5]
+  referee::MjcfOptions o;
+  o.margin = 0.3;
+  const MujocoTwin twin(*p.model, p.spec, o);
+  for (double z : {0.7, 0.55, 0.5, 0.499}) {
+    const Eigen::VectorXd q = FootAt(1.5, z);
+    double foot[2];
+    p.model->ContactPoint(q.data(), 0, foot);
+    EXPECT_NEAR(FootDistance(twin, q), p.spec.terrain.SignedDistance(foot[0], foot[1]), 1e-9) << z;
+  }
+}
+
+// Against the platform's edge and wall, today's terrain.h (a tanh height field) is not the exact
+// distance; the twin's geometry is checked against the exact rounded box instead.
+TEST(RefereeTwin, FootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance) {
+  const cito::ProblemDefinition p = Example("hopper_platform");
+  const double r = referee::TerrainEdgeRadius(p.spec.terrain);
+  referee::MjcfOptions o;
+  o.margin = 0.3;
+  const MujocoTwin twin(*p.model, p.spec, o);
+  struct Point { double x, z; const char* where; };
+  for (const Point& pt : {Point{0.55, 0.25, "wall"}, Point{0.58, 0.3, "wall"}, Point{0.5, 0.6, "edge"},
+                          Point{0.6, 0.55, "edge"}, Point{0.595, 0.505, "edge"}, Point{0.62, 0.52, "top near edge"}}) {
+    const double exact = ExactPhi(pt.x, pt.z, 0.6, 3.0, 0.5, r);
+    EXPECT_NEAR(FootDistance(twin, FootAt(pt.x, pt.z)), exact, 1e-6) << pt.where << " at " << pt.x << ", " << pt.z;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Known answers of the one-step defect.
+
+TEST(RefereeDefect, ExactFreeFallHasNoDefectAndPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kFallingBall, "falling ball");
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(FreeFall(p, true)));
+  EXPECT_LT(r.max_defect_position, 1e-4);
+  EXPECT_LT(r.max_base_error, 1e-3);
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+  EXPECT_EQ(r.contact_mismatches, 0);
+}
+
+TEST(RefereeDefect, SemiImplicitEulerFreeFallIsOffByHalfGDtSquared) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kFallingBall, "falling ball");
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(FreeFall(p, false)));
+  const double expected = 0.5 * kG * p.spec.dt * p.spec.dt;  // 1.23 cm at dt = 0.05
+  RecordProperty("euler_free_fall_defect_m", std::to_string(r.max_defect_position));
+  std::printf("semi-implicit Euler free fall at dt %.3f: one-step defect %.5f m (g dt^2 / 2 = %.5f m)\n", p.spec.dt,
+              r.max_defect_position, expected);
+  EXPECT_NEAR(r.max_defect_position, expected, 0.02 * expected);
+  EXPECT_FALSE(r.pass);
+  ASSERT_FALSE(r.reasons.empty());
+  EXPECT_NE(r.reasons.back().find("defect"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Motions a robot can execute pass.
+
+TEST(RefereeVerdict, BallRestingOnTheGroundPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(R"(model: bouncing_ball
+horizon: {steps: 20, dt: 0.04}
+friction: {mu: 0.5}
+initial: {q: [0.0, 0.1], v: [0, 0]}
+final: {q: [0.0, 0.1], v: [0, 0]}
+)");
+  cito::Plan plan = EmptyPlan(p);
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    plan.trajectory[k].q = Eigen::Vector2d(0.0, 0.1);
+    if (k < p.spec.steps) plan.trajectory[k].lambda_n[0] = kG * p.spec.dt;
+  }
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan));
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+  EXPECT_LT(r.max_defect_position, 1e-4);
+  EXPECT_EQ(r.contact_mismatches, 0);
+  EXPECT_LT(r.max_penetration, 1e-4) << "stiff contact";
+}
+
+TEST(RefereeVerdict, HopperStandingStillPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
+  cito::Plan plan = EmptyPlan(p);
+  const double weight = p.model->total_mass() * kG;
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    plan.trajectory[k].q = p.spec.q_initial;
+    if (k == p.spec.steps) continue;
+    plan.trajectory[k].u = Eigen::Vector2d(0.0, (10.0 + 1.0) * kG);  // the leg carries body and thigh
+    plan.trajectory[k].lambda_n[0] = weight * p.spec.dt;
+  }
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan));
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+  EXPECT_LT(r.max_defect_position, 1e-4);
+  EXPECT_LT(r.max_base_error, 1e-3);
+  EXPECT_EQ(r.contact_mismatches, 0);
+}
+
+TEST(RefereeVerdict, HopInPlaceRecordedFromMuJoCoPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
+  const referee::RefereeOptions o;
+  std::vector<Eigen::VectorXd> u(p.spec.steps, Eigen::Vector2d(0.0, 107.9));
+  for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(0.5, 330.0);  // push off (and lean a little)
+  for (int k = 5; k < 9; ++k) u[k] = Eigen::Vector2d(0.0, -20.0);   // retract in flight
+  for (int k = 9; k < 14; ++k) u[k] = Eigen::Vector2d(0.0, 40.0);   // reach for the ground
+  const cito::Plan plan = RecordPlan(p, u, o);
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan), o);
+  int flight = 0;
+  for (int k = 0; k < p.spec.steps; ++k) flight += r.simulated_contact[k][0] ? 0 : 1;
+  EXPECT_GE(flight, 2) << "the recorded motion has a flight phase" << referee::ReportSummary(r);
+  EXPECT_LT(r.max_defect_position, 1e-9) << "MuJoCo replays itself";
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Today's Euler plan of the platform jump fails for its known reasons: the contact impulse at
+// the platform edge acts in the tanh height field's frame, the hopper loses energy and does not
+// reach the platform's foothold.
+
+TEST(RefereeVerdict, EulerPlatformFixtureFailsByTrackingAndFoothold) {
+  const cito::ProblemDefinition p = Example("hopper_platform");
+  const referee::RefereePlan plan =
+      referee::ReadRefereePlan(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
+  referee::CheckPlanFitsProblem(plan, p);
+  const referee::RefereeReport r = referee::RunReferee(p, plan);
+  EXPECT_FALSE(r.pass);
+  EXPECT_FALSE(r.task_success);
+  EXPECT_GT(r.max_base_error, 0.05);
+  EXPECT_GT(r.max_defect_position, 0.01);
+  bool foothold_failed = false;
+  for (const referee::TaskCheck& t : r.task)
+    if (t.what == "contact_x[0]") {
+      foothold_failed = !t.ok;
+      EXPECT_LT(t.value, 0.8) << "the foot ends short of the foothold [0.8, 1.2]";
+    }
+  EXPECT_TRUE(foothold_failed) << referee::ReportSummary(r);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tool: bad input is exit 2 with one line naming the file or field; JSON report; verdict.
+
+TEST_F(RefereeDir, MissingPlanIsNamed) {
+  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " +
+                          (dir_ / "nope.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nope.json"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(RefereeDir, CorruptPlanIsNamed) {
+  const std::string plan = Write("corrupt.json", "{\"model\": \"bouncing_ball\", \"trajectory\": [");
+  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("corrupt.json"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(RefereeDir, PlanOfAnotherModelIsNamed) {
+  const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
+  const std::string plan = Write("ball.json", cito::PlanToJson(FreeFall(ball, true)));
+  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml --plan " + plan);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("ball.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("model"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bouncing_ball"), std::string::npos) << r.err;
+}
+
+TEST_F(RefereeDir, PlanOfAnotherHorizonIsNamed) {
+  const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);  // 10 steps
+  const std::string plan = Write("short.json", cito::PlanToJson(FreeFall(ball, true)));
+  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("short.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("trajectory"), std::string::npos) << r.err;
+}
+
+TEST_F(RefereeDir, UnknownInputInterpolationIsNamed) {
+  const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
+  std::string text = cito::PlanToJson(FreeFall(ball, true));
+  text.insert(text.find('{') + 1, "\"input_interpolation\": \"cubic\",");
+  EXPECT_THROW(
+      {
+        try {
+          referee::RefereePlanFromJson(text, "cubic.json");
+        } catch (const referee::RefereeInputError& e) {
+          EXPECT_NE(std::string(e.what()).find("cubic.json: input_interpolation"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      referee::RefereeInputError);
+  text.replace(text.find("cubic"), 5, "linear");
+  EXPECT_EQ(referee::RefereePlanFromJson(text).interpolation, referee::InputInterpolation::kLinear);
+}
+
+TEST_F(RefereeDir, PassingPlanExitsZeroAndWritesTheReport) {
+  const std::string problem = Write("fall.yaml", kFallingBall);
+  const std::string plan = Write("fall.json", cito::PlanToJson(FreeFall(cito::ParseProblem(kFallingBall), true)));
+  const std::string json = (dir_ / "report.json").string();
+  const CliRun r = Verify("--problem " + problem + " --plan " + plan + " --json " + json);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("verdict: PASS"), std::string::npos) << r.out;
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const char* key : {"\"verdict\": \"pass\"", "\"defect\"", "\"tracking\"", "\"task\"", "\"contacts\"",
+                          "\"max_penetration\"", "\"timestep\""})
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+}
+
+TEST_F(RefereeDir, FailingPlanExitsOne) {
+  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml --plan " +
+                          std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("verdict: FAIL"), std::string::npos) << r.out;
+}
+
+TEST_F(RefereeDir, SolveWithVerifyPrintsTheVerdict) {
+  const CliRun r = RunCommand(std::string(FOOTFALL_SOLVE) + " --quiet --verify --problem " + std::string(FOOTFALL_EXAMPLES) +
+                           "/ball_throw.yaml --out " + (dir_ / "plan.json").string(),
+                       dir_);
+  EXPECT_TRUE(fs::exists(dir_ / "plan.json"));
+  EXPECT_NE((r.out + r.err).find("verdict: "), std::string::npos) << r.out << r.err;
+  // today's Euler ball throw is off by g dt^2 / 2 = 7.8 mm per flight step and lands late
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+}
