@@ -146,22 +146,26 @@ CliRun RunCommand(const std::string& command, const fs::path& dir) {
   return r;
 }
 
-class RefereeDir : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("footfall_referee_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+// A fresh directory per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("footfall_referee_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
+  ~TempDir() { fs::remove_all(path_); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
     std::ofstream(p) << text;
     return p.string();
   }
-  CliRun Verify(const std::string& args) { return RunCommand(std::string(FOOTFALL_VERIFY) + " " + args, dir_); }
-  fs::path dir_;
+  CliRun Verify(const std::string& args) const { return RunCommand(std::string(FOOTFALL_VERIFY) + " " + args, path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
 };
 
 }  // namespace
@@ -169,7 +173,7 @@ class RefereeDir : public ::testing::Test {
 // ---------------------------------------------------------------------------------------------
 // The twin: masses, joints, actuators, q <-> qpos, mass matrix and bias forces.
 
-TEST(RefereeTwin, ExamplesLoadWithFootfallsMassesJointsAndActuators) {
+TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
   for (const char* name : {"ball_throw", "hopper_hop", "hopper_platform"}) {
     SCOPED_TRACE(name);
     const cito::ProblemDefinition p = Example(name);
@@ -207,7 +211,7 @@ TEST(RefereeTwin, ExamplesLoadWithFootfallsMassesJointsAndActuators) {
   }
 }
 
-TEST(RefereeTwin, FootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
+TEST(referee, TwinFootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
   std::mt19937 rng(7);
   for (const char* name : {"ball_throw", "hopper_platform"}) {
     SCOPED_TRACE(name);
@@ -282,7 +286,7 @@ double ExactPhi(double x, double z, double x0, double x1, double H, double r) {
 }
 }  // namespace
 
-TEST(RefereeTwin, FootDistanceOnFlatGroundIsPhi) {
+TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
   const cito::ProblemDefinition p = Example("hopper_hop");
   referee::MjcfOptions o;
   o.margin = 0.3;
@@ -295,7 +299,7 @@ TEST(RefereeTwin, FootDistanceOnFlatGroundIsPhi) {
   }
 }
 
-TEST(RefereeTwin, FootDistanceToPlatformFaceIsPhi) {
+TEST(referee, TwinFootDistanceToPlatformFaceIsPhi) {
   const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5]
   referee::MjcfOptions o;
   o.margin = 0.3;
@@ -310,7 +314,7 @@ TEST(RefereeTwin, FootDistanceToPlatformFaceIsPhi) {
 
 // Against the platform's edge and wall, today's terrain.h (a tanh height field) is not the exact
 // distance; the twin's geometry is checked against the exact rounded box instead.
-TEST(RefereeTwin, FootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance) {
+TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance) {
   const cito::ProblemDefinition p = Example("hopper_platform");
   const double r = referee::TerrainEdgeRadius(p.spec.terrain);
   referee::MjcfOptions o;
@@ -327,7 +331,7 @@ TEST(RefereeTwin, FootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance)
 // ---------------------------------------------------------------------------------------------
 // Known answers of the one-step defect.
 
-TEST(RefereeDefect, ExactFreeFallHasNoDefectAndPasses) {
+TEST(referee, DefectExactFreeFallHasNoDefectAndPasses) {
   const cito::ProblemDefinition p = cito::ParseProblem(kFallingBall, "falling ball");
   const referee::RefereeReport r = referee::RunReferee(p, Wrap(FreeFall(p, true)));
   EXPECT_LT(r.max_defect_position, 1e-4);
@@ -336,7 +340,7 @@ TEST(RefereeDefect, ExactFreeFallHasNoDefectAndPasses) {
   EXPECT_EQ(r.contact_mismatches, 0);
 }
 
-TEST(RefereeDefect, SemiImplicitEulerFreeFallIsOffByHalfGDtSquared) {
+TEST(referee, DefectSemiImplicitEulerFreeFallIsOffByHalfGDtSquared) {
   const cito::ProblemDefinition p = cito::ParseProblem(kFallingBall, "falling ball");
   const referee::RefereeReport r = referee::RunReferee(p, Wrap(FreeFall(p, false)));
   const double expected = 0.5 * kG * p.spec.dt * p.spec.dt;  // 1.23 cm at dt = 0.05
@@ -352,7 +356,7 @@ TEST(RefereeDefect, SemiImplicitEulerFreeFallIsOffByHalfGDtSquared) {
 // ---------------------------------------------------------------------------------------------
 // Motions a robot can execute pass.
 
-TEST(RefereeVerdict, BallRestingOnTheGroundPasses) {
+TEST(referee, VerdictBallRestingOnTheGroundPasses) {
   const cito::ProblemDefinition p = cito::ParseProblem(R"(model: bouncing_ball
 horizon: {steps: 20, dt: 0.04}
 friction: {mu: 0.5}
@@ -371,7 +375,7 @@ final: {q: [0.0, 0.1], v: [0, 0]}
   EXPECT_LT(r.max_penetration, 1e-4) << "stiff contact";
 }
 
-TEST(RefereeVerdict, HopperStandingStillPasses) {
+TEST(referee, VerdictHopperStandingStillPasses) {
   const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
   cito::Plan plan = EmptyPlan(p);
   const double weight = p.model->total_mass() * kG;
@@ -388,7 +392,7 @@ TEST(RefereeVerdict, HopperStandingStillPasses) {
   EXPECT_EQ(r.contact_mismatches, 0);
 }
 
-TEST(RefereeVerdict, HopInPlaceRecordedFromMuJoCoPasses) {
+TEST(referee, VerdictHopInPlaceRecordedFromMuJoCoPasses) {
   const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
   const referee::RefereeOptions o;
   std::vector<Eigen::VectorXd> u(p.spec.steps, Eigen::Vector2d(0.0, 107.9));
@@ -409,7 +413,7 @@ TEST(RefereeVerdict, HopInPlaceRecordedFromMuJoCoPasses) {
 // the platform edge acts in the tanh height field's frame, the hopper loses energy and does not
 // reach the platform's foothold.
 
-TEST(RefereeVerdict, EulerPlatformFixtureFailsByTrackingAndFoothold) {
+TEST(referee, VerdictEulerPlatformFixtureFailsByTrackingAndFoothold) {
   const cito::ProblemDefinition p = Example("hopper_platform");
   const referee::RefereePlan plan =
       referee::ReadRefereePlan(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
@@ -431,42 +435,47 @@ TEST(RefereeVerdict, EulerPlatformFixtureFailsByTrackingAndFoothold) {
 // ---------------------------------------------------------------------------------------------
 // The tool: bad input is exit 2 with one line naming the file or field; JSON report; verdict.
 
-TEST_F(RefereeDir, MissingPlanIsNamed) {
-  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " +
-                          (dir_ / "nope.json").string());
+TEST(referee, CliMissingPlanIsNamed) {
+  const TempDir dir;
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " +
+                          (dir.path() / "nope.json").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nope.json"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
-TEST_F(RefereeDir, CorruptPlanIsNamed) {
-  const std::string plan = Write("corrupt.json", "{\"model\": \"bouncing_ball\", \"trajectory\": [");
-  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
+TEST(referee, CliCorruptPlanIsNamed) {
+  const TempDir dir;
+  const std::string plan = dir.Write("corrupt.json", "{\"model\": \"bouncing_ball\", \"trajectory\": [");
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("corrupt.json"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
-TEST_F(RefereeDir, PlanOfAnotherModelIsNamed) {
+TEST(referee, CliPlanOfAnotherModelIsNamed) {
+  const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
-  const std::string plan = Write("ball.json", cito::PlanToJson(FreeFall(ball, true)));
-  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml --plan " + plan);
+  const std::string plan = dir.Write("ball.json", cito::PlanToJson(FreeFall(ball, true)));
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml --plan " + plan);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("ball.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("model"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bouncing_ball"), std::string::npos) << r.err;
 }
 
-TEST_F(RefereeDir, PlanOfAnotherHorizonIsNamed) {
+TEST(referee, CliPlanOfAnotherHorizonIsNamed) {
+  const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);  // 10 steps
-  const std::string plan = Write("short.json", cito::PlanToJson(FreeFall(ball, true)));
-  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
+  const std::string plan = dir.Write("short.json", cito::PlanToJson(FreeFall(ball, true)));
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml --plan " + plan);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("short.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("trajectory"), std::string::npos) << r.err;
 }
 
-TEST_F(RefereeDir, UnknownInputInterpolationIsNamed) {
+TEST(referee, CliUnknownInputInterpolationIsNamed) {
+  const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
   std::string text = cito::PlanToJson(FreeFall(ball, true));
   text.insert(text.find('{') + 1, "\"input_interpolation\": \"cubic\",");
@@ -484,11 +493,12 @@ TEST_F(RefereeDir, UnknownInputInterpolationIsNamed) {
   EXPECT_EQ(referee::RefereePlanFromJson(text).interpolation, referee::InputInterpolation::kLinear);
 }
 
-TEST_F(RefereeDir, PassingPlanExitsZeroAndWritesTheReport) {
-  const std::string problem = Write("fall.yaml", kFallingBall);
-  const std::string plan = Write("fall.json", cito::PlanToJson(FreeFall(cito::ParseProblem(kFallingBall), true)));
-  const std::string json = (dir_ / "report.json").string();
-  const CliRun r = Verify("--problem " + problem + " --plan " + plan + " --json " + json);
+TEST(referee, CliPassingPlanExitsZeroAndWritesTheReport) {
+  const TempDir dir;
+  const std::string problem = dir.Write("fall.yaml", kFallingBall);
+  const std::string plan = dir.Write("fall.json", cito::PlanToJson(FreeFall(cito::ParseProblem(kFallingBall), true)));
+  const std::string json = (dir.path() / "report.json").string();
+  const CliRun r = dir.Verify("--problem " + problem + " --plan " + plan + " --json " + json);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("verdict: PASS"), std::string::npos) << r.out;
   std::ifstream in(json);
@@ -498,18 +508,20 @@ TEST_F(RefereeDir, PassingPlanExitsZeroAndWritesTheReport) {
     EXPECT_NE(text.find(key), std::string::npos) << key;
 }
 
-TEST_F(RefereeDir, FailingPlanExitsOne) {
-  const CliRun r = Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml --plan " +
+TEST(referee, CliFailingPlanExitsOne) {
+  const TempDir dir;
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml --plan " +
                           std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("verdict: FAIL"), std::string::npos) << r.out;
 }
 
-TEST_F(RefereeDir, SolveWithVerifyPrintsTheVerdict) {
+TEST(referee, CliSolveWithVerifyPrintsTheVerdict) {
+  const TempDir dir;
   const CliRun r = RunCommand(std::string(FOOTFALL_SOLVE) + " --quiet --verify --problem " + std::string(FOOTFALL_EXAMPLES) +
-                           "/ball_throw.yaml --out " + (dir_ / "plan.json").string(),
-                       dir_);
-  EXPECT_TRUE(fs::exists(dir_ / "plan.json"));
+                           "/ball_throw.yaml --out " + (dir.path() / "plan.json").string(),
+                       dir.path());
+  EXPECT_TRUE(fs::exists(dir.path() / "plan.json"));
   EXPECT_NE((r.out + r.err).find("verdict: "), std::string::npos) << r.out << r.err;
   // today's Euler ball throw is off by g dt^2 / 2 = 7.8 mm per flight step and lands late
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
