@@ -99,8 +99,9 @@ cito::Plan FreeFall(const cito::ProblemDefinition& p, bool exact) {
 
 // Runs MuJoCo itself with the given inputs per step and records the knots: a motion that
 // MuJoCo can certainly execute (lambda_n from MuJoCo's contact forces at the foot).
+// With `linear`, the inputs ramp linearly from one knot's to the next (inputs has steps + 1 entries).
 cito::Plan RecordPlan(const cito::ProblemDefinition& p, const std::vector<Eigen::VectorXd>& inputs,
-                      const referee::RefereeOptions& o) {
+                      const referee::RefereeOptions& o, bool linear = false) {
   cito::Plan plan = EmptyPlan(p);
   const int n = static_cast<int>(std::ceil(p.spec.dt / o.max_timestep - 1e-9));
   referee::MjcfOptions mo = o.mjcf;
@@ -114,9 +115,11 @@ cito::Plan RecordPlan(const cito::ProblemDefinition& p, const std::vector<Eigen:
     plan.trajectory[k].v = twin.v();
     if (k == p.spec.steps) break;
     plan.trajectory[k].u = inputs[k];
-    for (int a = 0; a < m->nu; ++a) d->ctrl[a] = inputs[k][a];
+    if (linear && k + 1 == p.spec.steps) plan.trajectory[k + 1].u = inputs[k + 1];
     double impulse = 0;
     for (int j = 0; j < n; ++j) {
+      const double s = linear ? (j + 0.5) / n : 0.0;
+      for (int a = 0; a < m->nu; ++a) d->ctrl[a] = (1 - s) * inputs[k][a] + s * (linear ? inputs[k + 1][a] : 0.0);
       mj_step(m, d);
       for (int i = 0; i < d->ncon; ++i) {
         if (d->contact[i].geom1 != twin.contact_geom(0) && d->contact[i].geom2 != twin.contact_geom(0)) continue;
@@ -289,7 +292,7 @@ double ExactPhi(double x, double z, double x0, double x1, double H, double r) {
 TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
   const cito::ProblemDefinition p = Example("hopper_hop");
   referee::MjcfOptions o;
-  o.margin = 0.3;
+  o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
   for (double z : {0.2, 0.05, 0.0, -0.002}) {
     const Eigen::VectorXd q = FootAt(0.3, z);
@@ -302,7 +305,7 @@ TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
 TEST(referee, TwinFootDistanceToPlatformFaceIsPhi) {
   const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5]
   referee::MjcfOptions o;
-  o.margin = 0.3;
+  o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
   for (double z : {0.7, 0.55, 0.5, 0.499}) {
     const Eigen::VectorXd q = FootAt(1.5, z);
@@ -318,7 +321,7 @@ TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance)
   const cito::ProblemDefinition p = Example("hopper_platform");
   const double r = referee::TerrainEdgeRadius(p.spec.terrain);
   referee::MjcfOptions o;
-  o.margin = 0.3;
+  o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
   struct Point { double x, z; const char* where; };
   for (const Point& pt : {Point{0.55, 0.25, "wall"}, Point{0.58, 0.3, "wall"}, Point{0.5, 0.6, "edge"},
@@ -405,6 +408,42 @@ TEST(referee, VerdictHopInPlaceRecordedFromMuJoCoPasses) {
   for (int k = 0; k < p.spec.steps; ++k) flight += r.simulated_contact[k][0] ? 0 : 1;
   EXPECT_GE(flight, 2) << "the recorded motion has a flight phase" << referee::ReportSummary(r);
   EXPECT_LT(r.max_defect_position, 1e-9) << "MuJoCo replays itself";
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+}
+
+// Inputs that ramp between knots: judged with "input_interpolation": "linear" the recorded plan
+// replays exactly; judged as held inputs it does not.
+TEST(referee, VerdictLinearInputsAreInterpolated) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
+  const referee::RefereeOptions o;
+  std::vector<Eigen::VectorXd> u(p.spec.steps + 1, Eigen::Vector2d(0.0, 107.9));
+  for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(1.0, 330.0);
+  for (int k = 5; k < 9; ++k) u[k] = Eigen::Vector2d(0.0, -20.0);
+  const cito::Plan plan = RecordPlan(p, u, o, true);
+  std::string text = cito::PlanToJson(plan);
+  text.insert(text.find('{') + 1, "\"input_interpolation\": \"linear\",");
+  const referee::RefereeReport linear = referee::RunReferee(p, referee::RefereePlanFromJson(text, "ramp.json"), o);
+  EXPECT_EQ(linear.interpolation, referee::InputInterpolation::kLinear);
+  EXPECT_LT(linear.max_defect_position, 1e-9);
+  EXPECT_TRUE(linear.pass) << referee::ReportSummary(linear);
+  const referee::RefereeReport held = referee::RunReferee(p, Wrap(plan), o);
+  EXPECT_GT(held.max_defect_position, 1e-3) << "held inputs differ from the ramp";
+}
+
+// A hop with a strong lean that ends with the hopper toppling (pitch near its -1 rad limit, hip
+// at its limit): an unstable motion, yet the PD on hip and leg keeps the base on the recorded
+// knots (no LQR needed for a motion MuJoCo can execute).
+TEST(referee, VerdictTopplingHopRecordedFromMuJoCoPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
+  const referee::RefereeOptions o;
+  std::vector<Eigen::VectorXd> u(p.spec.steps, Eigen::Vector2d(0.0, 107.9));
+  for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(5.0, 330.0);
+  for (int k = 5; k < 9; ++k) u[k] = Eigen::Vector2d(0.0, -20.0);
+  for (int k = 9; k < 14; ++k) u[k] = Eigen::Vector2d(0.0, 40.0);
+  const cito::Plan plan = RecordPlan(p, u, o);
+  EXPECT_LT(plan.trajectory[16].q[2], -0.9) << "the motion leans far";
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan), o);
+  EXPECT_LT(r.max_base_error, 0.03) << referee::ReportSummary(r);
   EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
 }
 
@@ -526,3 +565,4 @@ TEST(referee, CliSolveWithVerifyPrintsTheVerdict) {
   // today's Euler ball throw is off by g dt^2 / 2 = 7.8 mm per flight step and lands late
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
 }
+

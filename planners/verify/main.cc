@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--velocity-tolerance", o.velocity_tolerance, "m/s, rad/s, goal tolerance of velocities")->capture_default_str();
   app.add_option("--foothold-tolerance", o.foothold_tolerance, "m, slack on final.contact_x")->capture_default_str();
   app.add_option("--contact-impulse", o.contact_impulse, "planned contact: lambda_n > this * m g dt")->capture_default_str();
+  app.add_option("--contact-distance", o.contact_distance, "m, simulated contact: MuJoCo distance <= this")->capture_default_str();
   app.add_option("--max-timestep", o.max_timestep, "s, largest MuJoCo step")->capture_default_str();
   app.add_flag("--no-feedback", no_feedback, "track with the feed-forward inputs only");
   try {

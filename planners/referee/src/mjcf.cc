@@ -109,7 +109,8 @@ std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spe
     << "\" cone=\"elliptic\" integrator=\"Euler\"/>\n";
   x << " <default>\n";
   x << "  <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"" << Num(spec.mu) << " 0 0\" solref=\""
-    << options.solref << "\" solimp=\"" << options.solimp << "\" margin=\"" << Num(options.margin) << "\"/>\n";
+    << options.solref << "\" solimp=\"" << options.solimp << "\" margin=\"" << Num(options.detection_distance)
+    << "\" gap=\"" << Num(options.detection_distance) << "\"/>\n";
   x << "  <joint damping=\"0\" armature=\"0\" frictionloss=\"0\" solreflimit=\"" << options.solref
     << "\" solimplimit=\"" << options.solimp << "\"/>\n";
   x << " </default>\n";
@@ -266,10 +267,10 @@ Eigen::VectorXd MujocoTwin::v() const {
   return out;
 }
 
-bool MujocoTwin::InContact(int c) const {
+bool MujocoTwin::InContact(int c, double max_distance) const {
   const int g = contact_geom_.at(c);
   for (int i = 0; i < d_->ncon; ++i)
-    if ((d_->contact[i].geom1 == g || d_->contact[i].geom2 == g) && d_->contact[i].dist <= 0) return true;
+    if ((d_->contact[i].geom1 == g || d_->contact[i].geom2 == g) && d_->contact[i].dist <= max_distance) return true;
   return false;
 }
 

@@ -162,6 +162,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
 
   MjcfOptions mo = o.mjcf;
   mo.timestep = r.timestep;
+  mo.detection_distance = std::max(mo.detection_distance, o.contact_distance);
   MujocoTwin twin(model, spec, mo);
   mjModel* m = twin.model();
   mjData* d = twin.data();
@@ -213,10 +214,10 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
       r.planned_contact[k][c] = plan.trajectory[k].lambda_n[c] > o.contact_impulse * weight_impulse;
   double deepest = 0.0;
   auto observe = [&](int interval) {  // after collision detection at a state of (t_interval, t_interval+1]
-    deepest = std::min(deepest, twin.MinContactDistance());
+    deepest = std::min(deepest, twin.MinContactDistance());  // contacts in the gap are > 0
     if (interval >= 0 && interval < N)
       for (int c = 0; c < nc; ++c)
-        if (twin.InContact(c)) r.simulated_contact[interval][c] = true;
+        if (twin.InContact(c, o.contact_distance)) r.simulated_contact[interval][c] = true;
   };
   // Errors are taken at the knots: the plan's own data (between knots it says nothing exact).
   auto track_error = [&](int k) {
@@ -286,8 +287,13 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
                       std::abs(p[0] - (lo + hi) / 2) <= tol});
   }
   for (int c = 0; c < nc; ++c) {
-    if (!r.planned_contact[N - 1][c]) continue;  // the plan does not end standing on this contact
-    const bool standing = twin.InContact(c);
+    // The plan ends standing on contact c if it pushes over the last step and its own phi at
+    // q_N is (about) zero, as its complementarity phi(q_N) lambda_{N-1} = 0 says.
+    double foot[2];
+    model.ContactPoint(plan.trajectory[N].q.data(), c, foot);
+    const double phi_end = spec.terrain.SignedDistance(foot[0], foot[1]);  // the ball's point is its bottom
+    if (!r.planned_contact[N - 1][c] || phi_end > o.contact_distance) continue;
+    const bool standing = twin.InContact(c, o.contact_distance);
     r.task.push_back({"standing[" + std::to_string(c) + "]", standing ? 1.0 : 0.0, 1.0, 0.0, standing});
   }
   r.task_success = std::all_of(r.task.begin(), r.task.end(), [](const TaskCheck& t) { return t.ok; });
@@ -297,10 +303,10 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     if (!t.ok)
       r.reasons.push_back("task: " + t.what + Fmt(" = %.4g, goal %.4g +- %.3g", t.value, t.target, t.tolerance));
   if (r.max_base_error > o.max_base_error)
-    r.reasons.push_back(Fmt("tracking: base error %.4f m > %.4f m (at t = %.3f s)", r.max_base_error, o.max_base_error,
+    r.reasons.push_back(Fmt("tracking: base error %.4g m > %.4g m (at t = %.3f s)", r.max_base_error, o.max_base_error,
                             r.time_of_max_base_error));
   if (r.max_defect_position > o.max_position_defect)
-    r.reasons.push_back(Fmt("defect: one-step position defect %.4f m > %.4f m (step %.0f)", r.max_defect_position,
+    r.reasons.push_back(Fmt("defect: one-step position defect %.4g m > %.4g m (step %.0f)", r.max_defect_position,
                             o.max_position_defect, r.worst_defect_knot));
   r.pass = r.reasons.empty();
   return r;
@@ -325,7 +331,7 @@ std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
   j["thresholds"] = {{"max_position_defect", o.max_position_defect}, {"max_base_error", o.max_base_error},
                      {"position_tolerance", o.position_tolerance}, {"angle_tolerance", o.angle_tolerance},
                      {"velocity_tolerance", o.velocity_tolerance}, {"foothold_tolerance", o.foothold_tolerance},
-                     {"contact_impulse", o.contact_impulse}};
+                     {"contact_impulse", o.contact_impulse}, {"contact_distance", o.contact_distance}};
   ordered_json per = ordered_json::array();
   for (int k = 0; k < r.steps; ++k) per.push_back({{"k", k}, {"position", r.defect_position[k]}, {"angle", r.defect_angle[k]}});
   j["defect"] = {{"max_position", r.max_defect_position}, {"max_angle", r.max_defect_angle},
@@ -363,10 +369,10 @@ std::string ReportSummary(const RefereeReport& r) {
   s << "verdict: " << (r.pass ? "PASS" : "FAIL") << "  (" << r.model << ", " << r.steps << " steps of " << r.dt
     << " s; MuJoCo " << mj_versionString() << " at " << r.timestep * 1e3 << " ms, " << ToString(r.interpolation)
     << " inputs)\n";
-  s << Fmt("  one-step defect: max %.4f m (step %.0f), %.4f rad\n", r.max_defect_position, r.worst_defect_knot,
+  s << Fmt("  one-step defect: max %.3g m (step %.0f), %.3g rad\n", r.max_defect_position, r.worst_defect_knot,
            r.max_defect_angle);
   s << "  tracking (" << r.controller << "): "
-    << Fmt("base error max %.4f m at t = %.3f s, final %.4f m", r.max_base_error, r.time_of_max_base_error,
+    << Fmt("base error max %.3g m at t = %.3f s, final %.3g m", r.max_base_error, r.time_of_max_base_error,
            r.final_base_error)
     << Fmt(", angle error max %.3f rad", r.max_angle_error) << (r.saturated ? ", inputs saturated" : "") << "\n";
   s << "  task: " << (r.task_success ? "success" : "FAILED");

@@ -36,7 +36,10 @@ struct MjcfOptions {
   double timestep = 0.00025;         ///< s; the referee sets dt / ceil(dt / max_timestep)
   std::string solref = "0.002 1";    ///< contact and limit: time constant 2 ms, critical damping
   std::string solimp = "0.95 0.99 0.001 0.5 2";  ///< impedance close to 1: hard contact
-  double margin = 0.0;               ///< m; > 0 only in tests that read distances of open contacts
+  /// m: MuJoCo lists contacts up to this distance (geom margin) but, by an equal gap, leaves
+  /// those with distance > 0 out of the solver: physics as with margin 0, and a foot resting
+  /// a hair above the ground is still seen (tests use a large value to read open distances).
+  double detection_distance = 0.001;
   double flat_edge_radius = 0.01;    ///< m; contact sphere radius when the terrain has no boxes
 };
 
@@ -97,8 +100,9 @@ class MujocoTwin {
   void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   Eigen::VectorXd q() const;
   Eigen::VectorXd v() const;
-  /// true if MuJoCo's current contact list (of the last mj_forward / mj_step1) holds contact c's geom.
-  bool InContact(int c) const;
+  /// true if MuJoCo's current contact list (of the last mj_forward / mj_step1) holds contact c's
+  /// sphere at a distance <= max_distance.
+  bool InContact(int c, double max_distance) const;
   /// Smallest contact distance in the current list (negative: penetration); +inf if none.
   double MinContactDistance() const;
 

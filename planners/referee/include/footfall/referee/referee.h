@@ -61,6 +61,7 @@ struct RefereeOptions {
   double velocity_tolerance = 0.2;     ///< m/s and rad/s, goal tolerance of final velocities
   double foothold_tolerance = 0.01;    ///< m, slack on final.contact_x
   double contact_impulse = 1e-3;       ///< planned contact: lambda_n > this * total mass * g * dt
+  double contact_distance = 0.001;     ///< m, simulated contact: MuJoCo distance <= this (<= detection_distance)
   bool feedback = true;                ///< PD on the actuated joints (false: feed-forward only)
   double kp_angle = 100.0, kd_angle = 10.0;    ///< N m/rad, N m s/rad for hinge actuators
   double kp_length = 3000.0, kd_length = 80.0;  ///< N/m, N s/m for slide actuators
