@@ -411,6 +411,23 @@ TEST(referee, VerdictHopInPlaceRecordedFromMuJoCoPasses) {
   EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
 }
 
+// The same hop recorded at a 1 ms step: the plan is honest but not MuJoCo's own answer at the
+// referee's 0.25 ms (one-step defects of a few mm, like a good planner's); it passes.
+TEST(referee, VerdictHopRecordedAtACoarserStepPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
+  referee::RefereeOptions recorder;
+  recorder.max_timestep = 0.001;
+  std::vector<Eigen::VectorXd> u(p.spec.steps, Eigen::Vector2d(0.0, 107.9));
+  for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(0.5, 330.0);
+  for (int k = 5; k < 9; ++k) u[k] = Eigen::Vector2d(0.0, -20.0);
+  for (int k = 9; k < 14; ++k) u[k] = Eigen::Vector2d(0.0, 40.0);
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(RecordPlan(p, u, recorder)));
+  EXPECT_GT(r.max_defect_position, 1e-3) << "not MuJoCo's own answer at 0.25 ms";
+  EXPECT_LT(r.max_defect_position, 5e-3);
+  EXPECT_LT(r.max_base_error, 0.03) << referee::ReportSummary(r);
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+}
+
 // Inputs that ramp between knots: judged with "input_interpolation": "linear" the recorded plan
 // replays exactly; judged as held inputs it does not.
 TEST(referee, VerdictLinearInputsAreInterpolated) {
