@@ -1,6 +1,8 @@
 // footfall-solve: one CITO solve from a problem file, written to plan.json
-// (and optionally an SVG of the motion). Exit codes: 0 valid plan, 1 solve
-// failed (the plan is still written, with its status), 2 bad input (nothing written).
+// (and optionally an SVG of the motion; with --verify, then judged by the MuJoCo referee,
+// docs/referee.md). Exit codes: 0 valid plan, 1 solve
+// failed or the referee rejected it (the plan is still written, with its status), 2 bad input
+// (nothing written).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
