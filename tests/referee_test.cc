@@ -331,6 +331,25 @@ TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance)
   }
 }
 
+// Footfall's contacts are inelastic; the twin's (solref 0.001 5) nearly so, and stiff.
+TEST(referee, TwinTouchdownIsInelasticAndStiff) {
+  const cito::ProblemDefinition p = Example("ball_throw");
+  const MujocoTwin twin(*p.model, p.spec);
+  for (double speed : {1.0, 5.0}) {
+    mj_resetData(twin.model(), twin.data());
+    twin.SetState(Eigen::Vector2d(0.0, 0.1 + 1e-4), Eigen::Vector2d(0.0, -speed));
+    double rebound = 0, deepest = 0;
+    for (int i = 0; i < 2000; ++i) {
+      mj_step(twin.model(), twin.data());
+      deepest = std::max(deepest, 0.1 - twin.data()->qpos[twin.qpos_index()[1]]);
+      rebound = std::max(rebound, static_cast<double>(twin.data()->qvel[twin.dof_index()[1]]));
+    }
+    EXPECT_LT(rebound, 0.02 * speed) << speed << " m/s";
+    EXPECT_LT(deepest, 0.003) << speed << " m/s";
+    EXPECT_NEAR(twin.data()->qpos[twin.qpos_index()[1]], 0.1, 1e-4) << "at rest on the ground";
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Known answers of the one-step defect.
 
@@ -451,7 +470,10 @@ TEST(referee, VerdictLinearInputsAreInterpolated) {
 // at its limit): an unstable motion, yet the PD on hip and leg keeps the base on the recorded
 // knots (no LQR needed for a motion MuJoCo can execute).
 TEST(referee, VerdictTopplingHopRecordedFromMuJoCoPasses) {
-  const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
+  // 20 steps: it ends with the foot planted (two steps later it is kicked off the ground).
+  std::string yaml = kHoppingHopper;
+  yaml.replace(yaml.find("steps: 24"), 9, "steps: 20");
+  const cito::ProblemDefinition p = cito::ParseProblem(yaml, "toppling hopper");
   const referee::RefereeOptions o;
   std::vector<Eigen::VectorXd> u(p.spec.steps, Eigen::Vector2d(0.0, 107.9));
   for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(5.0, 330.0);

@@ -34,7 +34,7 @@ double TerrainEdgeRadius(const cito::Terrain& terrain);
 /// @brief MuJoCo settings of the twin (defaults and reasons in docs/referee.md).
 struct MjcfOptions {
   double timestep = 0.00025;         ///< s; the referee sets dt / ceil(dt / max_timestep)
-  std::string solref = "0.002 1";    ///< contact and limit: time constant 2 ms, critical damping
+  std::string solref = "0.001 5";    ///< contact and limit: time constant 1 ms, damping ratio 5 (inelastic)
   std::string solimp = "0.95 0.99 0.001 0.5 2";  ///< impedance close to 1: hard contact
   /// m: MuJoCo lists contacts up to this distance (geom margin) but, by an equal gap, leaves
   /// those with distance > 0 out of the solver: physics as with margin 0, and a foot resting
