@@ -174,9 +174,10 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   auto input_at = [&](int k, double t) {
     return ref.u(k, rp.interpolation == InputInterpolation::kLinear ? t + 0.5 * h : t);
   };
-  auto clamp_and_set = [&](Eigen::VectorXd u) {
+  // Inputs beyond the actuator limits are clamped (a robot cannot exceed them); `saturated` tells.
+  auto clamp_and_set = [&](const Eigen::VectorXd& u, bool& saturated) {
     for (int a = 0; a < nu; ++a) {
-      if (u[a] < ul[a] || u[a] > uu[a]) r.saturated = true;
+      if (u[a] < ul[a] || u[a] > uu[a]) saturated = true;
       d->ctrl[a] = std::clamp(u[a], ul[a], uu[a]);
     }
   };
@@ -184,12 +185,11 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   // (a) One-step defects.
   r.defect_position.assign(N, 0.0);
   r.defect_angle.assign(N, 0.0);
-  const bool saturated_before = r.saturated;
   for (int k = 0; k < N; ++k) {
     mj_resetData(m, d);
     twin.SetState(plan.trajectory[k].q, plan.trajectory[k].v);
     for (int j = 0; j < r.substeps; ++j) {
-      clamp_and_set(input_at(k, k * dt + j * h));
+      clamp_and_set(input_at(k, k * dt + j * h), r.inputs_clamped);
       mj_step(m, d);
     }
     const Eigen::VectorXd gap = twin.q() - plan.trajectory[k + 1].q;
@@ -203,7 +203,6 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     }
     r.max_defect_angle = std::max(r.max_defect_angle, r.defect_angle[k]);
   }
-  r.saturated = saturated_before;  // saturation is reported for the tracking run only
 
   // (b) Tracking from the initial state, (c) contacts on the way.
   const double weight_impulse = model.total_mass() * m->opt.gravity[2] * -1.0 * dt;
@@ -247,7 +246,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
           u[a] += (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) + (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
         }
       }
-      clamp_and_set(u);
+      clamp_and_set(u, r.saturated);
       mj_step(m, d);  // its contacts are those of the state at t
       observe(j == 0 ? k - 1 : k);
     }
@@ -335,7 +334,7 @@ std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
   ordered_json per = ordered_json::array();
   for (int k = 0; k < r.steps; ++k) per.push_back({{"k", k}, {"position", r.defect_position[k]}, {"angle", r.defect_angle[k]}});
   j["defect"] = {{"max_position", r.max_defect_position}, {"max_angle", r.max_defect_angle},
-                 {"worst_knot", r.worst_defect_knot}, {"per_step", per}};
+                 {"worst_knot", r.worst_defect_knot}, {"inputs_clamped", r.inputs_clamped}, {"per_step", per}};
   j["tracking"] = {{"controller", r.controller},
                    {"max_base_error", r.max_base_error},
                    {"time_of_max_base_error", r.time_of_max_base_error},

@@ -91,6 +91,7 @@ struct RefereeReport {
   std::vector<double> defect_position, defect_angle;  ///< m, rad (0 if the model has no such coordinate)
   double max_defect_position = 0.0, max_defect_angle = 0.0;
   int worst_defect_knot = -1;                         ///< k of max_defect_position
+  bool inputs_clamped = false;                        ///< some planned input was beyond its limit
 
   // (b) tracking
   double max_base_error = 0.0;          ///< m, max over the knots t_k of |(x, z)_sim - (x, z)_plan|
