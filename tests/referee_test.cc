@@ -237,8 +237,8 @@ TEST(referee, TwinFootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
       p.model->ContactPoint(q.data(), 0, foot);
       const int g = twin.contact_geom(0);
       EXPECT_NEAR(d->geom_xpos[3 * g + 0], foot[0], 1e-12);
-      EXPECT_NEAR(d->geom_xpos[3 * g + 2], foot[1] + (p.model->name() == "bouncing_ball" ? 0.1 : 0.0), 1e-12)
-          << "the ball's sphere is centred at the ball, its contact point at the bottom";
+      EXPECT_NEAR(d->geom_xpos[3 * g + 2], foot[1], 1e-12);
+      EXPECT_NEAR(twin.model()->geom_size[3 * g], p.model->contact_radius(0) + twin.edge_radius(), 1e-15);
       EXPECT_NEAR(d->geom_xpos[3 * g + 1], 0.0, 1e-15);
       // M(q) and h(q, v) in Footfall's coordinate order.
       std::vector<mjtNum> dense(m->nv * m->nv);
@@ -278,15 +278,6 @@ Eigen::VectorXd FootAt(double x, double z) {
   q << x, z + 0.55, 0.0, 0.0, 0.55;
   return q;
 }
-// Exact distance to the rounded box [x0, x1] x (-inf, H] of edge radius r (Minkowski sum of the
-// box shrunk by r and a disc of radius r), unioned with the ground z <= 0.
-double ExactPhi(double x, double z, double x0, double x1, double H, double r) {
-  const double ground = z;
-  const double cx = std::clamp(x, x0 + r, x1 - r), cz = std::min(z, H - r);
-  const double outside = std::hypot(x - cx, z - cz);
-  const double box = (x > x0 + r && x < x1 - r && z < H - r) ? -std::min({x - x0, x1 - x, H - z}) : outside - r;
-  return std::min(ground, box);
-}
 }  // namespace
 
 TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
@@ -315,19 +306,48 @@ TEST(referee, TwinFootDistanceToPlatformFaceIsPhi) {
   }
 }
 
-// Against the platform's edge and wall, today's terrain.h (a tanh height field) is not the exact
-// distance; the twin's geometry is checked against the exact rounded box instead.
-TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsTheExactRoundedBoxDistance) {
-  const cito::ProblemDefinition p = Example("hopper_platform");
-  const double r = referee::TerrainEdgeRadius(p.spec.terrain);
+TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsPhi) {
+  const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5], r 0.01
   referee::MjcfOptions o;
   o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
   struct Point { double x, z; const char* where; };
-  for (const Point& pt : {Point{0.55, 0.25, "wall"}, Point{0.58, 0.3, "wall"}, Point{0.5, 0.6, "edge"},
-                          Point{0.6, 0.55, "edge"}, Point{0.595, 0.505, "edge"}, Point{0.62, 0.52, "top near edge"}}) {
-    const double exact = ExactPhi(pt.x, pt.z, 0.6, 3.0, 0.5, r);
-    EXPECT_NEAR(FootDistance(twin, FootAt(pt.x, pt.z)), exact, 1e-6) << pt.where << " at " << pt.x << ", " << pt.z;
+  for (const Point& pt : {Point{0.55, 0.25, "wall"}, Point{0.58, 0.3, "wall"}, Point{0.595, 0.3, "wall, touching"},
+                          Point{0.5, 0.6, "edge"}, Point{0.6, 0.55, "edge"}, Point{0.595, 0.505, "edge"},
+                          Point{0.62, 0.52, "top near the edge"}, Point{0.605, 0.495, "inside the rounding"},
+                          Point{0.607, 0.3, "7 mm inside the wall"}}) {
+    const Eigen::VectorXd q = FootAt(pt.x, pt.z);
+    double foot[2];
+    p.model->ContactPoint(q.data(), 0, foot);
+    EXPECT_NEAR(FootDistance(twin, q), p.spec.terrain.SignedDistance(foot[0], foot[1]), 1e-6)
+        << pt.where << " at " << pt.x << ", " << pt.z;
+  }
+  // Deeper than r the sphere's centre is inside the shrunk box, and MuJoCo 2.2.2's sphere-box
+  // test then reports -r: the penetration is seen, its depth beyond r is not. The fixture's
+  // knot 17 puts the foot 1.3 cm inside the wall.
+  const Eigen::VectorXd deep = FootAt(0.613, 0.397);
+  double foot[2];
+  p.model->ContactPoint(deep.data(), 0, foot);
+  EXPECT_NEAR(p.spec.terrain.SignedDistance(foot[0], foot[1]), -0.013, 1e-9);
+  EXPECT_NEAR(FootDistance(twin, deep), -0.01, 1e-9);
+}
+
+// The ball's sphere (R + r, centred at the ball) against the platform's edge: its gap.
+TEST(referee, TwinBallDistanceToPlatformEdgeIsPhi) {
+  const cito::ProblemDefinition p = cito::ParseProblem(R"(model: bouncing_ball
+horizon: {steps: 10, dt: 0.05}
+terrain: {edge_radius: 0.02, boxes: [{x_min: 1.0, x_max: 2.0, height: 0.3}]}
+initial: {q: [0.0, 1.0], v: [0, 0]}
+)");
+  referee::MjcfOptions o;
+  o.detection_distance = 0.5;
+  const MujocoTwin twin(*p.model, p.spec, o);
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0.85, 0.45), Eigen::Vector2d(0.95, 0.2), Eigen::Vector2d(1.5, 0.45),
+                                   Eigen::Vector2d(0.93, 0.33)}) {
+    double c[2];
+    p.model->ContactPoint(q.data(), 0, c);
+    EXPECT_NEAR(FootDistance(twin, q), p.spec.terrain.SignedDistance(c[0], c[1]) - p.model->contact_radius(0), 1e-6)
+        << q.transpose();
   }
 }
 

@@ -12,11 +12,7 @@
 
 namespace footfall::referee {
 
-double TerrainEdgeRadius(const cito::Terrain& terrain) {
-  // The exact terrain (Minkowski sum of shrunk boxes and a disc) names this edge_radius();
-  // until it lands the width of today's tanh rounding stands in for it.
-  return terrain.edge_width();
-}
+double TerrainEdgeRadius(const cito::Terrain& terrain) { return terrain.edge_radius(); }
 
 namespace {
 
@@ -55,7 +51,7 @@ RobotDescription DescribeRobot(const cito::ContactModel& model, double r) {
   if (const auto* ball = dynamic_cast<const cito::BouncingBall*>(&model)) {
     d.point_mass = ball->parameters().mass;
     d.gravity = ball->parameters().gravity;
-    d.contacts.push_back(ContactSite{-1, {0.0, 0.0}, ball->parameters().radius});
+    d.contacts.push_back(ContactSite{-1, {0.0, 0.0}, ball->contact_radius(0)});
     return d;
   }
   if (const auto* hopper = dynamic_cast<const cito::PlanarHopper*>(&model)) {
@@ -63,7 +59,7 @@ RobotDescription DescribeRobot(const cito::ContactModel& model, double r) {
     d.tree = &hopper->rigid_body_model();
     d.gravity = d.tree->gravity();
     const int thigh = BodyNamed(*d.tree, "thigh"), foot = BodyNamed(*d.tree, "foot");
-    d.contacts.push_back(ContactSite{foot, {0.0, 0.0}, 0.0});
+    d.contacts.push_back(ContactSite{foot, {0.0, 0.0}, hopper->contact_radius(0)});
     // The prismatic leg as two capsules of radius r whose union is the segment hip..foot for
     // every leg length in [leg_min, leg_max]: one on the thigh from the hip down to
     // leg_min - 2r, one on the foot from 2r above the foot up to leg_max - leg_min + 2r (it may

@@ -290,7 +290,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     // q_N is (about) zero, as its complementarity phi(q_N) lambda_{N-1} = 0 says.
     double foot[2];
     model.ContactPoint(plan.trajectory[N].q.data(), c, foot);
-    const double phi_end = spec.terrain.SignedDistance(foot[0], foot[1]);  // the ball's point is its bottom
+    const double phi_end = spec.terrain.SignedDistance(foot[0], foot[1]) - model.contact_radius(c);
     if (!r.planned_contact[N - 1][c] || phi_end > o.contact_distance) continue;
     const bool standing = twin.InContact(c, o.contact_distance);
     r.task.push_back({"standing[" + std::to_string(c) + "]", standing ? 1.0 : 0.0, 1.0, 0.0, standing});

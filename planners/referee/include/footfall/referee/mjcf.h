@@ -47,7 +47,7 @@ struct MjcfOptions {
 struct ContactSite {
   int body = -1;                      ///< PlanarRigidBodyModel body index (-1 = base)
   Eigen::Vector2d point{0, 0};        ///< in the body frame (x, z)
-  double radius = 0.0;                ///< the ball's radius; 0 for a foot point
+  double radius = 0.0;                ///< ContactModel::contact_radius: the ball's radius; 0 for a foot point
 };
 
 /// A collision shape of a link (not a Footfall contact): MuJoCo sees the link cut a corner.
