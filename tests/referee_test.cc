@@ -507,9 +507,10 @@ TEST(referee, VerdictTopplingHopRecordedFromMuJoCoPasses) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Today's Euler plan of the platform jump fails for its known reasons: the contact impulse at
-// the platform edge acts in the tanh height field's frame, the hopper loses energy and does not
-// reach the platform's foothold.
+// The 2026-12 Euler plan of the platform jump fails for its known reasons: at knot 17 its foot is
+// 1.3 cm inside the platform's wall, where the tanh height field it was solved on gave phi = 0
+// and a backward "normal"; the impulse there acts in that frame. The foot lands short of the
+// foothold and the base ends far from the plan.
 
 TEST(referee, VerdictEulerPlatformFixtureFailsByTrackingAndFoothold) {
   const cito::ProblemDefinition p = Example("hopper_platform");
