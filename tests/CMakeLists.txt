@@ -71,3 +71,10 @@ add_dependencies(footfall_library_cli_test footfall-library footfall-solve)
 footfall_test(terrain_test)
 target_compile_definitions(terrain_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
   FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+
+# The MuJoCo referee (docs/referee.md): its twin, its judgements and footfall-verify.
+footfall_test(referee_test footfall_referee)
+target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(referee_test footfall-verify footfall-solve)
