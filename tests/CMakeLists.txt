@@ -78,3 +78,5 @@ target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:f
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
   FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(referee_test footfall-verify footfall-solve)
+footfall_test(variational_test footfall_referee)
+target_compile_definitions(variational_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")

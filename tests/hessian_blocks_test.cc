@@ -183,6 +183,28 @@ TEST(HessianBlocks, HopperConeBlocksMatchFiniteDifferences) {
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
 }
 
+// The variational integrator's blocks (their Hessian takes L's third derivatives by a
+// difference of exact Hessians), the tunnelling rows and the variational final velocity.
+TEST(HessianBlocks, HopperVariationalAndSweptBlocksMatchFiniteDifferences) {
+  CitoSpec spec = HopperSpec(FrictionModel::kCone);
+  spec.integrator = Integrator::kVariationalMidpoint;
+  spec.swept_samples = 1;
+  const CitoTranscription tr(Hopper(), spec);
+  const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 5);
+  for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "FinalVelocity", "phi"})
+    EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
+  EXPECT_FALSE(kinds.count("TimeSteppingDynamics"));
+}
+
+TEST(HessianBlocks, BallVariationalBlocksMatchFiniteDifferences) {
+  CitoSpec spec = BallSpec();
+  spec.integrator = Integrator::kVariationalMidpoint;
+  spec.v_final = Eigen::Vector2d(0.0, 0.0);
+  const CitoTranscription tr(std::make_shared<BouncingBall>(BouncingBall::Parameters{}), spec);
+  const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 6);
+  for (const char* k : {"DiscreteEulerLagrange", "FinalVelocity"}) EXPECT_TRUE(kinds.count(k)) << "no " << k;
+}
+
 TEST(HessianBlocks, HopperPyramidBlocksMatchFiniteDifferences) {
   const CitoTranscription tr(Hopper(), HopperSpec(FrictionModel::kPyramid));
   const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 2);

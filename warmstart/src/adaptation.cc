@@ -26,7 +26,8 @@ void RederiveVelocities(cito::Plan& plan, double dt) {
 }
 
 bool IsDynamicsRow(const std::string& name) {
-  return name.rfind("TimeSteppingDynamics", 0) == 0 || name.rfind("SemiImplicitEuler", 0) == 0;
+  return name.rfind("TimeSteppingDynamics", 0) == 0 || name.rfind("SemiImplicitEuler", 0) == 0 ||
+         name.rfind("DiscreteEulerLagrange", 0) == 0;
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 /// @brief plan.json: writing and reading a solved contact plan (plan.h).
 ///
 /// Layout (one object, keys in this order):
-///   model, status, message, strategy, solver, cost, dt, iterations, solve_time_s,
+///   model, status, message, strategy, solver, cost, dt, integrator, iterations, solve_time_s,
 ///   solver_complementarity,
 ///   complementarity_violation, dynamics_residual, penetration, friction_violation,
 ///   negative_normal_impulse, swept_penetration, valid   (PlanCheck, flattened so a person reads it directly)
@@ -214,6 +214,7 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["solver"] = plan.solver;
   j["cost"] = Number(plan.cost);
   j["dt"] = Number(plan.dt);
+  j["integrator"] = plan.integrator;
   j["iterations"] = plan.iterations;
   j["solve_time_s"] = Number(plan.solve_time_s);
   j["solver_complementarity"] = Number(plan.solver_complementarity);
@@ -276,6 +277,9 @@ Plan PlanFromJson(const std::string& text) {
   ReadString(j, "", "solver", false, p.solver);
   ReadDouble(j, "", "cost", false, p.cost);
   ReadDouble(j, "", "dt", true, p.dt);
+  ReadString(j, "", "integrator", false, p.integrator);
+  if (p.integrator != "semi_implicit_euler" && p.integrator != "variational_midpoint")
+    Fail("integrator", "expected semi_implicit_euler or variational_midpoint, got '" + p.integrator + "'");
   ReadInt(j, "", "iterations", p.iterations);
   ReadDouble(j, "", "solve_time_s", false, p.solve_time_s);
   ReadDouble(j, "", "solver_complementarity", false, p.solver_complementarity);

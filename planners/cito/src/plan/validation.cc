@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "footfall/cito/terrain/contact_geometry.h"
+#include "footfall/cito/transcription/cito_blocks.h"
 
 namespace footfall::cito {
 
@@ -34,6 +35,35 @@ double SweptPenetration(const Plan& plan, const ContactModel& model, const Terra
     }
   }
   return std::isfinite(deepest) ? deepest : INFINITY;
+}
+
+// Largest residual of the discrete Euler–Lagrange equations (start and end) of step a -> b,
+// evaluated at the plan's numbers (the same formula as the NLP's DiscreteEulerLagrange: there
+// is one definition of the integrator; MuJoCo is the independent check of the physics).
+double VariationalResidual(const ContactModel& model, const CitoSpec& spec, const Knot& a, const Knot& b) {
+  const Eigen::MatrixXd B = model.InputMatrix();
+  std::vector<double> x, y(model.nq());
+  auto append = [&](const Eigen::VectorXd& v) { x.insert(x.end(), v.data(), v.data() + v.size()); };
+  double worst = 0.0;
+  for (bool end : {false, true}) {
+    x.clear();
+    append(a.q);
+    if (end) {
+      append(b.q);
+      append(b.v);
+    } else {
+      append(a.v);
+      append(b.q);
+    }
+    append(a.u);
+    if (!end) {
+      append(a.lambda_n);
+      append(a.lambda_t);
+    }
+    DiscreteEulerLagrange{&model, &spec.terrain, B, spec.dt, end}(x.data(), y.data());
+    for (double e : y) worst = std::isfinite(e) ? std::max(worst, std::abs(e)) : INFINITY;
+  }
+  return worst;
 }
 
 }  // namespace
@@ -85,8 +115,12 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       worse(out.friction_violation, lt * vt);
       worse(out.complementarity_violation, std::abs(vt) * std::max(0.0, spec.mu * ln - std::abs(lt)));
     }
-    worse(out.dynamics_residual, r.cwiseAbs().maxCoeff());
-    worse(out.dynamics_residual, (b.q - a.q - h * b.v).cwiseAbs().maxCoeff());
+    if (spec.integrator == Integrator::kVariationalMidpoint) {
+      worse(out.dynamics_residual, VariationalResidual(model, spec, a, b));
+    } else {
+      worse(out.dynamics_residual, r.cwiseAbs().maxCoeff());
+      worse(out.dynamics_residual, (b.q - a.q - h * b.v).cwiseAbs().maxCoeff());
+    }
   }
   out.swept_penetration = SweptPenetration(plan, model, spec.terrain);
   out.valid = out.dynamics_residual <= tol.dynamics && out.complementarity_violation <= tol.complementarity &&

@@ -67,9 +67,35 @@ void CitoTranscription::AddVariables() {
   }
 }
 
+const char* ToString(Integrator integrator) {
+  return integrator == Integrator::kVariationalMidpoint ? "variational_midpoint" : "semi_implicit_euler";
+}
+
 void CitoTranscription::AddDynamics() {
   Problem& p = mpcc_.nlp();
   const Eigen::MatrixXd B = model_->InputMatrix();
+  if (spec_.integrator == Integrator::kVariationalMidpoint) {
+    bool jet_model = false;
+    VisitJetModel(model_.get(), [&](const auto&) { jet_model = true; });
+    if (!jet_model)
+      throw std::invalid_argument("the variational integrator needs a model with compile-time terms; '" +
+                                  model_->name() + "' has none");
+    for (int k = 0; k < N_; ++k) {
+      const std::string knot = "[" + std::to_string(k) + "]";
+      p.AddConstraint(MakeAutoDiff("DiscreteEulerLagrange.start" + knot, nq_,
+                                   Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(q_index(k + 1), nq_),
+                                           Range(u_index(k), nu_), Range(lambda_n_index(k), nc_),
+                                           Range(lambda_t_index(k), nc_)}),
+                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, false}),
+                      0.0, 0.0);
+      p.AddConstraint(MakeAutoDiff("DiscreteEulerLagrange.end" + knot, nq_,
+                                   Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_), Range(v_index(k + 1), nq_),
+                                           Range(u_index(k), nu_)}),
+                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, true}),
+                      0.0, 0.0);
+    }
+    return;
+  }
   for (int k = 0; k < N_; ++k) {
     const auto vars = Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(v_index(k + 1), nq_),
                               Range(u_index(k), nu_), Range(lambda_n_index(k), nc_),
@@ -182,7 +208,18 @@ void CitoTranscription::AddBoundaryConditions() {
     else
       fix(v_index(0) + i, 0.0, spec_.v_initial_bound[i]);
     if (std::isfinite(spec_.q_final[i])) fix(q_index(N_) + i, spec_.q_final[i], spec_.final_tolerance);
-    if (std::isfinite(spec_.v_final[i])) fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
+    if (!std::isfinite(spec_.v_final[i])) continue;
+    if (spec_.integrator == Integrator::kVariationalMidpoint) {
+      // The variational knot velocity is the one before the knot's impulse: a body resting on
+      // the ground arrives at each knot with -g h/2 that the impulse takes away. At rest means
+      // the last step does not move: (q_N - q_{N-1}) / h = v_final.
+      p.AddConstraint(MakeAutoDiff("FinalVelocity[" + std::to_string(i) + "]", 1,
+                                   {q_index(N_ - 1) + i, q_index(N_) + i},
+                                   LinearForm{Eigen::Vector2d(-1.0 / spec_.dt, 1.0 / spec_.dt)}),
+                      spec_.v_final[i] - spec_.final_tolerance, spec_.v_final[i] + spec_.final_tolerance);
+    } else {
+      fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
+    }
   }
   for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
     const auto [lo, hi] = spec_.final_contact_x[c];
@@ -338,6 +375,7 @@ Plan CitoTranscription::ExtractPlan(const Eigen::VectorXd& x) const {
   Plan plan;
   plan.model = model_->name();
   plan.dt = spec_.dt;
+  plan.integrator = ToString(spec_.integrator);
   plan.trajectory.resize(N_ + 1);
   for (int k = 0; k <= N_; ++k) {
     Knot& kn = plan.trajectory[k];

@@ -159,13 +159,22 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     const Field horizon = root["horizon"];
     if (!horizon.node) horizon.fail("missing required field");
-    horizon.expect_map({"steps", "dt", "swept_samples"});
+    horizon.expect_map({"steps", "dt", "swept_samples", "integrator"});
     s.steps = horizon["steps"].integer();
     if (s.steps <= 0) horizon["steps"].fail("must be a positive integer, got " + std::to_string(s.steps));
     if (s.steps > kMaxSteps)
       horizon["steps"].fail("at most " + std::to_string(kMaxSteps) + ", got " + std::to_string(s.steps));
     s.dt = horizon["dt"].number();
     if (!(s.dt > 0.0 && s.dt <= 1.0)) horizon["dt"].fail("must be in (0, 1] s");
+    if (horizon.has("integrator")) {
+      const std::string integrator = horizon["integrator"].text();
+      if (integrator == "semi_implicit_euler")
+        s.integrator = Integrator::kSemiImplicitEuler;
+      else if (integrator == "variational_midpoint")
+        s.integrator = Integrator::kVariationalMidpoint;
+      else
+        horizon["integrator"].fail("expected semi_implicit_euler or variational_midpoint, got '" + integrator + "'");
+    }
     if (horizon.has("swept_samples")) {
       s.swept_samples = horizon["swept_samples"].integer();
       if (s.swept_samples < 0 || s.swept_samples > 8)

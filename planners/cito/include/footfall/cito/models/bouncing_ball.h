@@ -61,6 +61,27 @@ class BouncingBall final : public ContactModelBase<BouncingBall> {
     J(0, 0) = 1.0;
     J(1, 1) = 1.0;
   }
+  // A "jet model" (cito_blocks.h VisitJetModel): sizes at compile time and the fused terms.
+  static constexpr int kNq = 2, kNu = 0, kNc = 1;
+  template <class T>
+  void ContactPointAndJacobianT(const T* q, int c, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
+    ContactPointT(q, c, p);
+    ContactJacobianT(q, c, J);
+  }
+  template <class T>
+  void InverseDynamicsT(const T*, const T*, const T* a, VecX<T>& tau) const {
+    tau.resize(2);
+    tau[0] = p_.mass * a[0];
+    tau[1] = p_.mass * a[1] + p_.mass * p_.gravity;
+  }
+  template <class T>
+  T KineticEnergyT(const T*, const T* v) const {
+    return 0.5 * p_.mass * (v[0] * v[0] + v[1] * v[1]);
+  }
+  template <class T>
+  T PotentialEnergyT(const T* q) const {
+    return p_.mass * p_.gravity * q[1];
+  }
 
  private:
   Parameters p_;

@@ -90,6 +90,15 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   std::vector<Segment> CollisionSegments(const double* q) const override;
   /// Half extents of the body box (m), as drawn and collision-checked.
   static constexpr double kBodyHalfWidth = 0.18, kBodyHalfHeight = 0.07;
+  /// Kinetic and potential energy (J), for the variational integrator and energy reports.
+  template <class T>
+  T KineticEnergyT(const T* q, const T* v) const {
+    return rbd_.KineticEnergy<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq));
+  }
+  template <class T>
+  T PotentialEnergyT(const T* q) const {
+    return rbd_.PotentialEnergy<T>(Eigen::Map<const VecX<T>>(q, kNq));
+  }
   /// tau = M(q) a + h(q, v) in one RNEA pass.
   template <class T>
   void InverseDynamicsT(const T* q, const T* v, const T* a, VecX<T>& tau) const {

@@ -72,6 +72,9 @@ struct Plan {
   std::string solver;
   double cost = 0.0;
   double dt = 0.0;
+  /// semi_implicit_euler | variational_midpoint (CitoSpec::integrator); inputs are held
+  /// constant over each step with both.
+  std::string integrator = "semi_implicit_euler";
   int iterations = 0;
   double solve_time_s = 0.0;
   double solver_complementarity = 0.0;  ///< as the solver saw it (lifted pairs); for comparison only

@@ -19,11 +19,13 @@
 #include <algorithm>
 #include <array>
 #include <concepts>
+#include <stdexcept>
 #include <type_traits>
 #include <typeinfo>
 
 #include "footfall/cito/nlp/autodiff.h"
 #include "footfall/cito/models/contact_model.h"
+#include "footfall/cito/models/bouncing_ball.h"
 #include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/terrain/terrain.h"
 
@@ -38,12 +40,17 @@ concept ContactModelScalar = std::same_as<T, double> || std::same_as<T, AD1> || 
 /// compile time, so a jet model D is a ContactModelBase<D> that also has
 ///  - `static constexpr int kNq, kNu, kNc` (nq, nu, num_contacts),
 ///  - `ContactPointAndJacobianT<T>(q, c, p, J)`: ContactPointT and ContactJacobianT at once,
-///  - `InverseDynamicsT<T>(q, v, a, tau)`: tau = M(q) a + h(q, v).
+///  - `InverseDynamicsT<T>(q, v, a, tau)`: tau = M(q) a + h(q, v),
+///  - `KineticEnergyT<T>(q, v)`, `PotentialEnergyT<T>(q)` (the variational integrator).
 template <class Fn>
 bool VisitJetModel(const ContactModel* model, Fn&& fn) {
-  // PlanarHopper is final: a type comparison is exact and cheaper than dynamic_cast.
+  // The models are final: a type comparison is exact and cheaper than dynamic_cast.
   if (typeid(*model) == typeid(PlanarHopper)) {
     fn(static_cast<const PlanarHopper&>(*model));
+    return true;
+  }
+  if (typeid(*model) == typeid(BouncingBall)) {
+    fn(static_cast<const BouncingBall&>(*model));
     return true;
   }
   return false;
@@ -306,6 +313,199 @@ struct TimeSteppingDynamics {
         }
         AddSymmetric(H, n, q1 + a, 3 * nq + nu + c, -sn);
         AddSymmetric(H, n, q1 + a, 3 * nq + nu + nc + c, -st);
+      }
+    }
+  }
+};
+
+/// @brief Discrete Euler–Lagrange equations of the midpoint variational integrator (59.5),
+/// in position–momentum form (Marsden & West 2001, §3.2), nq rows each side:
+///   start: M(q_k) v_k + D1 L_d + (h/2) B u_k + sum_c J_c(q_{k+1})^T (n_c lambda_n,c + t_c lambda_t,c) = 0
+///   end:   M(q_{k+1}) v_{k+1} - D2 L_d - (h/2) B u_k = 0
+/// with the midpoint discrete Lagrangian L_d(q_k, q_{k+1}) = h L(qm, vm), qm = (q_k + q_{k+1})/2,
+/// vm = (q_{k+1} - q_k)/h, L = 1/2 v^T M(q) v - V(q), so D1 L_d = (h/2) L_q - L_v and
+/// D2 L_d = (h/2) L_q + L_v at (qm, vm); the inputs are held over the step (discrete forces
+/// (h/2) B u_k at both ends). The contact impulse lambda_k acts in the frame at the end of the
+/// step, q_{k+1}, where phi and its complementarity are evaluated, and enters the equation that
+/// fixes q_{k+1} (Manchester & Kuindersma 2019, 59.5.2): it is just large enough to keep
+/// phi(q_{k+1}) >= 0, so contact is inelastic as in Stewart–Trinkle. (In the equation of
+/// v_{k+1} instead, a positive impulse at phi = 0 could set any bounce.) v_k is the velocity
+/// at knot k before lambda_k (the discrete Legendre transform p_k = M(q_k) v_k), so a simulator
+/// started at (q_k, v_k) follows a free step to second order, and a flight under constant forces
+/// is exact (exercise 59.5a). Local variables: start: q_k, v_k, q_{k+1}, u_k, lambda_n (nc),
+/// lambda_t (nc); end: q_k, q_{k+1}, v_{k+1}, u_k.
+///
+/// Jet models only (VisitJetModel): L's gradient and Hessian come from Jet<2nq, 2> over
+/// (qm, vm); the Hessian of w^T y needs L's third derivatives along one direction, taken as a
+/// central difference of the exact Hessians (relative error ~1e-8).
+struct DiscreteEulerLagrange {
+  const ContactModel* model;
+  const Terrain* terrain;
+  Eigen::MatrixXd B;
+  double dt;
+  bool end;  ///< false: the start equation (fixes q_{k+1}); true: the end (fixes v_{k+1})
+
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    if constexpr (std::is_same_v<T, double>) {
+      double J[kMaxLocalVars * kMaxLocalVars];
+      if (!Jacobian(x, y, J)) throw std::logic_error("DiscreteEulerLagrange: needs a jet model");
+    } else {
+      throw std::logic_error("DiscreteEulerLagrange: needs a jet model (no generic AD path)");
+    }
+  }
+
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return VisitJetModel(model, [&](const auto& m) { Structured(m, x, y, J, nullptr, nullptr); });
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return VisitJetModel(model, [&](const auto& m) { Structured(m, x, nullptr, nullptr, w, H); });
+  }
+
+ private:
+  // L at (qm, vm) as a Jet<2nq, 2> over z = (qm, vm).
+  template <class Model>
+  static Jet<2 * Model::kNq, 2> Lagrangian(const Model& m, const double* z) {
+    constexpr int nq = Model::kNq;
+    using Z = Jet<2 * nq, 2>;
+    Z zj[2 * nq];
+    cito_blocks_detail::SeedJets(z, 2 * nq, zj);
+    return m.template KineticEnergyT<Z>(zj, zj + nq) - m.template PotentialEnergyT<Z>(zj);
+  }
+
+  // y and J (if y) or the Hessian H of w^T y (if w).
+  template <class Model>
+  void Structured(const Model& m, const double* x, double* y, double* J, const double* w, double* H) const {
+    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
+    const int iq0 = 0, iq1 = end ? nq : 2 * nq, iva = end ? 2 * nq : nq, iqa = end ? iq1 : iq0, iu = 3 * nq;
+    const int iln = 3 * nq + nu, ilt = iln + nc;
+    const int cols = 3 * nq + nu + (end ? 0 : 2 * nc);
+    const bool contacts = !end;
+    const double s = end ? -1.0 : 1.0, h = dt;
+    using cito_blocks_detail::AddSymmetric;
+    double z[2 * nq];  // (qm, vm)
+    for (int i = 0; i < nq; ++i) {
+      z[i] = 0.5 * (x[iq0 + i] + x[iq1 + i]);
+      z[nq + i] = (x[iq1 + i] - x[iq0 + i]) / h;
+    }
+    // dz/d(q_k) and dz/d(q_{k+1}) per coordinate: qm gets 1/2 each, vm gets -1/h and +1/h.
+    const double dq0[2] = {0.5, -1.0 / h}, dq1[2] = {0.5, 1.0 / h};
+    const double* va = x + iva;
+    using Z = Jet<2 * nq, 2>;
+    if (y != nullptr) {
+      using Q = Jet<nq, 1>;
+      Q qa[nq];
+      cito_blocks_detail::SeedJets(x + iqa, nq, qa);
+      thread_local MatX<Q> M;  // per-thread scratch
+      m.template MassMatrixT<Q>(qa, M);
+      const Z L = Lagrangian(m, z);
+      std::array<std::array<Q, nq>, nc> normal{}, tangent{};
+      if (contacts)
+        for (int c = 0; c < nc; ++c)
+          cito_blocks_detail::ContactDirectionJets(m, *terrain, x + iq1, c, tangent[c].data(), normal[c].data());
+      std::fill(J, J + nq * cols, 0.0);
+      auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
+      for (int i = 0; i < nq; ++i) {
+        double r = 0.0;
+        for (int l = 0; l < nq; ++l) {
+          r += M(i, l).value * va[l];
+          Jy(i, iva + l) += M(i, l).value;
+          for (int a = 0; a < nq; ++a) Jy(i, iqa + a) += M(i, l).grad[a] * va[l];
+        }
+        // -L_v + s (h/2) L_q: row i is the z-gradient entries (nq + i) and i.
+        r += -L.grad[nq + i] + s * 0.5 * h * L.grad[i];
+        for (int mz = 0; mz < 2 * nq; ++mz) {
+          const double d = -L.hess[Z::PackedIndex(std::min(nq + i, mz), std::max(nq + i, mz))] +
+                           s * 0.5 * h * L.hess[Z::PackedIndex(std::min(i, mz), std::max(i, mz))];
+          const int coord = mz % nq, part = mz / nq;  // part 0: qm, 1: vm
+          Jy(i, iq0 + coord) += d * dq0[part];
+          Jy(i, iq1 + coord) += d * dq1[part];
+        }
+        for (int a = 0; a < nu; ++a) {
+          if (B(i, a) != 0.0) r += s * 0.5 * h * B(i, a) * x[iu + a];
+          Jy(i, iu + a) = s * 0.5 * h * B(i, a);
+        }
+        if (contacts)
+          for (int c = 0; c < nc; ++c) {
+            r += normal[c][i].value * x[iln + c] + tangent[c][i].value * x[ilt + c];
+            for (int a = 0; a < nq; ++a)
+              Jy(i, iq1 + a) += normal[c][i].grad[a] * x[iln + c] + tangent[c][i].grad[a] * x[ilt + c];
+            Jy(i, iln + c) = normal[c][i].value;
+            Jy(i, ilt + c) = tangent[c][i].value;
+          }
+        y[i] = r;
+      }
+      return;
+    }
+    // Hessian of w^T y.
+    std::fill(H, H + cols * cols, 0.0);
+    // 1. w^T M(q_a) v_a: (q_a, q_a) from Jet<nq, 2>, (q_a, v_a) from the first derivatives.
+    {
+      using Q2 = Jet<nq, 2>;
+      Q2 qa[nq];
+      cito_blocks_detail::SeedJets(x + iqa, nq, qa);
+      thread_local MatX<Q2> M2;
+      m.template MassMatrixT<Q2>(qa, M2);
+      for (int i = 0; i < nq; ++i)
+        for (int l = 0; l < nq; ++l) {
+          const double wv = w[i] * va[l];
+          for (int a = 0; a < nq; ++a) {
+            for (int b = a; b < nq; ++b) AddSymmetric(H, cols, iqa + a, iqa + b, wv * M2(i, l).hess[Q2::PackedIndex(a, b)]);
+            AddSymmetric(H, cols, iqa + a, iva + l, w[i] * M2(i, l).grad[a]);
+          }
+        }
+    }
+    // 2. phi(z) = w^T (-L_v + s h/2 L_q) = grad L . d with d = (s h/2 w, -w): its z-Hessian is
+    // the third derivative of L along d, a central difference of exact Hessians.
+    {
+      double d[2 * nq], zp[2 * nq], zm[2 * nq], dn = 0.0;
+      for (int i = 0; i < nq; ++i) {
+        d[i] = s * 0.5 * h * w[i];
+        d[nq + i] = -w[i];
+      }
+      for (double e : d) dn = std::max(dn, std::abs(e));
+      if (dn > 0.0) {
+        const double eps = 1e-4 / dn;
+        for (int k = 0; k < 2 * nq; ++k) {
+          zp[k] = z[k] + eps * d[k];
+          zm[k] = z[k] - eps * d[k];
+        }
+        const Z Lp = Lagrangian(m, zp), Lm = Lagrangian(m, zm);
+        for (int a = 0; a < 2 * nq; ++a)
+          for (int b = 0; b < 2 * nq; ++b) {
+            const int k = Z::PackedIndex(std::min(a, b), std::max(a, b));
+            const double hz = (Lp.hess[k] - Lm.hess[k]) / (2.0 * eps);
+            // Map z-coordinates a, b to the locals q_k, q_{k+1}.
+            const int ca = a % nq, pa = a / nq, cb = b % nq, pb = b / nq;
+            H[(iq0 + ca) + (iq0 + cb) * cols] += hz * dq0[pa] * dq0[pb];
+            H[(iq0 + ca) + (iq1 + cb) * cols] += hz * dq0[pa] * dq1[pb];
+            H[(iq1 + ca) + (iq0 + cb) * cols] += hz * dq1[pa] * dq0[pb];
+            H[(iq1 + ca) + (iq1 + cb) * cols] += hz * dq1[pa] * dq1[pb];
+          }
+      }
+    }
+    // 3. The start's contact impulses: as TimeSteppingDynamics with the opposite sign (jets of
+    // N_c, T_c over q_{k+1}).
+    if (contacts) {
+      using Q = Jet<nq, 2>;
+      std::array<std::array<Q, nq>, nc> normal{}, tangent{};
+      for (int c = 0; c < nc; ++c)
+        cito_blocks_detail::ContactDirectionJets(m, *terrain, x + iq1, c, tangent[c].data(), normal[c].data());
+      for (int c = 0; c < nc; ++c) {
+        const double ln = x[iln + c], lt = x[ilt + c];
+        for (int a = 0; a < nq; ++a) {
+          double sn = 0.0, st = 0.0;
+          for (int i = 0; i < nq; ++i) {
+            sn += w[i] * normal[c][i].grad[a];
+            st += w[i] * tangent[c][i].grad[a];
+            for (int b = a; b < nq; ++b)
+              AddSymmetric(H, cols, iq1 + a, iq1 + b,
+                           w[i] * (ln * normal[c][i].hess[Q::PackedIndex(a, b)] +
+                                   lt * tangent[c][i].hess[Q::PackedIndex(a, b)]));
+          }
+          AddSymmetric(H, cols, iq1 + a, iln + c, sn);
+          AddSymmetric(H, cols, iq1 + a, ilt + c, st);
+        }
       }
     }
   }

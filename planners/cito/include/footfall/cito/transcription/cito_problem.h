@@ -31,6 +31,13 @@ namespace footfall::cito {
 
 enum class FrictionModel { kCone, kPyramid };
 
+/// @brief How the dynamics are discretized (docs/design.md, "Integrators").
+enum class Integrator {
+  kSemiImplicitEuler,   ///< Stewart–Trinkle time stepping (59.2.2): TimeSteppingDynamics + SemiImplicitEuler
+  kVariationalMidpoint  ///< midpoint variational integrator (59.5): DiscreteEulerLagrange start + end
+};
+const char* ToString(Integrator integrator);
+
 /// @brief Cost weights; each term is documented with its formula.
 struct CostWeights {
   Eigen::VectorXd effort;     ///< w_a: sum_k h_s sum_a w_a u_{k,a}^2 (nu entries; empty = none)
@@ -51,6 +58,7 @@ struct CitoSpec {
   double dt = 0.05;     ///< h_s, the time step
   double mu = 0.7;      ///< friction coefficient
   FrictionModel friction = FrictionModel::kCone;
+  Integrator integrator = Integrator::kSemiImplicitEuler;
   Eigen::VectorXd q_initial, v_initial;  ///< nq each; NaN = free
   Eigen::VectorXd v_initial_bound;       ///< |v_0,i| <= bound where v_0,i is free (nq; default 10)
   Eigen::VectorXd q_final, v_final;      ///< nq each; NaN = free

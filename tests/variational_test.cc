@@ -1,0 +1,118 @@
+/// @file variational_test.cc
+/// @brief The midpoint variational integrator (DiscreteEulerLagrange, 59.5): known answers
+/// (exercise 59.5a, free fall; a ball at rest), what semi-implicit Euler makes of the same
+/// motion, and a thrown ball whose plan MuJoCo executes (footfall-verify's referee).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/plan/validation.h"
+#include "footfall/cito/transcription/cito_blocks.h"
+#include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/referee/referee.h"
+
+using namespace footfall::cito;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+struct BallState {
+  double x, z, vx, vz;
+};
+
+// The residuals of both equations of one step (start: lambda, end: none).
+std::vector<double> Residuals(const BouncingBall& ball, const Terrain& terrain, double h, const BallState& a,
+                              const BallState& b, double lambda_n, double lambda_t) {
+  const Eigen::MatrixXd B = ball.InputMatrix();
+  std::vector<double> out;
+  double y[2];
+  const double start[] = {a.x, a.z, a.vx, a.vz, b.x, b.z, lambda_n, lambda_t};
+  DiscreteEulerLagrange{&ball, &terrain, B, h, false}(start, y);
+  out.insert(out.end(), y, y + 2);
+  const double end[] = {a.x, a.z, b.x, b.z, b.vx, b.vz};
+  DiscreteEulerLagrange{&ball, &terrain, B, h, true}(end, y);
+  out.insert(out.end(), y, y + 2);
+  return out;
+}
+
+double Largest(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double e : v) m = std::max(m, std::abs(e));
+  return m;
+}
+
+}  // namespace
+
+// Exercise 59.5a: for L = 1/2 m v^2 - m g z the midpoint discrete Euler-Lagrange equations hold
+// exactly on the continuous free fall, knot velocities being the true velocities; semi-implicit
+// Euler's position update misses it by g h^2 / 2 per step.
+TEST(VariationalIntegrator, FreeFallIsExact) {
+  const BouncingBall ball(BouncingBall::Parameters{});
+  const Terrain flat;
+  const double h = 0.05, x0 = 0.0, z0 = 3.0, vx0 = 1.5, vz0 = 2.0;
+  auto at = [&](double t) { return BallState{x0 + vx0 * t, z0 + vz0 * t - 0.5 * kG * t * t, vx0, vz0 - kG * t}; };
+  for (int k = 0; k < 10; ++k) {
+    const BallState a = at(k * h), b = at((k + 1) * h);
+    EXPECT_LT(Largest(Residuals(ball, flat, h, a, b, 0.0, 0.0)), 1e-12) << "step " << k;
+    // Semi-implicit Euler's position level q_{k+1} - q_k - h v_{k+1} on the same motion:
+    EXPECT_NEAR(b.z - a.z - h * b.vz, 0.5 * kG * h * h, 1e-12);
+  }
+}
+
+// At rest on the ground each step's impulse is m g h and the knot velocity (before it) is
+// -g h / 2: the discrete momentum gravity adds over half a step on each side of the knot.
+TEST(VariationalIntegrator, BallAtRestCarriesItsWeightAsImpulses) {
+  const BouncingBall ball(BouncingBall::Parameters{});  // m = 1, r = 0.1
+  const Terrain flat;
+  const double h = 0.04;
+  const BallState rest{0.7, 0.1, 0.0, -0.5 * kG * h};
+  EXPECT_LT(Largest(Residuals(ball, flat, h, rest, rest, kG * h, 0.0)), 1e-12);
+  // With any other impulse the ball does not stay.
+  EXPECT_GT(Largest(Residuals(ball, flat, h, rest, rest, 0.9 * kG * h, 0.0)), 0.01);
+}
+
+// The thrown ball with the variational integrator: solved, valid under the independent check,
+// and executed by MuJoCo within the referee's bounds (with semi-implicit Euler it ends 8 cm
+// short: BENCHMARKS.md, "Physics").
+TEST(VariationalIntegrator, ThrownBallPlanPassesTheReferee) {
+  const ProblemDefinition problem = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw_variational.yaml");
+  ASSERT_EQ(problem.spec.integrator, Integrator::kVariationalMidpoint);
+  const Plan plan = SolveCito(problem);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  EXPECT_EQ(plan.integrator, "variational_midpoint");
+  footfall::referee::RefereePlan judged;
+  judged.plan = plan;
+  const footfall::referee::RefereeReport report = footfall::referee::RunReferee(problem, judged);
+  EXPECT_TRUE(report.pass) << footfall::referee::ReportSummary(report);
+  EXPECT_LT(report.max_defect_position, 0.01);
+  EXPECT_LT(report.max_base_error, 0.05);
+  // The touchdown knot may register on either side of it in MuJoCo (contact at t_{k+1} exactly).
+  EXPECT_LE(report.contact_mismatches, 1);
+
+  // The same throw with semi-implicit Euler fails the referee: it is not the referee that passes
+  // everything.
+  ProblemDefinition euler = problem;
+  euler.spec.integrator = Integrator::kSemiImplicitEuler;
+  footfall::referee::RefereePlan euler_plan;
+  euler_plan.plan = SolveCito(euler);
+  ASSERT_EQ(euler_plan.plan.status, "solved");
+  EXPECT_FALSE(footfall::referee::RunReferee(euler, euler_plan).pass);
+}
+
+// Problem files name the integrator; a wrong one is an error naming the field.
+TEST(VariationalIntegrator, ProblemFileNamesTheIntegrator) {
+  const std::string head =
+      "model: bouncing_ball\ninitial: {q: [0, 1], v: [0, 0]}\nfinal: {q: [1, null], v: [0, 0]}\n";
+  try {
+    ParseProblem(head + "horizon: {steps: 10, dt: 0.05, integrator: rk4}\n");
+    ADD_FAILURE() << "accepted";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "horizon.integrator");
+    EXPECT_NE(e.message().find("semi_implicit_euler or variational_midpoint"), std::string::npos);
+  }
+  EXPECT_EQ(ParseProblem(head + "horizon: {steps: 10, dt: 0.05}\n").spec.integrator, Integrator::kSemiImplicitEuler);
+}
