@@ -90,6 +90,7 @@ Plan RandomPlan(unsigned seed, int knots = 7) {
       }
     p.trajectory.push_back(kn);
   }
+  p.flight_energy = {{0.1, 0.4, r()}, {0.7, 0.9, r()}};
   p.trajectory.back().u.setZero();
   p.trajectory.back().lambda_n.setZero();
   Eigen::VectorXd& q = p.trajectory[knots > 1 ? 1 : 0].q;
@@ -141,6 +142,8 @@ void ExpectSamePlan(const Plan& a, const Plan& b) {
     EXPECT_TRUE(Same(a.stages[i].complementarity, b.stages[i].complementarity));
     EXPECT_TRUE(Same(a.stages[i].solve_time_s, b.stages[i].solve_time_s));
   }
+  EXPECT_EQ(a.flight_energy, b.flight_energy);
+  EXPECT_EQ(a.integrator, b.integrator);
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   for (size_t k = 0; k < a.trajectory.size(); ++k) {
     const std::string at = "trajectory[" + std::to_string(k) + "].";
@@ -197,7 +200,7 @@ TEST(PlanJson, WritesEveryDocumentedFieldAtTopLevel) {
         "solver_complementarity", "complementarity_violation", "dynamics_residual", "penetration",
         "friction_violation", "negative_normal_impulse", "valid", "stationarity", "biactive_pairs", "stages",
         "trajectory", "parameter", "objective", "complementarity", "lambda_n", "lambda_t", "phi", "contact_point",
-        "contact_normal", "contact_impulse"})
+        "contact_normal", "contact_impulse", "integrator", "flight_energy", "swept_penetration"})
     EXPECT_NE(text.find(std::string("\"") + key + "\":"), std::string::npos) << key;
   // The check is flattened, not nested.
   EXPECT_EQ(text.find("\"check\""), std::string::npos);

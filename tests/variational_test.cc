@@ -103,6 +103,28 @@ TEST(VariationalIntegrator, ThrownBallPlanPassesTheReferee) {
   EXPECT_FALSE(footfall::referee::RunReferee(euler, euler_plan).pass);
 }
 
+// plan.json's energy report (per flight phase: change of T + V minus the inputs' work): the
+// variational integrator keeps it, semi-implicit Euler loses a joule on the throw and tens of
+// joules in the hopper's flight onto the platform (BENCHMARKS.md, "Physics").
+TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
+  ProblemDefinition ball = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw_variational.yaml");
+  const Plan vi = SolveCito(ball);
+  ASSERT_EQ(vi.flight_energy.size(), 1u);
+  EXPECT_LT(std::abs(vi.flight_energy[0].error), 1e-3);
+  EXPECT_GT(vi.flight_energy[0].t_end, 0.4);  // the throw's flight, not a single step
+  ball.spec.integrator = Integrator::kSemiImplicitEuler;
+  const Plan euler = SolveCito(ball);
+  ASSERT_FALSE(euler.flight_energy.empty());
+  EXPECT_GT(std::abs(euler.flight_energy[0].error), 0.5);
+
+  ProblemDefinition platform = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_platform.yaml");
+  platform.spec.integrator = Integrator::kVariationalMidpoint;
+  const Plan hop = SolveCito(platform);
+  ASSERT_EQ(hop.status, "solved") << hop.message;
+  ASSERT_FALSE(hop.flight_energy.empty());
+  for (const FlightEnergy& f : hop.flight_energy) EXPECT_LT(std::abs(f.error), 1.0) << f.t_start << "-" << f.t_end;
+}
+
 // Problem files name the integrator; a wrong one is an error naming the field.
 TEST(VariationalIntegrator, ProblemFileNamesTheIntegrator) {
   const std::string head =

@@ -9,7 +9,8 @@
 ///   stationarity, biactive_pairs,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
 ///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
-///                 contact_impulse}], the last three [[x, z] per contact] (plan.h).
+///                 contact_impulse}], the last three [[x, z] per contact] (plan.h),
+///   flight_energy: [{t_start, t_end, error}].
 /// Doubles are written in shortest round-trip form; NaN and +-inf (which JSON cannot
 /// hold) are written as null and read back as NaN.
 
@@ -257,6 +258,10 @@ std::string PlanToJson(const Plan& plan, int indent) {
     traj.push_back(std::move(e));
   }
   j["trajectory"] = std::move(traj);
+  OJson flights = OJson::array();
+  for (const auto& f : plan.flight_energy)
+    flights.push_back(OJson{{"t_start", Number(f.t_start)}, {"t_end", Number(f.t_end)}, {"error", Number(f.error)}});
+  j["flight_energy"] = std::move(flights);
   // Invalid UTF-8 in a message must not make the plan unwritable.
   return j.dump(indent, ' ', false, OJson::error_handler_t::replace);
 }
@@ -306,6 +311,19 @@ Plan PlanFromJson(const std::string& text) {
       ReadDouble(e, path, "complementarity", false, s.complementarity);
       ReadDouble(e, path, "solve_time_s", false, s.solve_time_s);
       p.stages.push_back(std::move(s));
+    }
+  }
+
+  if (const auto flights = Field(j, "", "flight_energy", false)) {
+    size_t i = 0;
+    for (Element e : ExpectArray(*flights, "flight_energy")) {
+      const std::string path = "flight_energy[" + std::to_string(i++) + "]";
+      ExpectObject(e, path);
+      FlightEnergy f;
+      ReadDouble(e, path, "t_start", true, f.t_start);
+      ReadDouble(e, path, "t_end", true, f.t_end);
+      ReadDouble(e, path, "error", true, f.error);
+      p.flight_energy.push_back(f);
     }
   }
 

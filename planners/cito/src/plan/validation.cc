@@ -149,4 +149,29 @@ void RecomputeContactFields(Plan& plan, const ContactModel& model, const Terrain
   }
 }
 
+std::vector<FlightEnergy> FlightEnergyBalance(const Plan& plan, const ContactModel& model, double contact_impulse) {
+  std::vector<FlightEnergy> out;
+  const auto& T = plan.trajectory;
+  const int N = static_cast<int>(T.size()) - 1;
+  if (N < 1 || !std::isfinite(model.Energy(T[0].q.data(), T[0].v.data()))) return out;
+  const Eigen::MatrixXd B = model.InputMatrix();
+  auto airborne = [&](int k) { return T[k].lambda_n.size() == 0 || T[k].lambda_n.maxCoeff() <= contact_impulse; };
+  for (int k = 0; k < N;) {
+    if (!airborne(k)) {
+      ++k;
+      continue;
+    }
+    const int first = k;
+    double work = 0.0;
+    for (; k < N && airborne(k); ++k)
+      if (T[k].u.size() == B.cols()) work += T[k].u.dot(B.transpose() * (T[k + 1].q - T[k].q));
+    FlightEnergy f;
+    f.t_start = T[first].t;
+    f.t_end = T[k].t;
+    f.error = model.Energy(T[k].q.data(), T[k].v.data()) - model.Energy(T[first].q.data(), T[first].v.data()) - work;
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace footfall::cito

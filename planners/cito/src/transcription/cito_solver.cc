@@ -101,6 +101,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
                              s.solve_time_s});
     // The solver's word is not trusted: recompute validity from the trajectory.
     plan.check = CheckPlan(plan, *problem.model, problem.spec, st.tolerances);
+    plan.flight_energy = FlightEnergyBalance(plan, *problem.model);
     if (Succeeded(r.status) && !plan.check.valid) {
       plan.status = ToString(SolveStatus::kInfeasible);
       plan.message = "solver reported " + ToString(r.status) + " but the plan fails the independent check";

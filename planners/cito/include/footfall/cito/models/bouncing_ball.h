@@ -82,6 +82,9 @@ class BouncingBall final : public ContactModelBase<BouncingBall> {
   T PotentialEnergyT(const T* q) const {
     return p_.mass * p_.gravity * q[1];
   }
+  double Energy(const double* q, const double* v) const override {
+    return KineticEnergyT<double>(q, v) + PotentialEnergyT<double>(q);
+  }
 
  private:
   Parameters p_;

@@ -11,6 +11,7 @@
 /// can be differentiated automatically.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,8 @@ class ContactModel {
   /// The links that can touch the terrain, as segments at q, for the swept check of
   /// validation (sampled densely between knots).
   virtual std::vector<Segment> CollisionSegments(const double* /*q*/) const { return {}; }
+  /// Mechanical energy T(q, v) + V(q) (J), for the energy report of a plan; NaN if unknown.
+  virtual double Energy(const double* /*q*/, const double* /*v*/) const { return std::nan(""); }
   /// Stick figure at q, for SVG output.
   virtual std::vector<Segment> Draw(const double* q) const = 0;
 

@@ -99,6 +99,9 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   T PotentialEnergyT(const T* q) const {
     return rbd_.PotentialEnergy<T>(Eigen::Map<const VecX<T>>(q, kNq));
   }
+  double Energy(const double* q, const double* v) const override {
+    return KineticEnergyT<double>(q, v) + PotentialEnergyT<double>(q);
+  }
   /// tau = M(q) a + h(q, v) in one RNEA pass.
   template <class T>
   void InverseDynamicsT(const T* q, const T* v, const T* a, VecX<T>& tau) const {

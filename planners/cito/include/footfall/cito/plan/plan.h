@@ -63,6 +63,14 @@ struct PlanStage {
   double solve_time_s = 0.0;
 };
 
+/// @brief Energy balance of one flight phase (steps with no contact impulse): in physics the
+/// change of T + V equals the work of the inputs; `error` is what the discretization adds.
+struct FlightEnergy {
+  double t_start = 0.0, t_end = 0.0;  ///< s, knots where the phase starts and ends
+  double error = 0.0;                 ///< J: E(t_end) - E(t_start) - sum_k u_k^T B^T (q_{k+1} - q_k)
+  bool operator==(const FlightEnergy&) const = default;
+};
+
 /// @brief Everything `footfall-solve` writes to plan.json.
 struct Plan {
   std::string model;
@@ -83,6 +91,7 @@ struct Plan {
   std::string stationarity;             ///< S | M | C | W | undecided | "" (not analysed)
   int biactive_pairs = -1;
   std::vector<Knot> trajectory;
+  std::vector<FlightEnergy> flight_energy;  ///< per flight phase (validation.h FlightEnergyBalance)
 };
 
 /// JSON text of a plan (full double precision).

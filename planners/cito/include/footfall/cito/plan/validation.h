@@ -20,4 +20,9 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
 /// q_{k+1} and lambda_k: world-frame vectors, so a consumer needs no frame convention.
 void RecomputeContactFields(Plan& plan, const ContactModel& model, const Terrain& terrain);
 
+/// Energy balance of every flight phase of the plan: maximal runs of steps whose normal
+/// impulses are all at most `contact_impulse` (N s). Empty if the model has no energy.
+std::vector<FlightEnergy> FlightEnergyBalance(const Plan& plan, const ContactModel& model,
+                                              double contact_impulse = 1e-4);
+
 }  // namespace footfall::cito
