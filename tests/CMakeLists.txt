@@ -37,6 +37,8 @@ add_dependencies(footfall_solve_cli_test footfall-solve)
 footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)
+target_compile_definitions(gateway_core_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_subdirectory(services)
 
 # Real processes over real Fast DDS.

@@ -2,9 +2,12 @@
 // worker bookkeeping with dead-worker requeue.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <set>
 
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/gateway/portfolio.h"
+#include "footfall/gateway/referee_verdict.h"
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"
 
@@ -76,6 +79,161 @@ TEST(Selection, LowestValidCostWinsTiesGoToTheFasterSolve) {
   EXPECT_EQ(s.best()->job_id, "f");
   EXPECT_EQ(s.offered(), 6);
   EXPECT_EQ(s.valid(), 4);
+}
+
+namespace {
+Candidate Judged(const std::string& id, double cost, RefereeVerdict::Kind kind, double time = 1.0) {
+  Candidate c = Make(id, cost, time, true);
+  c.referee.kind = kind;
+  return c;
+}
+constexpr auto kPass = RefereeVerdict::Kind::kPass;
+constexpr auto kFail = RefereeVerdict::Kind::kFail;
+constexpr auto kNotRun = RefereeVerdict::Kind::kNotRun;
+}  // namespace
+
+TEST(Selection, RefereePassBeatsFailWhateverTheCost) {
+  BestPlanSelector s;
+  EXPECT_TRUE(s.Offer(Judged("cheap-fail", 1.0, kFail)));
+  EXPECT_TRUE(s.Offer(Judged("dear-pass", 100.0, kPass)));   // a pass beats a fail 100 times cheaper
+  EXPECT_FALSE(s.Offer(Judged("cheaper-fail", 0.5, kFail)));  // a fail never displaces a pass
+  EXPECT_FALSE(s.Offer(Judged("not-run", 0.5, kNotRun)));     // nor does an unjudged plan
+  EXPECT_EQ(s.best()->job_id, "dear-pass");
+  // Among passes the cost decides, as before.
+  EXPECT_FALSE(s.Offer(Judged("dearer-pass", 150.0, kPass)));
+  EXPECT_TRUE(s.Offer(Judged("cheaper-pass", 50.0, kPass)));
+  EXPECT_EQ(s.best()->job_id, "cheaper-pass");
+  // An invalid plan (CheckPlan) is never chosen, even with a pass.
+  Candidate invalid = Judged("invalid-pass", 1.0, kPass);
+  invalid.plan.check.valid = false;
+  EXPECT_FALSE(s.Offer(std::move(invalid)));
+  EXPECT_EQ(s.offered(), 7);
+  EXPECT_EQ(s.valid(), 6);
+  EXPECT_EQ(s.passed(), 3);
+}
+
+TEST(Selection, AmongFailsTheCheapestWinsAndNotRunRanksBetween) {
+  BestPlanSelector s;
+  EXPECT_TRUE(s.Offer(Judged("fail-5", 5.0, kFail)));
+  EXPECT_TRUE(s.Offer(Judged("fail-3", 3.0, kFail)));  // nothing passes: the best failing plan by cost
+  EXPECT_FALSE(s.Offer(Judged("fail-4", 4.0, kFail)));
+  EXPECT_EQ(s.best()->job_id, "fail-3");
+  EXPECT_EQ(s.passed(), 0);
+  EXPECT_TRUE(s.Offer(Judged("not-run-9", 9.0, kNotRun)));  // unjudged may still pass: above a fail
+  EXPECT_TRUE(s.Offer(Judged("pass-20", 20.0, kPass)));
+  EXPECT_EQ(s.best()->job_id, "pass-20");
+}
+
+TEST(Selection, VerificationOffKeepsTheOldOrder) {
+  // --verify off: every verdict is not_run, so cost and solve time alone decide.
+  BestPlanSelector s;
+  EXPECT_TRUE(s.Offer(Judged("a", 5.0, kNotRun, 1.0)));
+  EXPECT_TRUE(s.Offer(Judged("b", 4.0, kNotRun, 2.0)));
+  EXPECT_FALSE(s.Offer(Judged("c", 4.0 + 1e-12, kNotRun, 3.0)));
+  EXPECT_TRUE(s.Offer(Judged("d", 4.0 - 1e-12, kNotRun, 0.5)));
+  EXPECT_EQ(s.best()->job_id, "d");
+}
+
+TEST(RefereeVerdict, WordsRoundTripAndReasonsAreBounded) {
+  for (auto k : {kPass, kFail, kNotRun}) EXPECT_EQ(VerdictKindFromString(ToString(k)), k);
+  EXPECT_THROW(VerdictKindFromString("maybe"), std::invalid_argument);
+  EXPECT_EQ(Bounded("short"), "short");
+  const std::string long_text(1000, 'x');
+  EXPECT_EQ(Bounded(long_text).size(), kMaxReasonBytes);
+  EXPECT_EQ(Bounded(long_text).substr(kMaxReasonBytes - 3), "...");
+  // Never cut inside a UTF-8 character: "±" is two bytes, placed across the cut.
+  std::string utf8(kMaxReasonBytes - 4, 'a');
+  utf8 += "\u00b1\u00b1\u00b1";
+  const std::string cut = Bounded(utf8);
+  EXPECT_LE(cut.size(), kMaxReasonBytes);
+  EXPECT_EQ(cut.substr(cut.size() - 3), "...");
+  EXPECT_NE(static_cast<unsigned char>(cut[cut.size() - 4]), 0xC2) << "a lead byte without its continuation";
+}
+
+// ---- the referee itself (MuJoCo), as the gateway runs it ----
+namespace {
+constexpr double kG = 9.81;
+// A ball far above the ground with nothing asked of its end: free fall only.
+const char* kFallingBall = R"(model: bouncing_ball
+horizon: {steps: 10, dt: 0.05}
+friction: {mu: 0.5}
+initial: {q: [0.0, 5.0], v: [1.0, 2.0]}
+)";
+
+// Free fall from (q0, v0): exact knots, or semi-implicit Euler knots (today's transcription).
+footfall::cito::Plan FreeFall(const footfall::cito::ProblemDefinition& p, bool exact) {
+  footfall::cito::Plan plan;
+  plan.model = p.model->name();
+  plan.status = "solved";
+  plan.dt = p.spec.dt;
+  plan.trajectory.resize(p.spec.steps + 1);
+  Eigen::Vector2d q = p.spec.q_initial, v = p.spec.v_initial;
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    footfall::cito::Knot& kn = plan.trajectory[k];
+    const double t = k * p.spec.dt;
+    kn.t = t;
+    kn.u = Eigen::VectorXd::Zero(p.model->nu());
+    kn.lambda_n = Eigen::VectorXd::Zero(p.model->num_contacts());
+    kn.lambda_t = Eigen::VectorXd::Zero(p.model->num_contacts());
+    if (exact) {
+      kn.q = p.spec.q_initial + t * p.spec.v_initial + Eigen::Vector2d(0, -0.5 * kG * t * t);
+      kn.v = p.spec.v_initial + Eigen::Vector2d(0, -kG * t);
+    } else {
+      kn.q = q;
+      kn.v = v;
+      v.y() -= kG * p.spec.dt;
+      q += p.spec.dt * v;
+    }
+  }
+  return plan;
+}
+}  // namespace
+
+TEST(RefereeVerdict, ExactFreeFallPassesEulerFreeFallFailsOnTheDefect) {
+  const auto p = footfall::cito::ParseProblem(kFallingBall, "falling ball");
+  const RefereeVerdict pass = JudgeWithReferee(p, FreeFall(p, true), "", {});
+  EXPECT_EQ(pass.kind, kPass) << pass.reason;
+  EXPECT_TRUE(pass.reason.empty()) << pass.reason;
+  EXPECT_LT(pass.max_defect_m, 1e-4);
+  EXPECT_TRUE(pass.task_success);
+  EXPECT_GT(pass.time_s, 0.0);
+  // Semi-implicit Euler at dt 0.05 is off by g dt^2 / 2 = 12 mm per step: above the 1 cm bound.
+  const RefereeVerdict fail = JudgeWithReferee(p, FreeFall(p, false), "", {});
+  EXPECT_EQ(fail.kind, kFail);
+  EXPECT_NEAR(fail.max_defect_m, 0.5 * kG * 0.05 * 0.05, 1e-3);
+  EXPECT_NE(fail.reason.find("defect: one-step position defect"), std::string::npos) << fail.reason;
+  // Tracking drifts too (12 cm by t = 0.5 s), and the referee names it before the defect.
+  EXPECT_EQ(fail.reason.rfind("tracking: ", 0), 0u) << fail.reason;
+  // The thresholds are the gateway's (--referee-max-defect, --referee-max-base-error): loose enough,
+  // the same plan passes.
+  footfall::referee::RefereeOptions loose;
+  loose.max_position_defect = 0.02;
+  loose.max_base_error = 0.2;
+  EXPECT_EQ(JudgeWithReferee(p, FreeFall(p, false), "", loose).kind, kPass);
+}
+
+TEST(RefereeVerdict, PlatformFixtureFailsWithItsReasonsTrackingFirst) {
+  const auto p = footfall::cito::LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml");
+  const auto plan = footfall::cito::ReadPlanFile(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
+  const RefereeVerdict v = JudgeWithReferee(p, plan, "", {});
+  EXPECT_EQ(v.kind, kFail);
+  EXPECT_FALSE(v.task_success);
+  EXPECT_GT(v.max_base_error_m, 0.05);
+  EXPECT_GT(v.max_defect_m, 0.01);
+  EXPECT_EQ(v.reason.rfind("tracking: ", 0), 0u) << v.reason;  // the task's many checks come last
+  EXPECT_NE(v.reason.find("task: "), std::string::npos) << v.reason;
+  EXPECT_LE(v.reason.size(), kMaxReasonBytes);
+  std::printf("referee on the platform fixture (hopper, 30 steps of 0.05 s): %.0f ms\n", 1e3 * v.time_s);
+}
+
+TEST(RefereeVerdict, APlanThatDoesNotFitIsNotRunWithTheReason) {
+  const auto p = footfall::cito::ParseProblem(kFallingBall, "falling ball");
+  auto plan = FreeFall(p, true);
+  plan.trajectory.pop_back();
+  const RefereeVerdict v = JudgeWithReferee(p, plan, "", {});
+  EXPECT_EQ(v.kind, kNotRun);
+  EXPECT_NE(v.reason.find("referee could not run"), std::string::npos) << v.reason;
+  EXPECT_NE(v.reason.find("knots"), std::string::npos) << v.reason;
 }
 
 TEST(WorkerRegistry, LeastLoadedFirstAndRequeueOfSilentWorkers) {

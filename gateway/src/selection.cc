@@ -1,5 +1,6 @@
 #include "footfall/gateway/selection.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace footfall::gateway {
@@ -10,7 +11,15 @@ bool BestPlanSelector::Offer(Candidate c) {
   const bool ok = (p.status == "solved" || p.status == "acceptable") && p.check.valid && std::isfinite(p.cost);
   if (!ok) return false;
   ++valid_;
+  if (c.referee.kind == RefereeVerdict::Kind::kPass) ++passed_;
   if (best_) {
+    // The referee's verdict first: a pass beats any fail whatever the costs.
+    const int rank = Rank(c.referee.kind), best_rank = Rank(best_->referee.kind);
+    if (rank < best_rank) return false;
+    if (rank > best_rank) {
+      best_ = std::move(c);
+      return true;
+    }
     const double b = best_->plan.cost;
     const double tie = 1e-9 * std::max(1.0, std::abs(b));
     if (p.cost > b + tie) return false;

@@ -1,13 +1,15 @@
 #pragma once
 /// @file selection.h
-/// @brief The gateway's choice of the best plan: lowest cost among results
-/// that pass the gateway's own validation; ties (within 1e-9 relative) go to
-/// the faster solve.
+/// @brief The gateway's choice of the best plan among results that pass the gateway's own
+/// validation (CheckPlan): a plan that passes the MuJoCo referee beats any that was not
+/// judged, which beats any that failed it, whatever the cost; among equals the lowest cost
+/// wins, and ties (within 1e-9 relative) go to the faster solve.
 
 #include <optional>
 #include <string>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/gateway/referee_verdict.h"
 
 namespace footfall::gateway {
 
@@ -18,6 +20,7 @@ struct Candidate {
   /// The worker's plan JSON, kept when the gateway's recomputed check equals the one it carries (the
   /// text then says exactly what `plan` says); empty: publish PlanToJson(plan).
   std::string plan_json;
+  RefereeVerdict referee;  ///< the gateway's own referee run (kNotRun: verification off or impossible)
 };
 
 /// @brief Keeps the best valid candidate of one request.
@@ -25,13 +28,15 @@ class BestPlanSelector {
  public:
   /// Returns true if `c` becomes the new best. Invalid plans are never chosen.
   bool Offer(Candidate c);
+  /// Valid candidates offered whose referee verdict was pass.
+  int passed() const { return passed_; }
   const std::optional<Candidate>& best() const { return best_; }
   int offered() const { return offered_; }
   int valid() const { return valid_; }
 
  private:
   std::optional<Candidate> best_;
-  int offered_ = 0, valid_ = 0;
+  int offered_ = 0, valid_ = 0, passed_ = 0;
 };
 
 }  // namespace footfall::gateway

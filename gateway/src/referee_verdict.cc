@@ -1,0 +1,80 @@
+#include "footfall/gateway/referee_verdict.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace footfall::gateway {
+
+const char* ToString(RefereeVerdict::Kind kind) {
+  switch (kind) {
+    case RefereeVerdict::Kind::kPass: return "pass";
+    case RefereeVerdict::Kind::kFail: return "fail";
+    case RefereeVerdict::Kind::kNotRun: return "not_run";
+  }
+  return "not_run";
+}
+
+RefereeVerdict::Kind VerdictKindFromString(const std::string& word) {
+  if (word == "pass") return RefereeVerdict::Kind::kPass;
+  if (word == "fail") return RefereeVerdict::Kind::kFail;
+  if (word == "not_run") return RefereeVerdict::Kind::kNotRun;
+  throw std::invalid_argument("unknown referee verdict '" + word + "' (expected pass, fail or not_run)");
+}
+
+int Rank(RefereeVerdict::Kind kind) {
+  switch (kind) {
+    case RefereeVerdict::Kind::kPass: return 2;
+    case RefereeVerdict::Kind::kNotRun: return 1;
+    case RefereeVerdict::Kind::kFail: return 0;
+  }
+  return 0;
+}
+
+std::string Bounded(const std::string& text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return text;
+  const std::string ellipsis = "...";
+  size_t cut = max_bytes > ellipsis.size() ? max_bytes - ellipsis.size() : 0;
+  // Back off UTF-8 continuation bytes (10xxxxxx) so no character is split.
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut) + ellipsis.substr(0, max_bytes - cut);
+}
+
+RefereeVerdict VerdictOf(const referee::RefereeReport& report) {
+  RefereeVerdict v;
+  v.kind = report.pass ? RefereeVerdict::Kind::kPass : RefereeVerdict::Kind::kFail;
+  v.max_defect_m = report.max_defect_position;
+  v.max_base_error_m = report.max_base_error;
+  v.task_success = report.task_success;
+  // The referee lists the task checks first, then tracking, then the defect; the last two say
+  // most in a short line, so they lead.
+  std::string reason;
+  auto add = [&reason](const std::string& why) { reason += (reason.empty() ? "" : "; ") + why; };
+  for (const std::string& why : report.reasons)
+    if (why.rfind("task: ", 0) != 0) add(why);
+  for (const std::string& why : report.reasons)
+    if (why.rfind("task: ", 0) == 0) add(why);
+  v.reason = Bounded(reason);
+  return v;
+}
+
+RefereeVerdict JudgeWithReferee(const cito::ProblemDefinition& problem, const cito::Plan& plan,
+                                const std::string& plan_json, const referee::RefereeOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RefereeVerdict v;
+  try {
+    referee::RefereePlan rp;
+    // Only a plan that names its input interpolation needs its text read a second time.
+    if (plan_json.find("\"input_interpolation\"") != std::string::npos)
+      rp = referee::RefereePlanFromJson(plan_json, "plan");
+    rp.plan = plan;  // the gateway's parse (and check) of the same text
+    referee::CheckPlanFitsProblem(rp, problem);
+    v = VerdictOf(referee::RunReferee(problem, rp, options));
+  } catch (const std::exception& e) {
+    v = RefereeVerdict{};
+    v.reason = Bounded(std::string("referee could not run: ") + e.what());
+  }
+  v.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return v;
+}
+
+}  // namespace footfall::gateway
