@@ -45,12 +45,13 @@ add_subdirectory(services)
 # The deadline test races a wall-clock deadline against two solves, so it runs alone: with six
 # tests at once on the 2 cores, relax took 4.5 times longer than alone and missed it (3 of 4
 # `ctest -j6` runs).
-footfall_test(pipeline_test footfall_services ALONE "Pipeline.Deadline*")
+footfall_test(pipeline_test footfall_services nlohmann_json::nlohmann_json ALONE "Pipeline.Deadline*")
 target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_FOLLOW="$<TARGET_FILE:footfall-follow>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
-add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve)
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve footfall-verify)
 footfall_test(hessian_blocks_test)
 footfall_test(ldl_kkt_solver_test)
 footfall_test(warmstart_test footfall_warmstart)

@@ -13,6 +13,8 @@
 #include <set>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "footfall/cito/plan/plan.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/topics.h"
@@ -98,6 +100,11 @@ std::string ExampleText(const std::string& name) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 int CountOf(const std::string& text, const std::string& what) {
   int n = 0;
   for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
@@ -144,15 +151,18 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
 }
 
 // A per-request deadline: the best plan so far is final at the deadline, and the variant still
-// running is cancelled on its planner. On the hop, relax ends in about 0.2 s (cost 6.31) and fb
-// in about 1.7 s (cost 6.02, better). The 0.9 s deadline lets relax be 4.5 times slower than
-// that (a 0.7 s deadline failed once with three pipeline tests sharing the 2 cores) while fb
-// would have to be 1.8 times faster to finish first.
+// running is cancelled on its planner. On the hop (main 3349e89, with the collision rows),
+// footfall-solve alone takes 0.41-0.51 s for relax (cost 6.88) and 5.5-5.7 s for fb (cost 3.62,
+// better); in the pipeline, with fb solving on the other core, relax's result came 0.74 s or
+// more after the request (2 of 3 runs missed the former 0.9 s deadline, before any referee run).
+// The gateway's referee run on relax's plan then took 190 ms (2 cores, 3 busy threads); a
+// deadline that passes during it waits for it. The 2 s deadline leaves relax twice that time
+// while fb would have to be 2.7 times faster to finish first.
 TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
   domain_ = 113;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "0.9s"}), 0)
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "2s"}), 0)
       << gateway_->Log();
   const cito::Plan plan = cito::ReadPlanFile(out);
   EXPECT_TRUE(plan.check.valid);
@@ -440,4 +450,78 @@ TEST_F(Pipeline, LongJobIsConfirmedBeforeTheStartTimeoutBetweenHeartbeats) {
   const std::string log = gateway_->Log();
   EXPECT_EQ(CountOf(log, "not confirmed by w1"), 0) << "the long job's start was not confirmed in time\n" << log;
   EXPECT_EQ(CountOf(log, "(attempt 1"), 0) << log;
+}
+
+// The referee in the pipeline (docs/referee.md, docs/topics.md "best_plan"): the gateway replays
+// every valid result in MuJoCo against the request's own problem, and the best plan carries the
+// verdict into the plan file the client writes. The verdict must be footfall-verify's own on that
+// file (same defaults), so the test holds whether the plan passes or, as every Euler plan does
+// today, fails; a failing best plan must still come back, flagged.
+TEST_F(Pipeline, BestPlanCarriesTheRefereeVerdictOfFootfallVerify) {
+  domain_ = 115;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  const nlohmann::json plan = nlohmann::json::parse(std::ifstream(out));
+  ASSERT_TRUE(plan.contains("referee")) << plan.dump().substr(0, 2000);
+  const nlohmann::json& referee = plan["referee"];
+  const std::string verdict = referee.at("verdict").get<std::string>();
+  ASSERT_TRUE(verdict == "pass" || verdict == "fail") << referee.dump();
+  EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);  // the core still reads the file
+
+  // The independent tool on the very file the client wrote.
+  const fs::path report_path = dir_ / "report.json";
+  Process verify({FOOTFALL_VERIFY, "--problem", Example("hopper_hop.yaml"), "--plan", out.string(), "--json",
+                  report_path.string()},
+                 dir_ / "verify.log");
+  const int verify_code = verify.Wait();
+  ASSERT_TRUE(verify_code == 0 || verify_code == 1) << verify.Log();
+  EXPECT_EQ(verdict, verify_code == 0 ? "pass" : "fail") << verify.Log();
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(report_path));
+  EXPECT_NEAR(referee.at("max_defect_m").get<double>(), report["defect"]["max_position"].get<double>(), 1e-12);
+  EXPECT_NEAR(referee.at("max_base_error_m").get<double>(), report["tracking"]["max_base_error"].get<double>(), 1e-12);
+  EXPECT_EQ(referee.at("task_success").get<bool>(), report["task"]["success"].get<bool>());
+  EXPECT_GT(referee.at("time_s").get<double>(), 0.0);
+  const std::string reason = referee.at("reason").get<std::string>();
+  EXPECT_LE(reason.size(), 255u);
+  const std::string log = gateway_->Log();
+  EXPECT_NE(log.find("referee " + verdict + " in "), std::string::npos) << log;
+  const std::string client_log = ReadTextFile(out.string() + ".log");
+  EXPECT_NE(client_log.find("referee " + verdict), std::string::npos) << client_log;
+  if (verdict == "fail") {
+    // Nothing passed, yet the best failing plan came back, with its reason and the note.
+    ASSERT_FALSE(report["reasons"].empty());
+    std::string lead = "task: ";  // tracking and defect reasons lead, the task's checks follow
+    for (const auto& why : report["reasons"])
+      if (why.get<std::string>().rfind("task: ", 0) != 0) {
+        lead = why.get<std::string>().substr(0, 20);
+        break;
+      }
+    EXPECT_EQ(reason.rfind(lead, 0), 0u) << "expected the reason to lead with '" << lead << "': " << reason;
+    EXPECT_NE(referee.value("note", "").find("no plan of this request passed"), std::string::npos) << referee.dump();
+    EXPECT_NE(log.find("no plan passed the referee"), std::string::npos) << log;
+    EXPECT_NE(client_log.find("no plan passed the referee"), std::string::npos) << client_log;
+  } else {
+    EXPECT_TRUE(reason.empty()) << reason;
+    EXPECT_EQ(log.find("no plan passed the referee"), std::string::npos) << log;
+  }
+}
+
+// --verify off: no MuJoCo run, the verdict is "not_run" and says why, and no best plan is
+// flagged for failing.
+TEST_F(Pipeline, VerifyOffGivesNotRun) {
+  domain_ = 116;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--verify", "off"}));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  const nlohmann::json plan = nlohmann::json::parse(std::ifstream(out));
+  ASSERT_TRUE(plan.contains("referee"));
+  EXPECT_EQ(plan["referee"]["verdict"], "not_run") << plan["referee"].dump();
+  EXPECT_NE(plan["referee"]["reason"].get<std::string>().find("--verify off"), std::string::npos);
+  EXPECT_FALSE(plan["referee"].contains("note"));
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(log.find("referee fail"), std::string::npos) << log;
+  EXPECT_EQ(log.find("referee pass"), std::string::npos) << log;
+  EXPECT_EQ(log.find("no plan passed the referee"), std::string::npos) << log;
+  EXPECT_NE(ReadTextFile(out.string() + ".log").find("referee not_run"), std::string::npos);
 }

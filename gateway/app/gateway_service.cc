@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -15,6 +17,63 @@ namespace footfall::gateway {
 
 using namespace std::chrono_literals;
 namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+msg::RefereeVerdict ToMsgVerdict(RefereeVerdict::Kind kind) {
+  switch (kind) {
+    case RefereeVerdict::Kind::kPass: return msg::REFEREE_PASS;
+    case RefereeVerdict::Kind::kFail: return msg::REFEREE_FAIL;
+    case RefereeVerdict::Kind::kNotRun: return msg::REFEREE_NOT_RUN;
+  }
+  return msg::REFEREE_NOT_RUN;
+}
+
+msg::RefereeNumbers ToRefereeNumbers(const RefereeVerdict& v) {
+  msg::RefereeNumbers n;
+  n.verdict(ToMsgVerdict(v.kind));
+  n.max_defect_m(v.max_defect_m);
+  n.max_base_error_m(v.max_base_error_m);
+  n.task_success(v.task_success);
+  n.reason(Bounded(v.reason));
+  n.time_s(v.time_s);
+  return n;
+}
+
+RefereeVerdict FromRefereeNumbers(const msg::RefereeNumbers& n) {
+  RefereeVerdict v;
+  v.kind = n.verdict() == msg::REFEREE_PASS   ? RefereeVerdict::Kind::kPass
+           : n.verdict() == msg::REFEREE_FAIL ? RefereeVerdict::Kind::kFail
+                                              : RefereeVerdict::Kind::kNotRun;
+  v.max_defect_m = n.max_defect_m();
+  v.max_base_error_m = n.max_base_error_m();
+  v.task_success = n.task_success();
+  v.reason = n.reason().to_string();
+  v.time_s = n.time_s();
+  return v;
+}
+
+/// The verdict as one JSON line, for the state directory.
+std::string VerdictJson(const RefereeVerdict& v) {
+  return nlohmann::json{{"verdict", ToString(v.kind)},       {"max_defect_m", v.max_defect_m},
+                        {"max_base_error_m", v.max_base_error_m}, {"task_success", v.task_success},
+                        {"reason", v.reason},                 {"time_s", v.time_s}}
+      .dump();
+}
+
+RefereeVerdict VerdictFromJson(const std::string& line) {
+  const nlohmann::json j = nlohmann::json::parse(line);  // throws on a corrupt line
+  RefereeVerdict v;
+  v.kind = VerdictKindFromString(j.at("verdict").get<std::string>());
+  v.max_defect_m = j.at("max_defect_m").get<double>();
+  v.max_base_error_m = j.at("max_base_error_m").get<double>();
+  v.task_success = j.at("task_success").get<bool>();
+  v.reason = Bounded(j.at("reason").get<std::string>());
+  v.time_s = j.at("time_s").get<double>();
+  return v;
+}
+
+}  // namespace
 
 GatewayService::GatewayService(services::Participant& participant, GatewayConfig config)
     : participant_(participant), config_(std::move(config)), workers_(config_.heartbeat_timeout) {
@@ -32,7 +91,21 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
   result_reader_ = services::MakeReader<msg::JobResult>(
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo&) {
         services::TracePoint("gw_result_rx", r.job_id());
-        HandleSample(r, [this](const msg::JobResult& s) { OnResult(s); });  // no copy of a 300 kB plan
+        if (!ready_) {  // still constructing: the loop handles it, referee run included
+          return Post([this, r] {
+            if (auto pending = OnResult(r)) {
+              RunRefereeOf(*pending);
+              OnRefereed(std::move(*pending));
+            }
+          });
+        }
+        std::optional<PendingReferee> pending;
+        Handle([&] { pending = OnResult(r); });  // no copy of a 300 kB plan
+        if (!pending) return;
+        // The MuJoCo replay takes a while (docs/referee.md): without the state lock, so that timers,
+        // worker statuses and other requests go on meanwhile.
+        RunRefereeOf(*pending);
+        Handle([&] { OnRefereed(std::move(*pending)); });
       },
                      .on_listener_thread = true});
   status_reader_ = services::MakeReader<msg::WorkerStatus>(
@@ -241,6 +314,9 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
   // on the RequestDone, and their error results find no request.
   try {
     added.problem = cito::ParseProblem(r.problem_yaml(), "problem_yaml");
+    if (config_.verify)
+      added.referee_problem =
+          std::make_shared<const cito::ProblemDefinition>(cito::ParseProblem(r.problem_yaml(), "problem_yaml"));
   } catch (const cito::ProblemError& e) {
     Withdraw(added);
     // "problem_yaml: horizon.steps" / "must be a positive integer".
@@ -419,24 +495,24 @@ void GatewayService::ReleaseJob(JobState& js) {
   (void)job_writer_->Unregister(js.job);
 }
 
-void GatewayService::OnResult(const msg::JobResult& r) {
+std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg::JobResult& r) {
   auto req = requests_.find(r.request_id());
   if (req == requests_.end()) {
     // A result of a forgotten request (e.g. a job cancelled after the deadline): only its worker's slot.
     if (workers_.WorkerOf(r.job_id()) == r.worker_id()) workers_.Complete(r.job_id());
-    return;
+    return std::nullopt;
   }
   RequestState& st = req->second;
   auto job = st.jobs.find(r.job_id());
-  if (job == st.jobs.end() || st.finished.count(r.job_id())) return;  // unknown or already counted
+  if (job == st.jobs.end() || st.finished.count(r.job_id())) return std::nullopt;  // unknown or already counted
   JobState& js = job->second;
-  if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return;  // stale
+  if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return std::nullopt;  // stale
   workers_.Complete(r.job_id());
   js.confirm_by.reset();
   if (r.status() == msg::SOLVE_CANCELLED && !st.done) {
     // The worker shut down mid-solve: run the variant elsewhere.
     Requeue({r.job_id()}, "cancelled by its worker");
-    return;
+    return std::nullopt;
   }
   st.finished.insert(r.job_id());
   Candidate c;
@@ -461,17 +537,63 @@ void GatewayService::OnResult(const msg::JobResult& r) {
   }
   spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {})", r.job_id(), r.worker_id(), c.plan.status,
                c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
+  // After the best plan: unregistering the job's instance is a DDS write to its worker that the
+  // client need not wait for (it was 0.13 ms of the result's critical path, pipeline bench).
+  struct ReleaseAtExit {
+    GatewayService* self;
+    JobState& js;
+    ~ReleaseAtExit() { self->ReleaseJob(js); }
+  } release{this, js};
+  if (st.deadline_waits_for_referee) {
+    // The deadline passed while earlier results were being judged: this one came too late.
+    spdlog::info("job {}: arrived after the deadline of {}; not considered", r.job_id(), r.request_id());
+    return std::nullopt;
+  }
+  if (!config_.verify) {
+    c.referee.reason = "verification off (footfall-gateway --verify off)";
+  } else if (c.plan.check.valid && st.referee_problem) {
+    st.refereeing.insert(r.job_id());
+    PendingReferee pending{r.request_id(), std::move(c), st.referee_problem, {}};
+    if (r.plan_json().find("\"input_interpolation\"") != std::string::npos) pending.interpolation_json = r.plan_json();
+    return pending;
+  } else {
+    c.referee.reason = "not run: the plan is not valid (CheckPlan)";
+  }
+  Conclude(st, std::move(c));
+  return std::nullopt;
+}
+
+void GatewayService::RunRefereeOf(PendingReferee& p) {
+  std::lock_guard<std::mutex> lock(referee_mutex_);
+  p.candidate.referee = JudgeWithReferee(*p.problem, p.candidate.plan, p.interpolation_json, config_.referee);
+  services::TracePoint("gw_refereed", p.candidate.job_id);
+}
+
+void GatewayService::OnRefereed(PendingReferee p) {
+  const RefereeVerdict& v = p.candidate.referee;
+  spdlog::info("job {}: referee {} in {:.0f} ms (defect {:.3g} m, base error {:.3g} m){}{}", p.candidate.job_id,
+               ToString(v.kind), 1e3 * v.time_s, v.max_defect_m, v.max_base_error_m, v.reason.empty() ? "" : ": ",
+               v.reason);
+  auto req = requests_.find(p.request_id);
+  if (req == requests_.end()) return;  // forgotten meanwhile
+  RequestState& st = req->second;
+  st.refereeing.erase(p.candidate.job_id);
+  Conclude(st, std::move(p.candidate));
+  if (!st.done && st.deadline_waits_for_referee && st.refereeing.empty())
+    Finish(st, msg::DONE_DEADLINE,
+           st.selector.best() ? "deadline: best so far published" : "deadline passed with no valid plan");
+}
+
+void GatewayService::Conclude(RequestState& st, Candidate c) {
   const bool improved = st.selector.Offer(std::move(c));
-  if (!st.done && st.finished.size() == st.jobs.size()) {
+  if (st.done || st.deadline_waits_for_referee) return;
+  if (st.finished.size() == st.jobs.size() && st.refereeing.empty()) {
     // The last variant: Finish publishes one final best plan (not a revision and then the same as final).
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
            std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
-  } else if (!st.done && improved) {
+  } else if (improved) {
     Remember(PublishBest(st, false));
   }
-  // After the best plan: unregistering the job's instance is a DDS write to its worker that the
-  // client need not wait for (it was 0.13 ms of the result's critical path, pipeline bench).
-  ReleaseJob(js);
 }
 
 void GatewayService::CheckDeadlines() {
@@ -484,6 +606,13 @@ void GatewayService::CheckDeadlines() {
     st.deadline_passed = true;
     if (st.request.improve_after_deadline()) {
       if (st.selector.best()) Remember(PublishBest(st, false));  // best so far; later ones are flagged
+      continue;
+    }
+    if (!st.refereeing.empty()) {
+      // Valid results that came in before the deadline are being judged: the request ends when
+      // their referee runs do (each takes a bounded time, docs/referee.md), not without them.
+      spdlog::info("request {}: deadline; waiting for {} referee run(s)", st.request.request_id(), st.refereeing.size());
+      st.deadline_waits_for_referee = true;
       continue;
     }
     Finish(st, msg::DONE_DEADLINE,
@@ -506,6 +635,7 @@ msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   best.status(services::ToSolveStatus(b.plan.status, b.plan.message));
   best.cost(b.plan.cost);
   best.check(services::ToCheckNumbers(b.plan.check));
+  best.referee(ToRefereeNumbers(b.referee));
   best.final_plan(final_plan);
   best.improved_after_deadline(st.deadline_passed && !final_plan && st.revision > 1);
   best.plan_json(b.plan_json.empty() ? cito::PlanToJson(b.plan, -1) : b.plan_json);
@@ -516,7 +646,18 @@ msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   return best;
 }
 
-void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std::string& detail) {
+void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std::string& given_detail) {
+  std::string detail = given_detail;
+  if (config_.verify) {
+    detail += fmt::format(", {} pass the referee", st.selector.passed());
+    if (st.selector.best() && st.selector.best()->referee.kind != RefereeVerdict::Kind::kPass) {
+      const RefereeVerdict& v = st.selector.best()->referee;
+      detail += "; no plan passed the referee: best plan's verdict " + std::string(ToString(v.kind));
+      spdlog::warn("request {}: no plan passed the referee; publishing the best {} plan ({}): {}",
+                   st.request.request_id(), v.kind == RefereeVerdict::Kind::kFail ? "failing" : "unjudged",
+                   st.selector.best()->job_id, v.reason);
+    }
+  }
   st.done = true;
   st.pending.clear();
   st.warm_until.reset();  // a reply that comes now adds no jobs
@@ -601,7 +742,8 @@ void GatewayService::Remember(const msg::BestPlan& best) {
           << static_cast<int>(best.backend()) << " " << static_cast<int>(best.status()) << " "
           << best.final_plan() << " " << best.improved_after_deadline() << "\n"
           << best.worker_id() << "\n"
-          << best.plan_json() << "\n";
+          << best.plan_json() << "\n"
+          << VerdictJson(FromRefereeNumbers(best.referee())) << "\n";
       if (!out) throw std::runtime_error("write failed");
     }
     fs::rename(tmp, path);  // atomic: a crash leaves the old file or the new one
@@ -633,6 +775,11 @@ void GatewayService::RepublishRemembered() {
       std::getline(in, flags);
       std::getline(in, worker);
       std::getline(in, plan_json);
+      std::string verdict_line;
+      // A file written before the referee has no verdict line: its plan was never judged.
+      RefereeVerdict verdict;
+      verdict.reason = "remembered by a gateway without the referee";
+      if (std::getline(in, verdict_line) && !verdict_line.empty()) verdict = VerdictFromJson(verdict_line);
       std::istringstream f(flags);
       unsigned revision, variant;
       int strategy, backend, status, final_plan, after;
@@ -651,6 +798,7 @@ void GatewayService::RepublishRemembered() {
       best.status(static_cast<msg::SolveStatus>(status));
       best.cost(plan.cost);
       best.check(services::ToCheckNumbers(plan.check));
+      best.referee(ToRefereeNumbers(verdict));
       best.final_plan(final_plan != 0);
       best.improved_after_deadline(after != 0);
       best.plan_json(plan_json);

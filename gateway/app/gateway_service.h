@@ -2,8 +2,9 @@
 /// @file gateway_service.h
 /// @brief footfall-gateway's state machine: requests -> portfolio of jobs ->
 /// live workers (least loaded first) -> results re-verified with the core's
-/// independent check -> best plan (TRANSIENT_LOCAL) -> done -> forgotten after a
-/// grace period. One event at a time under one state lock: a DDS callback
+/// independent check, then replayed in MuJoCo by the referee (off the state lock)
+/// -> best plan (TRANSIENT_LOCAL, with the referee's verdict) -> done -> forgotten
+/// after a grace period. One event at a time under one state lock: a DDS callback
 /// handles its sample on its own thread (Handle); Run() sleeps until the next
 /// timer (deadline, start confirmation, warm-start window, forgetting, heartbeat
 /// expiry) and runs the samples that arrived while the service was constructed.
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -22,6 +24,7 @@
 
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/gateway/portfolio.h"
+#include "footfall/gateway/referee_verdict.h"
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"
 #include "footfall/services/topics.h"
@@ -45,6 +48,10 @@ struct GatewayConfig {
   /// a warm-start service is listening); 0: never ask.
   std::chrono::milliseconds warmstart_window{300};
   uint32_t warmstart_candidates = 0;  ///< k asked of the service; 0: the service's default
+  /// Replay every valid result in MuJoCo (footfall_referee) against the request's own problem;
+  /// the best plan prefers a pass and carries the verdict. Off: every verdict is "not_run".
+  bool verify = true;
+  referee::RefereeOptions referee;    ///< thresholds as footfall-verify's defaults
 };
 
 /// @brief The gateway process's logic over its DDS endpoints.
@@ -76,6 +83,19 @@ class GatewayService {
     bool done = false;
     PortfolioConfig portfolio;                    // this request's portfolio
     std::optional<Clock::time_point> warm_until;  // waiting for warm-start candidates until then
+    // The referee's own parse of the request's problem (never the gateway's copy that CheckPlan
+    // uses under the state lock, nor anything from a result): shared with referee runs that may
+    // outlive the request's state.
+    std::shared_ptr<const cito::ProblemDefinition> referee_problem;
+    std::set<std::string> refereeing;  // results in, their referee run not yet done
+    bool deadline_waits_for_referee = false;  // the deadline passed; it ends when `refereeing` is empty
+  };
+  /// A valid result on its way to the referee (off the state lock), then to the selector.
+  struct PendingReferee {
+    std::string request_id;
+    Candidate candidate;
+    std::shared_ptr<const cito::ProblemDefinition> problem;
+    std::string interpolation_json;  // the worker's text, kept only if it names its input interpolation
   };
 
   void Post(std::function<void()> event);
@@ -98,7 +118,15 @@ class GatewayService {
   void Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm);
   void OnWarmStartReply(const msg::WarmStartReply& r);
   void CheckWarmStartWindows(Clock::time_point now);
-  void OnResult(const msg::JobResult& r);
+  /// A job's result: checked here (CheckPlan); a valid one that the referee must judge is
+  /// returned for RunRefereeOf (without the state lock) and then OnRefereed.
+  std::optional<PendingReferee> OnResult(const msg::JobResult& r);
+  /// Runs the referee on a pending result; serialized by referee_mutex_ (MuJoCo and the referee
+  /// problem are used by one thread at a time).
+  void RunRefereeOf(PendingReferee& pending);
+  void OnRefereed(PendingReferee pending);
+  /// Offers a judged candidate and ends the request when it was its last result.
+  void Conclude(RequestState& st, Candidate c);
   void OnWorkerStatus(const msg::WorkerStatus& s);
   void OnWorkerGone(const std::string& worker);
   void Requeue(const std::vector<std::string>& jobs, const char* why);
@@ -139,6 +167,7 @@ class GatewayService {
   // The gateway's state (everything above) is guarded by state_mutex_: DDS callbacks handle their
   // samples on their own thread (Handle), the loop runs the timers (Run).
   std::mutex state_mutex_;
+  std::mutex referee_mutex_;        ///< one referee run at a time (taken without state_mutex_)
   Clock::time_point wake_at_;       ///< when the loop wakes next (state_mutex_)
   std::atomic<bool> ready_{false};  ///< constructed: callbacks may handle samples themselves
 

@@ -35,7 +35,27 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16));
   app.add_option("--max-warm", config.portfolio.max_warm_candidates, "warm-start candidates solved per request")
       ->check(CLI::Range(0, 17));
+  std::string verify = "on";
+  app.add_option("--verify", verify,
+                 "replay every valid result in MuJoCo (footfall_referee, docs/referee.md); the best plan prefers a "
+                 "pass and carries the verdict")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  referee::RefereeOptions& ro = config.referee;
+  app.add_option("--referee-max-defect", ro.max_position_defect, "m, bound on the one-step position defect")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-max-base-error", ro.max_base_error, "m, bound on the tracking base error")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-position-tolerance", ro.position_tolerance, "m, goal tolerance of lengths")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-angle-tolerance", ro.angle_tolerance, "rad, goal tolerance of angles")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-velocity-tolerance", ro.velocity_tolerance, "m/s, rad/s, goal tolerance of velocities")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-foothold-tolerance", ro.foothold_tolerance, "m, slack on final.contact_x")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  config.verify = verify == "on";
   config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
   if (!services::StartProcess("footfall-gateway", common)) return 2;
   config.portfolio.strategies = strategies;

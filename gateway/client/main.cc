@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "footfall/cito/plan/plan.h"
@@ -34,6 +36,49 @@ double ParseDuration(const std::string& text) {
   else if (!(unit.empty() || unit == "s")) throw std::invalid_argument("unknown unit '" + unit + "'");
   if (!(v >= 0.0) || v > 86400) throw std::invalid_argument("out of range");
   return v;
+}
+
+std::string VerdictWord(msg::RefereeVerdict v) {
+  switch (v) {
+    case msg::REFEREE_PASS: return "pass";
+    case msg::REFEREE_FAIL: return "fail";
+    case msg::REFEREE_NOT_RUN: return "not_run";
+  }
+  return "not_run";
+}
+
+/// The plan file: the core's plan JSON with the gateway's referee verdict as a top-level
+/// "referee" object after "valid" (docs/topics.md). The core's reader ignores the extra key, so
+/// the file stays a plan for footfall-verify, --warm-start and the core.
+std::string PlanFileText(const cito::Plan& plan, const msg::RefereeNumbers& referee) {
+  const nlohmann::ordered_json core = nlohmann::ordered_json::parse(cito::PlanToJson(plan));
+  nlohmann::ordered_json verdict = nlohmann::ordered_json::object();
+  verdict["verdict"] = VerdictWord(referee.verdict());
+  verdict["max_defect_m"] = referee.max_defect_m();
+  verdict["max_base_error_m"] = referee.max_base_error_m();
+  verdict["task_success"] = referee.task_success();
+  verdict["reason"] = referee.reason().to_string();
+  verdict["time_s"] = referee.time_s();
+  // The gateway prefers a pass whatever the cost, so a best plan that failed means none passed.
+  if (referee.verdict() == msg::REFEREE_FAIL)
+    verdict["note"] = "no plan of this request passed the referee: this is the best failing one";
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : core.items()) {
+    out[key] = value;
+    if (key == "valid") out["referee"] = verdict;
+  }
+  if (!out.contains("referee")) out["referee"] = verdict;
+  return out.dump(1) + "\n";
+}
+
+void WriteTextFile(const std::string& text, const std::string& path) {
+  const std::string tmp = path + ".tmp";  // atomic, as cito::WritePlanFile
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write plan file '" + path + "'");
+  }
+  std::filesystem::rename(tmp, path);
 }
 
 }  // namespace
@@ -194,13 +239,21 @@ int main(int argc, char** argv) {
       return 1;
     }
     cito::Plan plan = cito::PlanFromJson(best->plan_json());
-    cito::WritePlanFile(plan, out_path);
+    WriteTextFile(PlanFileText(plan, best->referee()), out_path);
     if (!svg_path.empty()) cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg_path);
-    std::fprintf(stderr, "%s: %s, cost %.9g, variant %u (%s/%s on %s), %u of %u variants valid, %.2f s\n",
+    const msg::RefereeNumbers& referee = best->referee();
+    std::string verdict = "referee " + VerdictWord(referee.verdict());
+    if (referee.verdict() != msg::REFEREE_NOT_RUN)
+      verdict += " (defect " + fmt::format("{:.3g}", referee.max_defect_m()) + " m, base error " +
+                 fmt::format("{:.3g}", referee.max_base_error_m()) + " m)";
+    if (!referee.reason().to_string().empty()) verdict += ": " + referee.reason().to_string();
+    std::fprintf(stderr, "%s: %s, cost %.9g, variant %u (%s/%s on %s), %u of %u variants valid, %.2f s, %s\n",
                  problem_path.c_str(), plan.status.c_str(), plan.cost, best->variant_index(),
                  services::FromStrategy(best->strategy()).c_str(), services::FromBackend(best->backend()).c_str(),
                  best->worker_id().c_str(), done->jobs_succeeded(), done->jobs_total(),
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), verdict.c_str());
+    if (referee.verdict() == msg::REFEREE_FAIL)
+      std::fprintf(stderr, "footfall: note: no plan passed the referee; this is the best failing one\n");
     return plan.check.valid ? 0 : 1;
   } catch (const std::exception& e) {
     std::cerr << "footfall: error: " << e.what() << "\n";
