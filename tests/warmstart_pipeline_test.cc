@@ -68,10 +68,10 @@ class WarmStartPipeline : public ProcessTest {
     warmstart_.reset();
     CleanUp();
   }
-  void StartWarmStart() {
-    warmstart_ = std::make_unique<Process>(
-        std::vector<std::string>{FOOTFALL_WARMSTART, "--domain", Domain(), "--library", library_.string()},
-        dir_ / ("warmstart" + std::to_string(warmstart_starts_++) + ".log"));
+  void StartWarmStart(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{FOOTFALL_WARMSTART, "--domain", Domain(), "--library", library_.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    warmstart_ = std::make_unique<Process>(args, dir_ / ("warmstart" + std::to_string(warmstart_starts_++) + ".log"));
     ASSERT_TRUE(warmstart_->WaitForLog("ready", 10s)) << warmstart_->Log();
   }
   void StartGatewayAndPlanner() {
@@ -98,9 +98,15 @@ class WarmStartPipeline : public ProcessTest {
 
 }  // namespace
 
+// These tests need a library that grows from the pipeline's plans. No plan passes the MuJoCo
+// referee today (semi-implicit Euler at dt 0.05, docs/referee.md), so with the default
+// --library-requires-referee on nothing would be added: they turn it off, and
+// LibraryRequiresTheRefereeByDefault tests the default.
+const std::vector<std::string> kGrowWithoutReferee{"--library-requires-referee", "off"};
+
 TEST_F(WarmStartPipeline, SecondSimilarRequestIsWarmStartedAndTheLibraryGrows) {
   domain_ = 131;
-  StartWarmStart();
+  StartWarmStart(kGrowWithoutReferee);
   StartGatewayAndPlanner();
   // First request: the library is empty, so it solves cold; its best plan joins the library.
   ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log") << gateway_->Log();
@@ -124,14 +130,14 @@ TEST_F(WarmStartPipeline, SecondSimilarRequestIsWarmStartedAndTheLibraryGrows) {
   // The file is a valid library with both plans; a restarted service reloads it.
   EXPECT_EQ(warmstart::TrajectoryLibrary::Load(library_.string()).size(), 2u);
   ASSERT_EQ(warmstart_->Stop(SIGTERM), 0);
-  StartWarmStart();
+  StartWarmStart(kGrowWithoutReferee);
   EXPECT_TRUE(warmstart_->WaitForLog("2 entries", 5s)) << warmstart_->Log();
 }
 
 TEST_F(WarmStartPipeline, CorruptLibraryFileMeansAnEmptyLibraryNotACrash) {
   domain_ = 132;
   std::ofstream(library_) << "footfall-trajectory-library 1 3 0123456789abcdef\n{\"entries\": [";
-  StartWarmStart();
+  StartWarmStart(kGrowWithoutReferee);
   EXPECT_NE(warmstart_->Log().find("checksum"), std::string::npos) << warmstart_->Log();
   EXPECT_TRUE(fs::exists(library_.string() + ".corrupt"));
   StartGatewayAndPlanner();
@@ -151,4 +157,29 @@ TEST_F(WarmStartPipeline, DeadWarmStartServiceMeansColdSolves) {
   const auto results = Results(gateway_->Log(), "");
   ASSERT_EQ(results.size(), 1u) << gateway_->Log();
   EXPECT_FALSE(results[0].warm);
+}
+
+// --library-requires-referee on (the default): the service replays the gateway's final best plan
+// in MuJoCo itself and adds it only if it passes. The ball plan fails today (it lands late and
+// slides past x = 2, docs/referee.md); a 1e-9 m defect bound makes sure it fails whatever a
+// future integrator does, since no discretized plan replays to a nanometre.
+TEST_F(WarmStartPipeline, LibraryRequiresTheRefereeByDefault) {
+  domain_ = 134;
+  StartWarmStart({"--referee-max-defect", "1e-9"});
+  EXPECT_NE(warmstart_->Log().find("library requires the referee: on"), std::string::npos) << warmstart_->Log();
+  StartGatewayAndPlanner();
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.0), "first"), 0) << ReadText(dir_ / "first.log") << gateway_->Log();
+  ASSERT_TRUE(warmstart_->WaitForLog("not added to the library (--library-requires-referee on)", 10s))
+      << warmstart_->Log();
+  const std::string log = warmstart_->Log();
+  EXPECT_NE(log.find("fails the referee ("), std::string::npos) << log;
+  EXPECT_NE(log.find("defect: one-step position defect"), std::string::npos) << "the log says why\n" << log;
+  EXPECT_EQ(log.find("library saved"), std::string::npos) << log;
+  EXPECT_EQ(log.find("passes the referee"), std::string::npos) << log;
+  // A second request finds the library still empty: nothing to warm-start from.
+  ASSERT_EQ(Plan(BallWithGoal(dir_, 2.2), "second"), 0) << ReadText(dir_ / "second.log");
+  const auto results = Results(gateway_->Log(), "");
+  ASSERT_EQ(results.size(), 2u) << gateway_->Log();  // one cold variant per request, no warm one
+  EXPECT_FALSE(results[0].warm || results[1].warm) << gateway_->Log();
+  EXPECT_FALSE(fs::exists(library_)) << "nothing was added, so nothing was saved";
 }

@@ -28,7 +28,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--read-only", read_only, "never add plans to the library");
   app.add_option("--id", config.service_id, "service id in replies");
+  std::string requires_referee = "on";
+  app.add_option("--library-requires-referee", requires_referee,
+                 "add a best plan only if it passes the MuJoCo referee, re-run here (docs/referee.md)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--referee-max-defect", config.referee.max_position_defect, "m, bound on the one-step position defect")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--referee-max-base-error", config.referee.max_base_error, "m, bound on the tracking base error")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  config.requires_referee = requires_referee == "on";
   config.generator.budget = std::chrono::milliseconds(budget_ms);
   config.grow = !read_only;
   if (!services::StartProcess("footfall-warmstart", common)) return 2;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "footfall/cito/plan/validation.h"
@@ -122,6 +123,27 @@ void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
       spdlog::warn("best plan of {} fails the independent check: not added to the library", b.request_id());
       return;
     }
+    if (config_.requires_referee) {
+      // Replayed here in MuJoCo, whatever verdict the sample carries: the library feeds every later solve.
+      const auto t0 = std::chrono::steady_clock::now();
+      referee::RefereePlan rp;
+      if (b.plan_json().find("\"input_interpolation\"") != std::string::npos)
+        rp = referee::RefereePlanFromJson(b.plan_json(), "best plan of " + b.request_id());
+      rp.plan = plan;
+      rp.source = "best plan of " + b.request_id();
+      referee::CheckPlanFitsProblem(rp, problem);
+      const referee::RefereeReport report = referee::RunReferee(problem, rp, config_.referee);
+      const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!report.pass) {
+        std::string why;
+        for (const std::string& r : report.reasons) why += (why.empty() ? "" : "; ") + r;
+        spdlog::warn("best plan of {} fails the referee ({:.0f} ms: {}): not added to the library "
+                     "(--library-requires-referee on)",
+                     b.request_id(), ms, why);
+        return;
+      }
+      spdlog::info("best plan of {} passes the referee ({:.0f} ms)", b.request_id(), ms);
+    }
     LibraryEntry entry = MakeEntry(b.request_id(), yaml, problem, plan);
     std::vector<std::string> evicted;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -152,8 +174,8 @@ void WarmStartService::SaveIfDirty() {
 }
 
 void WarmStartService::Run() {
-  spdlog::info("warm-start service {} ready: {} entries, k = {}", config_.service_id, library_size(),
-               config_.generator.k);
+  spdlog::info("warm-start service {} ready: {} entries, k = {}, library requires the referee: {}", config_.service_id,
+               library_size(), config_.generator.k, config_.requires_referee ? "on" : "off");
   while (!services::WaitForShutdown(std::chrono::milliseconds(100))) {
     bool due;
     {

@@ -4,7 +4,8 @@
 /// process. Answers each WarmStartQuery with up to k adapted candidates from
 /// the trajectory library (within a time budget), grows the library from the
 /// gateway's final best plans (re-checked with the core's independent
-/// validation), and persists it crash-safely (trajectory_library.h).
+/// validation and, by default, re-judged by the MuJoCo referee: only plans that
+/// pass are added), and persists it crash-safely (trajectory_library.h).
 
 #include <atomic>
 #include <deque>
@@ -13,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "footfall/referee/referee.h"
 #include "footfall/services/topics.h"
 #include "footfall/warmstart/trajectory_library.h"
 #include "footfall/warmstart/warm_start_generator.h"
@@ -25,6 +27,10 @@ struct WarmStartServiceConfig {
   LibraryOptions library;
   GeneratorOptions generator;
   bool grow = true;                    ///< add final best plans to the library
+  /// Add only plans that pass the referee, run here on the service's own parse of the problem
+  /// (the verdict the BestPlan carries is the gateway's word, not trusted).
+  bool requires_referee = true;
+  referee::RefereeOptions referee;     ///< thresholds (footfall-verify's defaults)
   std::chrono::milliseconds save_delay{500};  ///< coalesce saves of a burst of additions
   size_t remembered_problems = 1000;   ///< problem texts kept to match best plans to their queries
 };
