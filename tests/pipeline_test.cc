@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -186,9 +187,31 @@ TEST_F(Pipeline, LateConsumerGetsBestPlanAfterGatewayRestart) {
   const fs::path out = dir_ / "plan.json";
   ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax"}), 0);
   const double cost = cito::ReadPlanFile(out).cost;
+  const nlohmann::json verdict = nlohmann::json::parse(std::ifstream(out))["referee"];
   ASSERT_EQ(gateway_->Stop(SIGTERM), 0);
   StartGateway();
   ASSERT_TRUE(gateway_->WaitForLog("republished 1", 5s)) << gateway_->Log();
+  {
+    // The republished best plan carries the referee's verdict it was published with.
+    services::Participant participant(TestParticipant());
+    std::mutex m;
+    std::condition_variable cv;
+    std::optional<msg::BestPlan> best;
+    auto reader = services::MakeReader<msg::BestPlan>(participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+                                                        std::lock_guard<std::mutex> lock(m);
+                                                        best = b;
+                                                        cv.notify_all();
+                                                      }});
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 15s, [&] { return best.has_value(); }));
+    const std::string word = best->referee().verdict() == msg::REFEREE_PASS   ? "pass"
+                             : best->referee().verdict() == msg::REFEREE_FAIL ? "fail"
+                                                                               : "not_run";
+    EXPECT_EQ(word, verdict["verdict"].get<std::string>());
+    EXPECT_NE(word, "not_run") << best->referee().reason().to_string();
+    EXPECT_EQ(best->referee().reason().to_string(), verdict["reason"].get<std::string>());
+    EXPECT_DOUBLE_EQ(best->referee().max_defect_m(), verdict["max_defect_m"].get<double>());
+  }
   // A consumer that joins only now still receives the last best plan (TRANSIENT_LOCAL).
   const fs::path csv = dir_ / "reference.csv";
   Process follow({FOOTFALL_FOLLOW, "--domain", Domain(), "--once", "--no-pace", "--wait", "15", "--csv", csv.string()},
@@ -524,4 +547,23 @@ TEST_F(Pipeline, VerifyOffGivesNotRun) {
   EXPECT_EQ(log.find("referee pass"), std::string::npos) << log;
   EXPECT_EQ(log.find("no plan passed the referee"), std::string::npos) << log;
   EXPECT_NE(ReadTextFile(out.string() + ".log").find("referee not_run"), std::string::npos);
+}
+
+// A deadline that passes while a valid result is being refereed waits for that run: the plan that
+// came in before the deadline is published (with its verdict), not lost to its own verification.
+// --referee-max-timestep 2e-6 makes the ball's replay 125 times longer than at the default
+// 0.25 ms (22 ms there, so about 2.7 s here) while the ball solves in 0.1-0.3 s: the 1 s deadline
+// falls inside the replay.
+TEST_F(Pipeline, DeadlineDuringARefereeRunWaitsForIt) {
+  domain_ = 118;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--referee-max-timestep", "2e-6"}));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax", "--deadline", "1s"}), 0)
+      << gateway_->Log();
+  const std::string log = gateway_->Log();
+  ASSERT_NE(log.find("deadline; waiting for 1 referee run(s)"), std::string::npos) << log;
+  EXPECT_NE(log.find("deadline: best so far published"), std::string::npos) << log;
+  const nlohmann::json plan = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_NE(plan["referee"]["verdict"], "not_run") << plan["referee"].dump();
+  EXPECT_GT(plan["referee"]["time_s"].get<double>(), 0.5) << plan["referee"].dump();
 }

@@ -613,6 +613,7 @@ void GatewayService::CheckDeadlines() {
       // their referee runs do (each takes a bounded time, docs/referee.md), not without them.
       spdlog::info("request {}: deadline; waiting for {} referee run(s)", st.request.request_id(), st.refereeing.size());
       st.deadline_waits_for_referee = true;
+      st.pending.clear();  // no new jobs for a request that only waits to end
       continue;
     }
     Finish(st, msg::DONE_DEADLINE,

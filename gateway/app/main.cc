@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--referee-foothold-tolerance", ro.foothold_tolerance, "m, slack on final.contact_x")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--referee-max-timestep", ro.max_timestep, "s, largest MuJoCo step, in (0, 0.001]")
+      ->check(CLI::Range(1e-7, 1e-3))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   config.verify = verify == "on";
   config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
