@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/services/topics.h"
 #include "footfall/warmstart/trajectory_library.h"
 #include "process.h"
 #include "process_test_fixture.h"
@@ -182,4 +183,32 @@ TEST_F(WarmStartPipeline, LibraryRequiresTheRefereeByDefault) {
   ASSERT_EQ(results.size(), 2u) << gateway_->Log();  // one cold variant per request, no warm one
   EXPECT_FALSE(results[0].warm || results[1].warm) << gateway_->Log();
   EXPECT_FALSE(fs::exists(library_)) << "nothing was added, so nothing was saved";
+
+  // The service never takes the verdict on the wire: a final best plan that claims a pass (written
+  // here, for a problem the service was queried about) is replayed and refused all the same.
+  services::ParticipantOptions po;
+  po.domain_id = domain_;
+  services::Participant participant(po);
+  auto query_writer = services::MakeWriter<msg::WarmStartQuery>(participant);
+  auto best_writer = services::MakeWriter<msg::BestPlan>(participant);
+  ASSERT_TRUE(query_writer->WaitForMatch(10s));
+  ASSERT_TRUE(best_writer->WaitForMatch(10s));  // the service's reader (the gateway only writes best plans)
+  msg::WarmStartQuery q;
+  q.request_id("forged");
+  q.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  q.problem_yaml(ReadText(BallWithGoal(dir_, 2.0)));
+  ASSERT_TRUE(query_writer->Write(q));
+  ASSERT_TRUE(warmstart_->WaitForLog("query forged", 10s)) << warmstart_->Log();
+  msg::BestPlan forged;
+  forged.request_id("forged");
+  forged.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  forged.final_plan(true);
+  msg::RefereeNumbers claim;
+  claim.verdict(msg::REFEREE_PASS);
+  claim.task_success(true);
+  forged.referee(claim);
+  forged.plan_json(ReadText(dir_ / "first.json"));  // the pipeline's (failing) plan of that problem
+  ASSERT_TRUE(best_writer->Write(forged));
+  ASSERT_TRUE(warmstart_->WaitForLog("best plan of forged fails the referee", 10s)) << warmstart_->Log();
+  EXPECT_EQ(warmstart_->Log().find("library saved"), std::string::npos) << warmstart_->Log();
 }
