@@ -83,3 +83,5 @@ target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:f
 add_dependencies(referee_test footfall-verify footfall-solve)
 footfall_test(variational_test footfall_referee)
 target_compile_definitions(variational_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(contact_conditions_test)
+target_compile_definitions(contact_conditions_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")

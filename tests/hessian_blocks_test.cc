@@ -196,6 +196,20 @@ TEST(HessianBlocks, HopperVariationalAndSweptBlocksMatchFiniteDifferences) {
   EXPECT_FALSE(kinds.count("TimeSteppingDynamics"));
 }
 
+TEST(HessianBlocks, HopperNoSlipAndTouchdownBlocksMatchFiniteDifferences) {
+  for (FrictionModel friction : {FrictionModel::kCone, FrictionModel::kPyramid}) {
+    CitoSpec spec = HopperSpec(friction);
+    spec.no_slip = true;
+    spec.max_touchdown_speed = 1.0;
+    const CitoTranscription tr(Hopper(), spec);
+    const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 7);
+    for (const char* k : {"TouchdownSpeed", "ContactConditions", "SlipSpeed+", "SlipSpeed-", "FrictionCone"})
+      EXPECT_TRUE(kinds.count(k) || (friction == FrictionModel::kCone && std::string(k) == "FrictionCone"))
+          << "no " << k << " block checked";
+    EXPECT_FALSE(kinds.count("MaximumDissipation+"));
+  }
+}
+
 TEST(HessianBlocks, BallVariationalBlocksMatchFiniteDifferences) {
   CitoSpec spec = BallSpec();
   spec.integrator = Integrator::kVariationalMidpoint;

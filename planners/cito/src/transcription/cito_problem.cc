@@ -115,11 +115,14 @@ void CitoTranscription::AddContacts() {
   Problem& p = mpcc_.nlp();
   const double mu = spec_.mu;
   const bool pyramid = spec_.friction == FrictionModel::kPyramid;
+  const bool touchdown_limit = std::isfinite(spec_.max_touchdown_speed);
   // Friction multipliers: cone -> gamma (sliding speed); pyramid -> beta+, beta-, zeta.
   const int per_contact = pyramid ? 3 : 1;
   friction_ = p.AddVariableSet(pyramid ? "beta_zeta" : "gamma", N_ * nc_ * per_contact, 0.0, kInf);
+  const int excess0 = touchdown_limit ? p.AddVariableSet("touchdown_excess", N_ * nc_, 0.0, kInf) : -1;
   for (int k = 0; k < N_; ++k) {
     const std::string knot = "[" + std::to_string(k) + "]";
+    const auto q0 = Range(q_index(k), nq_);
     const auto q1 = Range(q_index(k + 1), nq_);
     const auto v1 = Range(v_index(k + 1), nq_);
     for (int c = 0; c < nc_; ++c) {
@@ -130,13 +133,55 @@ void CitoTranscription::AddContacts() {
       // bound is the non-penetration constraint itself.
       const int phi = mpcc_.AddLiftedSlack(
           "phi" + tag, MakeAutoDiff("phi" + tag, 1, q1, ContactDistance{model_.get(), &spec_.terrain, c}));
-      mpcc_.AddComplementarity("NonPenetration" + tag, phi, ln);
+      // What must vanish while lambda_n > 0, as non-negative terms of one pair (each term is
+      // then 0 where lambda_n > 0): the gap, and with the options the slip speed and the
+      // touchdown excess max(0, phi(q_k) - h v_max) (a slack s >= phi(q_k) - h v_max).
+      std::vector<int> in_contact{phi};
+      const int speed = pyramid ? f0 + 2 : f0;  // gamma (cone) or zeta (pyramid): >= |v_t|
+      if (spec_.no_slip) in_contact.push_back(speed);
+      if (touchdown_limit) {
+        const int excess = excess0 + k * nc_ + c;
+        p.AddConstraint(MakeAutoDiff("TouchdownSpeed" + tag, 1, Concat({q0, {excess}}),
+                                     TouchdownGap{model_.get(), &spec_.terrain, c}),
+                        -kInf, spec_.dt * spec_.max_touchdown_speed);
+        in_contact.push_back(excess);
+      }
+      if (in_contact.size() == 1) {
+        mpcc_.AddComplementarity("NonPenetration" + tag, phi, ln);
+      } else {
+        const int sum = mpcc_.AddLiftedSlack(
+            "ContactConditions" + tag,
+            MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
+                         LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
+        mpcc_.AddComplementarity("NonPenetration" + tag, sum, ln);
+      }
       auto sliding = [&](int zeta, double sign, const std::string& name) {
         return mpcc_.AddLiftedSlack(
             name, MakeAutoDiff(name, 1, Concat({q1, v1, {zeta}}),
                                SlidingVelocity{model_.get(), &spec_.terrain, c, sign}));
       };
-      if (!pyramid) {
+      if (spec_.no_slip) {
+        // No slip: the cone bounds the impulse, the speed bounds the slip, and the contact pair
+        // above stops the slip in contact; no maximum-dissipation pairs.
+        const int bound_rows = pyramid ? 1 : 2;
+        for (int j = 0; j < bound_rows; ++j) {
+          const double sign = j == 0 ? 1.0 : -1.0;
+          if (pyramid) {
+            p.AddConstraint(MakeAutoDiff("PolyhedralFriction" + tag, 1, {lt, f0, f0 + 1},
+                                         LinearForm{Eigen::Vector3d(1.0, -1.0, 1.0)}),
+                            0.0, 0.0);
+            p.AddConstraint(MakeAutoDiff("FrictionCone" + tag, 1, {ln, f0, f0 + 1},
+                                         LinearForm{Eigen::Vector3d(mu, -1.0, -1.0)}),
+                            0.0, kInf);
+          } else {
+            p.AddConstraint(MakeAutoDiff("FrictionCone" + std::string(sign > 0 ? "+" : "-") + tag, 1, {ln, lt},
+                                         LinearForm{Eigen::Vector2d(mu, sign)}),
+                            0.0, kInf);
+          }
+        }
+        sliding(speed, 1.0, "SlipSpeed+" + tag);
+        sliding(speed, -1.0, "SlipSpeed-" + tag);
+      } else if (!pyramid) {
         // FrictionCone + MaximumDissipation, planar cone (exact, 59.2.4a): with
         // faces p± = mu lambda_n ± lambda_t and sliding speed gamma,
         //   0 <= p+ ⊥ gamma + v_t >= 0,   0 <= p- ⊥ gamma - v_t >= 0,

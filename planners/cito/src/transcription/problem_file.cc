@@ -149,7 +149,8 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
   const Field root{LoadYaml(yaml_text, source), ""};
   if (!root.node.IsMap()) throw ProblemError(source, "expected a YAML mapping at the top level");
   try {
-    root.expect_map({"model", "parameters", "horizon", "terrain", "friction", "initial", "final", "costs", "solver"});
+    root.expect_map(
+        {"model", "parameters", "horizon", "terrain", "friction", "contact", "initial", "final", "costs", "solver"});
     ProblemDefinition def;
     if (!root.has("model")) root["model"].fail("missing required field");
     def.model = BuildModel(root["model"].text(), root["parameters"]);
@@ -209,6 +210,22 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       s.terrain = Terrain(boxes, w);
     }
 
+    if (root.has("contact")) {
+      const Field c = root["contact"];
+      c.expect_map({"slip", "max_touchdown_speed"});
+      if (c.has("slip")) {
+        const std::string slip = c["slip"].text();
+        if (slip == "none")
+          s.no_slip = true;
+        else if (slip != "free")
+          c["slip"].fail("expected free or none, got '" + slip + "'");
+      }
+      if (c.has("max_touchdown_speed")) {
+        s.max_touchdown_speed = c["max_touchdown_speed"].number();
+        if (!(s.max_touchdown_speed > 0.0 && s.max_touchdown_speed <= 100.0))
+          c["max_touchdown_speed"].fail("must be in (0, 100] m/s, got " + Number(s.max_touchdown_speed));
+      }
+    }
     if (root.has("friction")) {
       const Field f = root["friction"];
       f.expect_map({"mu", "model"});

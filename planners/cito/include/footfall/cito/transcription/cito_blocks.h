@@ -614,6 +614,36 @@ struct SweptDistance {
   }
 };
 
+/// @brief The touchdown gap of contact c: phi(q_k) - s, with s >= 0 the touchdown excess;
+/// bounded above by h v_max it makes s >= phi(q_k) - h v_max, and the contact pair drives s to
+/// 0 while lambda_k > 0: the contact closed at most h v_max of gap within the step, i.e. it
+/// arrived no faster than v_max. Local variables: q_k (nq), s. One row.
+struct TouchdownGap {
+  const ContactModel* model;
+  const Terrain* terrain;
+  int contact;
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    ContactDistance{model, terrain, contact}(x, y);
+    y[0] -= x[model->nq()];
+  }
+  bool Jacobian(const double* x, double* y, double* J) const {
+    if (!ContactDistance{model, terrain, contact}.Jacobian(x, y, J)) return false;
+    y[0] -= x[model->nq()];
+    J[model->nq()] = -1.0;
+    return true;
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    const int nq = model->nq(), n = nq + 1;
+    double G[kMaxLocalVars * kMaxLocalVars];
+    if (!ContactDistance{model, terrain, contact}.Hessian(x, w, G)) return false;
+    std::fill(H, H + n * n, 0.0);
+    for (int i = 0; i < nq; ++i)
+      for (int j = 0; j < nq; ++j) H[i + j * n] = G[i + j * nq];
+    return true;
+  }
+};
+
 /// @brief Tangential velocity of contact c plus a friction multiplier:
 ///   zeta + sign * t_c(q) . J_c(q) v   (the "sliding" side of the friction pairs).
 /// Local variables: q (nq), v (nq), zeta. One row.

@@ -18,6 +18,7 @@
 /// Costs: effort, goal tracking, launch effort, force-rate smoothing (anti-chattering, 59 troubleshooting).
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +60,12 @@ struct CitoSpec {
   double mu = 0.7;      ///< friction coefficient
   FrictionModel friction = FrictionModel::kCone;
   Integrator integrator = Integrator::kSemiImplicitEuler;
+  /// No slip (TOWR's stance): a contact that carries an impulse does not slide, v_t = 0.
+  /// With false (free) it slides when the cone is saturated (maximum dissipation, 59.2.4).
+  bool no_slip = false;
+  /// Largest normal speed (m/s) at which a contact may arrive: an impulse lambda_k > 0 needs
+  /// phi(q_k) <= h * this (the gap closed within the step). Infinite: no limit.
+  double max_touchdown_speed = std::numeric_limits<double>::infinity();
   Eigen::VectorXd q_initial, v_initial;  ///< nq each; NaN = free
   Eigen::VectorXd v_initial_bound;       ///< |v_0,i| <= bound where v_0,i is free (nq; default 10)
   Eigen::VectorXd q_final, v_final;      ///< nq each; NaN = free

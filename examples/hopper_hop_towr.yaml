@@ -1,0 +1,19 @@
+# TOWR's monoped task with TOWR's contact assumptions: hop 1 m forward on flat ground in 2 s,
+# from rest to rest, the foot not sliding while it carries an impulse (TOWR's stance) and
+# landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
+# schedule is given. Not yet executed by MuJoCo within the referee's bounds (BENCHMARKS.md,
+# "Physics"): the hip reverses at its range limit between knots.
+model: planar_hopper
+horizon: {steps: 40, dt: 0.05, integrator: variational_midpoint}
+friction: {mu: 0.8, model: cone}
+contact: {slip: none, max_touchdown_speed: 1.5}
+initial:
+  q: [0.0, 0.55, 0.0, 0.0, 0.55]   # x, z, pitch, hip, leg
+  v: [0, 0, 0, 0, 0]
+final:
+  q: [1.0, null, 0.0, 0.0, 0.55]
+  v: [0, 0, 0, 0, 0]
+costs:
+  effort: [1.0e-2, 1.0e-4]
+  force_rate: 1.0e-2
+solver: {strategy: relax, backend: ipopt}

@@ -1,0 +1,95 @@
+/// @file contact_conditions_test.cc
+/// @brief What legged-robot users expect of contact (issue "Footfall physics", item 4):
+/// `contact.slip: none` (a foot that carries an impulse does not slide, TOWR's stance) and
+/// `contact.max_touchdown_speed`, checked on solved plans against the plan's own motion, and
+/// their problem-file errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "footfall/cito/plan/validation.h"
+#include "footfall/cito/terrain/contact_geometry.h"
+#include "footfall/cito/transcription/cito_solver.h"
+
+using namespace footfall::cito;
+
+namespace {
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The hop with extra contact conditions.
+ProblemDefinition Hop(const std::string& contact) {
+  std::string text = ReadText(FOOTFALL_EXAMPLES "/hopper_hop.yaml");
+  text += "contact: {" + contact + "}\n";
+  return ParseProblem(text);
+}
+
+// Slip speed of contact 0 at the end of step k (where its impulse acts).
+double SlipSpeed(const ContactModel& m, const Terrain& t, const Plan& p, int k) {
+  const Knot& b = p.trajectory[k + 1];
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  m.ContactJacobian(b.q.data(), 0, J);
+  return std::abs(EvaluateContact(m, t, b.q.data(), 0).tangent.dot(J * b.v));
+}
+
+}  // namespace
+
+TEST(ContactConditions, NoSlipStopsTheFootWhileItCarriesAnImpulse) {
+  const ProblemDefinition def = Hop("slip: none");
+  ASSERT_TRUE(def.spec.no_slip);
+  const Plan plan = SolveCito(def);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  int stance_steps = 0;
+  for (int k = 0; k + 1 < static_cast<int>(plan.trajectory.size()); ++k) {
+    if (plan.trajectory[k].lambda_n[0] < 1e-3) continue;
+    ++stance_steps;
+    EXPECT_LT(SlipSpeed(*def.model, def.spec.terrain, plan, k), 1e-4) << "step " << k;
+  }
+  EXPECT_GT(stance_steps, 5);
+  // Without the option the same hop slides in stance somewhere (what the option is for).
+  const ProblemDefinition free_def = Hop("slip: free");
+  const Plan free_plan = SolveCito(free_def);
+  ASSERT_EQ(free_plan.status, "solved");
+  double fastest = 0.0;
+  for (int k = 0; k + 1 < static_cast<int>(free_plan.trajectory.size()); ++k)
+    if (free_plan.trajectory[k].lambda_n[0] >= 1e-3)
+      fastest = std::max(fastest, SlipSpeed(*free_def.model, free_def.spec.terrain, free_plan, k));
+  EXPECT_GT(fastest, 1e-2);
+}
+
+TEST(ContactConditions, TouchdownSpeedIsLimited) {
+  const double v_max = 1.0;
+  const ProblemDefinition def = Hop("slip: none, max_touchdown_speed: 1.0");
+  const Plan plan = SolveCito(def);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  for (int k = 0; k + 1 < static_cast<int>(plan.trajectory.size()); ++k) {
+    if (plan.trajectory[k].lambda_n[0] < 1e-3) continue;
+    // The gap closed within the step that carries the impulse: at most h v_max.
+    const double gap = EvaluateContact(*def.model, def.spec.terrain, plan.trajectory[k].q.data(), 0).phi;
+    EXPECT_LE(gap, def.spec.dt * v_max + 1e-6) << "step " << k;
+  }
+}
+
+TEST(ContactConditions, ProblemFileErrorsNameTheField) {
+  auto error_of = [](const std::string& contact) {
+    try {
+      Hop(contact);
+    } catch (const ProblemError& e) {
+      return e.field() + ": " + e.message();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error_of("slip: sometimes"), "contact.slip: expected free or none, got 'sometimes'");
+  EXPECT_NE(error_of("max_touchdown_speed: -1").find("contact.max_touchdown_speed: must be in (0, 100] m/s"),
+            std::string::npos);
+  EXPECT_NE(error_of("slide: none").find("contact.slide: unknown field"), std::string::npos);
+}
