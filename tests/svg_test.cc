@@ -9,6 +9,7 @@
 #include "footfall/cito/models/bouncing_ball.h"
 
 #include <cctype>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -166,10 +167,11 @@ TEST(MotionSvg, HopIsWellFormedAndComplete) {
   // 12 stick frames by default, first and last drawn strong.
   EXPECT_EQ(Count(svg, "stroke-linecap=\"round\" opacity="), 12);
   EXPECT_EQ(Count(svg, "stroke-linecap=\"round\" opacity=\"1\""), 2);
-  // Active knots: 0..3 and 16..18 -> seven dots on the ground (plus one in the legend).
-  EXPECT_EQ(Count(svg, "<circle"), 7 + 1);
-  // Two contact phases, shaded in both plots.
-  EXPECT_EQ(Count(svg, "fill-opacity=\"0.14\""), 2 * 2);
+  // Active steps: 0..3 and 16..18 -> seven contact markers.
+  EXPECT_EQ(Count(svg, "class=\"footfall-contact-marker\""), 7);
+  // Two contact phases, shaded in all four time plots.
+  EXPECT_EQ(Count(svg, "class=\"footfall-contact-phase\""), 2 * 4);
+  EXPECT_EQ(Count(svg, "fill-opacity=\"0.14\""), 2 * 4);
   EXPECT_NE(svg.find("width=\"1000\""), std::string::npos);
 }
 
@@ -224,7 +226,9 @@ TEST(MotionSvg, AllZeroImpulsesHaveNoPhases) {
   const std::string svg = RenderMotionSvg(p, ball, Terrain{});
   ExpectWellFormedSvg(svg);
   EXPECT_EQ(Count(svg, "fill-opacity=\"0.14\""), 0);
-  EXPECT_EQ(Count(svg, "<circle"), 1);  // the legend only
+  EXPECT_EQ(Count(svg, "footfall-contact-marker"), 0);
+  EXPECT_EQ(Count(svg, "footfall-force-arrows"), 0);
+  EXPECT_EQ(Count(svg, "footfall-sliding\""), 0);
   EXPECT_NE(svg.find("no contact phase"), std::string::npos);
 }
 
@@ -278,6 +282,160 @@ TEST(MotionSvg, DegenerateShapesDoNotCrash) {
   tiny.width = 10;
   tiny.max_frames = -3;
   ExpectWellFormedSvg(RenderMotionSvg(HopPlan(), ball, Terrain{}, tiny));
+}
+
+/// One knot of a ball plan: centre (x, z), velocity (vx, vz), normal impulse ln over the step
+/// that starts here (and no friction).
+Knot BallKnot(double t, double x, double z, double vx, double vz, double ln, double lt = 0.0) {
+  Knot kn;
+  kn.t = t;
+  kn.q = Eigen::Vector2d(x, z);
+  kn.v = Eigen::Vector2d(vx, vz);
+  kn.u.resize(0);
+  kn.lambda_n = Eigen::VectorXd::Constant(1, ln);
+  kn.lambda_t = Eigen::VectorXd::Constant(1, lt);
+  kn.phi = Eigen::VectorXd::Constant(1, z - kBallRadius);
+  return kn;
+}
+
+Plan BallPlan(std::vector<Knot> knots) {
+  Plan p;
+  p.model = "ball";
+  p.status = "solved";
+  p.dt = 0.05;
+  p.trajectory = std::move(knots);
+  return p;
+}
+
+/// A ball resting on flat ground for 10 knots, moving at vx (0: sticking; 0.5 m/s: sliding).
+Plan RestingPlan(double vx) {
+  std::vector<Knot> knots;
+  const double dt = 0.05, w = kBallMass * kGravity * dt;
+  for (int k = 0; k < 10; ++k) knots.push_back(BallKnot(k * dt, vx * k * dt, kBallRadius, vx, 0.0, k < 9 ? w : 0.0));
+  return BallPlan(knots);
+}
+
+/// The scene's world-to-pixel map from <desc id="footfall-scene-map">.
+struct SceneMap {
+  double ax = 0, s = 0, bz = 0;
+  Eigen::Vector2d World(double px, double py) const { return {(px - ax) / s, (bz - py) / s}; }
+};
+SceneMap ReadSceneMap(const std::string& svg) {
+  SceneMap m;
+  const size_t at = svg.find("<desc id=\"footfall-scene-map\">");
+  EXPECT_NE(at, std::string::npos);
+  if (at == std::string::npos) return m;
+  double s2 = 0;
+  const int got = std::sscanf(svg.c_str() + at + std::strlen("<desc id=\"footfall-scene-map\">"),
+                              "x_px = %lf + %lf x; y_px = %lf - %lf z", &m.ax, &m.s, &m.bz, &s2);
+  EXPECT_EQ(got, 4);
+  EXPECT_EQ(m.s, s2);
+  return m;
+}
+
+/// The (cx, cy) of every element with this class, in order.
+std::vector<Eigen::Vector2d> CirclesOfClass(const std::string& svg, const std::string& cls) {
+  std::vector<Eigen::Vector2d> out;
+  const std::string key = "class=\"" + cls + "\" cx=\"";
+  for (size_t i = svg.find(key); i != std::string::npos; i = svg.find(key, i + 1)) {
+    double cx = 0, cy = 0;
+    if (std::sscanf(svg.c_str() + i + key.size(), "%lf\" cy=\"%lf", &cx, &cy) == 2) out.emplace_back(cx, cy);
+  }
+  return out;
+}
+
+TEST(MotionSvg, ContactIsDrawnWhereTheImpulseActs) {
+  // A ball landing: knot 0 is 0.3 m above the ground, knot 1 on it; the landing impulse of
+  // step 0 -> 1 acts at q_1, its contact point (0.1, 0), not below q_0 at x = 0.
+  const BouncingBall ball = MakeBall();
+  const double w = kBallMass * kGravity * 0.05;
+  Plan landing = BallPlan({BallKnot(0.0, 0.0, 0.35, 2.0, -6.0, 0.3), BallKnot(0.05, 0.1, kBallRadius, 0.0, 0.0, w),
+                           BallKnot(0.1, 0.1, kBallRadius, 0.0, 0.0, w), BallKnot(0.15, 0.1, kBallRadius, 0.0, 0.0, 0.0)});
+  for (bool with_plan_fields : {false, true}) {
+    if (with_plan_fields)
+      for (size_t k = 0; k + 1 < landing.trajectory.size(); ++k) {
+        Knot& kn = landing.trajectory[k];
+        kn.contact_point = {Eigen::Vector2d(0.1, 0.0)};
+        kn.contact_normal = {Eigen::Vector2d(0.0, 1.0)};
+        kn.contact_impulse = {Eigen::Vector2d(0.0, kn.lambda_n[0])};
+      }
+    const std::string svg = RenderMotionSvg(landing, ball, Terrain{});
+    Dump(with_plan_fields ? "landing_fields" : "landing", svg);
+    ExpectWellFormedSvg(svg);
+    const SceneMap map = ReadSceneMap(svg);
+    const auto markers = CirclesOfClass(svg, "footfall-contact-marker");
+    ASSERT_EQ(markers.size(), 3u);
+    const Eigen::Vector2d first = map.World(markers[0].x(), markers[0].y());
+    EXPECT_NEAR(first.x(), 0.1, 0.01) << "marker of step 0 must be at knot 1's contact point";
+    EXPECT_NEAR(first.y(), 0.0, 0.01);
+    // One force arrow per active step, the landing's pointing up.
+    EXPECT_NE(svg.find("class=\"footfall-force-arrows\""), std::string::npos);
+    EXPECT_NE(svg.find("plotted at t_{k+1}"), std::string::npos);
+  }
+  // The plan's contact_point is used when present: a different (made-up) point moves the marker.
+  landing.trajectory[0].contact_point = {Eigen::Vector2d(0.2, 0.0)};
+  const std::string svg = RenderMotionSvg(landing, ball, Terrain{});
+  const SceneMap map = ReadSceneMap(svg);
+  const auto markers = CirclesOfClass(svg, "footfall-contact-marker");
+  ASSERT_EQ(markers.size(), 3u);
+  EXPECT_NEAR(map.World(markers[0].x(), markers[0].y()).x(), 0.2, 0.01);
+}
+
+TEST(MotionSvg, FrictionPanelWarnsOfSliding) {
+  const BouncingBall ball = MakeBall();
+  SvgOptions opt;
+  opt.mu = 0.7;
+  const std::string sliding = RenderMotionSvg(RestingPlan(0.5), ball, Terrain{}, opt);
+  Dump("sliding", sliding);
+  ExpectWellFormedSvg(sliding);
+  EXPECT_EQ(Count(sliding, "class=\"footfall-sliding\""), 9);  // every step in contact
+  EXPECT_NE(sliding.find("footfall-sliding-warning"), std::string::npos);
+  EXPECT_GE(Count(sliding, "class=\"footfall-friction-limit\""), 2);  // +- mu lambda_n / dt
+  EXPECT_GE(Count(sliding, "class=\"footfall-friction-force\""), 1);
+  EXPECT_GE(Count(sliding, "class=\"footfall-slip-in-contact\""), 1);
+  EXPECT_NE(sliding.find("\xce\xbc = 0.7"), std::string::npos);
+
+  const std::string sticking = RenderMotionSvg(RestingPlan(0.0), ball, Terrain{}, opt);
+  Dump("sticking", sticking);
+  ExpectWellFormedSvg(sticking);
+  EXPECT_EQ(Count(sticking, "class=\"footfall-sliding\""), 0);
+  EXPECT_EQ(sticking.find("footfall-sliding-warning"), std::string::npos);
+  EXPECT_NE(sticking.find("no sliding in contact"), std::string::npos);
+
+  // Without mu, no envelope, and the caption says why.
+  const std::string no_mu = RenderMotionSvg(RestingPlan(0.5), ball, Terrain{});
+  ExpectWellFormedSvg(no_mu);
+  EXPECT_EQ(Count(no_mu, "footfall-friction-limit"), 0);
+  EXPECT_NE(no_mu.find("not given"), std::string::npos);
+}
+
+TEST(MotionSvg, SweptPointsInsideTheTerrainAreRed) {
+  const BouncingBall ball = MakeBall();
+  // Two knots in flight either side of a box: q linear between them cuts through it.
+  const Plan cut = BallPlan({BallKnot(0.0, 0.0, 0.25, 8.0, 0.0, 0.0), BallKnot(0.05, 0.4, 0.25, 8.0, 0.0, 0.0)});
+  const Terrain wall({{0.15, 0.25, 0.35}}, 0.01);
+  const std::string svg = RenderMotionSvg(cut, ball, wall);
+  Dump("swept_cut", svg);
+  ExpectWellFormedSvg(svg);
+  EXPECT_EQ(Count(svg, "class=\"footfall-swept-inside\""), 1);
+  EXPECT_NE(svg.find("stroke=\"#d00000\" stroke-width=\"4.4\""), std::string::npos);
+
+  // A lower box: the swept path passes 3 cm above it (near, not inside).
+  const Terrain low({{0.15, 0.25, 0.17}}, 0.01);
+  const std::string near = RenderMotionSvg(cut, ball, low);
+  ExpectWellFormedSvg(near);
+  EXPECT_EQ(Count(near, "footfall-swept-inside"), 0);
+  EXPECT_EQ(Count(near, "class=\"footfall-swept-near\""), 1);
+
+  // Far from the terrain: neither.
+  const std::string clean = RenderMotionSvg(cut, ball, Terrain({{0.15, 0.25, 0.05}}, 0.01));
+  ExpectWellFormedSvg(clean);
+  EXPECT_EQ(Count(clean, "footfall-swept-inside"), 0);
+  EXPECT_EQ(Count(clean, "footfall-swept-near"), 0);
+  // A resting contact (phi = 0 exactly) is near, not inside.
+  const std::string rest = RenderMotionSvg(RestingPlan(0.0), ball, Terrain{});
+  EXPECT_EQ(Count(rest, "footfall-swept-inside"), 0);
+  EXPECT_EQ(Count(rest, "class=\"footfall-swept-near\""), 1);
 }
 
 TEST(MotionSvg, WriteIsAtomicAndNamesTheFileOnError) {

@@ -1,6 +1,7 @@
 /// @file svg.cc
-/// @brief The motion picture of a plan (svg.h): scene with stick frames and contact paths,
-/// phi(t) and lambda_n(t)/dt with the contact phases shaded.
+/// @brief The motion picture of a plan (svg.h): scene with stick frames, contact paths, the
+/// contacts where the impulses act (q_{k+1}) with their forces and the swept motion near the
+/// terrain; phi(t), lambda_n/dt, lambda_t/dt and the slip speed with the contact phases shaded.
 ///
 /// Every number that reaches the SVG text passes through Coord() or Text(), and every
 /// point through a finiteness test, so NaN/inf in a plan never produce invalid markup.
@@ -16,7 +17,9 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <stdexcept>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -276,17 +279,28 @@ struct PlotBox {
   double Y(double v) const { return top + (y.hi - v) / (y.hi - y.lo) * height; }
 };
 
+/// Frame, grid and ticks of a time plot. With `log10_values` the plot's values are log10 of
+/// the quantity: ticks at the decades, labelled with the quantity (0.001, 0.01, ...).
 void AxisFrameAndTicks(std::string& out, const TimeAxis& ax, const PlotBox& box, bool time_labels,
-                       const std::string& y_label, double y_label_x) {
+                       const std::string& y_label, double y_label_x, bool log10_values = false) {
   // Grid and y ticks.
   out += "<g font-size=\"11\" fill=\"#333333\">\n";
-  const Ticks yt = NiceTicks(box.y.lo, box.y.hi, 4);
+  Ticks yt;
+  if (log10_values) {
+    for (double v = std::ceil(box.y.lo - 1e-9); v <= box.y.hi + 1e-9 && yt.values.size() < 30; v += 1.0)
+      yt.values.push_back(v);
+  } else {
+    yt = NiceTicks(box.y.lo, box.y.hi, 4);
+  }
   for (double v : yt.values) {
     const double y = box.Y(v);
+    const bool zero_line = !log10_values && v == 0.0;
     Line(out, ax.x0, y, ax.x0 + ax.width, y,
-         v == 0.0 ? "stroke=\"#888888\" stroke-width=\"1\"" : "stroke=\"#e4e4e4\" stroke-width=\"1\"");
+         zero_line ? "stroke=\"#888888\" stroke-width=\"1\"" : "stroke=\"#e4e4e4\" stroke-width=\"1\"");
     Line(out, ax.x0 - 4, y, ax.x0, y, "stroke=\"#333333\" stroke-width=\"1\"");
-    Label(out, ax.x0 - 7, y + 4, TickLabel(v, yt.step), "text-anchor=\"end\"");
+    Label(out, ax.x0 - 7, y + 4,
+          log10_values ? Fixed(std::pow(10.0, v), std::max(0, static_cast<int>(-v))) : TickLabel(v, yt.step),
+          "text-anchor=\"end\"");
   }
   const Ticks tt = NiceTicks(ax.t0, ax.t1, 8);
   for (double t : tt.values) {
@@ -402,13 +416,115 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     return kNaN;
   };
 
+  // Where step k's impulse acts (59.4.1): the contact frame at q_{k+1}. Indexed by the step k
+  // (0..N-2): the point, the impulse n lambda_n + t lambda_t (world, N s) and the slip speed
+  // |t . J(q_{k+1}) v_{k+1}|. The plan's contact fields when they have one entry per contact,
+  // else EvaluateContact at q_{k+1}.
+  std::vector<std::vector<Eigen::Vector2d>> act_point(nc, std::vector<Eigen::Vector2d>(N, nan2));
+  std::vector<std::vector<Eigen::Vector2d>> act_impulse(nc, std::vector<Eigen::Vector2d>(N, nan2));
+  std::vector<std::vector<double>> slip(nc, std::vector<double>(N, kNaN));
+  auto entry = [](const Eigen::VectorXd& v, int c) { return c < v.size() && Finite(v[c]) ? v[c] : kNaN; };
+  for (int k = 0; k + 1 < N; ++k) {
+    const Knot& kn = traj[k];
+    const Knot& next = traj[k + 1];
+    const bool plan_fields = nc_model > 0 && static_cast<int>(kn.contact_point.size()) == nc_model &&
+                             static_cast<int>(kn.contact_impulse.size()) == nc_model;
+    const bool v_ok = q_ok[k + 1] && next.v.size() == nq && next.v.allFinite();
+    for (int c = 0; c < nc_model; ++c) {
+      ContactGeometry g;
+      bool have_g = false;
+      if (q_ok[k + 1]) {
+        try {
+          g = EvaluateContact(model, terrain, next.q.data(), c);
+          have_g = Finite(g.point) && Finite(g.tangent);
+        } catch (...) {
+          have_g = false;
+        }
+      }
+      if (plan_fields && Finite(kn.contact_point[c])) {
+        act_point[c][k] = kn.contact_point[c];
+        if (Finite(kn.contact_impulse[c])) act_impulse[c][k] = kn.contact_impulse[c];
+      } else if (have_g) {
+        act_point[c][k] = g.point;
+        const double ln = entry(kn.lambda_n, c), lt = c < kn.lambda_t.size() ? entry(kn.lambda_t, c) : 0.0;
+        if (Finite(ln) && Finite(lt)) act_impulse[c][k] = ln * g.normal + lt * g.tangent;
+      }
+      if (have_g && v_ok) {
+        Eigen::Matrix<double, 2, Eigen::Dynamic> J(2, nq);
+        try {
+          model.ContactJacobian(next.q.data(), c, J);
+          const double vt = g.tangent.dot(J * next.v);
+          if (Finite(vt)) slip[c][k] = std::abs(vt);
+        } catch (...) {
+        }
+      }
+    }
+  }
+  // Slip beyond this while lambda_n > 0 is a sliding contact, drawn in the warning colour.
+  constexpr double kSlidingSpeed = 0.01;  // m/s
+  auto sliding = [&](int c, int k) { return k + 1 < N && active(c, k) && Finite(slip[c][k]) && slip[c][k] > kSlidingSpeed; };
+
+  // The swept motion (as validation's swept check samples it): q linear between knots,
+  // kSweptSubsteps configurations per step; the contacts' points and the collision segments'
+  // points, with their distance to the terrain.
+  constexpr int kSweptSubsteps = 10;
+  constexpr int kPointsPerSegment = 16;
+  constexpr double kNearTerrain = 0.05;  // m: swept points closer than this are drawn
+  std::vector<std::vector<Eigen::Vector2d>> swept_path(nc_model);  // NaN breaks the path
+  struct SweptPoint {
+    Eigen::Vector2d p;
+    double distance;
+  };
+  std::vector<SweptPoint> swept_near;
+  {
+    Eigen::VectorXd q;
+    auto sample = [&](const Eigen::VectorXd& qs) {
+      for (int c = 0; c < nc_model; ++c) {
+        try {
+          const ContactGeometry g = EvaluateContact(model, terrain, qs.data(), c);
+          swept_path[c].push_back(Finite(g.point) ? g.point : nan2);
+          if (Finite(g.point) && Finite(g.phi) && g.phi < kNearTerrain) swept_near.push_back({g.point, g.phi});
+        } catch (...) {
+          swept_path[c].push_back(nan2);
+        }
+      }
+      std::vector<Segment> segments;
+      try {
+        segments = model.CollisionSegments(qs.data());
+      } catch (...) {
+        segments.clear();
+      }
+      for (const Segment& s : segments)
+        for (int i = 0; i <= kPointsPerSegment; ++i) {
+          const Eigen::Vector2d p = s.from + (static_cast<double>(i) / kPointsPerSegment) * (s.to - s.from);
+          if (!Finite(p)) continue;
+          const double d = terrain.Distance(p.x(), p.y());
+          if (Finite(d) && d < kNearTerrain) swept_near.push_back({p, d});
+        }
+    };
+    for (int k = 0; k < N; ++k) {
+      if (!q_ok[k]) {
+        for (auto& path : swept_path) path.push_back(nan2);
+        continue;
+      }
+      if (k + 1 < N && q_ok[k + 1]) {
+        for (int j = 0; j < kSweptSubsteps; ++j) {
+          q = traj[k].q + (static_cast<double>(j) / kSweptSubsteps) * (traj[k + 1].q - traj[k].q);
+          sample(q);
+        }
+      } else {
+        sample(traj[k].q);
+      }
+    }
+  }
+
   // ---------------------------------------------------------------- layout
   const double W = std::max(320, options.width);
   const double ml = 74, mr = 24;
   const double pw = W - ml - mr;
   const double title_y = 24, info1_y = 44, info2_y = 61;
-  const double scene_legend_y = 84;
-  const double scene_top = 96;
+  const double scene_legend_y = 84, scene_legend2_y = 101;
+  const double scene_top = 113;
 
   // Scene range in metres, equal scale.
   Range sx = wx, sz = wz;
@@ -449,11 +565,15 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   auto SP = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(SX(p.x()), SZ(p.y())); };
   const double scene_bottom = scene_top + scene_h;
 
-  const double plot_h = std::clamp(0.16 * W, 100.0, 190.0);
+  // Four time plots, each with a caption line above it.
+  const double plot_h = std::clamp(0.13 * W, 90.0, 160.0);
+  const double caption_h = 22, plot_gap = 10;
   const double legend_y = scene_bottom + 48;
-  const double phi_top = legend_y + 14;
-  const double force_top = phi_top + plot_h + 14;
-  const double H = force_top + plot_h + 46;
+  const double phi_top = legend_y + 14 + caption_h;
+  const double force_top = phi_top + plot_h + plot_gap + caption_h;
+  const double friction_top = force_top + plot_h + plot_gap + caption_h;
+  const double slip_top = friction_top + plot_h + plot_gap + caption_h;
+  const double H = slip_top + plot_h + 46;
 
   std::string out = SvgOpen(W, H);
   const std::string heading =
@@ -464,7 +584,14 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   out += "<linearGradient id=\"footfall-time-gradient\" x1=\"0\" y1=\"0\" x2=\"1\" y2=\"0\">";
   for (int i = 0; i <= 4; ++i)
     out += "<stop offset=\"" + Fixed(i / 4.0, 2) + "\" stop-color=\"" + TimeColor(i / 4.0) + "\"/>";
-  out += "</linearGradient>\n</defs>\n";
+  out += "</linearGradient>\n";
+  out += "<marker id=\"footfall-arrow-head\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" "
+         "markerHeight=\"7\" markerUnits=\"userSpaceOnUse\" orient=\"auto\"><path d=\"M0,1 L10,5 L0,9 z\" "
+         "fill=\"#333333\"/></marker>\n";
+  out += "</defs>\n";
+  // The scene's world-to-pixel map, for tools and tests that read positions back.
+  out += "<desc id=\"footfall-scene-map\">x_px = " + Text(ml - x0 * scale, 12) + " + " + Text(scale, 12) +
+         " x; y_px = " + Text(scene_top + z1 * scale, 12) + " - " + Text(scale, 12) + " z (x, z in m)</desc>\n";
   Rect(out, 0, 0, W, H, "fill=\"#ffffff\"");
 
   // ---------------------------------------------------------------- header
@@ -506,11 +633,31 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     x += TextWidth(t1s, 12) + 18;
     Line(out, x, y, x + 22, y, "stroke=\"#555555\" stroke-width=\"1.2\"");
     x += 26;
-    Label(out, x, y + 4, "contact path", "font-size=\"12\"");
-    x += TextWidth("contact path", 12) + 16;
-    out += "<circle cx=\"" + Coord(x + 4) + "\" cy=\"" + Coord(y) + "\" r=\"3\" fill=\"#555555\"/>\n";
+    const std::string path_text = "contact path (" + std::to_string(kSweptSubsteps) + " samples a step, q linear)";
+    Label(out, x, y + 4, path_text, "font-size=\"12\"");
+
+    // Second line: where the impulses act, and the swept motion near the terrain.
+    x = ml;
+    const double y2 = scene_legend2_y;
+    out += "<circle cx=\"" + Coord(x + 4) + "\" cy=\"" + Coord(y2) + "\" r=\"3.2\" fill=\"#555555\" "
+           "stroke=\"#ffffff\" stroke-width=\"0.6\"/>\n";
     x += 12;
-    Label(out, x, y + 4, "contact active (on the ground)", "font-size=\"12\"");
+    const std::string marker_text = "contact where \xce\xbb_k acts: at q_{k+1}";
+    Label(out, x, y2 + 4, marker_text, "font-size=\"12\"");
+    x += TextWidth(marker_text, 12) + 16;
+    Line(out, x, y2, x + 24, y2, "stroke=\"#333333\" stroke-width=\"1.4\" marker-end=\"url(#footfall-arrow-head)\"");
+    x += 30;
+    const std::string arrow_text = have_dt ? "force \xce\xbb/dt (n \xce\xbbn + t \xce\xbbt)" : "impulse n \xce\xbbn + t \xce\xbbt";
+    Label(out, x, y2 + 4, arrow_text, "font-size=\"12\"");
+    x += TextWidth(arrow_text, 12) + 16;
+    out += "<circle cx=\"" + Coord(x + 3) + "\" cy=\"" + Coord(y2) + "\" r=\"1.6\" fill=\"#e08a00\"/>\n";
+    x += 10;
+    const std::string near_text = "swept point < 5 cm from the terrain";
+    Label(out, x, y2 + 4, near_text, "font-size=\"12\"");
+    x += TextWidth(near_text, 12) + 16;
+    out += "<circle cx=\"" + Coord(x + 3) + "\" cy=\"" + Coord(y2) + "\" r=\"2.2\" fill=\"#d00000\"/>\n";
+    x += 10;
+    Label(out, x, y2 + 4, "inside the terrain", "font-size=\"12\"");
   }
 
   // ---------------------------------------------------------------- scene
@@ -558,23 +705,65 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   if (!frames.empty()) draw_frame(0, true);
   if (frames.size() > 1) draw_frame(frames.size() - 1, true);
 
-  // Contact paths and the active-contact dots on the ground.
-  for (int c = 0; c < nc_model; ++c) {
-    std::vector<Eigen::Vector2d> pts(N);
-    for (int k = 0; k < N; ++k) pts[k] = Finite(cp[c][k]) ? SP(cp[c][k]) : nan2;
-    Polylines(out, pts,
-              std::string("fill=\"none\" stroke=\"") + ContactColor(c) +
-                  "\" stroke-width=\"1.1\" stroke-opacity=\"0.9\" stroke-linejoin=\"round\"");
-    std::string dots;
-    for (int k = 0; k < N; ++k) {
-      if (!active(c, k) || !Finite(cp[c][k])) continue;
-      const double x = cp[c][k].x();
-      const double h = height(x);
-      if (!Finite(h)) continue;
-      const Eigen::Vector2d p = SP(Eigen::Vector2d(x, h));
+  // The swept motion near the terrain: one dot per pixel, the points inside the terrain red
+  // on top (inside: distance below -1e-9 m, against round-off at a resting contact).
+  {
+    std::set<std::pair<long, long>> seen_near, seen_inside;
+    std::string near_d, inside_d;
+    for (const SweptPoint& sp : swept_near) {
+      const Eigen::Vector2d p = SP(sp.p);
       if (!Finite(p)) continue;
-      dots += "<circle cx=\"" + Coord(p.x()) + "\" cy=\"" + Coord(p.y()) + "\" r=\"3\"/>\n";
+      const bool inside = sp.distance < -1e-9;
+      auto& seen = inside ? seen_inside : seen_near;
+      const std::pair<long, long> cell(std::lround(p.x()), std::lround(p.y()));
+      if (!seen.insert(cell).second) continue;
+      (inside ? inside_d : near_d) += "M" + Coord(p.x()) + "," + Coord(p.y()) + "h0";
     }
+    if (!near_d.empty())
+      out += "<path class=\"footfall-swept-near\" d=\"" + near_d +
+             "\" fill=\"none\" stroke=\"#e08a00\" stroke-width=\"3.2\" stroke-linecap=\"round\" "
+             "stroke-opacity=\"0.55\"/>\n";
+    if (!inside_d.empty())
+      out += "<path class=\"footfall-swept-inside\" d=\"" + inside_d +
+             "\" fill=\"none\" stroke=\"#d00000\" stroke-width=\"4.4\" stroke-linecap=\"round\"/>\n";
+  }
+  // Contact paths (the swept samples), the contacts where each impulse acts (q_{k+1}) and
+  // the force arrows there.
+  double force_max = 0.0;
+  for (int c = 0; c < nc_model; ++c)
+    for (int k = 0; k + 1 < N; ++k)
+      if (active(c, k) && Finite(act_impulse[c][k]) && Finite(act_point[c][k]))
+        force_max = std::max(force_max, act_impulse[c][k].norm());
+  const double arrow_px = std::min(0.3 * scene_h, 90.0);  // the largest force's arrow
+  for (int c = 0; c < nc_model; ++c) {
+    std::vector<Eigen::Vector2d> pts;
+    pts.reserve(swept_path[c].size());
+    for (const auto& w : swept_path[c]) pts.push_back(Finite(w) ? SP(w) : nan2);
+    Polylines(out, pts,
+              std::string("class=\"footfall-contact-path\" fill=\"none\" stroke=\"") + ContactColor(c) +
+                  "\" stroke-width=\"1.1\" stroke-opacity=\"0.9\" stroke-linejoin=\"round\"");
+    std::string arrows, dots;
+    for (int k = 0; k + 1 < N; ++k) {
+      if (!active(c, k) || !Finite(act_point[c][k])) continue;
+      const Eigen::Vector2d p = SP(act_point[c][k]);
+      if (!Finite(p)) continue;
+      dots += "<circle class=\"footfall-contact-marker\" cx=\"" + Coord(p.x()) + "\" cy=\"" + Coord(p.y()) +
+              "\" r=\"3.2\"><title>" +
+              Xml("contact " + std::to_string(c) + ", step " + std::to_string(k) + " \xe2\x86\x92 " +
+                  std::to_string(k + 1) + ": acts at (" + Text(act_point[c][k].x()) + ", " +
+                  Text(act_point[c][k].y()) + ") m") +
+              "</title></circle>\n";
+      const Eigen::Vector2d& f = act_impulse[c][k];
+      if (force_max > 0.0 && Finite(f) && f.norm() > 1e-3 * force_max) {
+        const double len = arrow_px * f.norm() / force_max;
+        const Eigen::Vector2d d(f.x() / f.norm(), -f.y() / f.norm());  // screen y points down
+        const Eigen::Vector2d e = p + std::max(len, 6.0) * d;
+        Line(arrows, p.x(), p.y(), e.x(), e.y(), "");
+      }
+    }
+    if (!arrows.empty())
+      out += "<g class=\"footfall-force-arrows\" stroke=\"#333333\" stroke-width=\"1.3\" stroke-opacity=\"0.7\" "
+             "marker-end=\"url(#footfall-arrow-head)\">\n" + arrows + "</g>\n";
     if (!dots.empty())
       out += std::string("<g fill=\"") + ContactColor(c) + "\" stroke=\"#ffffff\" stroke-width=\"0.6\">\n" + dots +
              "</g>\n";
@@ -602,14 +791,34 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   }
 
   // ---------------------------------------------------------------- time plots
+  // Knot k's phi is phi(q_k), at t_k. Step k's impulse acts at q_{k+1} (the contact frame and
+  // the complementarity with phi(q_{k+1})), so it is plotted at t_{k+1}: a landing's force
+  // appears where its phi reaches zero.
+  auto knot_end = [&](int k) {
+    if (k + 1 < N && Finite(traj[k + 1].t)) return traj[k + 1].t;
+    return Finite(traj[k].t) ? traj[k].t + (have_dt ? dt : 0.0) : kNaN;
+  };
+  const bool have_mu = Finite(options.mu) && options.mu >= 0.0;
+  auto friction_force = [&](int c, int k) {
+    const double lt = entry(traj[k].lambda_t, c);
+    return have_dt ? lt / dt : lt;
+  };
+  auto friction_limit = [&](int c, int k) { return have_mu ? options.mu * force(c, k) : kNaN; };
   const TimeAxis ax{tplot.lo, tplot.hi, ml, pw};
-  Range phi_r, f_r;
+  Range phi_r, f_r, ft_r, slip_r;
   phi_r.Add(0.0);
   f_r.Add(0.0);
+  ft_r.Add(0.0);
   for (int c = 0; c < nc; ++c)
     for (int k = 0; k < N; ++k) {
       phi_r.Add(phi(c, k));
-      if (k + 1 < N || N == 1) f_r.Add(force(c, k));
+      if (k + 1 < N || N == 1) {
+        f_r.Add(force(c, k));
+        ft_r.Add(friction_force(c, k));
+        ft_r.Add(friction_limit(c, k));
+        ft_r.Add(-friction_limit(c, k));
+      }
+      if (Finite(slip[c][k]) && slip[c][k] > 0.0) slip_r.Add(std::log10(slip[c][k]));
     }
   PlotBox phi_box{phi_top, plot_h, Padded(phi_r, 0.06, -0.01, 0.01)};
   // Room at the top of the phi plot for one schedule lane per contact.
@@ -621,42 +830,88 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   }
   PlotBox f_box{force_top, plot_h, Padded(f_r, 0.06, -1.0, 1.0)};
   if (f_r.span() == 0.0) f_box.y = {-0.05, 1.0};  // all-zero forces: show the zero line near the bottom
+  PlotBox ft_box{friction_top, plot_h, Padded(ft_r, 0.06, -1.0, 1.0)};
+  if (ft_r.span() == 0.0) ft_box.y = {-1.0, 1.0};
+  // Slip speed on a log scale from 0.1 mm/s (slower is drawn there) to the fastest decade.
+  constexpr double kSlipFloor = -4.0;
+  PlotBox slip_box{slip_top, plot_h, {kSlipFloor, std::max(0.0, slip_r.empty() ? 0.0 : std::ceil(slip_r.hi - 1e-9))}};
+  auto slip_y = [&](double v) { return slip_box.Y(std::max(kSlipFloor, std::log10(std::max(v, 1e-300)))); };
 
-  // Contact phases: knot k active means an impulse over [t_k, t_{k+1}].
-  auto knot_end = [&](int k) {
-    if (k + 1 < N && Finite(traj[k + 1].t)) return traj[k + 1].t;
-    return Finite(traj[k].t) ? traj[k].t + (have_dt ? dt : 0.0) : kNaN;
-  };
+  // Contact phases: the knots t_{k+1} where an impulse acts (a phase of one step gets a
+  // narrow band centred on its knot).
   std::string bands, lanes;
   for (int c = 0; c < nc; ++c) {
     int k = 0;
     while (k < N) {
-      if (!active(c, k) || !Finite(traj[k].t)) {
+      if (!active(c, k) || !Finite(knot_end(k))) {
         ++k;
         continue;
       }
-      const double a = traj[k].t;
       int e = k;
-      while (e + 1 < N && active(c, e + 1) && Finite(traj[e + 1].t)) ++e;
-      double b = knot_end(e);
-      if (!Finite(b) || b <= a) b = a + 0.004 * (ax.t1 - ax.t0);
-      const double xa = ax.X(std::clamp(a, ax.t0, ax.t1)), xb = ax.X(std::clamp(b, ax.t0, ax.t1));
-      const std::string attrs = std::string("fill=\"") + ContactColor(c) + "\" fill-opacity=\"0.14\"";
-      Rect(bands, xa, phi_box.top, std::max(1.0, xb - xa), phi_box.height, attrs);
-      Rect(bands, xa, f_box.top, std::max(1.0, xb - xa), f_box.height, attrs);
+      while (e + 1 < N && active(c, e + 1) && Finite(knot_end(e + 1))) ++e;
+      double xa = ax.X(std::clamp(knot_end(k), ax.t0, ax.t1)), xb = ax.X(std::clamp(knot_end(e), ax.t0, ax.t1));
+      if (xb - xa < 3.0) {
+        const double mid = 0.5 * (xa + xb);
+        xa = mid - 1.5;
+        xb = mid + 1.5;
+      }
+      const std::string attrs = std::string("class=\"footfall-contact-phase\" fill=\"") + ContactColor(c) +
+                                "\" fill-opacity=\"0.14\"";
+      for (const PlotBox* box : {&phi_box, &f_box, &ft_box, &slip_box})
+        Rect(bands, xa, box->top, xb - xa, box->height, attrs);
       if ((c + 1) * (lane_h + lane_gap) <= lanes_px)
-        Rect(lanes, xa, phi_box.top + 1.5 + c * (lane_h + lane_gap), std::max(1.0, xb - xa), lane_h,
+        Rect(lanes, xa, phi_box.top + 1.5 + c * (lane_h + lane_gap), xb - xa, lane_h,
              std::string("fill=\"") + ContactColor(c) + "\"");
       k = e + 1;
     }
   }
   out += "<g stroke=\"none\">\n" + bands + "</g>\n";
 
-  AxisFrameAndTicks(out, ax, phi_box, false, "signed distance \xcf\x86 (m)", 16);
-  AxisFrameAndTicks(out, ax, f_box, true,
-                    have_dt ? "normal force \xce\xbbn/dt (N)" : "normal impulse \xce\xbbn (N s)", 16);
-  Label(out, ml + 0.5 * pw, force_top + plot_h + 34, "time (s)", "font-size=\"12\" text-anchor=\"middle\"");
+  AxisFrameAndTicks(out, ax, phi_box, false, "\xcf\x86 (m)", 16);
+  AxisFrameAndTicks(out, ax, f_box, false, have_dt ? "\xce\xbbn/dt (N)" : "\xce\xbbn (N s)", 16);
+  AxisFrameAndTicks(out, ax, ft_box, false, have_dt ? "\xce\xbbt/dt (N)" : "\xce\xbbt (N s)", 16);
+  AxisFrameAndTicks(out, ax, slip_box, true, "|v_t| (m/s)", 16, true);
+  Label(out, ml + 0.5 * pw, slip_top + plot_h + 34, "time (s)", "font-size=\"12\" text-anchor=\"middle\"");
   if (!lanes.empty()) out += "<g stroke=\"none\">\n" + lanes + "</g>\n";
+
+  // Captions: what each plot shows and at which time.
+  const std::string per = have_dt ? "/dt" : "";
+  Label(out, ml, phi_top - 7, "\xcf\x86(q_k): signed distance of each contact to the terrain, at t_k",
+        "font-size=\"12\" fill=\"#333333\"");
+  Label(out, ml, force_top - 7,
+        "\xce\xbbn_k" + per + ": normal " + (have_dt ? "force" : "impulse") +
+            " of step k \xe2\x86\x92 k+1, plotted at t_{k+1} (it acts at q_{k+1}, where \xcf\x86 = 0)",
+        "font-size=\"12\" fill=\"#333333\"");
+  Label(out, ml, friction_top - 7,
+        "\xce\xbbt_k" + per + ": friction of step k \xe2\x86\x92 k+1 at t_{k+1} (along t at q_{k+1}); " +
+            (have_mu ? "dashed: \xc2\xb1\xce\xbc \xce\xbbn" + per + ", \xce\xbc = " + Text(options.mu)
+                     : std::string("friction limit not drawn (\xce\xbc not given)")),
+        "font-size=\"12\" fill=\"#333333\" class=\"footfall-friction-caption\"");
+  int sliding_steps = 0;
+  double sliding_max = 0.0;
+  for (int c = 0; c < nc; ++c)
+    for (int k = 0; k + 1 < N; ++k)
+      if (sliding(c, k)) {
+        ++sliding_steps;
+        sliding_max = std::max(sliding_max, slip[c][k]);
+      }
+  {
+    std::string cap = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(slip_top - 7) +
+                      "\" font-size=\"12\" fill=\"#333333\">" +
+                      Xml("slip speed |t \xc2\xb7 J(q_{k+1}) v_{k+1}| at t_{k+1} (log scale) \xc2\xb7 ");
+    if (sliding_steps > 0)
+      cap += "<tspan class=\"footfall-sliding-warning\" font-weight=\"bold\" fill=\"#d00000\">" +
+             Xml("sliding in contact (> 1 cm/s, \xce\xbbn > 0): " + std::to_string(sliding_steps) +
+                 " steps, up to " + Text(sliding_max, 3) + " m/s") +
+             "</tspan>";
+    else
+      cap += "<tspan fill=\"#1a7f37\">" + Xml("no sliding in contact (\xe2\x89\xa4 1 cm/s while \xce\xbbn > 0)") +
+             "</tspan>";
+    out += cap + "</text>\n";
+  }
+  // The sliding threshold on the slip plot.
+  Line(out, ax.x0, slip_y(kSlidingSpeed), ax.x0 + ax.width, slip_y(kSlidingSpeed),
+       "stroke=\"#d00000\" stroke-width=\"1\" stroke-dasharray=\"2,3\" stroke-opacity=\"0.7\"");
 
   for (int c = 0; c < nc; ++c) {
     const std::string attrs = std::string("fill=\"none\" stroke=\"") + ContactColor(c) +
@@ -667,18 +922,41 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
       pts.push_back(Finite(v) && Finite(traj[k].t) ? Eigen::Vector2d(ax.X(traj[k].t), phi_box.Y(v)) : nan2);
     }
     Polylines(out, pts, attrs);
-    pts.clear();
-    for (int k = 0; k + 1 < N; ++k) {
-      const double v = force(c, k);
-      const double ta = traj[k].t, tb = traj[k + 1].t;
-      if (!(Finite(v) && Finite(ta) && Finite(tb))) {
-        pts.push_back(nan2);
-        continue;
+    // Step values at t_{k+1}.
+    auto step_curve = [&](const PlotBox& box, auto value) {
+      std::vector<Eigen::Vector2d> curve;
+      for (int k = 0; k + 1 < N; ++k) {
+        const double v = value(k), t = knot_end(k);
+        curve.push_back(Finite(v) && Finite(t) ? Eigen::Vector2d(ax.X(t), box.Y(v)) : nan2);
       }
-      pts.emplace_back(ax.X(ta), f_box.Y(v));
-      pts.emplace_back(ax.X(tb), f_box.Y(v));
+      return curve;
+    };
+    Polylines(out, step_curve(f_box, [&](int k) { return force(c, k); }), "class=\"footfall-normal-force\" " + attrs);
+    if (have_mu) {
+      const std::string dashed = std::string("class=\"footfall-friction-limit\" fill=\"none\" stroke=\"") +
+                                 ContactColor(c) + "\" stroke-width=\"1.1\" stroke-dasharray=\"5,3\"";
+      Polylines(out, step_curve(ft_box, [&](int k) { return friction_limit(c, k); }), dashed);
+      Polylines(out, step_curve(ft_box, [&](int k) { return -friction_limit(c, k); }), dashed);
     }
-    Polylines(out, pts, attrs);
+    Polylines(out, step_curve(ft_box, [&](int k) { return friction_force(c, k); }),
+              "class=\"footfall-friction-force\" " + attrs);
+    // Slip: faint in flight, strong in contact, sliding knots as warning dots.
+    std::vector<Eigen::Vector2d> all, in_contact;
+    for (int k = 0; k + 1 < N; ++k) {
+      const double t = knot_end(k);
+      const bool ok = Finite(slip[c][k]) && Finite(t);
+      const Eigen::Vector2d p = ok ? Eigen::Vector2d(ax.X(t), slip_y(slip[c][k])) : nan2;
+      all.push_back(p);
+      in_contact.push_back(active(c, k) ? p : nan2);
+    }
+    Polylines(out, all, "class=\"footfall-slip\" " + attrs + " stroke-opacity=\"0.35\"");
+    Polylines(out, in_contact, "class=\"footfall-slip-in-contact\" " + attrs);
+    std::string dots;
+    for (int k = 0; k + 1 < N; ++k)
+      if (sliding(c, k) && Finite(all[k]))
+        dots += "<circle class=\"footfall-sliding\" cx=\"" + Coord(all[k].x()) + "\" cy=\"" + Coord(all[k].y()) +
+                "\" r=\"3.2\"/>\n";
+    if (!dots.empty()) out += "<g fill=\"#d00000\" stroke=\"#ffffff\" stroke-width=\"0.6\">\n" + dots + "</g>\n";
   }
 
   // Legend for the time plots.
@@ -693,9 +971,10 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     }
     Rect(out, x, y - 6, 22, 12, std::string("fill=\"") + ContactColor(0) + "\" fill-opacity=\"0.25\"");
     Rect(out, x, y - 6, 22, 3, std::string("fill=\"") + ContactColor(0) + "\"");
-    const std::string phase = lambda_max > 0.0
-                                  ? "contact phase (\xce\xbbn > 1e-6 max \xce\xbbn), shaded and as a bar in the contact's colour"
-                                  : "no contact phase (all \xce\xbbn zero)";
+    const std::string phase =
+        lambda_max > 0.0
+            ? "contact phase: the knots t_{k+1} where \xce\xbbn_k > 1e-6 max \xce\xbbn (shaded; bar in the contact's colour)"
+            : "no contact phase (all \xce\xbbn zero)";
     Label(out, x + 26, y + 4, phase, "font-size=\"12\"");
   }
 
