@@ -240,7 +240,9 @@ int main(int argc, char** argv) {
     }
     cito::Plan plan = cito::PlanFromJson(best->plan_json());
     WriteTextFile(PlanFileText(plan, best->referee()), out_path);
-    if (!svg_path.empty()) cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg_path);
+    cito::SvgOptions svg;
+    svg.mu = problem.spec.mu;  // the friction panel's cone limit
+    if (!svg_path.empty()) cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
     const msg::RefereeNumbers& referee = best->referee();
     std::string verdict = "referee " + VerdictWord(referee.verdict());
     if (referee.verdict() != msg::REFEREE_NOT_RUN)

@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
   const Plan plan = SolveCito(problem, options, cb);
   try {
     WritePlanFile(plan, out_path);
-    if (!svg_path.empty()) WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg_path);
+    SvgOptions svg;
+    svg.mu = problem.spec.mu;  // the friction panel's cone limit
+    if (!svg_path.empty()) WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
   } catch (const std::exception& e) {
     std::cerr << "footfall-solve: error: " << e.what() << "\n";
     return 2;
