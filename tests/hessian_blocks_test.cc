@@ -194,6 +194,9 @@ TEST(HessianBlocks, HopperVariationalAndSweptBlocksMatchFiniteDifferences) {
   for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "FinalVelocity", "phi"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
   EXPECT_FALSE(kinds.count("TimeSteppingDynamics"));
+  spec.linear_inputs = true;  // inputs linear between knots: u_{k+1} joins the blocks
+  const CitoTranscription linear(Hopper(), spec);
+  EXPECT_TRUE(CheckProblem(linear.mpcc().nlp(), linear.InitialGuess(), 8).count("DiscreteEulerLagrange"));
 }
 
 TEST(HessianBlocks, HopperNoSlipAndTouchdownBlocksMatchFiniteDifferences) {

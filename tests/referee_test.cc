@@ -476,9 +476,10 @@ TEST(referee, VerdictLinearInputsAreInterpolated) {
   for (int k = 2; k < 5; ++k) u[k] = Eigen::Vector2d(1.0, 330.0);
   for (int k = 5; k < 9; ++k) u[k] = Eigen::Vector2d(0.0, -20.0);
   const cito::Plan plan = RecordPlan(p, u, o, true);
-  std::string text = cito::PlanToJson(plan);
-  text.insert(text.find('{') + 1, "\"input_interpolation\": \"linear\",");
-  const referee::RefereeReport linear = referee::RunReferee(p, referee::RefereePlanFromJson(text, "ramp.json"), o);
+  cito::Plan ramp = plan;
+  ramp.input_interpolation = "linear";
+  const referee::RefereeReport linear =
+      referee::RunReferee(p, referee::RefereePlanFromJson(cito::PlanToJson(ramp), "ramp.json"), o);
   EXPECT_EQ(linear.interpolation, referee::InputInterpolation::kLinear);
   EXPECT_LT(linear.max_defect_position, 1e-9);
   EXPECT_TRUE(linear.pass) << referee::ReportSummary(linear);
@@ -577,13 +578,14 @@ TEST(referee, CliUnknownInputInterpolationIsNamed) {
   const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
   std::string text = cito::PlanToJson(FreeFall(ball, true));
-  text.insert(text.find('{') + 1, "\"input_interpolation\": \"cubic\",");
+  text.replace(text.find("\"zero_order_hold\""), 17, "\"cubic\"");
   EXPECT_THROW(
       {
         try {
           referee::RefereePlanFromJson(text, "cubic.json");
         } catch (const referee::RefereeInputError& e) {
-          EXPECT_NE(std::string(e.what()).find("cubic.json: input_interpolation"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("cubic.json: plan: input_interpolation"), std::string::npos)
+              << e.what();
           throw;
         }
       },

@@ -125,6 +125,24 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
   for (const FlightEnergy& f : hop.flight_energy) EXPECT_LT(std::abs(f.error), 1.0) << f.t_start << "-" << f.t_end;
 }
 
+// With inputs linear between knots the plan says so, the independent check closes on the
+// same equations, and the referee replays the inputs linearly.
+TEST(VariationalIntegrator, LinearInputsAreWrittenAndChecked) {
+  ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
+  hop.spec.linear_inputs = true;
+  const Plan plan = SolveCito(hop);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  EXPECT_EQ(plan.input_interpolation, "linear");
+  const footfall::referee::RefereePlan judged = footfall::referee::RefereePlanFromJson(PlanToJson(plan));
+  EXPECT_EQ(judged.interpolation, footfall::referee::InputInterpolation::kLinear);
+  // Read as held inputs, the same plan no longer closes its dynamics.
+  Plan held = plan;
+  ProblemDefinition held_problem = hop;
+  held_problem.spec.linear_inputs = false;
+  EXPECT_FALSE(CheckPlan(held, *hop.model, held_problem.spec).valid);
+}
+
 // Problem files name the integrator; a wrong one is an error naming the field.
 TEST(VariationalIntegrator, ProblemFileNamesTheIntegrator) {
   const std::string head =
@@ -137,4 +155,12 @@ TEST(VariationalIntegrator, ProblemFileNamesTheIntegrator) {
     EXPECT_NE(e.message().find("semi_implicit_euler or variational_midpoint"), std::string::npos);
   }
   EXPECT_EQ(ParseProblem(head + "horizon: {steps: 10, dt: 0.05}\n").spec.integrator, Integrator::kSemiImplicitEuler);
+  try {
+    ParseProblem(head + "horizon: {steps: 10, dt: 0.05, inputs: linear}\n");
+    ADD_FAILURE() << "linear inputs accepted with semi-implicit Euler";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "horizon.inputs");
+  }
+  EXPECT_TRUE(ParseProblem(head + "horizon: {steps: 10, dt: 0.05, integrator: variational_midpoint, inputs: linear}\n")
+                  .spec.linear_inputs);
 }

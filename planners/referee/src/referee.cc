@@ -21,19 +21,9 @@ RefereePlan RefereePlanFromJson(const std::string& text, const std::string& sour
   } catch (const std::exception& e) {
     throw RefereeInputError(source + ": " + e.what());
   }
-  // The core's reader does not know this field (yet); read it here.
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_object() && j.contains("input_interpolation")) {
-    const nlohmann::json& f = j["input_interpolation"];
-    const std::string value = f.is_string() ? f.get<std::string>() : f.dump();
-    if (value == "linear")
-      out.interpolation = InputInterpolation::kLinear;
-    else if (value == "zero_order_hold")
-      out.interpolation = InputInterpolation::kZeroOrderHold;
-    else
-      throw RefereeInputError(source + ": input_interpolation: expected \"linear\" or \"zero_order_hold\", got " +
-                              value);
-  }
+  // The core's reader checks the field (zero_order_hold | linear).
+  out.interpolation =
+      out.plan.input_interpolation == "linear" ? InputInterpolation::kLinear : InputInterpolation::kZeroOrderHold;
   return out;
 }
 

@@ -2,7 +2,8 @@
 /// @brief plan.json: writing and reading a solved contact plan (plan.h).
 ///
 /// Layout (one object, keys in this order):
-///   model, status, message, strategy, solver, cost, dt, integrator, iterations, solve_time_s,
+///   model, status, message, strategy, solver, cost, dt, integrator, input_interpolation, iterations,
+///   solve_time_s,
 ///   solver_complementarity,
 ///   complementarity_violation, dynamics_residual, penetration, friction_violation,
 ///   negative_normal_impulse, swept_penetration, valid   (PlanCheck, flattened so a person reads it directly)
@@ -216,6 +217,7 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["cost"] = Number(plan.cost);
   j["dt"] = Number(plan.dt);
   j["integrator"] = plan.integrator;
+  j["input_interpolation"] = plan.input_interpolation;
   j["iterations"] = plan.iterations;
   j["solve_time_s"] = Number(plan.solve_time_s);
   j["solver_complementarity"] = Number(plan.solver_complementarity);
@@ -283,6 +285,9 @@ Plan PlanFromJson(const std::string& text) {
   ReadDouble(j, "", "cost", false, p.cost);
   ReadDouble(j, "", "dt", true, p.dt);
   ReadString(j, "", "integrator", false, p.integrator);
+  ReadString(j, "", "input_interpolation", false, p.input_interpolation);
+  if (p.input_interpolation != "zero_order_hold" && p.input_interpolation != "linear")
+    Fail("input_interpolation", "expected zero_order_hold or linear, got '" + p.input_interpolation + "'");
   if (p.integrator != "semi_implicit_euler" && p.integrator != "variational_midpoint")
     Fail("integrator", "expected semi_implicit_euler or variational_midpoint, got '" + p.integrator + "'");
   ReadInt(j, "", "iterations", p.iterations);

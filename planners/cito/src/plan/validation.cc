@@ -40,7 +40,7 @@ double SweptPenetration(const Plan& plan, const ContactModel& model, const Terra
 // Largest residual of the discrete Euler–Lagrange equations (start and end) of step a -> b,
 // evaluated at the plan's numbers (the same formula as the NLP's DiscreteEulerLagrange: there
 // is one definition of the integrator; MuJoCo is the independent check of the physics).
-double VariationalResidual(const ContactModel& model, const CitoSpec& spec, const Knot& a, const Knot& b) {
+double VariationalResidual(const ContactModel& model, const CitoSpec& spec, const Knot& a, const Knot& b, bool linear) {
   const Eigen::MatrixXd B = model.InputMatrix();
   std::vector<double> x, y(model.nq());
   auto append = [&](const Eigen::VectorXd& v) { x.insert(x.end(), v.data(), v.data() + v.size()); };
@@ -56,11 +56,12 @@ double VariationalResidual(const ContactModel& model, const CitoSpec& spec, cons
       append(b.q);
     }
     append(a.u);
+    if (linear) append(b.u);
     if (!end) {
       append(a.lambda_n);
       append(a.lambda_t);
     }
-    DiscreteEulerLagrange{&model, &spec.terrain, B, spec.dt, end}(x.data(), y.data());
+    DiscreteEulerLagrange{&model, &spec.terrain, B, spec.dt, end, linear}(x.data(), y.data());
     for (double e : y) worst = std::isfinite(e) ? std::max(worst, std::abs(e)) : INFINITY;
   }
   return worst;
@@ -116,7 +117,8 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       worse(out.complementarity_violation, std::abs(vt) * std::max(0.0, spec.mu * ln - std::abs(lt)));
     }
     if (spec.integrator == Integrator::kVariationalMidpoint) {
-      worse(out.dynamics_residual, VariationalResidual(model, spec, a, b));
+      worse(out.dynamics_residual,
+            VariationalResidual(model, spec, a, b, spec.linear_inputs && k + 1 < N && model.nu() > 0));
     } else {
       worse(out.dynamics_residual, r.cwiseAbs().maxCoeff());
       worse(out.dynamics_residual, (b.q - a.q - h * b.v).cwiseAbs().maxCoeff());

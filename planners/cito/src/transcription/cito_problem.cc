@@ -82,16 +82,17 @@ void CitoTranscription::AddDynamics() {
                                   model_->name() + "' has none");
     for (int k = 0; k < N_; ++k) {
       const std::string knot = "[" + std::to_string(k) + "]";
+      const bool linear = spec_.linear_inputs && k + 1 < N_ && nu_ > 0;
+      const std::vector<int> inputs = linear ? Range(u_index(k), 2 * nu_) : Range(u_index(k), nu_);
       p.AddConstraint(MakeAutoDiff("DiscreteEulerLagrange.start" + knot, nq_,
                                    Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(q_index(k + 1), nq_),
-                                           Range(u_index(k), nu_), Range(lambda_n_index(k), nc_),
-                                           Range(lambda_t_index(k), nc_)}),
-                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, false}),
+                                           inputs, Range(lambda_n_index(k), nc_), Range(lambda_t_index(k), nc_)}),
+                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, false, linear}),
                       0.0, 0.0);
       p.AddConstraint(MakeAutoDiff("DiscreteEulerLagrange.end" + knot, nq_,
                                    Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_), Range(v_index(k + 1), nq_),
-                                           Range(u_index(k), nu_)}),
-                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, true}),
+                                           inputs}),
+                                   DiscreteEulerLagrange{model_.get(), &spec_.terrain, B, spec_.dt, true, linear}),
                       0.0, 0.0);
     }
     return;
@@ -421,6 +422,7 @@ Plan CitoTranscription::ExtractPlan(const Eigen::VectorXd& x) const {
   plan.model = model_->name();
   plan.dt = spec_.dt;
   plan.integrator = ToString(spec_.integrator);
+  plan.input_interpolation = spec_.linear_inputs ? "linear" : "zero_order_hold";
   plan.trajectory.resize(N_ + 1);
   for (int k = 0; k <= N_; ++k) {
     Knot& kn = plan.trajectory[k];

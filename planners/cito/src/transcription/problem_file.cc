@@ -160,7 +160,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     const Field horizon = root["horizon"];
     if (!horizon.node) horizon.fail("missing required field");
-    horizon.expect_map({"steps", "dt", "swept_samples", "integrator"});
+    horizon.expect_map({"steps", "dt", "swept_samples", "integrator", "inputs"});
     s.steps = horizon["steps"].integer();
     if (s.steps <= 0) horizon["steps"].fail("must be a positive integer, got " + std::to_string(s.steps));
     if (s.steps > kMaxSteps)
@@ -175,6 +175,15 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         s.integrator = Integrator::kVariationalMidpoint;
       else
         horizon["integrator"].fail("expected semi_implicit_euler or variational_midpoint, got '" + integrator + "'");
+    }
+    if (horizon.has("inputs")) {
+      const std::string inputs = horizon["inputs"].text();
+      if (inputs == "linear")
+        s.linear_inputs = true;
+      else if (inputs != "zero_order_hold")
+        horizon["inputs"].fail("expected zero_order_hold or linear, got '" + inputs + "'");
+      if (s.linear_inputs && s.integrator != Integrator::kVariationalMidpoint)
+        horizon["inputs"].fail("linear inputs need integrator: variational_midpoint");
     }
     if (horizon.has("swept_samples")) {
       s.swept_samples = horizon["swept_samples"].integer();

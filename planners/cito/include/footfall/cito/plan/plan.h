@@ -83,6 +83,8 @@ struct Plan {
   /// semi_implicit_euler | variational_midpoint (CitoSpec::integrator); inputs are held
   /// constant over each step with both.
   std::string integrator = "semi_implicit_euler";
+  /// zero_order_hold (u_k over [t_k, t_{k+1})) | linear (between u_k and u_{k+1}; the last held).
+  std::string input_interpolation = "zero_order_hold";
   int iterations = 0;
   double solve_time_s = 0.0;
   double solver_complementarity = 0.0;  ///< as the solver saw it (lifted pairs); for comparison only

@@ -344,6 +344,9 @@ struct DiscreteEulerLagrange {
   Eigen::MatrixXd B;
   double dt;
   bool end;  ///< false: the start equation (fixes q_{k+1}); true: the end (fixes v_{k+1})
+  /// Inputs linear over the step (locals u_k, u_{k+1} instead of u_k): the forcing is (h/2) B
+  /// (u_k + u_{k+1})/2 at both ends, and the plan says "input_interpolation": "linear".
+  bool linear_inputs = false;
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
@@ -378,8 +381,10 @@ struct DiscreteEulerLagrange {
   void Structured(const Model& m, const double* x, double* y, double* J, const double* w, double* H) const {
     constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
     const int iq0 = 0, iq1 = end ? nq : 2 * nq, iva = end ? 2 * nq : nq, iqa = end ? iq1 : iq0, iu = 3 * nq;
-    const int iln = 3 * nq + nu, ilt = iln + nc;
-    const int cols = 3 * nq + nu + (end ? 0 : 2 * nc);
+    const int nu_locals = linear_inputs ? 2 * nu : nu;
+    const int iln = 3 * nq + nu_locals, ilt = iln + nc;
+    const int cols = 3 * nq + nu_locals + (end ? 0 : 2 * nc);
+    const double input_weight = linear_inputs ? 0.5 : 1.0;  // of u_k (and of u_{k+1})
     const bool contacts = !end;
     const double s = end ? -1.0 : 1.0, h = dt;
     using cito_blocks_detail::AddSymmetric;
@@ -422,8 +427,10 @@ struct DiscreteEulerLagrange {
           Jy(i, iq1 + coord) += d * dq1[part];
         }
         for (int a = 0; a < nu; ++a) {
-          if (B(i, a) != 0.0) r += s * 0.5 * h * B(i, a) * x[iu + a];
-          Jy(i, iu + a) = s * 0.5 * h * B(i, a);
+          const double g = s * 0.5 * h * B(i, a) * input_weight;
+          if (B(i, a) != 0.0) r += g * (x[iu + a] + (linear_inputs ? x[iu + nu + a] : 0.0));
+          Jy(i, iu + a) = g;
+          if (linear_inputs) Jy(i, iu + nu + a) = g;
         }
         if (contacts)
           for (int c = 0; c < nc; ++c) {

@@ -60,6 +60,9 @@ struct CitoSpec {
   double mu = 0.7;      ///< friction coefficient
   FrictionModel friction = FrictionModel::kCone;
   Integrator integrator = Integrator::kSemiImplicitEuler;
+  /// Variational integrator only: inputs linear between knots (u_{N-1} held over the last step)
+  /// instead of held over each step.
+  bool linear_inputs = false;
   /// No slip (TOWR's stance): a contact that carries an impulse does not slide, v_t = 0.
   /// With false (free) it slides when the cone is saturated (maximum dissipation, 59.2.4).
   bool no_slip = false;
