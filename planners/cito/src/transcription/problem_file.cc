@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <sstream>
@@ -65,6 +66,18 @@ struct Field {
   std::string text() const {
     if (!node.IsScalar()) fail("expected a string");
     return node.as<std::string>();
+  }
+  /// Index of the option the text names; otherwise fails with "expected a or b, got 'x'".
+  int choice(std::initializer_list<const char*> options) const {
+    const std::string value = text();
+    std::string list;
+    int i = 0;
+    for (const char* o : options) {
+      if (value == o) return i;
+      list += (i == 0 ? "" : i + 1 == static_cast<int>(options.size()) ? " or " : ", ") + std::string(o);
+      ++i;
+    }
+    fail("expected " + list + ", got '" + value + "'");
   }
   /// A list of `size` numbers; null entries become NaN when `allow_null`.
   Eigen::VectorXd vector(int size, bool allow_null) const {
@@ -168,20 +181,12 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     s.dt = horizon["dt"].number();
     if (!(s.dt > 0.0 && s.dt <= 1.0)) horizon["dt"].fail("must be in (0, 1] s");
     if (horizon.has("integrator")) {
-      const std::string integrator = horizon["integrator"].text();
-      if (integrator == "semi_implicit_euler")
-        s.integrator = Integrator::kSemiImplicitEuler;
-      else if (integrator == "variational_midpoint")
-        s.integrator = Integrator::kVariationalMidpoint;
-      else
-        horizon["integrator"].fail("expected semi_implicit_euler or variational_midpoint, got '" + integrator + "'");
+      s.integrator = horizon["integrator"].choice({"semi_implicit_euler", "variational_midpoint"}) == 0
+                         ? Integrator::kSemiImplicitEuler
+                         : Integrator::kVariationalMidpoint;
     }
     if (horizon.has("inputs")) {
-      const std::string inputs = horizon["inputs"].text();
-      if (inputs == "linear")
-        s.linear_inputs = true;
-      else if (inputs != "zero_order_hold")
-        horizon["inputs"].fail("expected zero_order_hold or linear, got '" + inputs + "'");
+      s.linear_inputs = horizon["inputs"].choice({"zero_order_hold", "linear"}) == 1;
       if (s.linear_inputs && s.integrator != Integrator::kVariationalMidpoint)
         horizon["inputs"].fail("linear inputs need integrator: variational_midpoint");
     }
@@ -223,11 +228,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       const Field c = root["contact"];
       c.expect_map({"slip", "max_touchdown_speed"});
       if (c.has("slip")) {
-        const std::string slip = c["slip"].text();
-        if (slip == "none")
-          s.no_slip = true;
-        else if (slip != "free")
-          c["slip"].fail("expected free or none, got '" + slip + "'");
+        s.no_slip = c["slip"].choice({"free", "none"}) == 1;
       }
       if (c.has("max_touchdown_speed")) {
         s.max_touchdown_speed = c["max_touchdown_speed"].number();
@@ -242,13 +243,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       if (!(s.mu >= 0.0)) f["mu"].fail("must be >= 0, got " + std::to_string(s.mu));
       if (s.mu > 10.0) f["mu"].fail("must be at most 10");
       if (f.has("model")) {
-        const std::string m = f["model"].text();
-        if (m == "cone")
-          s.friction = FrictionModel::kCone;
-        else if (m == "pyramid")
-          s.friction = FrictionModel::kPyramid;
-        else
-          f["model"].fail("expected cone or pyramid, got '" + m + "'");
+        s.friction = f["model"].choice({"cone", "pyramid"}) == 0 ? FrictionModel::kCone : FrictionModel::kPyramid;
       }
     }
 
