@@ -69,7 +69,9 @@ TEST(Terrain, NormalIsContinuousAroundTheEdge) {
     const double a = 0.5 * M_PI * i / 400.0;  // from beside the wall (-x) round the edge to above it
     double nx, nz;
     t.Distance(0.61 - (0.01 + r) * std::cos(a), 0.49 + (0.01 + r) * std::sin(a), &nx, &nz);
-    if (i > 0) EXPECT_LT(std::hypot(nx - prev_nx, nz - prev_nz), 0.02) << "at " << i;
+    if (i > 0) {
+      EXPECT_LT(std::hypot(nx - prev_nx, nz - prev_nz), 0.02) << "at " << i;
+    }
     prev_nx = nx;
     prev_nz = nz;
   }

@@ -351,8 +351,8 @@ struct DiscreteEulerLagrange {
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
     if constexpr (std::is_same_v<T, double>) {
-      double J[kMaxLocalVars * kMaxLocalVars];
-      if (!Jacobian(x, y, J)) throw std::logic_error("DiscreteEulerLagrange: needs a jet model");
+      if (!VisitJetModel(model, [&](const auto& m) { Residual(m, x, y); }))
+        throw std::logic_error("DiscreteEulerLagrange: needs a jet model");
     } else {
       throw std::logic_error("DiscreteEulerLagrange: needs a jet model (no generic AD path)");
     }
@@ -374,6 +374,44 @@ struct DiscreteEulerLagrange {
     Z zj[2 * nq];
     cito_blocks_detail::SeedJets(z, 2 * nq, zj);
     return m.template KineticEnergyT<Z>(zj, zj + nq) - m.template PotentialEnergyT<Z>(zj);
+  }
+
+  // y alone (Ipopt's constraint values, validation): L's gradient from first-order jets, no
+  // Jacobian.
+  template <class Model>
+  void Residual(const Model& m, const double* x, double* y) const {
+    constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
+    const int iq0 = 0, iq1 = end ? nq : 2 * nq, iva = end ? 2 * nq : nq, iqa = end ? iq1 : iq0, iu = 3 * nq;
+    const int iln = 3 * nq + (linear_inputs ? 2 * nu : nu), ilt = iln + nc;
+    const double s = end ? -1.0 : 1.0, h = dt, input_weight = linear_inputs ? 0.5 : 1.0;
+    using Z = Jet<2 * nq, 1>;
+    Z z[2 * nq];
+    for (int i = 0; i < nq; ++i) {
+      z[i] = Z::Variable(0.5 * (x[iq0 + i] + x[iq1 + i]), i);
+      z[nq + i] = Z::Variable((x[iq1 + i] - x[iq0 + i]) / h, nq + i);
+    }
+    const Z L = m.template KineticEnergyT<Z>(z, z + nq) - m.template PotentialEnergyT<Z>(z);
+    thread_local MatX<double> M;  // per-thread scratch
+    m.template MassMatrixT<double>(x + iqa, M);
+    // The generalized contact directions at q_{k+1} from the same jets as the Jacobian path
+    // (a jet divides by multiplying with the inverse), so that both give y to the last bit.
+    using Q = Jet<nq, 1>;
+    std::array<std::array<Q, nq>, nc> normal{}, tangent{};
+    if (!end)
+      for (int c = 0; c < nc; ++c)
+        cito_blocks_detail::ContactDirectionJets(m, *terrain, x + iq1, c, tangent[c].data(), normal[c].data());
+    for (int i = 0; i < nq; ++i) {
+      double r = 0.0;
+      for (int l = 0; l < nq; ++l) r += M(i, l) * x[iva + l];
+      r += -L.grad[nq + i] + s * 0.5 * h * L.grad[i];
+      for (int a = 0; a < nu; ++a) {
+        const double g = s * 0.5 * h * B(i, a) * input_weight;
+        if (B(i, a) != 0.0) r += g * (x[iu + a] + (linear_inputs ? x[iu + nu + a] : 0.0));
+      }
+      if (!end)
+        for (int c = 0; c < nc; ++c) r += normal[c][i].value * x[iln + c] + tangent[c][i].value * x[ilt + c];
+      y[i] = r;
+    }
   }
 
   // y and J (if y) or the Hessian H of w^T y (if w).
