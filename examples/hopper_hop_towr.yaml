@@ -1,10 +1,11 @@
 # TOWR's monoped task with TOWR's contact assumptions: hop 1 m forward on flat ground in 2 s,
 # from rest to rest, the foot not sliding while it carries an impulse (TOWR's stance) and
 # landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
-# schedule is given. Not yet executed by MuJoCo within the referee's bounds (BENCHMARKS.md,
-# "Physics"): the hip reverses at its range limit between knots.
+# schedule is given. dt 0.02 s: the first step at which every one-step defect in MuJoCo is
+# within 1 cm (0.05 s: 8 cm); MuJoCo does not yet track the whole hop within 5 cm
+# (BENCHMARKS.md, "Physics").
 model: planar_hopper
-horizon: {steps: 40, dt: 0.05, integrator: variational_midpoint}
+horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 friction: {mu: 0.8, model: cone}
 contact: {slip: none, max_touchdown_speed: 1.5}
 initial:

@@ -351,6 +351,8 @@ TEST(HessianBlocks, FastPathsMatchDenseAD) {
     CheckAgainstDenseAD("ball TimeSteppingDynamics" + on, TimeSteppingDynamics{&ball, t, ball.InputMatrix(), 0.05},
                         2, 10, 14);
     CheckAgainstDenseAD("ball SlidingVelocity" + on, SlidingVelocity{&ball, t, 0, 1.0}, 1, 5, 15);
+    CheckAgainstDenseAD("hopper SlipDisplacement" + on, SlipDisplacement{hopper.get(), t, 0, -1.0, 0.05}, 1, 11, 21);
+    CheckAgainstDenseAD("ball SlipDisplacement" + on, SlipDisplacement{&ball, t, 0, 1.0, 0.02}, 1, 5, 22);
   }
   CheckAgainstDenseAD("hopper ContactAbscissa", ContactAbscissa{hopper.get(), 0}, 1, 5, 16);
   CheckAgainstDenseAD("SemiImplicitEuler", SemiImplicitEuler{5, 0.05}, 5, 15, 17);

@@ -13,6 +13,7 @@
 
 #include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/referee/mjcf.h"
 #include "footfall/referee/referee.h"
@@ -434,6 +435,40 @@ TEST(referee, VerdictHopperStandingStillPasses) {
   EXPECT_EQ(r.contact_mismatches, 0);
 }
 
+// PD on the joints does not balance the unactuated pitch: a standing hopper whose body starts
+// tilted by 0.03 rad (the leg still vertical) topples slowly under PD; the time-varying LQR on
+// MuJoCo's one-step map holds it, and auto falls back to it when PD drifts beyond the bound.
+TEST(referee, TrackingLqrBalancesATiltedStandingHopperThatPdLetsTopple) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
+  cito::Plan plan = EmptyPlan(p);
+  const double weight = p.model->total_mass() * kG;
+  for (int k = 0; k <= p.spec.steps; ++k) {
+    plan.trajectory[k].q = p.spec.q_initial;
+    if (k == p.spec.steps) continue;
+    plan.trajectory[k].u = Eigen::Vector2d(0.0, (10.0 + 1.0) * kG);
+    plan.trajectory[k].lambda_n[0] = weight * p.spec.dt;
+  }
+  plan.trajectory[0].q[2] += 0.03;  // pitch
+  plan.trajectory[0].q[3] -= 0.03;  // hip: the leg stays vertical
+  referee::RefereeOptions o;
+  o.controller = referee::TrackingController::kPd;
+  const referee::RefereeReport pd = referee::RunReferee(p, Wrap(plan), o);
+  o.controller = referee::TrackingController::kLqr;
+  const referee::RefereeReport lqr = referee::RunReferee(p, Wrap(plan), o);
+  EXPECT_EQ(pd.controller, "pd");
+  EXPECT_EQ(lqr.controller, "lqr");
+  EXPECT_GT(pd.max_base_error, 0.02) << referee::ReportSummary(pd);
+  EXPECT_LT(lqr.max_base_error, 0.01) << referee::ReportSummary(lqr);
+  EXPECT_LT(std::abs(lqr.q_end[2]), std::abs(pd.q_end[2])) << "the body ends more upright";
+  // auto: PD first; beyond the bound, the LQR counts and PD's number is reported.
+  o.controller = referee::TrackingController::kAuto;
+  o.max_base_error = 0.01;
+  const referee::RefereeReport chosen = referee::RunReferee(p, Wrap(plan), o);
+  EXPECT_EQ(chosen.controller, "lqr");
+  EXPECT_NEAR(chosen.pd_max_base_error, pd.max_base_error, 1e-12);
+  EXPECT_NEAR(chosen.max_base_error, lqr.max_base_error, 1e-12);
+}
+
 TEST(referee, VerdictHopInPlaceRecordedFromMuJoCoPasses) {
   const cito::ProblemDefinition p = cito::ParseProblem(kHoppingHopper, "hopping hopper");
   const referee::RefereeOptions o;
@@ -505,6 +540,18 @@ TEST(referee, VerdictTopplingHopRecordedFromMuJoCoPasses) {
   const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan), o);
   EXPECT_LT(r.max_base_error, 0.03) << referee::ReportSummary(r);
   EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+}
+
+// At dt 0.02 s with the variational integrator, the joint ranges kept between knots and the
+// stance foot held by its points, MuJoCo follows every step of the TOWR-like hop within 1 cm
+// (at 0.05 s: 8-13 cm; at 0.02 s before the range rows: 3.1 cm, the leg reversing at its limit).
+TEST(referee, DefectTowrHopAtDt002IsWithinACentimetreEveryStep) {
+  const cito::ProblemDefinition p = Example("hopper_hop_towr");
+  ASSERT_DOUBLE_EQ(p.spec.dt, 0.02);
+  const cito::Plan plan = cito::SolveCito(p);
+  ASSERT_TRUE(plan.check.valid) << plan.message;
+  const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan));
+  EXPECT_LE(r.max_defect_position, 0.01) << referee::ReportSummary(r);
 }
 
 // ---------------------------------------------------------------------------------------------

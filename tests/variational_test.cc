@@ -129,6 +129,8 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
 // same equations, and the referee replays the inputs linearly.
 TEST(VariationalIntegrator, LinearInputsAreWrittenAndChecked) {
   ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
+  hop.spec.steps = 40;  // the example's 2 s at 0.05 s: the plumbing, quickly
+  hop.spec.dt = 0.05;
   hop.spec.linear_inputs = true;
   const Plan plan = SolveCito(hop);
   ASSERT_EQ(plan.status, "solved") << plan.message;
@@ -141,6 +143,30 @@ TEST(VariationalIntegrator, LinearInputsAreWrittenAndChecked) {
   ProblemDefinition held_problem = hop;
   held_problem.spec.linear_inputs = false;
   EXPECT_FALSE(CheckPlan(held, *hop.model, held_problem.spec).valid);
+}
+
+// slip: none with the variational integrator: a foot that pushes stays where it is, by the
+// contact points themselves (SlipDisplacement). Its knot velocity precedes the knot's impulse,
+// and the slip taken from it (J v) let the stance foot slide 5-9 cm/s.
+TEST(VariationalIntegrator, NoSlipFootStaysPutWhileItPushes) {
+  ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
+  hop.spec.steps = 40;
+  hop.spec.dt = 0.05;
+  const Plan plan = SolveCito(hop);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  ASSERT_TRUE(plan.check.valid);
+  const double pushing_impulse = 1e-2 * hop.model->total_mass() * 9.81 * hop.spec.dt;
+  int pushing = 0;
+  for (int k = 0; k < hop.spec.steps; ++k) {
+    if (plan.trajectory[k].lambda_n[0] < pushing_impulse) continue;
+    ++pushing;
+    double a[2], b[2];
+    hop.model->ContactPoint(plan.trajectory[k].q.data(), 0, a);
+    hop.model->ContactPoint(plan.trajectory[k + 1].q.data(), 0, b);
+    EXPECT_LT(std::abs(b[0] - a[0]), 1e-5) << "step " << k << " slides";
+    EXPECT_LT(std::abs(SlipVelocity(plan, *hop.model, hop.spec.terrain, k, 0)), 1e-4) << "step " << k;
+  }
+  EXPECT_GT(pushing, 10);
 }
 
 // Problem files name the integrator; a wrong one is an error naming the field.

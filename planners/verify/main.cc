@@ -2,6 +2,7 @@
 // Exit codes: 0 pass, 1 fail, 2 bad input (one error line naming the file or field).
 #include <CLI/CLI.hpp>
 #include <fstream>
+#include <map>
 #include <iostream>
 
 #include "footfall/referee/referee.h"
@@ -26,6 +27,12 @@ int main(int argc, char** argv) {
   app.add_option("--contact-distance", o.contact_distance, "m, simulated contact: MuJoCo distance <= this")->capture_default_str();
   app.add_option("--max-timestep", o.max_timestep, "s, largest MuJoCo step")->capture_default_str();
   app.add_flag("--no-feedback", no_feedback, "track with the feed-forward inputs only");
+  const std::map<std::string, referee::TrackingController> controllers{
+      {"pd", referee::TrackingController::kPd}, {"lqr", referee::TrackingController::kLqr},
+      {"auto", referee::TrackingController::kAuto}};
+  app.add_option("--controller", o.controller, "feedback: pd | lqr | auto (PD, and the LQR where PD fails tracking)")
+      ->transform(CLI::CheckedTransformer(controllers, CLI::ignore_case))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 #include "footfall/referee/referee.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,16 @@ namespace footfall::referee {
 
 const char* ToString(InputInterpolation interpolation) {
   return interpolation == InputInterpolation::kLinear ? "linear" : "zero_order_hold";
+}
+
+const char* ToString(TrackingController controller) {
+  switch (controller) {
+    case TrackingController::kFeedForward: return "feed-forward";
+    case TrackingController::kPd: return "pd";
+    case TrackingController::kLqr: return "lqr";
+    case TrackingController::kAuto: return "auto";
+  }
+  return "?";
 }
 
 RefereePlan RefereePlanFromJson(const std::string& text, const std::string& source) {
@@ -71,14 +82,25 @@ void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& 
 namespace {
 
 /// Planned state and input at time t. Between knots q follows the cubic Hermite curve through
-/// (q_k, v_k) and (q_{k+1}, v_{k+1}): exact for a constant acceleration (free flight), and the
-/// plan's own values at the knots whatever its integrator.
+/// (q_k, s_k) and (q_{k+1}, s_{k+1}): exact for a constant acceleration (free flight), and the
+/// plan's own positions at the knots whatever its integrator. The slope s_k is the plan's v_k,
+/// or for a variational plan the central difference (q_{k+1} - q_{k-1}) / 2 dt: its knot
+/// velocity is the momentum before the knot's impulse, not a rate of the motion (a foot
+/// standing under a 180 N push reads 3.4 m/s, and PD's damping pushed with 270 N on it).
 struct Reference {
+  Reference(const cito::Plan& p, InputInterpolation i, int nu_, double dt_, int N_)
+      : plan(p), interpolation(i), nu(nu_), dt(dt_), N(N_) {
+    for (int k = 0; k <= N; ++k) slope.push_back(plan.trajectory[k].v);
+    if (plan.integrator == "variational_midpoint")
+      for (int k = 1; k < N; ++k)
+        slope[k] = (plan.trajectory[k + 1].q - plan.trajectory[k - 1].q) / (2.0 * dt);
+  }
   const cito::Plan& plan;
   InputInterpolation interpolation;
   int nu;
   double dt;
   int N;
+  std::vector<Eigen::VectorXd> slope;
 
   void Locate(double t, int& k, double& s) const {
     k = std::clamp(static_cast<int>(std::floor(t / dt + 1e-9)), 0, N - 1);
@@ -91,7 +113,7 @@ struct Reference {
     const cito::Knot &a = plan.trajectory[k], &b = plan.trajectory[k + 1];
     const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
     const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
-    return h00 * a.q + h10 * dt * a.v + h01 * b.q + h11 * dt * b.v;
+    return h00 * a.q + h10 * dt * slope[k] + h01 * b.q + h11 * dt * slope[k + 1];
   }
   /// dq/dt of the Hermite curve.
   Eigen::VectorXd v(double t) const {
@@ -100,7 +122,7 @@ struct Reference {
     Locate(t, k, s);
     const cito::Knot &a = plan.trajectory[k], &b = plan.trajectory[k + 1];
     const double d00 = 6 * s * s - 6 * s, d10 = 3 * s * s - 4 * s + 1, d01 = -6 * s * s + 6 * s, d11 = 3 * s * s - 2 * s;
-    return (d00 * a.q + d01 * b.q) / dt + d10 * a.v + d11 * b.v;
+    return (d00 * a.q + d01 * b.q) / dt + d10 * slope[k] + d11 * slope[k + 1];
   }
   Eigen::VectorXd KnotInput(int k) const {
     const Eigen::VectorXd& u = plan.trajectory[k].u;
@@ -113,6 +135,60 @@ struct Reference {
     return (1 - s) * KnotInput(k) + s * KnotInput(k + 1);
   }
 };
+
+/// One tracking run of the plan in MuJoCo.
+struct TrackingRun {
+  TrackingController controller = TrackingController::kPd;
+  double max_base_error = 0.0, time_of_max_base_error = 0.0, final_base_error = 0.0, max_angle_error = 0.0;
+  bool saturated = false;
+  std::vector<std::vector<bool>> simulated_contact;
+  double max_penetration = 0.0;
+  Eigen::VectorXd q_end, v_end;
+  std::vector<bool> end_contact;  ///< per contact, MuJoCo's contact at t_N
+};
+
+/// Time-varying LQR on a discrete map x_{k+1} = f_k(x_k, u_k) along the knots x_0..x_N:
+/// A_k, B_k by central differences of f_k at (x_k, 0) (so the linearization is the simulator's,
+/// with its contacts and limits, over a whole plan step, where an impact is smoothed over the
+/// step rather than a switch inside a finite difference), Bryson weights Q = diag(1/scale^2),
+/// R = diag(1/input_scale^2), P_N = terminal Q, and the Riccati recursion backwards:
+///   K_k = (R + B^T P B)^{-1} B^T P A,  P <- Q + A^T P (A - B K).
+/// Returns K_0..K_{N-1} (nu x nx): u = u_plan + K_k (x_ref - x).
+template <class StepMap>
+std::vector<Eigen::MatrixXd> TimeVaryingLqr(const StepMap& f, const std::vector<Eigen::VectorXd>& knots, int nu,
+                                            const Eigen::VectorXd& state_scale, const Eigen::VectorXd& input_scale,
+                                            double terminal) {
+  const int N = static_cast<int>(knots.size()) - 1, nx = static_cast<int>(state_scale.size());
+  const Eigen::MatrixXd Q = state_scale.cwiseInverse().cwiseAbs2().asDiagonal();
+  const Eigen::MatrixXd R = input_scale.cwiseInverse().cwiseAbs2().asDiagonal();
+  std::vector<Eigen::MatrixXd> A(N, Eigen::MatrixXd(nx, nx)), B(N, Eigen::MatrixXd(nx, nu));
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nu);
+  for (int k = 0; k < N; ++k) {
+    for (int i = 0; i < nx; ++i) {
+      const double e = 1e-2 * state_scale[i];
+      Eigen::VectorXd xp = knots[k], xm = knots[k];
+      xp[i] += e;
+      xm[i] -= e;
+      A[k].col(i) = (f(k, xp, zero) - f(k, xm, zero)) / (2 * e);
+    }
+    for (int a = 0; a < nu; ++a) {
+      const double e = 1e-2 * input_scale[a];
+      Eigen::VectorXd up = zero, um = zero;
+      up[a] += e;
+      um[a] -= e;
+      B[k].col(a) = (f(k, knots[k], up) - f(k, knots[k], um)) / (2 * e);
+    }
+  }
+  std::vector<Eigen::MatrixXd> K(N);
+  Eigen::MatrixXd P = terminal * Q;
+  for (int k = N - 1; k >= 0; --k) {
+    const Eigen::MatrixXd BtP = B[k].transpose() * P;
+    K[k] = (R + BtP * B[k]).ldlt().solve(BtP * A[k]);
+    P = Q + A[k].transpose() * P * (A[k] - B[k] * K[k]);
+    P = (0.5 * (P + P.transpose())).eval();
+  }
+  return K;
+}
 
 /// Actuator a drives coordinate joint_of[a] (B's columns are unit vectors, mjcf.cc checks).
 std::vector<int> ActuatedCoordinates(const cito::ContactModel& m) {
@@ -148,7 +224,6 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   r.interpolation = rp.interpolation;
   r.substeps = std::max(1, static_cast<int>(std::ceil(dt / o.max_timestep - 1e-9)));
   r.timestep = dt / r.substeps;
-  r.controller = o.feedback && nu > 0 ? "pd" : "feed-forward";
 
   MjcfOptions mo = o.mjcf;
   mo.timestep = r.timestep;
@@ -156,7 +231,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   MujocoTwin twin(model, spec, mo);
   mjModel* m = twin.model();
   mjData* d = twin.data();
-  const Reference ref{plan, rp.interpolation, nu, dt, N};
+  const Reference ref(plan, rp.interpolation, nu, dt, N);
   const Eigen::VectorXd ul = model.u_lower(), uu = model.u_upper();
   const std::vector<int> actuated = ActuatedCoordinates(model);
   const double h = r.timestep;
@@ -197,57 +272,124 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   // (b) Tracking from the initial state, (c) contacts on the way.
   const double weight_impulse = model.total_mass() * m->opt.gravity[2] * -1.0 * dt;
   r.planned_contact.assign(N, std::vector<bool>(nc, false));
-  r.simulated_contact.assign(N, std::vector<bool>(nc, false));
   for (int k = 0; k < N; ++k)
     for (int c = 0; c < nc; ++c)
       r.planned_contact[k][c] = plan.trajectory[k].lambda_n[c] > o.contact_impulse * weight_impulse;
-  double deepest = 0.0;
-  auto observe = [&](int interval) {  // after collision detection at a state of (t_interval, t_interval+1]
-    deepest = std::min(deepest, twin.MinContactDistance());  // contacts in the gap are > 0
-    if (interval >= 0 && interval < N)
-      for (int c = 0; c < nc; ++c)
-        if (twin.InContact(c, o.contact_distance)) r.simulated_contact[interval][c] = true;
-  };
-  // Errors are taken at the knots: the plan's own data (between knots it says nothing exact).
-  auto track_error = [&](int k) {
-    const double t = k * dt;
-    const Eigen::VectorXd q = twin.q(), qr = plan.trajectory[k].q;
-    const double e = std::hypot(q[0] - qr[0], q[1] - qr[1]);
-    if (e > r.max_base_error) {
-      r.max_base_error = e;
-      r.time_of_max_base_error = t;
-    }
-    for (int i = 0; i < nq; ++i)
-      if (twin.is_angle(i)) r.max_angle_error = std::max(r.max_angle_error, std::abs(q[i] - qr[i]));
-    return e;
-  };
-  mj_resetData(m, d);
-  twin.SetState(plan.trajectory[0].q, plan.trajectory[0].v);
-  track_error(0);
-  for (int k = 0; k < N; ++k) {
-    for (int j = 0; j < r.substeps; ++j) {
-      const double t = k * dt + j * h;
-      Eigen::VectorXd u = input_at(k, t);
-      if (o.feedback) {
-        const Eigen::VectorXd q = twin.q(), v = twin.v(), qr = ref.q(t), vr = ref.v(t);
-        for (int a = 0; a < nu; ++a) {
-          const int i = actuated[a];
-          const bool angle = twin.is_angle(i);
-          u[a] += (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) + (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
-        }
+  // Time-varying LQR gains (TimeVaryingLqr), computed only when the LQR runs.
+  std::vector<Eigen::MatrixXd> gains;
+  auto lqr_gains = [&] {
+    // MuJoCo's own map over one plan step, x_{k+1} = f_k(x_k, u_k + du); inputs unclamped
+    // (a derivative, not a motion).
+    auto step_map = [&](int k, const Eigen::VectorXd& x, const Eigen::VectorXd& du) {
+      mj_resetData(m, d);
+      twin.SetState(x.head(nq), x.tail(nq));
+      for (int j = 0; j < r.substeps; ++j) {
+        const Eigen::VectorXd u = input_at(k, k * dt + j * h) + du;
+        for (int a = 0; a < nu; ++a) d->ctrl[a] = u[a];
+        mj_step(m, d);
       }
-      clamp_and_set(u, r.saturated);
-      mj_step(m, d);  // its contacts are those of the state at t
-      observe(j == 0 ? k - 1 : k);
+      Eigen::VectorXd y(2 * nq);
+      y << twin.q(), twin.v();
+      return y;
+    };
+    std::vector<Eigen::VectorXd> knots;
+    for (int k = 0; k <= N; ++k) {
+      Eigen::VectorXd x(2 * nq);
+      x << plan.trajectory[k].q, ref.slope[k];
+      knots.push_back(x);
     }
-    if (k + 1 < N) track_error(k + 1);
+    Eigen::VectorXd state_scale(2 * nq), input_scale(nu);
+    for (int i = 0; i < nq; ++i) {
+      state_scale[i] = twin.is_angle(i) ? o.lqr_angle : o.lqr_length;
+      state_scale[nq + i] = twin.is_angle(i) ? o.lqr_angular_velocity : o.lqr_velocity;
+    }
+    for (int a = 0; a < nu; ++a) input_scale[a] = o.lqr_input_share * (uu[a] - ul[a]);
+    return TimeVaryingLqr(step_map, knots, nu, state_scale, input_scale, o.lqr_terminal);
+  };
+  // One tracking run from (q_0, v_0), at every MuJoCo step: the plan's feed-forward input plus
+  // the controller's feedback towards the reference, clamped to the actuator limits.
+  auto track = [&](TrackingController controller) {
+    TrackingRun run;
+    run.controller = controller;
+    run.simulated_contact.assign(N, std::vector<bool>(nc, false));
+    double deepest = 0.0;
+    auto observe = [&](int interval) {  // after collision detection at a state of (t_interval, t_interval+1]
+      deepest = std::min(deepest, twin.MinContactDistance());  // contacts in the gap are > 0
+      if (interval >= 0 && interval < N)
+        for (int c = 0; c < nc; ++c)
+          if (twin.InContact(c, o.contact_distance)) run.simulated_contact[interval][c] = true;
+    };
+    // Errors are taken at the knots: the plan's own data (between knots it says nothing exact).
+    auto track_error = [&](int k) {
+      const Eigen::VectorXd q = twin.q(), qr = plan.trajectory[k].q;
+      const double e = std::hypot(q[0] - qr[0], q[1] - qr[1]);
+      if (e > run.max_base_error) {
+        run.max_base_error = e;
+        run.time_of_max_base_error = k * dt;
+      }
+      for (int i = 0; i < nq; ++i)
+        if (twin.is_angle(i)) run.max_angle_error = std::max(run.max_angle_error, std::abs(q[i] - qr[i]));
+      return e;
+    };
+    mj_resetData(m, d);
+    twin.SetState(plan.trajectory[0].q, plan.trajectory[0].v);
+    track_error(0);
+    for (int k = 0; k < N; ++k) {
+      for (int j = 0; j < r.substeps; ++j) {
+        const double t = k * dt + j * h;
+        Eigen::VectorXd u = input_at(k, t);
+        if (controller == TrackingController::kLqr) {
+          Eigen::VectorXd e(2 * nq);
+          e << ref.q(t) - twin.q(), ref.v(t) - twin.v();
+          u += gains[k] * e;
+        } else if (controller == TrackingController::kPd) {
+          const Eigen::VectorXd q = twin.q(), v = twin.v(), qr = ref.q(t), vr = ref.v(t);
+          for (int a = 0; a < nu; ++a) {
+            const int i = actuated[a];
+            const bool angle = twin.is_angle(i);
+            u[a] += (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) +
+                    (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
+          }
+        }
+        clamp_and_set(u, run.saturated);
+        mj_step(m, d);  // its contacts are those of the state at t
+        observe(j == 0 ? k - 1 : k);
+      }
+      if (k + 1 < N) track_error(k + 1);
+    }
+    mj_forward(m, d);  // contacts of the final state
+    observe(N - 1);
+    run.final_base_error = track_error(N);
+    run.max_penetration = -deepest;
+    run.q_end = twin.q();
+    run.v_end = twin.v();
+    for (int c = 0; c < nc; ++c) run.end_contact.push_back(twin.InContact(c, o.contact_distance));
+    return run;
+  };
+  // PD first (auto). Where it does not keep the base within bounds, the LQR, and the better of
+  // the two counts: PD on the joints does not balance the unactuated pitch of a hopper in stance
+  // (a standing hopper tilted by 0.03 rad drifts 4.4 cm in 1 s under PD, 3.6 mm under the LQR).
+  TrackingController first = TrackingController::kFeedForward;
+  if (o.feedback && nu > 0) first = o.controller == TrackingController::kLqr ? TrackingController::kLqr : TrackingController::kPd;
+  if (first == TrackingController::kLqr) gains = lqr_gains();
+  TrackingRun run = track(first);
+  if (first == TrackingController::kPd && o.controller == TrackingController::kAuto &&
+      run.max_base_error > o.max_base_error) {
+    r.pd_max_base_error = run.max_base_error;
+    gains = lqr_gains();
+    TrackingRun lqr = track(TrackingController::kLqr);
+    if (lqr.max_base_error < run.max_base_error) run = std::move(lqr);
   }
-  mj_forward(m, d);  // contacts of the final state
-  observe(N - 1);
-  r.final_base_error = track_error(N);
-  r.max_penetration = -deepest;
-  r.q_end = twin.q();
-  r.v_end = twin.v();
+  r.controller = ToString(run.controller);
+  r.max_base_error = run.max_base_error;
+  r.time_of_max_base_error = run.time_of_max_base_error;
+  r.final_base_error = run.final_base_error;
+  r.max_angle_error = run.max_angle_error;
+  r.saturated = run.saturated;
+  r.simulated_contact = run.simulated_contact;
+  r.max_penetration = run.max_penetration;
+  r.q_end = run.q_end;
+  r.v_end = run.v_end;
   for (int k = 0; k < N; ++k)
     for (int c = 0; c < nc; ++c)
       if (r.planned_contact[k][c] != r.simulated_contact[k][c]) ++r.contact_mismatches;
@@ -282,7 +424,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     model.ContactPoint(plan.trajectory[N].q.data(), c, foot);
     const double phi_end = spec.terrain.SignedDistance(foot[0], foot[1]) - model.contact_radius(c);
     if (!r.planned_contact[N - 1][c] || phi_end > o.contact_distance) continue;
-    const bool standing = twin.InContact(c, o.contact_distance);
+    const bool standing = run.end_contact[c];
     r.task.push_back({"standing[" + std::to_string(c) + "]", standing ? 1.0 : 0.0, 1.0, 0.0, standing});
   }
   r.task_success = std::all_of(r.task.begin(), r.task.end(), [](const TaskCheck& t) { return t.ok; });
@@ -326,6 +468,7 @@ std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
   j["defect"] = {{"max_position", r.max_defect_position}, {"max_angle", r.max_defect_angle},
                  {"worst_knot", r.worst_defect_knot}, {"inputs_clamped", r.inputs_clamped}, {"per_step", per}};
   j["tracking"] = {{"controller", r.controller},
+                   {"pd_max_base_error", r.pd_max_base_error >= 0 ? ordered_json(r.pd_max_base_error) : ordered_json()},
                    {"max_base_error", r.max_base_error},
                    {"time_of_max_base_error", r.time_of_max_base_error},
                    {"final_base_error", r.final_base_error},
@@ -363,7 +506,8 @@ std::string ReportSummary(const RefereeReport& r) {
   s << "  tracking (" << r.controller << "): "
     << Fmt("base error max %.3g m at t = %.3f s, final %.3g m", r.max_base_error, r.time_of_max_base_error,
            r.final_base_error)
-    << Fmt(", angle error max %.3f rad", r.max_angle_error) << (r.saturated ? ", inputs saturated" : "") << "\n";
+    << Fmt(", angle error max %.3f rad", r.max_angle_error) << (r.saturated ? ", inputs saturated" : "")
+    << (r.pd_max_base_error >= 0 ? Fmt(" (PD alone: %.3g m)", r.pd_max_base_error) : "") << "\n";
   s << "  task: " << (r.task_success ? "success" : "FAILED");
   for (const TaskCheck& t : r.task)
     if (!t.ok) s << "; " << t.what << Fmt(" = %.4g (goal %.4g +- %.3g)", t.value, t.target, t.tolerance);

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "footfall/cito/plan/validation.h"
 #include "footfall/cito/terrain/contact_geometry.h"
 
 namespace footfall::cito {
@@ -418,7 +419,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
 
   // Where step k's impulse acts (59.4.1): the contact frame at q_{k+1}. Indexed by the step k
   // (0..N-2): the point, the impulse n lambda_n + t lambda_t (world, N s) and the slip speed
-  // |t . J(q_{k+1}) v_{k+1}|. The plan's contact fields when they have one entry per contact,
+  // |t . J(q_{k+1}) v_slip|. The plan's contact fields when they have one entry per contact,
   // else EvaluateContact at q_{k+1}.
   std::vector<std::vector<Eigen::Vector2d>> act_point(nc, std::vector<Eigen::Vector2d>(N, nan2));
   std::vector<std::vector<Eigen::Vector2d>> act_impulse(nc, std::vector<Eigen::Vector2d>(N, nan2));
@@ -429,7 +430,9 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     const Knot& next = traj[k + 1];
     const bool plan_fields = nc_model > 0 && static_cast<int>(kn.contact_point.size()) == nc_model &&
                              static_cast<int>(kn.contact_impulse.size()) == nc_model;
-    const bool v_ok = q_ok[k + 1] && next.v.size() == nq && next.v.allFinite();
+    // The slip over the step (SlipVelocity, plan/validation.h) needs v_{k+1}, or q_k for the
+    // variational integrator.
+    const bool v_ok = q_ok[k + 1] && q_ok[k] && next.v.size() == nq && next.v.allFinite() && plan.dt > 0.0;
     for (int c = 0; c < nc_model; ++c) {
       ContactGeometry g;
       bool have_g = false;
@@ -450,10 +453,8 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
         if (Finite(ln) && Finite(lt)) act_impulse[c][k] = ln * g.normal + lt * g.tangent;
       }
       if (have_g && v_ok) {
-        Eigen::Matrix<double, 2, Eigen::Dynamic> J(2, nq);
         try {
-          model.ContactJacobian(next.q.data(), c, J);
-          const double vt = g.tangent.dot(J * next.v);
+          const double vt = SlipVelocity(plan, model, terrain, k, c);
           if (Finite(vt)) slip[c][k] = std::abs(vt);
         } catch (...) {
         }

@@ -107,7 +107,7 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       model.ContactJacobian(b.q.data(), c, J);
       const double ln = a.lambda_n[c], lt = a.lambda_t[c];
       r -= J.transpose() * (g.normal * ln + g.tangent * lt);
-      const double vt = g.tangent.dot(J * b.v);
+      const double vt = SlipVelocity(plan, model, spec.terrain, k, c);
       worse(out.negative_normal_impulse, -ln);
       worse(out.complementarity_violation, std::abs(g.phi * ln));
       // Coulomb cone and maximum dissipation (59.2.4): |lambda_t| <= mu lambda_n,
@@ -115,6 +115,8 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       worse(out.friction_violation, std::abs(lt) - spec.mu * ln);
       worse(out.friction_violation, lt * vt);
       worse(out.complementarity_violation, std::abs(vt) * std::max(0.0, spec.mu * ln - std::abs(lt)));
+      // slip: none (TOWR's stance): a contact that pushes does not slide.
+      if (spec.no_slip) worse(out.complementarity_violation, std::abs(vt) * std::max(0.0, ln));
     }
     if (spec.integrator == Integrator::kVariationalMidpoint) {
       worse(out.dynamics_residual,
@@ -131,6 +133,19 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
   // out.swept_penetration is reported, not yet part of `valid`: the transcription does not yet
   // keep the links out of the terrain between knots (CitoSpec::swept_samples).
   return out;
+}
+
+double SlipVelocity(const Plan& plan, const ContactModel& model, const Terrain& terrain, int k, int c) {
+  const Knot &a = plan.trajectory[k], &b = plan.trajectory[k + 1];
+  const ContactGeometry g = EvaluateContact(model, terrain, b.q.data(), c);
+  if (plan.integrator == ToString(Integrator::kVariationalMidpoint)) {
+    double p0[2];
+    model.ContactPoint(a.q.data(), c, p0);
+    return g.tangent.dot(g.centre - Eigen::Vector2d(p0[0], p0[1])) / plan.dt;
+  }
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  model.ContactJacobian(b.q.data(), c, J);
+  return g.tangent.dot(J * b.v);
 }
 
 void RecomputeContactFields(Plan& plan, const ContactModel& model, const Terrain& terrain) {

@@ -14,6 +14,7 @@ namespace footfall::cito {
 namespace {
 constexpr double kGravity = 9.81;
 constexpr double kContactGuessDistance = 0.02;  // m
+constexpr double kUnlimitedCoordinate = 1e3;  // q bounds of +-1e3 and beyond: no joint limit (a base)
 
 std::vector<int> Range(int first, int count) {
   std::vector<int> v(count);
@@ -44,6 +45,7 @@ CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, 
   AddDynamics();
   AddContacts();
   AddSweptNonPenetration();
+  AddJointRangeBetweenKnots();
   AddBoundaryConditions();
   AddCosts();
 }
@@ -156,7 +158,14 @@ void CitoTranscription::AddContacts() {
                          LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
         mpcc_.AddComplementarity("NonPenetration" + tag, sum, ln);
       }
+      // The slip over the step: t . J(q_{k+1}) v_{k+1} (semi-implicit Euler, whose v_{k+1} is
+      // the chord), the points' displacement for the variational integrator (SlipDisplacement).
+      const bool variational = spec_.integrator == Integrator::kVariationalMidpoint;
       auto sliding = [&](int zeta, double sign, const std::string& name) {
+        if (variational)
+          return mpcc_.AddLiftedSlack(name, MakeAutoDiff(name, 1, Concat({q1, q0, {zeta}}),
+                                                         SlipDisplacement{model_.get(), &spec_.terrain, c, sign,
+                                                                          spec_.dt}));
         return mpcc_.AddLiftedSlack(
             name, MakeAutoDiff(name, 1, Concat({q1, v1, {zeta}}),
                                SlidingVelocity{model_.get(), &spec_.terrain, c, sign}));
@@ -238,6 +247,27 @@ void CitoTranscription::AddSweptNonPenetration() {
                                      SweptDistance{model_.get(), &spec_.terrain, c, s}),
                         0.0, kInf);
     }
+  }
+}
+
+void CitoTranscription::AddJointRangeBetweenKnots() {
+  // A joint range holds at the knots as variable bounds. Between knots a joint that arrives at
+  // its limit still moving towards it overshoots: hopper_hop_towr at dt 0.02 put the leg at
+  // 0.75 m (its maximum) extending at 1.9 m/s and turned it round by force within the step;
+  // MuJoCo's hard stop halted it instead, a one-step defect of 3.1 cm. So the cubic Hermite
+  // curve through (q_k, v_k), (q_{k+1}, v_{k+1}) stays in range at the step's middle too:
+  //   (q_k + q_{k+1}) / 2 + h (v_k - v_{k+1}) / 8 in [q_lower, q_upper]
+  // (a linear row; with the overshoot v^2 / 2a of the leg, about 1 cm, it is the largest).
+  Problem& p = mpcc_.nlp();
+  const Eigen::VectorXd ql = model_->q_lower(), qu = model_->q_upper();
+  const double h = spec_.dt;
+  for (int i = 0; i < nq_; ++i) {
+    if (!(ql[i] > -kUnlimitedCoordinate || qu[i] < kUnlimitedCoordinate)) continue;
+    for (int k = 0; k < N_; ++k)
+      p.AddConstraint(MakeAutoDiff("JointRangeBetweenKnots[" + std::to_string(k) + "][" + std::to_string(i) + "]", 1,
+                                   {q_index(k) + i, q_index(k + 1) + i, v_index(k) + i, v_index(k + 1) + i},
+                                   LinearForm{Eigen::Vector4d(0.5, 0.5, h / 8, -h / 8)}),
+                      ql[i], qu[i]);
   }
 }
 

@@ -51,6 +51,12 @@ RefereePlan ReadRefereePlan(const std::string& path);
 /// problem: model, number of knots, dt, per-knot sizes, finite numbers.
 void CheckPlanFitsProblem(const RefereePlan& plan, const cito::ProblemDefinition& problem);
 
+/// The feedback while tracking: none, PD on the actuated joints, a time-varying LQR on MuJoCo's
+/// one-step map along the plan, or auto: PD, and the LQR where PD does not keep the base within
+/// max_base_error (the better of the two counts).
+enum class TrackingController { kFeedForward, kPd, kLqr, kAuto };
+const char* ToString(TrackingController controller);
+
 /// @brief Tolerances, gains and MuJoCo settings of the referee (defaults: docs/referee.md).
 struct RefereeOptions {
   double max_timestep = 0.00025;       ///< s; MuJoCo's step is dt / ceil(dt / max_timestep)
@@ -65,6 +71,11 @@ struct RefereeOptions {
   bool feedback = true;                ///< PD on the actuated joints (false: feed-forward only)
   double kp_angle = 100.0, kd_angle = 10.0;    ///< N m/rad, N m s/rad for hinge actuators
   double kp_length = 3000.0, kd_length = 80.0;  ///< N/m, N s/m for slide actuators
+  TrackingController controller = TrackingController::kAuto;  ///< with feedback
+  /// LQR weights (Bryson): acceptable errors of lengths (m), angles (rad), their rates, and the
+  /// share of each actuator's range for its correction; the terminal cost is lqr_terminal Q.
+  double lqr_length = 0.01, lqr_angle = 0.05, lqr_velocity = 0.2, lqr_angular_velocity = 0.5;
+  double lqr_input_share = 0.2, lqr_terminal = 10.0;
   MjcfOptions mjcf;
 };
 
@@ -85,7 +96,7 @@ struct RefereeReport {
   double timestep = 0.0;   ///< MuJoCo's step [s]
   int substeps = 0;        ///< MuJoCo steps per plan step
   InputInterpolation interpolation = InputInterpolation::kZeroOrderHold;
-  std::string controller;  ///< "pd" | "feed-forward"
+  std::string controller;  ///< the tracking run that counts: "pd" | "lqr" | "feed-forward"
 
   // (a) one-step defects, per step k -> k+1 (size steps)
   std::vector<double> defect_position, defect_angle;  ///< m, rad (0 if the model has no such coordinate)
@@ -100,6 +111,7 @@ struct RefereeReport {
   double max_angle_error = 0.0;         ///< rad, max over every angle coordinate and knot
   Eigen::VectorXd q_end, v_end;         ///< simulated state at t_N
   bool saturated = false;               ///< some input hit its limit
+  double pd_max_base_error = -1.0;      ///< m, PD's when auto fell back to the LQR (else -1)
 
   // (c) task
   std::vector<TaskCheck> task;

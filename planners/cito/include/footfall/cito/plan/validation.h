@@ -16,6 +16,12 @@ namespace footfall::cito {
 PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
                     const PlanTolerances& tolerances = {});
 
+/// Tangential slip velocity of contact c over step k -> k+1, along the terrain tangent at
+/// q_{k+1}: t . J(q_{k+1}) v_{k+1} for semi-implicit Euler (v_{k+1} is the step's velocity),
+/// t . (p_c(q_{k+1}) - p_c(q_k)) / dt for the variational integrator, whose knot velocity is
+/// the one before the knot's impulse (SlipDisplacement, cito_blocks.h). The plan's sizes must fit.
+double SlipVelocity(const Plan& plan, const ContactModel& model, const Terrain& terrain, int k, int c);
+
 /// Fills every knot's contact_point, contact_normal and contact_impulse (plan.h) from its
 /// q_{k+1} and lambda_k: world-frame vectors, so a consumer needs no frame convention.
 void RecomputeContactFields(Plan& plan, const ContactModel& model, const Terrain& terrain);

@@ -754,6 +754,49 @@ struct SlidingVelocity {
   }
 };
 
+/// @brief Slip of contact c over a step, from positions, plus a friction multiplier:
+///   zeta + sign * t(p_c(q_{k+1})) . (p_c(q_{k+1}) - p_c(q_k)) / h,
+/// the sliding side of the friction pairs for the variational integrator. Its knot velocity is
+/// the momentum before the knot's impulse (59.5), which carries half a step of forcing: a foot
+/// held on the ground by a 180 N push reads 3.4 m/s there, and SlidingVelocity's J v let the
+/// foot slide 5 mm per 20 ms step that MuJoCo held. The chord J(q_{k+1}) (q_{k+1} - q_k) / h
+/// is only first order: a leg swinging 0.1 rad per step moves a stance foot by about
+/// l dtheta^2 / 2 = 2.5 mm. The points themselves give the exact displacement (TOWR's stance:
+/// the foot stays where it is). Local variables: q_{k+1} (nq), q_k (nq), zeta. One row.
+struct SlipDisplacement {
+  const ContactModel* model;
+  const Terrain* terrain;
+  int contact;
+  double sign;
+  double dt;
+
+  template <class Model, class T>
+  void Eval(const Model& m, const T* x, T* y) const {
+    const int nq = m.nq();
+    T p1[2], p0[2], n[2], t[2];
+    cito_blocks_detail::ContactPoint(m, x, contact, p1);
+    cito_blocks_detail::ContactPoint(m, x + nq, contact, p0);
+    terrain->Frame(p1[0], p1[1], n[0], n[1], t[0], t[1]);
+    y[0] = x[2 * nq] + sign * (t[0] * (p1[0] - p0[0]) + t[1] * (p1[1] - p0[1])) / dt;
+  }
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    Eval(*model, x, y);
+  }
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return VisitJetModel(model, [&](const auto& m) {
+      constexpr int n = 2 * std::remove_cvref_t<decltype(m)>::kNq + 1;
+      JetJacobian<n>([&](const auto* xj, auto* yj) { Eval(m, xj, yj); }, n, 1, x, y, J);
+    });
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return VisitJetModel(model, [&](const auto& m) {
+      constexpr int n = 2 * std::remove_cvref_t<decltype(m)>::kNq + 1;
+      JetHessian<n>([&](const auto* xj, auto* yj) { Eval(m, xj, yj); }, n, 1, x, w, H);
+    });
+  }
+};
+
 /// @brief A linear form sum_i c_i x_i (friction-cone faces mu lambda_n ± lambda_t, ...).
 struct LinearForm {
   static constexpr bool kAffine = true;

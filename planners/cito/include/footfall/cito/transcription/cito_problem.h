@@ -119,6 +119,7 @@ class CitoTranscription {
   void AddDynamics();
   void AddContacts();
   void AddSweptNonPenetration();
+  void AddJointRangeBetweenKnots();
   void AddBoundaryConditions();
   void AddCosts();
 
