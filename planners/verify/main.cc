@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-feedback", no_feedback, "track with the feed-forward inputs only");
   const std::map<std::string, referee::TrackingController> controllers{
       {"pd", referee::TrackingController::kPd}, {"lqr", referee::TrackingController::kLqr},
+      {"pd+lqr", referee::TrackingController::kPdLqr},
       {"auto", referee::TrackingController::kAuto}};
-  app.add_option("--controller", o.controller, "feedback: pd | lqr | auto (PD, and the LQR where PD fails tracking)")
+  app.add_option("--controller", o.controller, "feedback: pd | lqr | pd+lqr | auto (PD; where it fails tracking, also LQR and PD+LQR, the best counts)")
       ->transform(CLI::CheckedTransformer(controllers, CLI::ignore_case))
       ->capture_default_str();
   try {

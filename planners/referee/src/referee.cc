@@ -19,6 +19,7 @@ const char* ToString(TrackingController controller) {
     case TrackingController::kFeedForward: return "feed-forward";
     case TrackingController::kPd: return "pd";
     case TrackingController::kLqr: return "lqr";
+    case TrackingController::kPdLqr: return "pd+lqr";
     case TrackingController::kAuto: return "auto";
   }
   return "?";
@@ -275,16 +276,28 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   for (int k = 0; k < N; ++k)
     for (int c = 0; c < nc; ++c)
       r.planned_contact[k][c] = plan.trajectory[k].lambda_n[c] > o.contact_impulse * weight_impulse;
+  // PD on each actuated joint towards the reference at t.
+  auto pd_feedback = [&](double t) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(nu);
+    const Eigen::VectorXd q = twin.q(), v = twin.v(), qr = ref.q(t), vr = ref.v(t);
+    for (int a = 0; a < nu; ++a) {
+      const int i = actuated[a];
+      const bool angle = twin.is_angle(i);
+      u[a] = (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) + (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
+    }
+    return u;
+  };
   // Time-varying LQR gains (TimeVaryingLqr), computed only when the LQR runs.
   std::vector<Eigen::MatrixXd> gains;
-  auto lqr_gains = [&] {
-    // MuJoCo's own map over one plan step, x_{k+1} = f_k(x_k, u_k + du); inputs unclamped
-    // (a derivative, not a motion).
+  auto lqr_gains = [&](bool inner_pd) {
+    // MuJoCo's own map over one plan step, x_{k+1} = f_k(x_k, u_k + du), with the PD loop
+    // inside for PD + LQR; inputs unclamped (a derivative, not a motion).
     auto step_map = [&](int k, const Eigen::VectorXd& x, const Eigen::VectorXd& du) {
       mj_resetData(m, d);
       twin.SetState(x.head(nq), x.tail(nq));
       for (int j = 0; j < r.substeps; ++j) {
-        const Eigen::VectorXd u = input_at(k, k * dt + j * h) + du;
+        Eigen::VectorXd u = input_at(k, k * dt + j * h) + du;
+        if (inner_pd) u += pd_feedback(k * dt + j * h);
         for (int a = 0; a < nu; ++a) d->ctrl[a] = u[a];
         mj_step(m, d);
       }
@@ -338,19 +351,12 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
       for (int j = 0; j < r.substeps; ++j) {
         const double t = k * dt + j * h;
         Eigen::VectorXd u = input_at(k, t);
-        if (controller == TrackingController::kLqr) {
+        if (controller == TrackingController::kLqr || controller == TrackingController::kPdLqr) {
           Eigen::VectorXd e(2 * nq);
           e << ref.q(t) - twin.q(), ref.v(t) - twin.v();
           u += gains[k] * e;
-        } else if (controller == TrackingController::kPd) {
-          const Eigen::VectorXd q = twin.q(), v = twin.v(), qr = ref.q(t), vr = ref.v(t);
-          for (int a = 0; a < nu; ++a) {
-            const int i = actuated[a];
-            const bool angle = twin.is_angle(i);
-            u[a] += (angle ? o.kp_angle : o.kp_length) * (qr[i] - q[i]) +
-                    (angle ? o.kd_angle : o.kd_length) * (vr[i] - v[i]);
-          }
         }
+        if (controller == TrackingController::kPd || controller == TrackingController::kPdLqr) u += pd_feedback(t);
         clamp_and_set(u, run.saturated);
         mj_step(m, d);  // its contacts are those of the state at t
         observe(j == 0 ? k - 1 : k);
@@ -366,19 +372,32 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     for (int c = 0; c < nc; ++c) run.end_contact.push_back(twin.InContact(c, o.contact_distance));
     return run;
   };
-  // PD first (auto). Where it does not keep the base within bounds, the LQR, and the better of
-  // the two counts: PD on the joints does not balance the unactuated pitch of a hopper in stance
-  // (a standing hopper tilted by 0.03 rad drifts 4.4 cm in 1 s under PD, 3.6 mm under the LQR).
-  TrackingController first = TrackingController::kFeedForward;
-  if (o.feedback && nu > 0) first = o.controller == TrackingController::kLqr ? TrackingController::kLqr : TrackingController::kPd;
-  if (first == TrackingController::kLqr) gains = lqr_gains();
-  TrackingRun run = track(first);
-  if (first == TrackingController::kPd && o.controller == TrackingController::kAuto &&
-      run.max_base_error > o.max_base_error) {
-    r.pd_max_base_error = run.max_base_error;
-    gains = lqr_gains();
-    TrackingRun lqr = track(TrackingController::kLqr);
-    if (lqr.max_base_error < run.max_base_error) run = std::move(lqr);
+  // PD first (auto). Where it does not keep the base within bounds, the LQR alone and on top
+  // of PD (its gains from the step map with the PD loop inside), and the best run counts. PD on
+  // the joints does not balance the unactuated pitch of a hopper in stance (a standing hopper
+  // tilted by 0.03 rad drifts 4.4 cm in 1 s under PD, 3.8 mm under the LQR); the LQR alone
+  // lets the fast joint modes ring between knots where PD holds them (hopper_block_towr relax:
+  // LQR 0.49 m, PD + LQR 0.06 m; hopper_hop_towr fb: 0.12 and 0.16 m).
+  auto run_with = [&](TrackingController c) {
+    if (c == TrackingController::kLqr || c == TrackingController::kPdLqr)
+      gains = lqr_gains(c == TrackingController::kPdLqr);
+    return track(c);
+  };
+  TrackingRun run;
+  if (!o.feedback || nu == 0) {
+    run = run_with(TrackingController::kFeedForward);
+  } else if (o.controller != TrackingController::kAuto) {
+    run = run_with(o.controller);
+  } else {
+    run = run_with(TrackingController::kPd);
+    if (run.max_base_error > o.max_base_error) {
+      r.pd_max_base_error = run.max_base_error;
+      for (TrackingController c : {TrackingController::kLqr, TrackingController::kPdLqr}) {
+        if (run.max_base_error <= o.max_base_error) break;
+        TrackingRun other = run_with(c);
+        if (other.max_base_error < run.max_base_error) run = std::move(other);
+      }
+    }
   }
   r.controller = ToString(run.controller);
   r.max_base_error = run.max_base_error;

@@ -52,9 +52,10 @@ RefereePlan ReadRefereePlan(const std::string& path);
 void CheckPlanFitsProblem(const RefereePlan& plan, const cito::ProblemDefinition& problem);
 
 /// The feedback while tracking: none, PD on the actuated joints, a time-varying LQR on MuJoCo's
-/// one-step map along the plan, or auto: PD, and the LQR where PD does not keep the base within
-/// max_base_error (the better of the two counts).
-enum class TrackingController { kFeedForward, kPd, kLqr, kAuto };
+/// one-step map along the plan, the LQR on top of PD (gains from the map with PD inside), or
+/// auto: PD, and where PD does not keep the base within max_base_error the LQR and PD + LQR
+/// (the best run counts).
+enum class TrackingController { kFeedForward, kPd, kLqr, kPdLqr, kAuto };
 const char* ToString(TrackingController controller);
 
 /// @brief Tolerances, gains and MuJoCo settings of the referee (defaults: docs/referee.md).
@@ -96,7 +97,7 @@ struct RefereeReport {
   double timestep = 0.0;   ///< MuJoCo's step [s]
   int substeps = 0;        ///< MuJoCo steps per plan step
   InputInterpolation interpolation = InputInterpolation::kZeroOrderHold;
-  std::string controller;  ///< the tracking run that counts: "pd" | "lqr" | "feed-forward"
+  std::string controller;  ///< the tracking run that counts: "pd" | "lqr" | "pd+lqr" | "feed-forward"
 
   // (a) one-step defects, per step k -> k+1 (size steps)
   std::vector<double> defect_position, defect_angle;  ///< m, rad (0 if the model has no such coordinate)
