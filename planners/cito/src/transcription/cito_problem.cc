@@ -255,19 +255,25 @@ void CitoTranscription::AddJointRangeBetweenKnots() {
   // its limit still moving towards it overshoots: hopper_hop_towr at dt 0.02 put the leg at
   // 0.75 m (its maximum) extending at 1.9 m/s and turned it round by force within the step;
   // MuJoCo's hard stop halted it instead, a one-step defect of 3.1 cm. So the cubic Hermite
-  // curve through (q_k, v_k), (q_{k+1}, v_{k+1}) stays in range at the step's middle too:
-  //   (q_k + q_{k+1}) / 2 + h (v_k - v_{k+1}) / 8 in [q_lower, q_upper]
-  // (a linear row; with the overshoot v^2 / 2a of the leg, about 1 cm, it is the largest).
+  // curve through (q_k, v_k), (q_{k+1}, v_{k+1}) stays in range inside the step too, at
+  // s = 1/4, 1/2, 3/4 (linear rows). The middle alone missed a peak early in the step: the
+  // block's lift-off leg at 0.749 m extending at 2 m/s peaks near s = 1/4, at 0.7545 m.
   Problem& p = mpcc_.nlp();
   const Eigen::VectorXd ql = model_->q_lower(), qu = model_->q_upper();
   const double h = spec_.dt;
   for (int i = 0; i < nq_; ++i) {
     if (!(ql[i] > -kUnlimitedCoordinate || qu[i] < kUnlimitedCoordinate)) continue;
     for (int k = 0; k < N_; ++k)
-      p.AddConstraint(MakeAutoDiff("JointRangeBetweenKnots[" + std::to_string(k) + "][" + std::to_string(i) + "]", 1,
-                                   {q_index(k) + i, q_index(k + 1) + i, v_index(k) + i, v_index(k + 1) + i},
-                                   LinearForm{Eigen::Vector4d(0.5, 0.5, h / 8, -h / 8)}),
-                      ql[i], qu[i]);
+      for (int j = 1; j <= 3; ++j) {
+        const double t = 0.25 * j;
+        const Eigen::Vector4d hermite(2 * t * t * t - 3 * t * t + 1, -2 * t * t * t + 3 * t * t,
+                                      h * (t * t * t - 2 * t * t + t), h * (t * t * t - t * t));
+        p.AddConstraint(MakeAutoDiff("JointRangeBetweenKnots[" + std::to_string(k) + "][" + std::to_string(i) + "][" +
+                                         std::to_string(j) + "/4]",
+                                     1, {q_index(k) + i, q_index(k + 1) + i, v_index(k) + i, v_index(k + 1) + i},
+                                     LinearForm{hermite}),
+                        ql[i], qu[i]);
+      }
   }
 }
 
