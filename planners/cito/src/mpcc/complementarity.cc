@@ -1,7 +1,9 @@
 #include "footfall/cito/mpcc/complementarity.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace footfall::cito {
@@ -61,24 +63,97 @@ struct AugmentedLagrangianTerm {
   }
 };
 
+// A functor of (a, b) applied to a self-pair 0 <= x ⊥ x >= 0 (one variable, read twice).
+template <class F>
+struct OnSelfPair {
+  F f;
+  template <class T>
+  void operator()(const T* x, T* y) const {
+    const T both[2] = {x[0], x[0]};
+    f(both, y);
+  }
+};
+
+// The strategy's block on pair p: over (a, b), or over a alone for a self-pair.
+template <class F>
+std::shared_ptr<LocalFunction> OnPair(const std::string& name, const ComplementarityPair& p, F f) {
+  if (p.a == p.b) return MakeAutoDiff(name, 1, {p.a}, OnSelfPair<F>{std::move(f)});
+  return MakeAutoDiff(name, 1, {p.a, p.b}, std::move(f));
+}
+
 }  // namespace
 
-MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start,
-                                          const SolverOptions& nlp_options,
+std::string DefaultLinearSolver(ComplementarityMethod strategy) {
+  return strategy == ComplementarityMethod::kFischerBurmeister ? "mumps" : "ldl";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The TNLP of an index-set assignment (59.3.5): sides fixed to 0, the rest as the NLP has them.
+struct Tightening {
+  std::vector<char> sets;  // 'G': a = 0, 'H': b = 0, 'B': both
+  int G = 0, H = 0, B = 0;
+};
+
+// `threshold` > 0: pairs with max(a, b) <= threshold are biactive; every other pair fixes its
+// smaller side (the branch it is closest to).
+Tightening Identify(const Mpcc& mpcc, const Eigen::VectorXd& x, double threshold) {
+  Tightening t;
+  for (const auto& p : mpcc.pairs()) {
+    const double a = x[p.a], b = x[p.b];
+    char c;
+    if (p.a == p.b || std::max(a, b) <= threshold) c = 'B';
+    else c = a <= b ? 'G' : 'H';
+    t.sets.push_back(c);
+    (c == 'G' ? t.G : c == 'H' ? t.H : t.B) += 1;
+  }
+  return t;
+}
+
+Problem Tightened(const Mpcc& mpcc, const Tightening& t) {
+  Problem tnlp = mpcc.nlp();
+  for (size_t i = 0; i < t.sets.size(); ++i) {
+    const auto& p = mpcc.pairs()[i];
+    if (t.sets[i] != 'H') tnlp.x_lower()[p.a] = tnlp.x_upper()[p.a] = 0.0;
+    if (t.sets[i] != 'G') tnlp.x_lower()[p.b] = tnlp.x_upper()[p.b] = 0.0;
+  }
+  tnlp.Finalize();
+  return tnlp;
+}
+
+}  // namespace
+
+MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start_in,
+                                          const SolverOptions& nlp_in,
                                           const MpccProgressCallback& progress, bool warm) const {
+  const auto t_start = Clock::now();
   MpccResult out;
   out.method = ToString(method());
+  SolverOptions nlp_options = nlp_in;
+  if (nlp_options.linear_solver.empty()) nlp_options.linear_solver = DefaultLinearSolver(method());
   Problem problem = mpcc.nlp();
   const auto set_parameter = Build(mpcc, problem);
   problem.Finalize();
 
   std::vector<double> schedule = Schedule();
-  PrimalDual current = start;
+  PrimalDual current = start_in;
+  if (current.x.size() == mpcc.num_user_variables() && current.x.size() != problem.num_variables()) {
+    current = PrimalDual{};  // duals of a shorter vector cannot be placed
+    current.x = mpcc.ExpandUserStart(start_in.x);
+  }
   if (current.x.size() != problem.num_variables()) {
-    out.message = "start point has " + std::to_string(current.x.size()) + " entries, problem has " +
-                  std::to_string(problem.num_variables());
+    out.message = "start point has " + std::to_string(current.x.size()) + " entries; the problem has " +
+                  std::to_string(mpcc.num_user_variables()) + " user variables (" +
+                  std::to_string(problem.num_variables()) + " with the lifted slacks)";
     return out;
   }
+  // Whole-solve wall-time budget (ContinuationOptions::time_limit_s).
+  auto time_left = [&] { return options_.time_limit_s - Seconds(Clock::now() - t_start); };
+  bool out_of_time = false;
   if (warm) {
     // Start at the tightest stage that the guess already satisfies.
     const double v = mpcc.MaxComplementarityViolation(current.x.data());
@@ -90,9 +165,15 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     while (first + 1 < schedule.size() && schedule[first] > WarmStartParameter()) ++first;
     schedule.erase(schedule.begin(), schedule.begin() + first);
   }
+  double last_tolerance = nlp_options.tolerance;
   for (size_t k = 0; k < schedule.size(); ++k) {
+    if (time_left() <= 0) {
+      out_of_time = true;
+      break;
+    }
     set_parameter(problem, schedule[k]);
     SolverOptions opt = nlp_options;
+    opt.max_cpu_seconds = std::min(opt.max_cpu_seconds, time_left());
     const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
     if (!last) opt.tolerance = std::max(opt.tolerance, IntermediateTolerance());
     if (k == 0 && !warm) {
@@ -112,14 +193,19 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     ProgressCallback cb;
     if (progress) {
       cb = [&, k](const IterationInfo& it) {
-        MpccProgress p{static_cast<int>(k), schedule[k], it,
-                       it.x ? mpcc.MaxComplementarityViolation(it.x) : 0.0};
+        MpccProgress p{static_cast<int>(k), schedule[k], it};
+        if (it.x) {
+          const ComplementarityMeasure m = mpcc.Measure(it.x, false);
+          p.complementarity = m.natural_residual;
+          p.complementarity_product = m.product;
+        }
         return progress(p);
       };
     }
     SolveResult r = solver.Solve(problem, current, opt, cb);
+    last_tolerance = opt.tolerance;
     MpccStage stage{schedule[k], r.status, r.iterations, mpcc.nlp().Cost(r.solution.x.data()),
-                    mpcc.MaxComplementarityViolation(r.solution.x.data()), r.solve_time_s};
+                    mpcc.Measure(r.solution.x.data()).natural_residual, r.solve_time_s};
     out.stages.push_back(stage);
     out.iterations += r.iterations;
     out.solve_time_s += r.solve_time_s;
@@ -131,15 +217,138 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     if (r.solution.x.allFinite()) current = r.solution;
     if (!AfterStage(mpcc, current.x, schedule)) break;
   }
+  if (out_of_time) {
+    out.status = SolveStatus::kMaxIter;
+    out.message = "time limit of " + std::to_string(options_.time_limit_s) + " s reached after " +
+                  std::to_string(out.stages.size()) + " stages";
+  }
+  // The homotopy's own verdict on its last point; its NLP met only `last_tolerance`.
+  if (out.status == SolveStatus::kSolved && last_tolerance > nlp_options.tolerance * (1.0 + 1e-12))
+    out.status = SolveStatus::kAcceptable;
+  const double tol = options_.complementarity_tolerance;
+  const bool cancelled = out.message == "cancelled";
+
+  // ---- endgame (59.3.5): the TNLP from the homotopy's last point ----
+  const Eigen::VectorXd xh = current.x;
+  const double fh = mpcc.nlp().Cost(xh.data());
+  if (options_.endgame && !cancelled && xh.allFinite() && !mpcc.pairs().empty()) {
+    MpccEndgame& eg = out.endgame;
+    eg.attempted = true;
+    const double xnorm = 1.0 + xh.cwiseAbs().maxCoeff();
+    std::string why;
+    std::vector<char> previous_sets;
+    for (const double threshold : {options_.endgame_biactive_threshold, 0.0}) {
+      if (time_left() <= 0) {
+        why += (why.empty() ? "" : "; ") + std::string("no time left");
+        break;
+      }
+      const Tightening t = Identify(mpcc, xh, threshold);
+      if (t.sets == previous_sets) break;  // the branch NLP is the TNLP just tried
+      previous_sets = t.sets;
+      Problem tnlp = Tightened(mpcc, t);
+      PrimalDual start;
+      start.x = xh.cwiseMax(tnlp.x_lower()).cwiseMin(tnlp.x_upper());
+      // The homotopy's rows come first: their duals carry over; the strategy's extra rows are dropped.
+      const int m = tnlp.num_constraints();
+      if (current.lambda.size() >= m) {
+        start.lambda = current.lambda.head(m);
+        start.z_lower = current.z_lower;
+        start.z_upper = current.z_upper;
+      }
+      SolverOptions opt = nlp_options;
+      opt.max_cpu_seconds = std::min(opt.max_cpu_seconds, time_left());
+      opt.warm_start_duals = options_.warm_start_duals && start.has_duals();
+      opt.mu_init = options_.warm_mu_init;
+      opt.bound_push = options_.warm_bound_push;
+      ProgressCallback cb;
+      if (progress) {
+        const int stage = static_cast<int>(out.stages.size());
+        cb = [&, stage](const IterationInfo& it) {
+          MpccProgress p{stage, 0.0, it, 0.0, 0.0, true};
+          if (it.x) p.complementarity = mpcc.Measure(it.x, false).natural_residual;
+          return progress(p);
+        };
+      }
+      const SolveResult r = solver.Solve(tnlp, start, opt, cb);
+      eg.tightened = threshold > 0 ? "biactive" : "branch";
+      eg.pairs_G = t.G;
+      eg.pairs_H = t.H;
+      eg.pairs_biactive = t.B;
+      eg.status = r.status;
+      eg.iterations += r.iterations;
+      eg.solve_time_s += r.solve_time_s;
+      out.iterations += r.iterations;
+      out.solve_time_s += r.solve_time_s;
+      if (r.message == "cancelled") {
+        why += "; cancelled";
+        break;
+      }
+      const Eigen::VectorXd& xt = r.solution.x;
+      std::string attempt = eg.tightened + " TNLP (" + std::to_string(t.G) + " G, " + std::to_string(t.H) +
+                            " H, " + std::to_string(t.B) + " biactive): ";
+      if (!Succeeded(r.status) || xt.size() != xh.size() || !xt.allFinite()) {
+        why += (why.empty() ? "" : "; ") + attempt + ToString(r.status);
+        continue;
+      }
+      eg.distance = (xt - xh).cwiseAbs().maxCoeff() / xnorm;
+      eg.objective_change = mpcc.nlp().Cost(xt.data()) - fh;
+      const double residual = mpcc.Measure(xt.data()).natural_residual;
+      const double cviol = mpcc.nlp().ConstraintViolation(xt.data());
+      char buf[200];
+      if (residual > tol || cviol > std::max(10.0 * nlp_options.constraint_tolerance, 1e-6)) {
+        std::snprintf(buf, sizeof buf, "converged but residual %.3g, constraint violation %.3g", residual, cviol);
+      } else if (eg.distance > options_.endgame_radius) {
+        std::snprintf(buf, sizeof buf, "converged %.3g away (relative; radius %.3g)", eg.distance,
+                      options_.endgame_radius);
+      } else if (eg.objective_change > options_.endgame_objective_slack * (1.0 + std::abs(fh))) {
+        std::snprintf(buf, sizeof buf, "converged but f is worse by %.3g", eg.objective_change);
+      } else {
+        eg.accepted = true;
+        std::snprintf(buf, sizeof buf, "accepted (distance %.3g, f change %.3g)", eg.distance, eg.objective_change);
+        why += (why.empty() ? "" : "; ") + attempt + buf;
+        current = r.solution;
+        out.status = r.status;
+        out.message = "endgame: " + attempt + buf;
+        break;
+      }
+      why += (why.empty() ? "" : "; ") + attempt + buf;
+    }
+    eg.reason = why;
+  }
   out.solution = current;
   out.objective = mpcc.nlp().Cost(current.x.data());
-  out.complementarity_violation = mpcc.MaxComplementarityViolation(current.x.data());
+  out.complementarity = mpcc.Measure(current.x.data());
+  out.complementarity_violation = out.complementarity.natural_residual;
   out.constraint_violation = mpcc.nlp().ConstraintViolation(current.x.data());
-  if (Succeeded(out.status) && out.complementarity_violation > options_.complementarity_tolerance) {
-    out.status = SolveStatus::kInfeasible;
-    out.message = "complementarity violation " + std::to_string(out.complementarity_violation) +
-                  " above tolerance " + std::to_string(options_.complementarity_tolerance);
+  out.solve_time_s = Seconds(Clock::now() - t_start);
+
+  // Stationarity at the endgame's point, over the multiplier set (stationarity.h).
+  if (out.endgame.accepted && options_.analyze_stationarity) {
+    StationarityOptions so;
+    so.active_tolerance = options_.endgame_active_tolerance;
+    out.stationarity = DecideStationarity(mpcc, current.x, so, &current);
+    // On a dense problem the KKT test is ours: NLopt returns no multipliers, and a point
+    // that no multiplier vector fits did not meet the NLP's tolerances.
+    if (out.status == SolveStatus::kSolved && out.stationarity.method == "multiplier set" &&
+        out.stationarity.type == StationarityType::kUndecided && std::isfinite(out.stationarity.kkt_residual)) {
+      out.status = SolveStatus::kAcceptable;
+      out.message += "; " + out.stationarity.detail;
+    }
+  } else if (!out.endgame.accepted) {
+    out.stationarity.detail = "not analysed: the endgame's TNLP was not accepted";
   }
+
+  if (Succeeded(out.status) && out.complementarity.natural_residual > tol) {
+    out.status = SolveStatus::kInfeasible;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "natural residual %.3g (|a b| %.3g) above tolerance %.3g",
+                  out.complementarity.natural_residual, out.complementarity.product, tol);
+    out.message = buf;
+    if (out.endgame.attempted) out.message += "; endgame: " + out.endgame.reason;
+  } else if (!Succeeded(out.status) && out.endgame.attempted && !out.endgame.accepted) {
+    out.message += "; endgame: " + out.endgame.reason;
+  }
+  if (out_of_time && !out.endgame.accepted) out.status = SolveStatus::kMaxIter;
   return out;
 }
 
@@ -152,7 +361,7 @@ std::function<void(Problem&, double)> ComplementarityRelaxation::Build(const Mpc
                                                                        Problem& problem) const {
   int first = -1;
   for (const auto& p : mpcc.pairs()) {
-    const int row = problem.AddConstraint(MakeAutoDiff(p.name + ".relaxed", 1, {p.a, p.b}, Product{}), -kInf,
+    const int row = problem.AddConstraint(OnPair(p.name + ".relaxed", p, Product{}), -kInf,
                                           options_.relax_initial);
     if (first < 0) first = row;
   }
@@ -171,8 +380,7 @@ std::function<void(Problem&, double)> FischerBurmeisterSmoothing::Build(const Mp
                                                                         Problem& problem) const {
   auto sigma = std::make_shared<double>(options_.fb_initial);
   for (const auto& p : mpcc.pairs())
-    problem.AddConstraint(MakeAutoDiff(p.name + ".fischer_burmeister", 1, {p.a, p.b},
-                                       SmoothedFischerBurmeister{sigma}),
+    problem.AddConstraint(OnPair(p.name + ".fischer_burmeister", p, SmoothedFischerBurmeister{sigma}),
                           0.0, 0.0);
   return [sigma](Problem&, double s) { *sigma = s; };
 }
@@ -194,8 +402,8 @@ std::function<void(Problem&, double)> AugmentedLagrangianComplementarity::Build(
   state_->rho = std::make_shared<double>(options_.alm_rho_initial);
   for (size_t i = 0; i < mpcc.pairs().size(); ++i) {
     const auto& p = mpcc.pairs()[i];
-    problem.AddCost(MakeAutoDiff(p.name + ".augmented_lagrangian", 1, {p.a, p.b},
-                                 AugmentedLagrangianTerm{state_->mu, state_->rho, static_cast<int>(i)}));
+    problem.AddCost(OnPair(p.name + ".augmented_lagrangian", p,
+                           AugmentedLagrangianTerm{state_->mu, state_->rho, static_cast<int>(i)}));
   }
   auto rho = state_->rho;
   return [rho](Problem&, double r) { *rho = r; };

@@ -51,11 +51,11 @@ bool SlackDifference::PatternDerivatives(const double* x, const double* w, doubl
 
 void Mpcc::AddComplementarity(const std::string& name, int a, int b) {
   const int n = nlp_.num_variables();
-  if (a < 0 || a >= n || b < 0 || b >= n || a == b)
+  if (a < 0 || a >= n || b < 0 || b >= n)
     throw std::invalid_argument("complementarity " + name + ": bad variable indices");
   nlp_.x_lower()[a] = std::max(nlp_.x_lower()[a], 0.0);
   nlp_.x_lower()[b] = std::max(nlp_.x_lower()[b], 0.0);
-  pairs_.push_back({name, a, b});
+  pairs_.push_back({name, a, b, nullptr, nullptr});
 }
 
 int Mpcc::AddLiftedSlack(const std::string& name, std::shared_ptr<LocalFunction> f, double initial) {
@@ -67,9 +67,59 @@ int Mpcc::AddLiftedSlack(const std::string& name, std::shared_ptr<LocalFunction>
 
 void Mpcc::AddComplementarity(const std::string& name, std::shared_ptr<LocalFunction> G,
                               std::shared_ptr<LocalFunction> H) {
-  const int a = AddLiftedSlack(name + ".G", std::move(G));
-  const int b = AddLiftedSlack(name + ".H", std::move(H));
+  if (!G || !H || G->rows() != 1 || H->rows() != 1)
+    throw std::invalid_argument("complementarity " + name + ": G and H must be scalar functions");
+  const int a = AddLiftedSlack(name + ".G", G);
+  const int b = AddLiftedSlack(name + ".H", H);
   AddComplementarity(name, a, b);
+  pairs_.back().G = std::move(G);
+  pairs_.back().H = std::move(H);
+}
+
+namespace {
+double EvaluateAt(const LocalFunction& f, const double* x) {
+  std::vector<double> local(f.cols());
+  for (int i = 0; i < f.cols(); ++i) local[i] = x[f.vars()[i]];
+  double y = 0.0;
+  f.Evaluate(local.data(), &y);
+  return y;
+}
+}  // namespace
+
+std::pair<double, double> Mpcc::PairValues(int i, const double* x, bool on_functions) const {
+  const ComplementarityPair& p = pairs_[i];
+  const double g = on_functions && p.G ? EvaluateAt(*p.G, x) : x[p.a];
+  const double h = on_functions && p.H ? EvaluateAt(*p.H, x) : x[p.b];
+  return {g, h};
+}
+
+ComplementarityMeasure Mpcc::Measure(const double* x, bool on_functions) const {
+  ComplementarityMeasure m;
+  for (int i = 0; i < static_cast<int>(pairs_.size()); ++i) {
+    const auto [g, h] = PairValues(i, x, on_functions);
+    double r = std::abs(std::min(g, h));
+    if (!std::isfinite(g) || !std::isfinite(h)) r = kInf;
+    if (m.worst_pair < 0 || r > m.natural_residual) {
+      m.natural_residual = r;
+      m.worst_pair = i;
+    }
+    m.sign_violation = std::max({m.sign_violation, -g, -h});
+    m.product = std::max(m.product, std::abs(g * h));
+  }
+  return m;
+}
+
+Eigen::VectorXd Mpcc::ExpandUserStart(const Eigen::VectorXd& user_x) const {
+  if (user_x.size() != num_user_variables())
+    throw std::invalid_argument("start point has " + std::to_string(user_x.size()) + " entries, the problem has " +
+                                std::to_string(num_user_variables()) + " user variables");
+  std::vector<bool> is_slack(nlp_.num_variables(), false);
+  for (const auto& sf : slacks_) is_slack[sf.first] = true;
+  Eigen::VectorXd x = nlp_.x_initial();
+  for (int i = 0, k = 0; i < nlp_.num_variables(); ++i)
+    if (!is_slack[i]) x[i] = user_x[k++];
+  InitializeSlacks(x);
+  return x;
 }
 
 double Mpcc::MaxComplementarityViolation(const double* x) const {

@@ -43,10 +43,6 @@ void FrictionMultipliersFromPlan(const CitoTranscription& tr, Eigen::VectorXd& x
 
 }  // namespace
 
-std::string DefaultLinearSolver(ComplementarityMethod strategy) {
-  return strategy == ComplementarityMethod::kFischerBurmeister ? "mumps" : "ldl";
-}
-
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options,
                const CitoProgressCallback& progress) {
   const SolveSettings& st = problem.settings;
@@ -82,10 +78,8 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
         return progress(c);
       };
     }
-    SolverOptions nlp = st.nlp;
-    if (nlp.linear_solver.empty()) nlp.linear_solver = DefaultLinearSolver(st.strategy);
     const MpccResult r =
-        strategy->Solve(transcription.mpcc(), *solver, start, nlp, cb, options.warm_start != nullptr);
+        strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, cb, options.warm_start != nullptr);
     Plan extracted = transcription.ExtractPlan(r.solution.x);
     extracted.strategy = plan.strategy;
     extracted.solver = plan.solver;

@@ -7,6 +7,10 @@
 ///  - FischerBurmeisterSmoothing: sqrt(a^2 + b^2 + sigma^2) - a - b = 0, sigma -> 1e-3 (59.3.2)
 ///  - AugmentedLagrangianComplementarity: cost mu c + rho/2 c^2, c = a b,
 ///    mu <- mu + rho c, rho <- 10 rho when c falls by less than 4x (59.3.3)
+/// Every strategy ends with the same endgame (59.3.5): from the homotopy's last point it
+/// identifies I_G, I_H and the biactive pairs, solves the tightened NLP (TNLP) and keeps its
+/// exactly complementary point when it converges nearby and is no worse (MpccEndgame).
+/// Statuses are documented in docs/mpcc.md.
 
 #include <functional>
 #include <memory>
@@ -14,6 +18,7 @@
 #include <vector>
 
 #include "footfall/cito/mpcc/mpcc.h"
+#include "footfall/cito/mpcc/stationarity.h"
 #include "footfall/cito/nlp/solver.h"
 
 namespace footfall::cito {
@@ -23,6 +28,13 @@ enum class ComplementarityMethod { kRelaxation, kFischerBurmeister, kAugmentedLa
 std::string ToString(ComplementarityMethod m);
 /// Parses "relax" | "fb" | "alm"; throws std::invalid_argument otherwise.
 ComplementarityMethod ParseComplementarityMethod(const std::string& s);
+
+/// Ipopt's KKT solver for a strategy when the options name none (SolverOptions::linear_solver
+/// empty), the same for every caller (SolveCito and a plain Mpcc user): "ldl"
+/// (ldl_kkt_solver.h) for relaxation and the augmented Lagrangian, "mumps" for
+/// Fischer-Burmeister, whose smoothed rows at sigma -> 0 ended "acceptable" or took thousands
+/// of iterations on the hoppers with the LDL^T solver (BENCHMARKS.md).
+std::string DefaultLinearSolver(ComplementarityMethod strategy);
 
 /// @brief Continuation schedules; every default is the one the tests and benchmarks use.
 struct ContinuationOptions {
@@ -40,7 +52,29 @@ struct ContinuationOptions {
   double alm_rho_factor = 10.0;
   double alm_decrease_required = 0.25;  ///< rho grows unless c_k <= 0.25 c_{k-1}
   int alm_max_outer = 15;
-  double complementarity_tolerance = 1e-6;  ///< a solve succeeds only if max |a b| <= this
+  /// A solve succeeds only if the natural residual max_i |min(G_i, H_i)| at the returned point
+  /// is <= this (ComplementarityMeasure; |a b| is reported, not tested).
+  double complementarity_tolerance = 1e-6;
+  /// Wall-time limit of the whole solve, every stage and the endgame together (s; inf: none).
+  /// Each NLP solve gets min(SolverOptions::max_cpu_seconds, the time left).
+  double time_limit_s = kInf;
+  /// Run the endgame (the TNLP from the homotopy's last point) after every strategy.
+  bool endgame = true;
+  /// A pair with max(G_i, H_i) <= this at the homotopy's point is taken as biactive: the TNLP
+  /// fixes both sides. Relaxation leaves biactive pairs near sqrt(eps) = 3.2e-4, FB near
+  /// sigma / sqrt(2) = 7.1e-4. If that TNLP is not accepted, the endgame tries the branch
+  /// NLP (only the smaller side fixed, the other >= 0), whose solution set contains it.
+  double endgame_biactive_threshold = 1e-3;
+  /// The TNLP's point is "nearby" if ||x_T - x_h||_inf <= this * (1 + ||x_h||_inf).
+  double endgame_radius = 0.1;
+  /// ... and "no worse" if f(x_T) <= f(x_h) + this * (1 + |f(x_h)|): the homotopy's point is
+  /// not complementary, so its f may sit slightly below every complementary one.
+  double endgame_objective_slack = 1e-3;
+  /// At the endgame's point: the free side of a pair within this of 0 makes the pair biactive
+  /// for the stationarity decision (Ipopt leaves active bounds ~1e-9 inside).
+  double endgame_active_tolerance = 1e-7;
+  /// Decide the stationarity type at the endgame's point (MpccResult::stationarity).
+  bool analyze_stationarity = true;
   /// Ipopt bound_push of a cold first stage (every strategy): how far inside its bounds each
   /// variable starts. Every pair variable a, b >= 0 then starts at >= 0.5, inside the loose
   /// first stage (relax a b <= 0.1, FB a b = sigma^2/2) rather than 0.01 from its bound.
@@ -91,17 +125,45 @@ struct MpccStage {
   double solve_time_s = 0.0;
 };
 
+/// What the endgame (59.3.5, TNLP from the homotopy's last point) did.
+struct MpccEndgame {
+  bool attempted = false;
+  bool accepted = false;       ///< the returned point is the TNLP's (exactly complementary)
+  std::string tightened;       ///< "biactive" (TNLP with the biactive pairs' both sides fixed) | "branch"
+  std::string reason;          ///< why accepted or not
+  int pairs_G = 0, pairs_H = 0, pairs_biactive = 0;  ///< index sets of the last TNLP tried
+  SolveStatus status = SolveStatus::kError;          ///< of the last TNLP tried
+  int iterations = 0;          ///< over the TNLPs tried
+  double solve_time_s = 0.0;
+  double distance = 0.0;          ///< ||x_T - x_h||_inf / (1 + ||x_h||_inf)
+  double objective_change = 0.0;  ///< f(x_T) - f(x_h)
+};
+
+/// The outcome of an MPCC solve. Statuses (docs/mpcc.md): kSolved only if the NLP tolerances
+/// held at the returned point (the last NLP solved to SolverOptions::tolerance and, on dense
+/// problems, some multiplier vector fits its KKT conditions) and the natural residual is
+/// within ContinuationOptions::complementarity_tolerance; kAcceptable when the NLP met only
+/// looser tolerances; kInfeasible when the point is not complementary (message: the residual
+/// and why the endgame did not help); kMaxIter (iteration or time limit), kDiverged, kError.
 struct MpccResult {
   SolveStatus status = SolveStatus::kError;
   std::string message;
   std::string method;
+  /// The returned point; x has dim mpcc.nlp().num_variables(). After an accepted endgame the
+  /// duals are the TNLP's (dim of the MPCC's own rows), else the last homotopy stage's.
   PrimalDual solution;
   double objective = 0.0;  ///< f(x) of the MPCC (without penalty terms)
+  ComplementarityMeasure complementarity;  ///< at the returned point
+  /// = complementarity.natural_residual (max_i |min(G_i, H_i)|), the success measure.
   double complementarity_violation = 0.0;
   double constraint_violation = 0.0;
   int iterations = 0;  ///< summed over stages
   double solve_time_s = 0.0;
   std::vector<MpccStage> stages;
+  MpccEndgame endgame;
+  /// Type at the returned point, decided over the multiplier set (stationarity.h); kUndecided
+  /// with a detail when the endgame was not accepted or the analysis is switched off.
+  StationarityReport stationarity;
 };
 
 /// Progress of a homotopy: the stage and its parameter, plus the NLP iteration.
@@ -109,7 +171,9 @@ struct MpccProgress {
   int stage = 0;
   double parameter = 0.0;
   IterationInfo iteration;
-  double complementarity = 0.0;  ///< max |a b| at iteration.x
+  double complementarity = 0.0;  ///< natural residual max_i |min(a_i, b_i)| at iteration.x (pair variables)
+  double complementarity_product = 0.0;  ///< max_i |a_i b_i| (information)
+  bool endgame = false;          ///< the iteration is the endgame's TNLP
 };
 using MpccProgressCallback = std::function<bool(const MpccProgress&)>;
 
@@ -119,7 +183,9 @@ class ComplementarityStrategy {
   explicit ComplementarityStrategy(ContinuationOptions options) : options_(options) {}
   virtual ~ComplementarityStrategy() = default;
   virtual ComplementarityMethod method() const = 0;
-  /// Solves from `start` (x only, or x and duals). A `warm` start (e.g. a
+  /// Solves from `start`: x over all variables (optionally with duals), or x over the user's
+  /// own variables only (dim mpcc.num_user_variables()), the lifted slacks then filled in
+  /// from it. A `warm` start (e.g. a
   /// neighbouring solution, 59.8) skips the homotopy stages its own
   /// complementarity violation already satisfies and starts the barrier small.
   MpccResult Solve(const Mpcc& mpcc, NlpSolver& solver, const PrimalDual& start, const SolverOptions& nlp,

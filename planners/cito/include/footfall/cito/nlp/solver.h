@@ -51,7 +51,7 @@ struct SolverOptions {
   int print_level = 0;
   /// Ipopt's KKT solver: "ldl" (LDL^T with static 2x2 pivots,
   /// ldl_kkt_solver.h; 3-6x faster per iteration here) or "mumps"; empty:
-  /// "ldl" (SolveCito picks per strategy, see DefaultLinearSolver).
+  /// "ldl"; an MPCC strategy picks per method, complementarity.h DefaultLinearSolver).
   std::string linear_solver;
   std::string nlopt_algorithm = "slsqp";  ///< slsqp | auglag (NLopt backend)
 };

@@ -29,13 +29,6 @@ struct CitoSolveOptions {
   unsigned seed = 0;                 ///< != 0: a perturbed cold guess (multistart)
 };
 
-/// Ipopt's KKT solver for a strategy when the settings name none: "ldl"
-/// (ldl_kkt_solver.h) for relaxation and the augmented Lagrangian, "mumps" for
-/// Fischer-Burmeister, whose smoothed rows at sigma -> 0 ended "acceptable"
-/// or took thousands of iterations on the hoppers with the LDL^T solver
-/// (BENCHMARKS.md).
-std::string DefaultLinearSolver(ComplementarityMethod strategy);
-
 /// Solves `problem` with its settings. Never throws for numerical failure: the
 /// plan's status says what happened; `check` holds the independent validation.
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options = {},
