@@ -24,6 +24,10 @@ add_test(NAME footfall_shm_clean COMMAND ${FASTDDS_TOOL} shm clean)
 set_tests_properties(footfall_shm_clean PROPERTIES FIXTURES_CLEANUP footfall_shm)
 
 footfall_test(mpcc_test)
+# The MPCC collection (tests/mpcc_collection): also built into bench/mpcc_collection_bench.
+footfall_test(mpcc_collection_test)
+target_sources(mpcc_collection_test PRIVATE mpcc_collection/mpcc_collection.cc)
+target_include_directories(mpcc_collection_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 footfall_test(nlopt_solver_test PkgConfig::IPOPT)
 footfall_test(planar_rigid_body_test)
 footfall_test(plan_test)

@@ -2,6 +2,8 @@
 // complementarity strategy and both backends, and the stationarity analysis.
 #include <gtest/gtest.h>
 
+#include "strategy_cases.h"
+
 #include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/models/complementarity_exercise.h"
 #include "footfall/cito/mpcc/stationarity.h"
@@ -10,10 +12,7 @@ using namespace footfall::cito;
 
 namespace {
 
-struct Case {
-  ComplementarityMethod method;
-  std::string solver;
-};
+using Case = testing_cases::StrategyCase;
 
 class ExerciseTest : public ::testing::TestWithParam<Case> {};
 
@@ -64,13 +63,7 @@ TEST_P(ExerciseTest, Exercise59_3_5a) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllStrategies, ExerciseTest,
-    ::testing::Values(Case{ComplementarityMethod::kRelaxation, "ipopt"},
-                      Case{ComplementarityMethod::kFischerBurmeister, "ipopt"},
-                      Case{ComplementarityMethod::kAugmentedLagrangian, "ipopt"},
-                      Case{ComplementarityMethod::kRelaxation, "nlopt"},
-                      Case{ComplementarityMethod::kFischerBurmeister, "nlopt"},
-                      Case{ComplementarityMethod::kAugmentedLagrangian, "nlopt"}),
-    [](const auto& info) { return ToString(info.param.method) + "_" + info.param.solver; });
+    testing_cases::AllStrategyCases(), testing_cases::StrategyCaseName);
 
 TEST(Stationarity, OptimumOfExercise59_3_5aIsStrong) {
   Mpcc m = ComplementarityExercise{1.0, 1.0}.Build();

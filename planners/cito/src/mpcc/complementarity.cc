@@ -235,6 +235,7 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     MpccEndgame& eg = out.endgame;
     eg.attempted = true;
     const double xnorm = 1.0 + xh.cwiseAbs().maxCoeff();
+    const double slack = options_.endgame_objective_slack * (1.0 + std::abs(fh));
     std::string why;
     std::vector<char> previous_sets;
     for (const double threshold : {options_.endgame_biactive_threshold, 0.0}) {
@@ -297,10 +298,10 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
       char buf[200];
       if (residual > tol || cviol > std::max(10.0 * nlp_options.constraint_tolerance, 1e-6)) {
         std::snprintf(buf, sizeof buf, "converged but residual %.3g, constraint violation %.3g", residual, cviol);
-      } else if (eg.distance > options_.endgame_radius) {
-        std::snprintf(buf, sizeof buf, "converged %.3g away (relative; radius %.3g)", eg.distance,
+      } else if (eg.distance > options_.endgame_radius && eg.objective_change >= -slack) {
+        std::snprintf(buf, sizeof buf, "converged %.3g away (relative; radius %.3g) and no better", eg.distance,
                       options_.endgame_radius);
-      } else if (eg.objective_change > options_.endgame_objective_slack * (1.0 + std::abs(fh))) {
+      } else if (eg.objective_change > slack) {
         std::snprintf(buf, sizeof buf, "converged but f is worse by %.3g", eg.objective_change);
       } else {
         eg.accepted = true;
@@ -323,10 +324,59 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
   out.solve_time_s = Seconds(Clock::now() - t_start);
 
   // Stationarity at the endgame's point, over the multiplier set (stationarity.h).
+  StationarityOptions so;
+  so.active_tolerance = options_.endgame_active_tolerance;
   if (out.endgame.accepted && options_.analyze_stationarity) {
-    StationarityOptions so;
-    so.active_tolerance = options_.endgame_active_tolerance;
     out.stationarity = DecideStationarity(mpcc, current.x, so, &current);
+    // A biactive pair whose multiplier is negative on a side leaves a descent direction along
+    // the branch that frees that side (59.3.5: not S, and with unique multipliers not a local
+    // minimizer): solve that branch NLP, keep it if f falls. M-points such as scholtes4's
+    // minimizer stay (the branch gives no decrease).
+    for (int escape = 0; escape < options_.endgame_max_escapes && out.stationarity.method == "multiplier set" &&
+                         out.stationarity.type != StationarityType::kStrong &&
+                         out.stationarity.type != StationarityType::kUndecided && time_left() > 0;
+         ++escape) {
+      Tightening t = Identify(mpcc, current.x, options_.endgame_active_tolerance);
+      const double nu_tol = so.kkt_tolerance * std::max(1.0, std::abs(out.objective));
+      bool freed = false;
+      for (const auto& ps : out.stationarity.pairs) {
+        const auto& p = mpcc.pairs()[ps.pair];
+        if (ps.index_set != 'B' || p.a == p.b || std::min(ps.nu_a, ps.nu_b) >= -nu_tol) continue;
+        t.sets[ps.pair] = ps.nu_a <= ps.nu_b ? 'H' : 'G';  // free the side with the negative multiplier
+        freed = true;
+      }
+      if (!freed) break;
+      Problem branch = Tightened(mpcc, t);
+      PrimalDual start;
+      start.x = current.x.cwiseMax(branch.x_lower()).cwiseMin(branch.x_upper());
+      SolverOptions opt = nlp_options;
+      opt.max_cpu_seconds = std::min(opt.max_cpu_seconds, time_left());
+      const SolveResult r = solver.Solve(branch, start, opt, {});
+      out.endgame.iterations += r.iterations;
+      out.endgame.solve_time_s += r.solve_time_s;
+      out.iterations += r.iterations;
+      const bool better = Succeeded(r.status) && r.solution.x.allFinite() &&
+                          mpcc.Measure(r.solution.x.data()).natural_residual <= tol &&
+                          mpcc.nlp().ConstraintViolation(r.solution.x.data()) <=
+                              std::max(10.0 * nlp_options.constraint_tolerance, 1e-6) &&
+                          mpcc.nlp().Cost(r.solution.x.data()) <
+                              out.objective - options_.endgame_objective_slack * (1.0 + std::abs(out.objective));
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; %s-point left along a branch: %s (f %.6g -> %.6g)",
+                    ToString(out.stationarity.type).c_str(), better ? "descent" : "no descent", out.objective,
+                    r.solution.x.allFinite() ? mpcc.nlp().Cost(r.solution.x.data()) : kInf);
+      out.endgame.reason += buf;
+      if (!better) break;
+      current = r.solution;
+      out.status = r.status;
+      out.message += buf;
+      out.objective = mpcc.nlp().Cost(current.x.data());
+      out.complementarity = mpcc.Measure(current.x.data());
+      out.complementarity_violation = out.complementarity.natural_residual;
+      out.constraint_violation = mpcc.nlp().ConstraintViolation(current.x.data());
+      out.solution = current;
+      out.stationarity = DecideStationarity(mpcc, current.x, so, &current);
+    }
     // On a dense problem the KKT test is ours: NLopt returns no multipliers, and a point
     // that no multiplier vector fits did not meet the NLP's tolerances.
     if (out.status == SolveStatus::kSolved && out.stationarity.method == "multiplier set" &&
@@ -336,6 +386,19 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     }
   } else if (!out.endgame.accepted) {
     out.stationarity.detail = "not analysed: the endgame's TNLP was not accepted";
+    // The homotopy's own point may be complementary without being stationary (FB with a
+    // variable in two pairs stops at z1 = z2, scholtes5): on dense problems, ask whether any
+    // multiplier vector fits the TNLP's KKT conditions there.
+    if (Succeeded(out.status) && out.complementarity.natural_residual <= tol && options_.analyze_stationarity &&
+        mpcc.nlp().num_variables() <= so.max_dense_variables) {
+      StationarityOptions loose = so;
+      loose.active_tolerance = std::max(so.active_tolerance, tol);
+      const StationarityReport rep = DecideStationarity(mpcc, current.x, loose);
+      if (rep.type == StationarityType::kUndecided && std::isfinite(rep.kkt_residual)) {
+        out.status = SolveStatus::kInfeasible;
+        out.message = "complementary but not stationary: " + rep.detail + "; endgame: " + out.endgame.reason;
+      }
+    }
   }
 
   if (Succeeded(out.status) && out.complementarity.natural_residual > tol) {

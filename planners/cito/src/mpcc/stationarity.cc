@@ -120,7 +120,12 @@ Fit FitMultipliers(const std::vector<Column>& columns, const Eigen::VectorXd& gr
 StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std::vector<char>& sets,
                           const StationarityOptions& opt, const PrimalDual* solver_multipliers) {
   StationarityReport rep;
-  const Problem& nlp = mpcc.nlp();
+  Problem finalized_copy;  // the Jacobian needs the fixed pattern
+  if (!mpcc.nlp().finalized()) {
+    finalized_copy = mpcc.nlp();
+    finalized_copy.Finalize();
+  }
+  const Problem& nlp = mpcc.nlp().finalized() ? mpcc.nlp() : finalized_copy;
   const int n = nlp.num_variables(), m = nlp.num_constraints();
   for (size_t i = 0; i < mpcc.pairs().size(); ++i) {
     const auto& p = mpcc.pairs()[i];

@@ -68,13 +68,17 @@ struct ContinuationOptions {
   /// The TNLP's point is "nearby" if ||x_T - x_h||_inf <= this * (1 + ||x_h||_inf).
   double endgame_radius = 0.1;
   /// ... and "no worse" if f(x_T) <= f(x_h) + this * (1 + |f(x_h)|): the homotopy's point is
-  /// not complementary, so its f may sit slightly below every complementary one.
+  /// not complementary, so its f may sit slightly below every complementary one. A point
+  /// further away is accepted too when it is better by more than this.
   double endgame_objective_slack = 1e-3;
   /// At the endgame's point: the free side of a pair within this of 0 makes the pair biactive
   /// for the stationarity decision (Ipopt leaves active bounds ~1e-9 inside).
   double endgame_active_tolerance = 1e-7;
   /// Decide the stationarity type at the endgame's point (MpccResult::stationarity).
   bool analyze_stationarity = true;
+  /// At most this many branch NLPs leave a biactive point that is not S along the side with a
+  /// negative multiplier (each kept only if f falls).
+  int endgame_max_escapes = 3;
   /// Ipopt bound_push of a cold first stage (every strategy): how far inside its bounds each
   /// variable starts. Every pair variable a, b >= 0 then starts at >= 0.5, inside the loose
   /// first stage (relax a b <= 0.1, FB a b = sigma^2/2) rather than 0.01 from its bound.
