@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
   app.add_flag("--progress", progress_flag, "print every iteration even when stderr is not a terminal");
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--stationarity", stationarity, "classify the result as S/M/C-stationary (59.3.5)");
+  std::string endgame = "on";
+  double time_limit = 0.0;
+  app.add_option("--endgame", endgame, "on | off: the TNLP endgame after the homotopy (docs/mpcc.md)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--time-limit", time_limit, "wall-time limit of the whole solve in s (overrides the file's)");
   app.add_flag("--verify", verify, "then replay the plan in MuJoCo (footfall-verify's defaults); exit 1 if it fails");
   try {
     app.parse(argc, argv);
@@ -52,6 +57,11 @@ int main(int argc, char** argv) {
         throw ProblemError("--solver", "expected ipopt or nlopt, got '" + solver + "'");
       problem.settings.backend = solver;
     }
+    problem.settings.continuation.endgame = endgame == "on";
+    if (time_limit > 0) {
+      problem.settings.continuation.time_limit_s = time_limit;
+      problem.settings.nlp.max_cpu_seconds = time_limit;
+    }
     if (!warm_path.empty()) {
       try {
         warm = ReadPlanFile(warm_path);
@@ -75,7 +85,7 @@ int main(int argc, char** argv) {
   CitoProgressCallback cb;
   if (show) {
     std::fprintf(stderr, "%5s %5s %10s %6s %14s %10s %10s\n", "stage", "param", "", "iter", "objective",
-                 "constr", "compl");
+                 "constr", "min(G,H)");
     cb = [](const CitoProgress& p) {
       std::fprintf(stderr, "%5d %10.1e %6d %6d %14.7e %10.2e %10.2e\n", p.stage, p.parameter, p.iteration,
                    p.total_iterations, p.objective, p.constraint_violation, p.complementarity);
@@ -93,10 +103,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::fprintf(stderr,
-               "%s: %s (%s) cost %.6g, %d iterations, %.3f s, complementarity %.2e, dynamics residual %.2e, "
+               "%s: %s (%s) cost %.6g, %d iterations, %.3f s, complementarity residual %.2e, dynamics residual %.2e, "
                "penetration %.2e, friction %.2e%s%s\n",
                problem_path.c_str(), plan.status.c_str(), plan.check.valid ? "valid" : "NOT valid", plan.cost,
-               plan.iterations, plan.solve_time_s, plan.check.complementarity_violation, plan.check.dynamics_residual,
+               plan.iterations, plan.solve_time_s, plan.check.complementarity_residual, plan.check.dynamics_residual,
                plan.check.penetration, plan.check.friction_violation,
                plan.stationarity.empty()
                    ? ""

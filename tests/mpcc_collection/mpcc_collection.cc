@@ -327,9 +327,10 @@ std::vector<CollectionProblem> Make() {
   P.push_back({"self_pair_s", "built here (self-pair)", "self-pair; S; non-unique", self_pair(-2.0),
                V({1.0, 0.0}), 4.0, {}, {V({0.0, 1.0}), ST::kStrong, false}, {}});
   // Built here after the report: a large partner, min (a-1)^2 + (b - 1e5)^2: (0, 1e5),
-  // f 1; a b = 1e-6 already at a = 1e-11.
+  // f 1; a b = 1e-6 already at a = 1e-11. (1, 0) is a local minimizer too (b stays 0 unless
+  // a jumps to 0), f 1e10.
   P.push_back({"large_partner", "built here (scale)", "large partner (1e5)",
-               [](bool fn) { return TwoSquares(fn, 1.0, 1e5); }, V({1.0, 1.0}), 1.0, {},
+               [](bool fn) { return TwoSquares(fn, 1.0, 1e5); }, V({1.0, 1.0}), 1.0, {1e10},
                {V({0.0, 1e5}), ST::kStrong, true}, {}});
   // kth3 scaled by 1e4: large objective gradients. (0,1): f 5000; (1,0): f 10000.
   P.push_back({"kth3_scaled", "MacMPEC kth3 times 1e4", "large objective gradients",

@@ -377,9 +377,10 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
       out.solution = current;
       out.stationarity = DecideStationarity(mpcc, current.x, so, &current);
     }
-    // On a dense problem the KKT test is ours: NLopt returns no multipliers, and a point
-    // that no multiplier vector fits did not meet the NLP's tolerances.
-    if (out.status == SolveStatus::kSolved && out.stationarity.method == "multiplier set" &&
+    // NLopt stops on steps in x and f, not on a KKT test: on its points the KKT test is ours,
+    // and a point that no multiplier vector fits did not meet the NLP's tolerances. (Ipopt's
+    // own test is on its scaled problem; its verdict stands, the type then says undecided.)
+    if (out.status == SolveStatus::kSolved && solver.name() == "nlopt" && out.stationarity.method == "multiplier set" &&
         out.stationarity.type == StationarityType::kUndecided && std::isfinite(out.stationarity.kkt_residual)) {
       out.status = SolveStatus::kAcceptable;
       out.message += "; " + out.stationarity.detail;

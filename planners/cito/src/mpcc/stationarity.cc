@@ -188,14 +188,23 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
   auto active = [&](double v, double bound) {
     return std::isfinite(bound) && std::abs(v - bound) <= opt.constraint_active_tolerance * std::max(1.0, std::abs(bound));
   };
+  // An interior-point solution leaves an active row a slack of mu / lambda (1e-5 for a small
+  // multiplier): the solver's multipliers, when given, also mark a row or bound active.
+  const bool have_duals = solver_multipliers && solver_multipliers->lambda.size() == m;
+  const bool have_bound_duals = solver_multipliers && solver_multipliers->z_lower.size() == n &&
+                                solver_multipliers->z_upper.size() == n;
+  auto dual_active = [&](double dual, double slack) { return std::abs(dual) > 1e-6 && std::abs(dual) * 1e4 > slack; };
   std::vector<Column> columns;
+  std::vector<bool> row_used(m, false);
   for (int r = 0; r < m; ++r) {
     const double l = nlp.g_lower()[r], u = nlp.g_upper()[r];
+    const double lam = have_duals ? solver_multipliers->lambda[r] : 0.0;  // Ipopt: lower active -> lambda < 0
     Sign s;
     if (l == u) s = Sign::kFree;
-    else if (active(g[r], l)) s = Sign::kNonNegative;
-    else if (active(g[r], u)) s = Sign::kNonPositive;
+    else if (active(g[r], l) || (std::isfinite(l) && lam < 0 && dual_active(lam, g[r] - l))) s = Sign::kNonNegative;
+    else if (active(g[r], u) || (std::isfinite(u) && lam > 0 && dual_active(lam, u - g[r]))) s = Sign::kNonPositive;
     else continue;
+    row_used[r] = true;
     columns.push_back({J.row(r).transpose(), s});
   }
   std::vector<int> side_of(n, -1);  // pair index of a pair variable
@@ -219,10 +228,12 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
   for (int j = 0; j < n; ++j) {
     if (is_pair_variable[j]) continue;
     const double l = nlp.x_lower()[j], u = nlp.x_upper()[j];
+    const double zl = have_bound_duals ? solver_multipliers->z_lower[j] : 0.0;
+    const double zu = have_bound_duals ? solver_multipliers->z_upper[j] : 0.0;
     Sign s;
     if (l == u) s = Sign::kFree;
-    else if (active(x[j], l)) s = Sign::kNonNegative;
-    else if (active(x[j], u)) s = Sign::kNonPositive;
+    else if (active(x[j], l) || (std::isfinite(l) && dual_active(zl, x[j] - l))) s = Sign::kNonNegative;
+    else if (active(x[j], u) || (std::isfinite(u) && dual_active(zu, u - x[j]))) s = Sign::kNonPositive;
     else continue;
     columns.push_back({Eigen::VectorXd::Unit(n, j), s});
   }
@@ -234,7 +245,9 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
     rep.multipliers_unique = qr.rank() == static_cast<Eigen::Index>(columns.size());
     rep.uniqueness_known = true;
   }
-  const double tol = opt.kkt_tolerance * std::max(1.0, grad.cwiseAbs().maxCoeff());
+  // Relative to the largest term of grad f = A y (as Ipopt scales its dual infeasibility by
+  // the multipliers' size): with multipliers of 1e4 a residual of 1e-4 is a relative 1e-8.
+  double scale = std::max(1.0, grad.cwiseAbs().maxCoeff());
   const int nb = static_cast<int>(rep.biactive.size());
   std::vector<std::pair<Sign, Sign>> signs(mpcc.pairs().size(), {Sign::kFree, Sign::kFree});
   auto record = [&](const Fit& fit, StationarityType t) {
@@ -242,10 +255,7 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
     // nu of every pair side: the unit column's multiplier (0 where the side is not fixed)
     for (auto& ps : rep.pairs) ps.nu_a = ps.nu_b = 0.0;
     int c = 0;
-    for (int r = 0; r < m; ++r) {
-      const double l = nlp.g_lower()[r], u = nlp.g_upper()[r];
-      if (l == u || active(g[r], l) || active(g[r], u)) ++c;
-    }
+    for (int r = 0; r < m; ++r) c += row_used[r];
     for (size_t i = 0; i < mpcc.pairs().size(); ++i) {
       const char set = sets[i];
       if (set == 'G' || set == 'B') rep.pairs[i].nu_a = fit.y[c++];
@@ -254,6 +264,9 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
   };
   // W: any multiplier vector at all (the TNLP's KKT conditions).
   const Fit weak = FitMultipliers(columns, grad, signs);
+  for (size_t c = 0; c < columns.size(); ++c)
+    scale = std::max(scale, std::abs(weak.y[c]) * columns[c].gradient.cwiseAbs().maxCoeff());
+  const double tol = opt.kkt_tolerance * scale;
   rep.kkt_residual = weak.residual;
   if (weak.residual > tol) {
     rep.detail = "no multiplier vector satisfies the TNLP's KKT conditions (residual " +

@@ -4,10 +4,10 @@
 /// Layout (one object, keys in this order):
 ///   model, status, message, strategy, solver, cost, dt, integrator, input_interpolation, iterations,
 ///   solve_time_s,
-///   solver_complementarity,
-///   complementarity_violation, dynamics_residual, penetration, friction_violation,
+///   solver_complementarity, solver_complementarity_product, endgame, endgame_time_s,
+///   complementarity_residual, complementarity_violation, dynamics_residual, penetration, friction_violation,
 ///   negative_normal_impulse, swept_penetration, valid   (PlanCheck, flattened so a person reads it directly)
-///   stationarity, biactive_pairs,
+///   stationarity, biactive_pairs, stationarity_method, multipliers_unique,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
 ///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
 ///                 contact_impulse}], the last three [[x, z] per contact] (plan.h),
@@ -221,6 +221,10 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["iterations"] = plan.iterations;
   j["solve_time_s"] = Number(plan.solve_time_s);
   j["solver_complementarity"] = Number(plan.solver_complementarity);
+  j["solver_complementarity_product"] = Number(plan.solver_complementarity_product);
+  j["endgame"] = plan.endgame;
+  j["endgame_time_s"] = Number(plan.endgame_time_s);
+  j["complementarity_residual"] = Number(plan.check.complementarity_residual);
   j["complementarity_violation"] = Number(plan.check.complementarity_violation);
   j["dynamics_residual"] = Number(plan.check.dynamics_residual);
   j["penetration"] = Number(plan.check.penetration);
@@ -230,6 +234,8 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["valid"] = plan.check.valid;
   j["stationarity"] = plan.stationarity;
   j["biactive_pairs"] = plan.biactive_pairs;
+  j["stationarity_method"] = plan.stationarity_method;
+  j["multipliers_unique"] = plan.multipliers_unique;
 
   OJson stages = OJson::array();
   for (const auto& s : plan.stages) {
@@ -293,6 +299,10 @@ Plan PlanFromJson(const std::string& text) {
   ReadInt(j, "", "iterations", p.iterations);
   ReadDouble(j, "", "solve_time_s", false, p.solve_time_s);
   ReadDouble(j, "", "solver_complementarity", false, p.solver_complementarity);
+  ReadDouble(j, "", "solver_complementarity_product", false, p.solver_complementarity_product);
+  ReadString(j, "", "endgame", false, p.endgame);
+  ReadDouble(j, "", "endgame_time_s", false, p.endgame_time_s);
+  ReadDouble(j, "", "complementarity_residual", false, p.check.complementarity_residual);
   ReadDouble(j, "", "complementarity_violation", false, p.check.complementarity_violation);
   ReadDouble(j, "", "dynamics_residual", false, p.check.dynamics_residual);
   ReadDouble(j, "", "penetration", false, p.check.penetration);
@@ -302,6 +312,8 @@ Plan PlanFromJson(const std::string& text) {
   ReadBool(j, "", "valid", p.check.valid);
   ReadString(j, "", "stationarity", false, p.stationarity);
   ReadInt(j, "", "biactive_pairs", p.biactive_pairs);
+  ReadString(j, "", "stationarity_method", false, p.stationarity_method);
+  ReadBool(j, "", "multipliers_unique", p.multipliers_unique);
 
   if (const auto stages = Field(j, "", "stages", false)) {
     size_t i = 0;

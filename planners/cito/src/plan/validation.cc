@@ -110,11 +110,15 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       const double vt = g.tangent.dot(J * b.v);
       worse(out.negative_normal_impulse, -ln);
       worse(out.complementarity_violation, std::abs(g.phi * ln));
+      worse(out.complementarity_residual, std::abs(std::min(g.phi, ln)));
       // Coulomb cone and maximum dissipation (59.2.4): |lambda_t| <= mu lambda_n,
       // friction never pushes along the slip, and slipping puts it on the cone.
       worse(out.friction_violation, std::abs(lt) - spec.mu * ln);
       worse(out.friction_violation, lt * vt);
       worse(out.complementarity_violation, std::abs(vt) * std::max(0.0, spec.mu * ln - std::abs(lt)));
+      // min(|v_t|, mu lambda_n - |lambda_t|): slip only on the cone's boundary (the cone's own
+      // violation, |lambda_t| > mu lambda_n, is friction_violation).
+      worse(out.complementarity_residual, std::abs(std::min(std::abs(vt), std::max(0.0, spec.mu * ln - std::abs(lt)))));
     }
     if (spec.integrator == Integrator::kVariationalMidpoint) {
       worse(out.dynamics_residual,
@@ -125,7 +129,7 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
     }
   }
   out.swept_penetration = SweptPenetration(plan, model, spec.terrain);
-  out.valid = out.dynamics_residual <= tol.dynamics && out.complementarity_violation <= tol.complementarity &&
+  out.valid = out.dynamics_residual <= tol.dynamics && out.complementarity_residual <= tol.complementarity &&
               out.penetration <= tol.penetration && out.friction_violation <= tol.friction &&
               out.negative_normal_impulse <= tol.penetration;
   // out.swept_penetration is reported, not yet part of `valid`: the transcription does not yet

@@ -89,7 +89,11 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     plan.cost = r.objective;
     plan.iterations = r.iterations;
     plan.solve_time_s = r.solve_time_s;
-    plan.solver_complementarity = r.complementarity_violation;
+    plan.solver_complementarity = r.complementarity.natural_residual;
+    plan.solver_complementarity_product = r.complementarity.product;
+    plan.endgame = !r.endgame.attempted ? "off"
+                   : (r.endgame.accepted ? "accepted: " : "not accepted: ") + r.endgame.reason;
+    plan.endgame_time_s = r.endgame.solve_time_s;
     for (const auto& s : r.stages)
       plan.stages.push_back({s.parameter, ToString(s.status), s.iterations, s.objective, s.complementarity,
                              s.solve_time_s});
@@ -101,10 +105,17 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
       plan.message = "solver reported " + ToString(r.status) + " but the plan fails the independent check";
     }
     if (options.analyze_stationarity) {
-      auto ipopt = MakeIpoptSolver();
-      const StationarityReport rep = AnalyzeStationarity(transcription.mpcc(), r.solution.x, *ipopt);
+      // At the endgame's TNLP point the type is decided there (complementarity.h); otherwise
+      // the TNLP is solved from the returned point.
+      StationarityReport rep = r.stationarity;
+      if (!r.endgame.accepted || rep.method.empty()) {
+        auto ipopt = MakeIpoptSolver();
+        rep = AnalyzeStationarity(transcription.mpcc(), r.solution.x, *ipopt);
+      }
       plan.stationarity = ToString(rep.type);
       plan.biactive_pairs = static_cast<int>(rep.biactive.size());
+      plan.stationarity_method = rep.method;
+      plan.multipliers_unique = rep.uniqueness_known && rep.multipliers_unique;
     }
   } catch (const std::exception& e) {
     plan.status = ToString(SolveStatus::kError);

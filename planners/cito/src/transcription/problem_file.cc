@@ -322,8 +322,10 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         st.nlp.exact_hessian = h == "exact";
       }
       if (sv.has("time_limit")) {
-        st.nlp.max_cpu_seconds = sv["time_limit"].number();
-        if (!(st.nlp.max_cpu_seconds > 0)) sv["time_limit"].fail("must be positive");
+        // The whole solve's wall time (every stage and the endgame), ContinuationOptions::time_limit_s.
+        st.continuation.time_limit_s = sv["time_limit"].number();
+        if (!(st.continuation.time_limit_s > 0)) sv["time_limit"].fail("must be positive");
+        st.nlp.max_cpu_seconds = st.continuation.time_limit_s;
       }
       if (sv.has("tolerance")) {
         st.nlp.tolerance = sv["tolerance"].number();

@@ -65,8 +65,10 @@ struct ContinuationOptions {
   /// sigma / sqrt(2) = 7.1e-4. If that TNLP is not accepted, the endgame tries the branch
   /// NLP (only the smaller side fixed, the other >= 0), whose solution set contains it.
   double endgame_biactive_threshold = 1e-3;
-  /// The TNLP's point is "nearby" if ||x_T - x_h||_inf <= this * (1 + ||x_h||_inf).
-  double endgame_radius = 0.1;
+  /// The TNLP's point is "nearby" if ||x_T - x_h||_inf <= this * (1 + ||x_h||_inf). Loose:
+  /// CITO's degenerate variables (the sliding speed of a contact in flight) move freely at no
+  /// cost (ball_throw with FB: 0.135, f lower by 0.0035); the objective test is the guard.
+  double endgame_radius = 1.0;
   /// ... and "no worse" if f(x_T) <= f(x_h) + this * (1 + |f(x_h)|): the homotopy's point is
   /// not complementary, so its f may sit slightly below every complementary one. A point
   /// further away is accepted too when it is better by more than this.

@@ -61,7 +61,7 @@ struct StationarityOptions {
   double active_tolerance = 1e-4;      ///< |a| <= tol counts as a = 0 (AnalyzeStationarity's index sets)
   double multiplier_tolerance = 1e-6;  ///< |nu| <= tol counts as nu = 0 (solver-multiplier path)
   /// A sign pattern holds when some multiplier vector leaves a KKT residual of at most
-  /// kkt_tolerance * max(1, ||grad f||_inf).
+  /// kkt_tolerance * max(1, ||grad f||_inf, the largest term |y_c| ||A_c||_inf of the W fit).
   double kkt_tolerance = 1e-6;
   /// A row or bound within this (relative to max(1, |bound|)) of its bound is active.
   double constraint_active_tolerance = 1e-6;

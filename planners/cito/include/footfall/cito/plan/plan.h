@@ -29,7 +29,10 @@ struct Knot {
 /// @brief Physical validity recomputed from the trajectory alone (see validation.h).
 struct PlanCheck {
   double dynamics_residual = 0.0;          ///< max |time-stepping residual| (N s and m)
-  double complementarity_violation = 0.0;  ///< max |phi(q_{k+1}) lambda_n|, max-dissipation products
+  /// Natural residual (59.3.5) of the contact conditions, the validity test: max over steps and
+  /// contacts of |min(phi(q_{k+1}), lambda_n)| and |min(|v_t|, mu lambda_n - |lambda_t|)|.
+  double complementarity_residual = 0.0;
+  double complementarity_violation = 0.0;  ///< max |phi lambda_n|, max-dissipation products (information only)
   double penetration = 0.0;                ///< max(0, -phi)
   double friction_violation = 0.0;         ///< max(0, |lambda_t| - mu lambda_n, lambda_t v_t)
   double negative_normal_impulse = 0.0;    ///< max(0, -lambda_n)
@@ -87,11 +90,21 @@ struct Plan {
   std::string input_interpolation = "zero_order_hold";
   int iterations = 0;
   double solve_time_s = 0.0;
-  double solver_complementarity = 0.0;  ///< as the solver saw it (lifted pairs); for comparison only
+  /// Natural residual max_i |min(G_i, H_i)| of the MPCC's pairs as the solver saw them (on the
+  /// lifted functions), the solver's success measure; for comparison with `check`.
+  double solver_complementarity = 0.0;
+  double solver_complementarity_product = 0.0;  ///< max_i |G_i H_i| there (information only)
+  /// The endgame (complementarity.h MpccEndgame): "accepted: ..." | "not accepted: ..." | "off".
+  std::string endgame;
+  double endgame_time_s = 0.0;  ///< its NLP solve time (s), included in solve_time_s
   PlanCheck check;                      ///< recomputed independently
   std::vector<PlanStage> stages;
   std::string stationarity;             ///< S | M | C | W | undecided | "" (not analysed)
   int biactive_pairs = -1;
+  /// How the type was decided: "multiplier set" | "solver multipliers" | "" (not analysed);
+  /// with "multiplier set", multipliers_unique says whether MPEC-LICQ's uniqueness held.
+  std::string stationarity_method;
+  bool multipliers_unique = false;
   std::vector<Knot> trajectory;
   std::vector<FlightEnergy> flight_energy;  ///< per flight phase (validation.h FlightEnergyBalance)
 };
