@@ -24,6 +24,11 @@ add_test(NAME footfall_shm_clean COMMAND ${FASTDDS_TOOL} shm clean)
 set_tests_properties(footfall_shm_clean PROPERTIES FIXTURES_CLEANUP footfall_shm)
 
 footfall_test(mpcc_test)
+# A user's program (examples/mpcc) builds against the installed package.
+add_test(NAME install_package_builds_user_program
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package_test.cmake)
+set_tests_properties(install_package_builds_user_program PROPERTIES TIMEOUT 600)
 # The MPCC collection (tests/mpcc_collection): also built into bench/mpcc_collection_bench.
 footfall_test(mpcc_collection_test)
 target_sources(mpcc_collection_test PRIVATE mpcc_collection/mpcc_collection.cc)

@@ -20,11 +20,29 @@ add_library(footfall_cito
   src/plan/validation.cc
   src/pictures/svg.cc
 )
+include(GNUInstallDirs)
 # SuiteSparse 5.12 (Debian) ships no CMake package: AMD (the KKT solver's
 # fill-reducing order) by hand.
 find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
-target_include_directories(footfall_cito PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(footfall_cito PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                            PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(footfall_cito PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT NLopt::nlopt yaml-cpp nlohmann_json::nlohmann_json
                       simdjson::simdjson ${AMD_LIBRARY})
+
+# Installed as the package `footfall` (find_package(footfall), target footfall::cito;
+# docs/mpcc.md, examples/mpcc).
+add_library(footfall::cito ALIAS footfall_cito)
+set_target_properties(footfall_cito PROPERTIES EXPORT_NAME cito)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS footfall_cito EXPORT footfallTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT footfallTargets NAMESPACE footfall:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footfall)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/footfallConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/footfallConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footfall)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/footfallConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/footfallConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/footfallConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footfall)

@@ -1,0 +1,21 @@
+# ctest: `cmake --install` into a prefix inside the build tree, then configure, build and run
+# examples/mpcc against it with find_package(footfall) (docs/mpcc.md). Arguments:
+# -DBUILD_DIR=<footfall build tree> -DSOURCE_DIR=<footfall source tree>.
+set(prefix "${BUILD_DIR}/install-test/prefix")
+set(user_build "${BUILD_DIR}/install-test/user-build")
+file(REMOVE_RECURSE "${BUILD_DIR}/install-test")
+function(run)
+  execute_process(COMMAND ${ARGV} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGV}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}" PARENT_SCOPE)
+endfunction()
+run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/mpcc" -B "${user_build}" "-DCMAKE_PREFIX_PATH=${prefix}")
+run(${CMAKE_COMMAND} --build "${user_build}")
+run("${user_build}/mpcc_example")
+message(STATUS "${last_output}")
+if(NOT last_output MATCHES "status solved")
+  message(FATAL_ERROR "the installed example did not solve:\n${last_output}")
+endif()
