@@ -28,3 +28,8 @@ target_link_libraries(footfall_warmstart_bench PRIVATE footfall_warmstart footfa
 add_executable(footfall_multistart_bench multistart_bench.cc)
 target_link_libraries(footfall_multistart_bench PRIVATE footfall_cito)
 target_compile_definitions(footfall_multistart_bench PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+
+# The MPCC collection (tests/mpcc_collection): optimal / local / wrong / failed per strategy x backend.
+add_executable(footfall_mpcc_collection_bench mpcc_collection_bench.cc ${PROJECT_SOURCE_DIR}/tests/mpcc_collection/mpcc_collection.cc)
+target_include_directories(footfall_mpcc_collection_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(footfall_mpcc_collection_bench PRIVATE footfall_cito)

@@ -235,7 +235,18 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     MpccEndgame& eg = out.endgame;
     eg.attempted = true;
     const double xnorm = 1.0 + xh.cwiseAbs().maxCoeff();
-    const double slack = options_.endgame_objective_slack * (1.0 + std::abs(fh));
+    // "No worse": the homotopy's point is up to its natural residual r_h from complementarity,
+    // so a complementary point next to it may cost up to ||grad f||_1 r_h more at first order
+    // (FB at sigma = 1e-3 on scholtes4: f = -1.4e-3 below the optimum 0).
+    double slack = options_.endgame_objective_slack * (1.0 + std::abs(fh));
+    {
+      Problem costs = mpcc.nlp();
+      costs.Finalize();
+      Eigen::VectorXd grad(xh.size());
+      costs.CostGradient(xh.data(), grad.data());
+      const double allowance = grad.cwiseAbs().sum() * mpcc.Measure(xh.data(), false).natural_residual;
+      if (std::isfinite(allowance)) slack += allowance;
+    }
     std::string why;
     std::vector<char> previous_sets;
     for (const double threshold : {options_.endgame_biactive_threshold, 0.0}) {

@@ -69,8 +69,9 @@ struct ContinuationOptions {
   /// CITO's degenerate variables (the sliding speed of a contact in flight) move freely at no
   /// cost (ball_throw with FB: 0.135, f lower by 0.0035); the objective test is the guard.
   double endgame_radius = 1.0;
-  /// ... and "no worse" if f(x_T) <= f(x_h) + this * (1 + |f(x_h)|): the homotopy's point is
-  /// not complementary, so its f may sit slightly below every complementary one. A point
+  /// ... and "no worse" if f(x_T) <= f(x_h) + this * (1 + |f(x_h)|) + ||grad f(x_h)||_1 r_h, r_h
+  /// the homotopy point's natural residual: that point is not complementary, so its f may sit
+  /// below every complementary one by about what its residual is worth at first order. A point
   /// further away is accepted too when it is better by more than this.
   double endgame_objective_slack = 1e-3;
   /// At the endgame's point: the free side of a pair within this of 0 makes the pair biactive
