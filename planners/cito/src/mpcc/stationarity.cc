@@ -283,8 +283,10 @@ StationarityReport Decide(const Mpcc& mpcc, const Eigen::VectorXd& x, const std:
                          : "some multiplier vector has nu_G, nu_H >= 0 on every biactive pair";
     return rep;
   }
-  if (nb > opt.max_enumerated_biactive) {
-    rep.detail = "not S; M and C not tried (" + std::to_string(nb) + " biactive pairs)";
+  double patterns_m = std::pow(3.0, nb);
+  if (nb > opt.max_enumerated_biactive || patterns_m * n > opt.max_enumeration_work) {
+    rep.detail = "not S; M and C not tried (" + std::to_string(nb) + " biactive pairs, " + std::to_string(n) +
+                 " variables)";
     return rep;
   }
   // M: per biactive pair, nu_G = 0, or nu_H = 0, or both >= 0 (3^nb patterns).

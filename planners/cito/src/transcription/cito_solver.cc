@@ -58,7 +58,11 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     if (options.warm_start) FrictionMultipliersFromPlan(transcription, start.x);
     if (!options.warm_start && options.seed != 0) start.x = transcription.PerturbGuess(start.x, options.seed);
     auto solver = MakeSolver(st.backend);
-    auto strategy = MakeStrategy(st.strategy, st.continuation);
+    // The multiplier-set analysis runs only when asked for (--stationarity): a plain solve
+    // does not pay for it (ball_throw: ~50 ms of least squares on a 0.06 s solve).
+    ContinuationOptions continuation = st.continuation;
+    continuation.analyze_stationarity = options.analyze_stationarity;
+    auto strategy = MakeStrategy(st.strategy, continuation);
     MpccProgressCallback cb;
     int done_before_stage = 0, last_stage = 0, last_iteration = 0;
     if (progress) {

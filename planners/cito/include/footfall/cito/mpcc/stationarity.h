@@ -70,6 +70,9 @@ struct StationarityOptions {
   /// M needs 3^|I_GH| least-squares problems, C 2^|I_GH|: above this many biactive pairs only
   /// S and W are decided (the report then says M/C were not tried).
   int max_enumerated_biactive = 8;
+  /// ... and only while 3^|I_GH| * (number of variables) stays below this (each pattern is a
+  /// dense least-squares problem).
+  double max_enumeration_work = 2e5;
 };
 
 /// Classifies x as an MPCC stationary point: solves the TNLP from x with `solver` (Ipopt or
