@@ -212,3 +212,23 @@ TEST(LdlKktSolver, ConcurrentSolvesOnTwoThreadsMatchSequentialOnes) {
   EXPECT_EQ(hop2.iterations, hop.iterations);
   EXPECT_EQ(hop2.cost, hop.cost);
 }
+
+// The endgame (docs/mpcc.md) makes a CITO plan exactly complementary: with relaxation alone the
+// hop stops at max |min(phi, lambda_n)| = 1.5e-6 (above the 1e-6 validity tolerance); the
+// tightened NLP from there puts every contact pair on its branch.
+TEST(Endgame, HopperPlanIsExactlyComplementary) {
+  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml");
+  def.settings.strategy = ComplementarityMethod::kRelaxation;
+  const Plan on = SolveCito(def);
+  EXPECT_EQ(on.status, "solved") << on.message;
+  EXPECT_TRUE(on.check.valid);
+  EXPECT_EQ(on.endgame.rfind("accepted", 0), 0u) << on.endgame;
+  EXPECT_LE(on.solver_complementarity, 1e-8);
+  EXPECT_LE(on.check.complementarity_residual, 1e-7);
+  EXPECT_GT(on.endgame_time_s, 0.0);
+  def.settings.continuation.endgame = false;
+  const Plan off = SolveCito(def);
+  EXPECT_EQ(off.endgame, "off");
+  EXPECT_GT(off.solver_complementarity, on.solver_complementarity);
+  EXPECT_NEAR(off.cost, on.cost, 1e-3 * (1.0 + std::abs(on.cost)));
+}
