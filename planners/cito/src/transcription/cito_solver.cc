@@ -43,10 +43,6 @@ void FrictionMultipliersFromPlan(const CitoTranscription& tr, Eigen::VectorXd& x
 
 }  // namespace
 
-std::string DefaultLinearSolver(ComplementarityMethod strategy) {
-  return strategy == ComplementarityMethod::kFischerBurmeister ? "mumps" : "ldl";
-}
-
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options,
                const CitoProgressCallback& progress) {
   const SolveSettings& st = problem.settings;
@@ -62,7 +58,11 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     if (options.warm_start) FrictionMultipliersFromPlan(transcription, start.x);
     if (!options.warm_start && options.seed != 0) start.x = transcription.PerturbGuess(start.x, options.seed);
     auto solver = MakeSolver(st.backend);
-    auto strategy = MakeStrategy(st.strategy, st.continuation);
+    // The multiplier-set analysis runs only when asked for (--stationarity): a plain solve
+    // does not pay for it (ball_throw: ~50 ms of least squares on a 0.06 s solve).
+    ContinuationOptions continuation = st.continuation;
+    continuation.analyze_stationarity = options.analyze_stationarity;
+    auto strategy = MakeStrategy(st.strategy, continuation);
     MpccProgressCallback cb;
     int done_before_stage = 0, last_stage = 0, last_iteration = 0;
     if (progress) {
@@ -82,10 +82,8 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
         return progress(c);
       };
     }
-    SolverOptions nlp = st.nlp;
-    if (nlp.linear_solver.empty()) nlp.linear_solver = DefaultLinearSolver(st.strategy);
     const MpccResult r =
-        strategy->Solve(transcription.mpcc(), *solver, start, nlp, cb, options.warm_start != nullptr);
+        strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, cb, options.warm_start != nullptr);
     Plan extracted = transcription.ExtractPlan(r.solution.x);
     extracted.strategy = plan.strategy;
     extracted.solver = plan.solver;
@@ -95,7 +93,11 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     plan.cost = r.objective;
     plan.iterations = r.iterations;
     plan.solve_time_s = r.solve_time_s;
-    plan.solver_complementarity = r.complementarity_violation;
+    plan.solver_complementarity = r.complementarity.natural_residual;
+    plan.solver_complementarity_product = r.complementarity.product;
+    plan.endgame = !r.endgame.attempted ? "off"
+                   : (r.endgame.accepted ? "accepted: " : "not accepted: ") + r.endgame.reason;
+    plan.endgame_time_s = r.endgame.solve_time_s;
     for (const auto& s : r.stages)
       plan.stages.push_back({s.parameter, ToString(s.status), s.iterations, s.objective, s.complementarity,
                              s.solve_time_s});
@@ -107,10 +109,17 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
       plan.message = "solver reported " + ToString(r.status) + " but the plan fails the independent check";
     }
     if (options.analyze_stationarity) {
-      auto ipopt = MakeIpoptSolver();
-      const StationarityReport rep = AnalyzeStationarity(transcription.mpcc(), r.solution.x, *ipopt);
+      // At the endgame's TNLP point the type is decided there (complementarity.h); otherwise
+      // the TNLP is solved from the returned point.
+      StationarityReport rep = r.stationarity;
+      if (!r.endgame.accepted || rep.method.empty()) {
+        auto ipopt = MakeIpoptSolver();
+        rep = AnalyzeStationarity(transcription.mpcc(), r.solution.x, *ipopt);
+      }
       plan.stationarity = ToString(rep.type);
       plan.biactive_pairs = static_cast<int>(rep.biactive.size());
+      plan.stationarity_method = rep.method;
+      plan.multipliers_unique = rep.uniqueness_known && rep.multipliers_unique;
     }
   } catch (const std::exception& e) {
     plan.status = ToString(SolveStatus::kError);
