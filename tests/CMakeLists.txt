@@ -34,6 +34,8 @@ target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TAR
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_solve_cli_test footfall-solve)
 
+footfall_test(problem_file_test)
+target_compile_definitions(problem_file_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)

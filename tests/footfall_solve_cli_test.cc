@@ -152,3 +152,18 @@ TEST_F(SolveCli, WarmStartFromOwnPlanSolvesInFewerIterations) {
   EXPECT_LT(warm.iterations, cold.iterations);
   EXPECT_NEAR(warm.cost, cold.cost, 1e-4 * std::abs(cold.cost));
 }
+
+// A warm-start plan with the right number of knots but states of the wrong size is bad input:
+// exit 2 and a message naming --warm-start and the knot (it used to end in an uncaught exception).
+TEST_F(SolveCli, WarmStartOfTheWrongSizeIsExitTwoNamingTheKnot) {
+  const std::string path = Write("problem.yaml", kBall);
+  ASSERT_EQ(Solve("--problem " + path + " --out " + Out() + " --quiet").exit_code, 0);
+  footfall::cito::Plan plan = footfall::cito::ReadPlanFile(Out());
+  for (auto& k : plan.trajectory) k.q = Eigen::VectorXd::Zero(5);  // a hopper's state in a ball's plan
+  const std::string warm = Write("wrong_size.json", footfall::cito::PlanToJson(plan, -1));
+  fs::remove(Out());
+  const CliRun r = Solve("--problem " + path + " --out " + Out() + " --warm-start " + warm);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--warm-start: knot 0 has 5 q, the model has 2 coordinates"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out()));
+}

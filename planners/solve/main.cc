@@ -58,11 +58,7 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         throw ProblemError("--warm-start", e.what());
       }
-      if (static_cast<int>(warm.trajectory.size()) != problem.spec.steps + 1 || warm.model != problem.model->name())
-        throw ProblemError("--warm-start", "plan '" + warm_path + "' is for model '" + warm.model + "' with " +
-                                               std::to_string(warm.trajectory.size()) + " knots; the problem needs '" +
-                                               problem.model->name() + "' with " +
-                                               std::to_string(problem.spec.steps + 1));
+      CheckWarmStart(warm, problem, "--warm-start");  // a plan of the wrong size is bad input (exit 2)
       options.warm_start = &warm;
     }
   } catch (const ProblemError& e) {

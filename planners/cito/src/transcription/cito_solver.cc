@@ -6,6 +6,7 @@
 
 #include "footfall/cito/mpcc/stationarity.h"
 #include "footfall/cito/plan/validation.h"
+#include "footfall/cito/text.h"
 
 namespace footfall::cito {
 
@@ -45,6 +46,32 @@ void FrictionMultipliersFromPlan(const CitoTranscription& tr, Eigen::VectorXd& x
 
 std::string DefaultLinearSolver(ComplementarityMethod strategy) {
   return strategy == ComplementarityMethod::kFischerBurmeister ? "mumps" : "ldl";
+}
+
+void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const std::string& field) {
+  const ContactModel& model = *problem.model;
+  if (!warm.model.empty() && warm.model != model.name())
+    throw ProblemError(field, "the plan is for model '" + Excerpt(warm.model) + "', the problem is '" + model.name() + "'");
+  const int knots = problem.spec.steps + 1;
+  if (static_cast<int>(warm.trajectory.size()) != knots)
+    throw ProblemError(field, "the plan has " + std::to_string(warm.trajectory.size()) + " knots, the problem has " +
+                                  std::to_string(knots) + " (horizon.steps + 1)");
+  for (int k = 0; k < knots; ++k) {
+    const Knot& kn = warm.trajectory[static_cast<size_t>(k)];
+    const auto fits = [&](const Eigen::VectorXd& v, const char* name, int size, const char* what) {
+      if (v.size() != size)
+        throw ProblemError(field, "knot " + std::to_string(k) + " has " + std::to_string(v.size()) + " " + name +
+                                      ", the model has " + std::to_string(size) + " " + what);
+      if (!v.allFinite()) throw ProblemError(field, "knot " + std::to_string(k) + ": " + name + " is not finite");
+    };
+    fits(kn.q, "q", model.nq(), "coordinates");
+    fits(kn.v, "v", model.nq(), "coordinates");
+    if (k + 1 < knots) {  // the last knot carries no inputs or impulses
+      if (kn.u.size()) fits(kn.u, "u", model.nu(), "inputs");
+      if (kn.lambda_n.size()) fits(kn.lambda_n, "lambda_n", model.num_contacts(), "contacts");
+      if (kn.lambda_t.size()) fits(kn.lambda_t, "lambda_t", model.num_contacts(), "contacts");
+    }
+  }
 }
 
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options,

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +14,7 @@
 
 #include "footfall/cito/models/bouncing_ball.h"
 #include "footfall/cito/models/planar_hopper.h"
+#include "footfall/cito/text.h"
 
 namespace footfall::cito {
 
@@ -29,32 +31,45 @@ struct Field {
   YAML::Node node;
   std::string path;
 
-  bool has(const std::string& key) const { return node.IsMap() && node[key]; }
+  bool has(const std::string& key) const { return node && node.IsMap() && node[key]; }
   Field operator[](const std::string& key) const { return {node[key], path.empty() ? key : path + "." + key}; }
   Field at(size_t i) const { return {node[i], path + "[" + std::to_string(i) + "]"}; }
 
   [[noreturn]] void fail(const std::string& message) const { throw ProblemError(path, message); }
+  /// A field that is read must be there (yaml-cpp would throw "invalid node", which names nothing).
+  void require() const {
+    if (!node) fail("missing required field");
+  }
 
   void expect_map(const std::set<std::string>& allowed) const {
+    require();
     if (!node.IsMap()) fail("expected a mapping");
+    std::set<std::string> seen;
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) fail("expected field names, got a " + std::string(kv.first.IsMap() ? "mapping" : "list"));
       const std::string key = kv.first.as<std::string>();
+      // yaml-cpp keeps the first of two equal keys and drops the second silently.
+      if (!seen.insert(key).second) (*this)[key].fail("duplicate key");
       if (!allowed.count(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        (*this)[key].fail("unknown field (expected one of: " + list + ")");
+        Field{YAML::Node(), (path.empty() ? "" : path + ".") + Excerpt(key)}.fail("unknown field (expected one of: " +
+                                                                            list + ")");
       }
     }
   }
   double number() const {
+    require();
     if (!node.IsScalar()) fail("expected a number");
     double v;
     try {
       v = node.as<double>();
     } catch (const YAML::Exception&) {
-      fail("expected a number, got '" + node.as<std::string>() + "'");
+      fail("expected a number, got '" + Excerpt(node.as<std::string>()) + "'");
     }
-    if (!std::isfinite(v)) fail("must be finite, got " + node.as<std::string>());
+    if (!std::isfinite(v)) fail("must be finite, got " + Excerpt(node.as<std::string>()));
+    if (std::abs(v) > kMaxMagnitude)
+      fail("must be within +-" + Number(kMaxMagnitude) + " (docs/problem_file.md), got " + Number(v));
     return v;
   }
   double number_or(double fallback) const { return node ? number() : fallback; }
@@ -64,6 +79,7 @@ struct Field {
     return static_cast<int>(v);
   }
   std::string text() const {
+    require();
     if (!node.IsScalar()) fail("expected a string");
     return node.as<std::string>();
   }
@@ -77,10 +93,11 @@ struct Field {
       list += (i == 0 ? "" : i + 1 == static_cast<int>(options.size()) ? " or " : ", ") + std::string(o);
       ++i;
     }
-    fail("expected " + list + ", got '" + value + "'");
+    fail("expected " + list + ", got '" + Excerpt(value) + "'");
   }
   /// A list of `size` numbers; null entries become NaN when `allow_null`.
   Eigen::VectorXd vector(int size, bool allow_null) const {
+    require();
     if (!node.IsSequence()) fail("expected a list of " + std::to_string(size) + " numbers");
     if (static_cast<int>(node.size()) != size)
       fail("expected " + std::to_string(size) + " entries, got " + std::to_string(node.size()));
@@ -107,12 +124,24 @@ void ApplyParameters(const Field& f, const ParameterTable& table) {
     if (f.has(name)) *slot = f[name].number();
 }
 
+void RequirePositive(const Field& parameters, std::initializer_list<std::pair<const char*, double>> values) {
+  for (const auto& [key, value] : values)
+    if (!(value > 0)) parameters[key].fail("must be positive, got " + Number(value));
+}
+
+/// min < max, or the error names min ("need pitch_min < pitch_max, got 1 and -1").
+void RequireOrdered(const Field& parameters, const std::string& min_key, double min, const std::string& max_key,
+                    double max) {
+  if (!(min < max))
+    parameters[min_key].fail("need " + min_key + " < " + max_key + ", got " + Number(min) + " and " + Number(max));
+}
+
 std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Field& parameters) {
   if (name == "bouncing_ball") {
     BouncingBall::Parameters p;
     ApplyParameters(parameters, {{"mass", &p.mass}, {"radius", &p.radius}, {"gravity", &p.gravity}});
-    if (!(p.mass > 0)) parameters["mass"].fail("must be positive");
-    if (!(p.radius > 0)) parameters["radius"].fail("must be positive");
+    RequirePositive(parameters, {{"mass", p.mass}, {"radius", p.radius}});
+    if (!(p.gravity >= 0)) parameters["gravity"].fail("must be >= 0, got " + Number(p.gravity));
     return std::make_shared<BouncingBall>(p);
   }
   if (name == "planar_hopper") {
@@ -133,13 +162,24 @@ std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Fi
                                  {"hip_torque_max", &p.hip_torque_max},
                                  {"leg_force_max", &p.leg_force_max},
                                  {"gravity", &p.gravity}});
-    for (auto [key, value] : {std::pair{"body_mass", p.body_mass}, {"body_inertia", p.body_inertia}})
-      if (!(value > 0)) parameters[key].fail("must be positive");
-    if (!(p.leg_min > 0 && p.leg_min < p.leg_max)) parameters["leg_min"].fail("need 0 < leg_min < leg_max");
-    if (!(p.hip_min < p.hip_max)) parameters["hip_min"].fail("need hip_min < hip_max");
+    // A zero or negative mass or inertia makes M(q) singular or indefinite: the solve would abort.
+    RequirePositive(parameters, {{"body_mass", p.body_mass},
+                                 {"body_inertia", p.body_inertia},
+                                 {"thigh_mass", p.thigh_mass},
+                                 {"thigh_inertia", p.thigh_inertia},
+                                 {"foot_mass", p.foot_mass},
+                                 {"foot_inertia", p.foot_inertia},
+                                 {"hip_torque_max", p.hip_torque_max},
+                                 {"leg_force_max", p.leg_force_max}});
+    if (!(p.thigh_com >= 0)) parameters["thigh_com"].fail("must be >= 0 m below the hip, got " + Number(p.thigh_com));
+    if (!(p.gravity >= 0)) parameters["gravity"].fail("must be >= 0, got " + Number(p.gravity));
+    if (!(p.leg_min > 0)) parameters["leg_min"].fail("must be positive, got " + Number(p.leg_min));
+    RequireOrdered(parameters, "leg_min", p.leg_min, "leg_max", p.leg_max);
+    RequireOrdered(parameters, "hip_min", p.hip_min, "hip_max", p.hip_max);
+    RequireOrdered(parameters, "pitch_min", p.pitch_min, "pitch_max", p.pitch_max);
     return std::make_shared<PlanarHopper>(p);
   }
-  throw ProblemError("model", "unknown model '" + name + "' (expected bouncing_ball or planar_hopper)");
+  throw ProblemError("model", "unknown model '" + Excerpt(name) + "' (expected bouncing_ball or planar_hopper)");
 }
 
 YAML::Node LoadYaml(const std::string& text, const std::string& source) {
@@ -148,6 +188,62 @@ YAML::Node LoadYaml(const std::string& text, const std::string& source) {
   } catch (const YAML::ParserException& e) {
     throw ProblemError(source, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
                                    std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+/// "initial.q[2] (pitch)".
+std::string CoordinateField(const Field& q, const ContactModel& model, int i) {
+  return q.at(static_cast<size_t>(i)).path + " (" + model.coordinate_names()[static_cast<size_t>(i)] + ")";
+}
+
+/// What the fields say together: the start within the joint limits and out of the terrain, the
+/// goal within the limits and not inside the terrain. A contradiction would only show after a
+/// full solve (or end "valid" with a leg at -1 m).
+void CheckConsistency(const ProblemDefinition& def, const Field& init, const Field& fin) {
+  const ContactModel& model = *def.model;
+  const CitoSpec& s = def.spec;
+  const Eigen::VectorXd lo = model.q_lower(), hi = model.q_upper();
+  auto within_limits = [&](const Eigen::VectorXd& q, const Field& field) {
+    for (int i = 0; i < model.nq(); ++i) {
+      if (std::isnan(q[i])) continue;  // free in the goal
+      if (q[i] < lo[i] || q[i] > hi[i])
+        throw ProblemError(CoordinateField(field, model, i), Number(q[i]) + " is outside the model's limits [" +
+                                                                 Number(lo[i]) + ", " + Number(hi[i]) + "]");
+    }
+  };
+  within_limits(s.q_initial, init["q"]);
+  // The start: every contact and collision point out of the terrain (its gap >= 0, 1 mm slack).
+  constexpr double kSlack = 1e-3;
+  const int points = model.num_contacts() + model.num_collision_points();
+  for (int c = 0; c < points; ++c) {
+    double p[2];
+    model.ContactPoint(s.q_initial.data(), c, p);
+    const double radius = c < model.num_contacts() ? model.contact_radius(c) : 0.0;
+    const double gap = s.terrain.SignedDistance(p[0], p[1]) - radius;
+    if (gap < -kSlack)
+      init["q"].fail("the start puts the robot's " + std::string(c < model.num_contacts() ? "contact " : "point ") +
+                     std::to_string(c) + " at (" + Number(p[0]) + ", " + Number(p[1]) + "), " + Number(-gap) +
+                     " m inside the terrain");
+  }
+  if (!fin.has("q")) return;
+  within_limits(s.q_final, fin["q"]);
+  // The goal: a given base position (x, z) must not be inside the terrain; a fully given goal
+  // must keep every point out of it, as the start.
+  const auto names = model.coordinate_names();
+  const auto x = std::find(names.begin(), names.end(), "x"), z = std::find(names.begin(), names.end(), "z");
+  if (x != names.end() && z != names.end()) {
+    const double gx = s.q_final[x - names.begin()], gz = s.q_final[z - names.begin()];
+    if (!std::isnan(gx) && !std::isnan(gz) && s.terrain.SignedDistance(gx, gz) < 0)
+      fin["q"].fail("the goal's (x, z) = (" + Number(gx) + ", " + Number(gz) + ") is inside the terrain");
+  }
+  if (s.q_final.array().isNaN().any()) return;
+  for (int c = 0; c < points; ++c) {
+    double p[2];
+    model.ContactPoint(s.q_final.data(), c, p);
+    const double radius = c < model.num_contacts() ? model.contact_radius(c) : 0.0;
+    if (s.terrain.SignedDistance(p[0], p[1]) - radius < -std::max(kSlack, s.final_tolerance))
+      fin["q"].fail("the goal puts the robot's point " + std::to_string(c) + " at (" + Number(p[0]) + ", " +
+                    Number(p[1]) + ") inside the terrain");
   }
 }
 
@@ -172,7 +268,6 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     s.model = def.model->name();
 
     const Field horizon = root["horizon"];
-    if (!horizon.node) horizon.fail("missing required field");
     horizon.expect_map({"steps", "dt", "swept_samples", "integrator", "inputs"});
     s.steps = horizon["steps"].integer();
     if (s.steps <= 0) horizon["steps"].fail("must be a positive integer, got " + std::to_string(s.steps));
@@ -248,7 +343,6 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     }
 
     const Field init = root["initial"];
-    if (!init.node) init.fail("missing required field");
     init.expect_map({"q", "v", "v_bound"});
     s.q_initial = init["q"].vector(nq, false);
     s.v_initial = init.has("v") ? init["v"].vector(nq, true) : Eigen::VectorXd::Zero(nq);
@@ -298,18 +392,18 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         try {
           st.strategy = ParseComplementarityMethod(sv["strategy"].text());
         } catch (const std::invalid_argument& e) {
-          sv["strategy"].fail(e.what());
+          sv["strategy"].fail(Excerpt(e.what(), 200));
         }
       }
       if (sv.has("backend")) {
         st.backend = sv["backend"].text();
         if (st.backend != "ipopt" && st.backend != "nlopt")
-          sv["backend"].fail("expected ipopt or nlopt, got '" + st.backend + "'");
+          sv["backend"].fail("expected ipopt or nlopt, got '" + Excerpt(st.backend) + "'");
       }
       if (sv.has("linear_solver")) {
         st.nlp.linear_solver = sv["linear_solver"].text();
         if (st.nlp.linear_solver != "ldl" && st.nlp.linear_solver != "mumps")
-          sv["linear_solver"].fail("expected ldl or mumps, got '" + st.nlp.linear_solver + "'");
+          sv["linear_solver"].fail("expected ldl or mumps, got '" + Excerpt(st.nlp.linear_solver) + "'");
       }
       if (sv.has("max_iterations")) {
         st.nlp.max_iterations = sv["max_iterations"].integer();
@@ -318,7 +412,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       }
       if (sv.has("hessian")) {
         const std::string h = sv["hessian"].text();
-        if (h != "exact" && h != "lbfgs") sv["hessian"].fail("expected exact or lbfgs, got '" + h + "'");
+        if (h != "exact" && h != "lbfgs") sv["hessian"].fail("expected exact or lbfgs, got '" + Excerpt(h) + "'");
         st.nlp.exact_hessian = h == "exact";
       }
       if (sv.has("time_limit")) {
@@ -335,6 +429,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     if (vars > kMaxDecisionVariables)
       horizon["steps"].fail("the problem would have about " + std::to_string(vars) + " variables (limit " +
                             std::to_string(kMaxDecisionVariables) + ")");
+    CheckConsistency(def, init, root["final"]);
     return def;
   } catch (const YAML::Exception& e) {
     throw ProblemError(source, std::string("malformed YAML: ") + e.what());

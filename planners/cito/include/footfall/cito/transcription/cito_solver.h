@@ -36,6 +36,12 @@ struct CitoSolveOptions {
 /// (BENCHMARKS.md).
 std::string DefaultLinearSolver(ComplementarityMethod strategy);
 
+/// Whether `warm` can start a solve of `problem`: its model, its number of knots (steps + 1), the
+/// size of every knot's q, v (nq), u (nu) and lambda_n, lambda_t (contacts) before the last, all
+/// finite. @throws ProblemError with field `field` (e.g. "--warm-start", "warm_start_json") saying
+/// what does not fit, e.g. "knot 3 has 2 coordinates q, the model has 5".
+void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const std::string& field);
+
 /// Solves `problem` with its settings. Never throws for numerical failure: the
 /// plan's status says what happened; `check` holds the independent validation.
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options = {},

@@ -49,6 +49,9 @@ struct ProblemDefinition {
 /// Limits that reject absurd sizes before any allocation.
 inline constexpr int kMaxSteps = 2000;
 inline constexpr int kMaxDecisionVariables = 200000;
+/// Every number of a problem file is within +-kMaxMagnitude (docs/problem_file.md): 1e308 would
+/// run for minutes or end "ipopt status -13". Tighter ranges of single fields come on top.
+inline constexpr double kMaxMagnitude = 1e6;
 
 /// Parses YAML text; `source` names it in errors. Throws ProblemError.
 ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& source = "problem");

@@ -1,0 +1,113 @@
+// Problem files that must be refused when they are parsed, with the field named (issue 13, "No
+// request kills a planner" and "Errors that name the field"): each case mutates an example and
+// expects ParseProblem's ProblemError to name `field` and say `says`.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "footfall/cito/transcription/problem_file.h"
+
+using namespace footfall::cito;
+
+namespace {
+
+std::string ExampleText(const std::string& name) {
+  std::ifstream in(std::string(FOOTFALL_EXAMPLES) + "/" + name);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// `text` with the first `from` replaced by `to` (the test fails if `from` is absent).
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the example";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+struct BadFile {
+  const char* name;
+  const char* example;
+  const char* from;
+  const char* to;
+  const char* field;
+  const char* says;
+};
+
+const BadFile kBadFiles[] = {
+    {"negative_thigh_mass", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {thigh_mass: -1}\n", "parameters.thigh_mass", "must be positive, got -1"},
+    {"negative_inertia", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {body_inertia: -0.4}\n", "parameters.body_inertia", "must be positive"},
+    {"zero_foot_inertia", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {foot_inertia: 0}\n", "parameters.foot_inertia", "must be positive"},
+    {"zero_torque_limit", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {hip_torque_max: 0}\n", "parameters.hip_torque_max", "must be positive"},
+    {"pitch_min_over_max", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {pitch_min: 1, pitch_max: -1}\n", "parameters.pitch_min",
+     "need pitch_min < pitch_max, got 1 and -1"},
+    {"leg_min_over_max", "hopper_hop.yaml", "model: planar_hopper\n",
+     "model: planar_hopper\nparameters: {leg_min: 0.8}\n", "parameters.leg_min", "need leg_min < leg_max"},
+    {"negative_gravity", "ball_throw.yaml", "{mass: 1.0, radius: 0.1}", "{mass: 1.0, radius: 0.1, gravity: -9.81}",
+     "parameters.gravity", "must be >= 0"},
+    {"negative_ball_mass", "ball_throw.yaml", "mass: 1.0", "mass: -2", "parameters.mass", "must be positive"},
+    {"start_below_ground", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]", "q: [0.0, -0.5, 0.0, 0.0, 0.55]",
+     "initial.q", "inside the terrain"},
+    {"ball_start_below_ground", "ball_throw.yaml", "q: [0.0, 1.0]", "q: [0.0, 0.05]", "initial.q",
+     "inside the terrain"},
+    {"start_outside_pitch_limits", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
+     "q: [0.0, 0.55, 1.5, 0.0, 0.55]", "initial.q[2] (pitch)", "outside the model's limits [-1, 1]"},
+    {"start_leg_outside_limits", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
+     "q: [0.0, 1.55, 0.0, 0.0, -1.0]", "initial.q[4] (leg)", "outside the model's limits"},
+    {"goal_inside_platform", "hopper_platform.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]",
+     "q: [1.0, 0.3, 0.0, 0.0, 0.55]", "final.q", "inside the terrain"},
+    {"goal_outside_limits", "hopper_hop.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]", "q: [1.0, null, 0.0, 2.0, 0.55]",
+     "final.q[3] (hip)", "outside the model's limits"},
+    {"huge_number", "ball_throw.yaml", "launch: 1.0", "launch: 1e308", "costs.launch", "must be within +-1e+06"},
+    {"huge_dt", "ball_throw.yaml", "dt: 0.04", "dt: 1e300", "horizon.dt", "must be within +-1e+06"},
+    {"missing_steps", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{dt: 0.04}", "horizon.steps",
+     "missing required field"},
+    {"missing_dt", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{steps: 30}", "horizon.dt", "missing required field"},
+    {"missing_initial_q", "ball_throw.yaml", "  q: [0.0, 1.0]\n", "", "initial.q", "missing required field"},
+    {"duplicate_top_level_key", "ball_throw.yaml", "friction: {mu: 0.5, model: cone}",
+     "friction: {mu: 0.5, model: cone}\nfriction: {mu: 0.9}", "friction", "duplicate key"},
+    {"duplicate_inner_key", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{steps: 30, dt: 0.04, steps: 3}",
+     "horizon.steps", "duplicate key"},
+};
+
+class BadProblemFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadProblemFile, IsRefusedNamingTheField) {
+  const BadFile& c = GetParam();
+  const std::string yaml = Replaced(ExampleText(c.example), c.from, c.to);
+  try {
+    ParseProblem(yaml, c.name);
+    FAIL() << "accepted:\n" << yaml;
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), c.field) << e.what();
+    EXPECT_NE(e.message().find(c.says), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadProblemFile, ::testing::ValuesIn(kBadFiles),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(ProblemFile, EveryExampleStillParses) {
+  for (const char* name : {"ball_throw.yaml", "ball_throw_variational.yaml", "hopper_hop.yaml", "hopper_hop_towr.yaml",
+                           "hopper_platform.yaml", "hopper_block_towr.yaml"})
+    EXPECT_NO_THROW(ParseProblem(ExampleText(name), name)) << name;
+}
+
+TEST(ProblemFile, TenMegabyteModelNameIsCutInTheMessage) {
+  const std::string name(10 << 20, 'm');
+  try {
+    ParseProblem("model: " + name + "\nhorizon: {steps: 3, dt: 0.1}\ninitial: {q: [0, 1]}\n", "big");
+    FAIL();
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "model");
+    EXPECT_LT(std::string(e.what()).size(), 300u);
+    EXPECT_NE(e.message().find("(10485760 bytes)"), std::string::npos) << e.message();
+  }
+}
+
+}  // namespace
