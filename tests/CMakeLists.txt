@@ -36,6 +36,8 @@ add_dependencies(footfall_solve_cli_test footfall-solve)
 
 footfall_test(problem_file_test)
 target_compile_definitions(problem_file_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(task_check_test)
+target_compile_definitions(task_check_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <stdexcept>
 
 #include "footfall/cito/terrain/contact_geometry.h"
@@ -68,6 +70,107 @@ double VariationalResidual(const ContactModel& model, const CitoSpec& spec, cons
 }
 
 }  // namespace
+
+double TrajectoryCost(const Plan& plan, const ContactModel& model, const CitoSpec& spec) {
+  const int N = spec.steps, nq = model.nq(), nu = model.nu(), nc = model.num_contacts();
+  if (static_cast<int>(plan.trajectory.size()) != N + 1)
+    throw std::invalid_argument("the plan has " + std::to_string(plan.trajectory.size()) + " knots, the problem " +
+                                std::to_string(N + 1));
+  for (int k = 0; k <= N; ++k) {
+    const Knot& kn = plan.trajectory[static_cast<size_t>(k)];
+    if (kn.q.size() != nq || kn.v.size() != nq || (k < N && (kn.u.size() != nu || kn.lambda_n.size() != nc ||
+                                                            kn.lambda_t.size() != nc)))
+      throw std::invalid_argument("knot " + std::to_string(k) + " has the wrong sizes");
+  }
+  const CostWeights& w = spec.weights;
+  double cost = 0.0;
+  if (w.effort.size() == nu && nu > 0)
+    for (int k = 0; k < N; ++k)
+      cost += spec.dt * (w.effort.array() * plan.trajectory[static_cast<size_t>(k)].u.array().square()).sum();
+  if (w.goal > 0.0 && w.q_goal.size() == nq)
+    for (int i = 0; i < nq; ++i)
+      if (std::isfinite(w.q_goal[i])) cost += w.goal * std::pow(plan.trajectory.back().q[i] - w.q_goal[i], 2);
+  if (w.launch > 0.0) cost += w.launch * plan.trajectory.front().v.squaredNorm();
+  if (w.force_rate > 0.0 && nc > 0)
+    for (int k = 0; k + 1 < N; ++k) {
+      const Knot &a = plan.trajectory[static_cast<size_t>(k)], &b = plan.trajectory[static_cast<size_t>(k) + 1];
+      cost += w.force_rate * ((b.lambda_n - a.lambda_n).squaredNorm() + (b.lambda_t - a.lambda_t).squaredNorm());
+    }
+  return cost;
+}
+
+TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const CitoSpec& spec, double tolerance) {
+  TaskCheck out;
+  auto fail = [&](std::string what) { out.failures.push_back(std::move(what)); };
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  if (plan.model != model.name()) fail("model: the plan is for '" + plan.model + "', the request's is '" + model.name() + "'");
+  try {
+    out.cost = TrajectoryCost(plan, model, spec);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("knots: ") + e.what());
+    return out;  // nothing below can be read
+  }
+  const int N = spec.steps, nq = model.nq(), nu = model.nu();
+  const auto names = model.coordinate_names(), inputs = model.input_names();
+  auto coordinate = [&](const std::string& field, int i) { return field + "[" + std::to_string(i) + "] (" + names[i] + ")"; };
+  // The horizon: t_k = k h_s (a plan stretched in time has the right knots at the wrong times).
+  if (std::abs(plan.dt - spec.dt) > tolerance * spec.dt) fail("dt: the plan's " + num(plan.dt) + " s, the request's " + num(spec.dt) + " s");
+  for (int k = 0; k <= N; ++k) {
+    const double t = plan.trajectory[static_cast<size_t>(k)].t;
+    if (!(std::abs(t - k * spec.dt) <= tolerance * std::max(1.0, k * spec.dt))) {
+      fail("t[" + std::to_string(k) + "]: " + num(t) + " s, the horizon has " + num(k * spec.dt) + " s");
+      break;
+    }
+  }
+  const Knot &first = plan.trajectory.front(), &last = plan.trajectory.back();
+  for (int i = 0; i < nq; ++i) {
+    if (!(std::abs(first.q[i] - spec.q_initial[i]) <= tolerance))
+      fail(coordinate("initial.q", i) + ": the plan starts at " + num(first.q[i]) + ", the request at " + num(spec.q_initial[i]));
+    if (std::isfinite(spec.v_initial[i]) && !(std::abs(first.v[i] - spec.v_initial[i]) <= tolerance))
+      fail(coordinate("initial.v", i) + ": " + num(first.v[i]) + ", the request's " + num(spec.v_initial[i]));
+    if (!std::isfinite(spec.v_initial[i]) && spec.v_initial_bound.size() == nq &&
+        !(std::abs(first.v[i]) <= spec.v_initial_bound[i] + tolerance))
+      fail(coordinate("initial.v", i) + ": |" + num(first.v[i]) + "| over v_bound " + num(spec.v_initial_bound[i]));
+    const double goal_tol = spec.final_tolerance + tolerance;
+    if (std::isfinite(spec.q_final[i]) && !(std::abs(last.q[i] - spec.q_final[i]) <= goal_tol))
+      fail(coordinate("final.q", i) + ": the plan ends at " + num(last.q[i]) + ", the goal is " + num(spec.q_final[i]));
+    if (std::isfinite(spec.v_final[i]) && !(std::abs(last.v[i] - spec.v_final[i]) <= goal_tol))
+      fail(coordinate("final.v", i) + ": " + num(last.v[i]) + ", the goal's " + num(spec.v_final[i]));
+  }
+  for (size_t c = 0; c < spec.final_contact_x.size(); ++c) {
+    double p[2];
+    model.ContactPoint(last.q.data(), static_cast<int>(c), p);
+    const auto [lo, hi] = spec.final_contact_x[c];
+    if ((std::isfinite(lo) && p[0] < lo - tolerance) || (std::isfinite(hi) && p[0] > hi + tolerance))
+      fail("final.contact_x[" + std::to_string(c) + "]: the contact ends at x = " + num(p[0]));
+  }
+  const Eigen::VectorXd qlo = model.q_lower(), qhi = model.q_upper(), ulo = model.u_lower(), uhi = model.u_upper();
+  for (int k = 0; k <= N && out.failures.size() < 20; ++k) {
+    const Knot& kn = plan.trajectory[static_cast<size_t>(k)];
+    for (int i = 0; i < nq; ++i)
+      if (!(kn.q[i] >= qlo[i] - tolerance && kn.q[i] <= qhi[i] + tolerance)) {
+        fail(coordinate("q[" + std::to_string(k) + "]", i) + ": " + num(kn.q[i]) + " outside the joint limits [" +
+             num(qlo[i]) + ", " + num(qhi[i]) + "]");
+        break;
+      }
+    if (k == N) break;
+    for (int a = 0; a < nu; ++a)
+      if (!(kn.u[a] >= ulo[a] - tolerance * std::max(1.0, std::abs(ulo[a])) &&
+            kn.u[a] <= uhi[a] + tolerance * std::max(1.0, std::abs(uhi[a])))) {
+        fail("u[" + std::to_string(k) + "][" + std::to_string(a) + "] (" + inputs[a] + "): " + num(kn.u[a]) +
+             " outside the actuator limits [" + num(ulo[a]) + ", " + num(uhi[a]) + "]");
+        break;
+      }
+  }
+  // The solver's objective is this cost plus a regularization >= 0: a claim below it is forged.
+  if (!(plan.cost >= out.cost - tolerance * std::max(1.0, std::abs(out.cost))))
+    fail("cost: the plan claims " + num(plan.cost) + ", its trajectory costs " + num(out.cost));
+  return out;
+}
 
 PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
                     const PlanTolerances& tol) {

@@ -9,12 +9,43 @@
 #include "footfall/cito/transcription/cito_problem.h"
 #include "footfall/cito/plan/plan.h"
 
+#include <cmath>
+#include <string>
+#include <vector>
+
 namespace footfall::cito {
 
 /// Recomputes dynamics residual, complementarity, penetration and friction violation.
 /// Throws std::invalid_argument if the plan's sizes do not match the model and spec.
 PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
                     const PlanTolerances& tolerances = {});
+
+/// @brief What a plan must meet of the task it claims to solve, beyond physics (CheckPlan).
+struct TaskCheck {
+  /// Each unmet requirement, naming it: "model: ...", "knots: ...", "t[3]: ...", "initial.q[1] (z):
+  /// ...", "final.q[0] (x): ...", "q[12][2] (pitch): outside the joint limits ...", "u[4][1]
+  /// (leg_force): ...", "final.contact_x[0]: ...". Empty: the plan meets the task.
+  std::vector<std::string> failures;
+  /// The task's cost recomputed from the trajectory (TrajectoryCost); NaN if the sizes do not fit.
+  double cost = std::nan("");
+  bool ok() const { return failures.empty(); }
+};
+
+/// The cost terms of `spec` that the trajectory determines: effort sum_k h w_a u_{k,a}^2, goal
+/// tracking, launch w |v_0|^2 and force-rate smoothing (cito_problem.h CostWeights). The friction
+/// multipliers' regularization (on multipliers a plan does not carry) is not in it, so the
+/// solver's objective (Plan::cost) is this plus a term >= 0.
+/// @throws std::invalid_argument if the plan's sizes do not match the model and spec.
+double TrajectoryCost(const Plan& plan, const ContactModel& model, const CitoSpec& spec);
+
+/// Checks `plan` against the request's own problem, trusting nothing of the plan but its
+/// trajectory (issue 13, "Full re-verification"): the model's name, N + 1 knots at t_k = k h_s
+/// (the horizon), the start q_0 (and v_0 where given, |v_0| within v_bound where free), the goal
+/// q_N, v_N where given (within final.tolerance), the final footholds, the joint limits at every
+/// knot and the actuator limits at every input, each within `tolerance`; and the plan's claimed
+/// cost against the recomputed one: a claim below it (beyond `tolerance` relative) is a failure.
+TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const CitoSpec& spec,
+                             double tolerance = 1e-6);
 
 /// Fills every knot's contact_point, contact_normal and contact_impulse (plan.h) from its
 /// q_{k+1} and lambda_k: world-frame vectors, so a consumer needs no frame convention.
