@@ -70,7 +70,7 @@ add_dependencies(warmstart_pipeline_test footfall-gateway footfall-planner footf
 # Problem families and the footfall-library tool (issue 4).
 footfall_test(warmstart_family_test footfall_warmstart)
 target_compile_definitions(warmstart_family_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
-footfall_test(footfall_library_cli_test footfall_warmstart)
+footfall_test(footfall_library_cli_test footfall_warmstart nlohmann_json::nlohmann_json)
 target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")

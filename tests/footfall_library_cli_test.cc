@@ -10,9 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
+#include <vector>
 
 #include "footfall/warmstart/trajectory_library.h"
+#include "library_craft.h"
 #include "process.h"
 
 namespace fs = std::filesystem;
@@ -216,4 +219,49 @@ TEST(FootfallLibraryCli, InterruptStopsTheSolvesAndKeepsTheFinishedPlans) {
   // The library was saved, with whatever had finished.
   EXPECT_NO_THROW(warmstart::TrajectoryLibrary::Load(lib));
   EXPECT_TRUE(fs::exists(lib));
+}
+
+// Crafted files with a valid checksum (issue 13): each bad entry gives one error line naming the
+// entry and the field, in stats and in query; no crash.
+TEST(FootfallLibraryCli, CraftedEntriesAreRefusedNamingTheField) {
+  const std::string lib = (Dir() / "craft_base.ffl").string();
+  fs::remove(lib);
+  ASSERT_EQ(RunTool("build --family " + BallFamily("craft", "2.0") + " --library " + lib).code, 0);
+  ASSERT_EQ(RunTool("stats --library " + lib).code, 0);
+  struct Craft {
+    const char* name;
+    std::function<void(nlohmann::json&)> edit;
+    const char* says;
+  };
+  const std::vector<Craft> crafts{
+      {"no_features", [](nlohmann::json& b) { b["entries"][0]["features"] = nlohmann::json::array(); },
+       "entry 0 ('craft"},
+      {"no_features_field", [](nlohmann::json& b) { b["entries"][0].erase("features"); }, "features"},
+      {"no_trajectory", [](nlohmann::json& b) { b["entries"][0]["plan"]["trajectory"] = nlohmann::json::array(); },
+       "plan"},
+      {"short_trajectory",
+       [](nlohmann::json& b) { b["entries"][0]["plan"]["trajectory"].erase(b["entries"][0]["plan"]["trajectory"].size() - 1); },
+       "knots, the problem has"},
+      {"bad_problem", [](nlohmann::json& b) { b["entries"][0]["problem_yaml"] = "model: [unclosed"; }, "YAML"},
+      {"duplicate_id", [](nlohmann::json& b) { b["entries"].push_back(b["entries"][0]); },
+       "entry 1 ('craft"},
+      {"wide_features",
+       [](nlohmann::json& b) {
+         nlohmann::json other = b["entries"][0];
+         other["id"] = "other";
+         other["features"].push_back(1.0);
+         b["entries"].push_back(other);
+       },
+       "features: "},
+  };
+  for (const Craft& c : crafts) {
+    SCOPED_TRACE(c.name);
+    const std::string crafted = (Dir() / (std::string(c.name) + ".ffl")).string();
+    fs::copy_file(lib, crafted, fs::copy_options::overwrite_existing);
+    testing_support::RewriteLibrary(crafted, c.edit);
+    const Result stats = RunTool("stats --library " + crafted);
+    ExpectOneErrorLine(stats, c.says);
+    EXPECT_NE(stats.out.find(crafted), std::string::npos) << stats.out;
+    ExpectOneErrorLine(RunTool("query --library " + crafted + " --problem " + kExamples + "/ball_throw.yaml"), c.says);
+  }
 }

@@ -14,6 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "footfall/cito/text.h"
+#include "footfall/cito/transcription/cito_solver.h"
+
 namespace footfall::warmstart {
 
 namespace {
@@ -21,6 +24,8 @@ namespace {
 constexpr const char* kFormatTag = "footfall-trajectory-library";
 constexpr int kFormatVersion = 1;
 
+// The file's checksum (LibraryChecksum). Not cito::Fnv1a64: its offset basis lost the standard
+// one's last digit (14695981039346656037) long ago, and the files written since carry this one.
 uint64_t Fnv1a64(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
@@ -237,6 +242,47 @@ void TrajectoryLibrary::Save(const std::string& path) const {
     throw std::runtime_error(path + ": rename failed: " + std::strerror(errno));
 }
 
+void TrajectoryLibrary::CheckEntry(const LibraryEntry& e, size_t index,
+                                   const std::vector<std::unique_ptr<LibraryEntry>>& before) {
+  const std::string where = "entry " + std::to_string(index) + " ('" + cito::Excerpt(e.id, 64) + "'): ";
+  auto bad = [&](const std::string& field, const std::string& why) { throw LibraryFileError(where + field + ": " + why); };
+  if (e.id.empty()) bad("id", "empty");
+  if (e.model.empty()) bad("model", "empty");
+  if (e.signature.empty()) bad("signature", "empty");
+  // A query's k-d tree takes its dimension from the entries: an empty or NaN feature vector
+  // crashed footfall-library stats/query and footfall-warmstart (issue 13).
+  if (e.features.size() == 0) bad("features", "empty");
+  if (!e.features.allFinite()) bad("features", "not all finite");
+  if (!std::isfinite(e.cost)) bad("cost", "not finite");
+  if (e.plan.trajectory.empty()) bad("plan", "no trajectory");
+  if (!e.plan.model.empty() && e.plan.model != e.model)
+    bad("plan", "is for model '" + cito::Excerpt(e.plan.model) + "', the entry's model is '" + cito::Excerpt(e.model) + "'");
+  for (const auto& other : before) {
+    if (other->id == e.id) bad("id", "same as an earlier entry's");
+    if (other->signature == e.signature && other->features.size() != e.features.size())
+      bad("features", std::to_string(e.features.size()) + " numbers, other entries of its signature have " +
+                          std::to_string(other->features.size()));
+  }
+  // Adaptation re-reads the entry's problem and lays its plan on that horizon. (An entry without
+  // one, as tests build, is only a point in feature space.)
+  if (e.problem_yaml.empty()) return;
+  cito::ProblemDefinition problem;
+  try {
+    problem = cito::ParseProblem(e.problem_yaml, "problem_yaml");
+  } catch (const cito::ProblemError& ex) {
+    bad(ex.field(), ex.message());
+  }
+  if (problem.model->name() != e.model)
+    bad("problem_yaml", "is for model '" + problem.model->name() + "', the entry's model is '" + cito::Excerpt(e.model) + "'");
+  try {
+    cito::CheckWarmStart(e.plan, problem, "plan");
+  } catch (const cito::ProblemError& ex) {
+    bad(ex.field(), ex.message());
+  }
+}
+
+uint64_t LibraryChecksum(const std::string& body) { return Fnv1a64(body); }
+
 TrajectoryLibrary TrajectoryLibrary::Load(const std::string& path, LibraryOptions options) {
   TrajectoryLibrary lib(options);
   std::ifstream in(path, std::ios::binary);
@@ -283,10 +329,13 @@ TrajectoryLibrary TrajectoryLibrary::Load(const std::string& path, LibraryOption
       e->created_unix_ns = j.at("created_unix_ns").get<uint64_t>();
       e->last_used_unix_ns = j.at("last_used_unix_ns").get<uint64_t>();
       e->uses = j.at("uses").get<uint64_t>();
+      CheckEntry(*e, i, lib.entries_);
       lib.entries_.push_back(std::move(e));
     }
-  } catch (const LibraryFileError&) {
-    throw;
+  } catch (const LibraryFileError& ex) {
+    const std::string what = ex.what();
+    if (what.rfind(path + ": ", 0) == 0) throw;
+    throw LibraryFileError(path + ": " + what);  // an entry's error, named by CheckEntry
   } catch (const std::exception& ex) {
     throw LibraryFileError(path + ": " + ex.what());
   }

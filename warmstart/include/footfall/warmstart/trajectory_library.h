@@ -66,6 +66,10 @@ class LibraryFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The checksum a library file's header line carries for its body (everything after the header
+/// line, without the final newline), as hex: "<tag> <version> <entries> <checksum>".
+uint64_t LibraryChecksum(const std::string& body);
+
 class TrajectoryLibrary {
  public:
   explicit TrajectoryLibrary(LibraryOptions options = {});
@@ -98,6 +102,12 @@ class TrajectoryLibrary {
   static TrajectoryLibrary Load(const std::string& path, LibraryOptions options = {});
 
  private:
+  /// Every entry read from a file is checked before it is used (issue 13: a crafted file with a
+  /// valid checksum and an entry without features crashed every query): ids present and unique,
+  /// features present, finite and of one size per signature, cost finite, a trajectory for the
+  /// entry's model that fits its own problem (which must parse). @throws LibraryFileError
+  /// "entry <i> ('<id>'): <field>: <why>".
+  static void CheckEntry(const LibraryEntry& e, size_t index, const std::vector<std::unique_ptr<LibraryEntry>>& before);
   struct Index;  // kd-trees per signature, rebuilt lazily after changes
   void Invalidate();
   const Index& index() const;
