@@ -17,11 +17,16 @@ set(FOOTFALL_IDL_GENERATED
 # type names). No -typeobject: Fast DDS 2.9.1 registering the TypeObjects of these types crashed
 # peers at random during discovery (SIGSEGV in TypeIdentifier::_d(), cf. Fast-DDS issue #3296,
 # TypeObject of nested types); types still match by name.
+# The C++ types come from a copy whose `Id` is unbounded (unbound_ids.cmake says why): the bound is
+# in the IDL for every implementation, and checked by the services (services/ids.h).
+set(FOOTFALL_IDL_UNBOUND ${CMAKE_CURRENT_BINARY_DIR}/unbound/footfall.idl)
 add_custom_command(
   OUTPUT ${FOOTFALL_IDL_GENERATED}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FOOTFALL_IDL_OUT}
-  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${FOOTFALL_IDL_OUT} ${FOOTFALL_IDL_FILE}
-  DEPENDS ${FOOTFALL_IDL_FILE}
+  COMMAND ${CMAKE_COMMAND} -DIN=${FOOTFALL_IDL_FILE} -DOUT=${FOOTFALL_IDL_UNBOUND}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/unbound_ids.cmake
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${FOOTFALL_IDL_OUT} ${FOOTFALL_IDL_UNBOUND}
+  DEPENDS ${FOOTFALL_IDL_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/unbound_ids.cmake
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
   COMMENT "fastddsgen footfall.idl"
   VERBATIM)

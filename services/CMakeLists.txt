@@ -13,7 +13,10 @@ add_library(footfall_services STATIC
   src/signals.cc
   src/logging.cc
   src/tuning.cc
-  src/options.cc)
+  src/options.cc
+  src/ids.cc)
 target_include_directories(footfall_services PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Only the core's header-only footfall/cito/text.h (cutting text for messages): no link to the core.
+target_include_directories(footfall_services PRIVATE ${PROJECT_SOURCE_DIR}/planners/cito/include)
 target_link_libraries(footfall_services PUBLIC footfall_idl fastrtps fastcdr spdlog::spdlog CLI11::CLI11 Threads::Threads)
 set_target_properties(footfall_services PROPERTIES POSITION_INDEPENDENT_CODE ON)

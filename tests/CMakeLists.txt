@@ -89,3 +89,12 @@ footfall_test(variational_test footfall_referee)
 target_compile_definitions(variational_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(contact_conditions_test)
 target_compile_definitions(contact_conditions_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+
+# A hostile peer against the real pipeline (issue 13): over-long ids, poison problems, forged results
+# and answers, a request that kills planners.
+footfall_test(hostile_test footfall_services)
+target_compile_definitions(hostile_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfall-warmstart footfall-solve)

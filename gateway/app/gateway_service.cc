@@ -9,7 +9,9 @@
 #include <sstream>
 
 #include "footfall/cito/plan/validation.h"
+#include "footfall/cito/text.h"
 #include "footfall/services/conversions.h"
+#include "footfall/services/ids.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/signals.h"
 
@@ -19,6 +21,9 @@ using namespace std::chrono_literals;
 namespace dds = eprosima::fastdds::dds;
 
 namespace {
+
+/// A request whose jobs were running on this many planners that died is quarantined.
+constexpr size_t kQuarantineAfterKills = 2;
 
 msg::RefereeVerdict ToMsgVerdict(RefereeVerdict::Kind kind) {
   switch (kind) {
@@ -89,18 +94,19 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
                      // Handled on Fast DDS's listener thread, under the state lock (no hand-off to the loop).
                      .on_listener_thread = true});
   result_reader_ = services::MakeReader<msg::JobResult>(
-      participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo&) {
+      participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo& info) {
         services::TracePoint("gw_result_rx", r.job_id());
+        const Writer writer = info.sample_identity.writer_guid().guidPrefix;  // which participant wrote it
         if (!ready_) {  // still constructing: the loop handles it, referee run included
-          return Post([this, r] {
-            if (auto pending = OnResult(r)) {
+          return Post([this, r, writer] {
+            if (auto pending = OnResult(r, writer)) {
               RunRefereeOf(*pending);
               OnRefereed(std::move(*pending));
             }
           });
         }
         std::optional<PendingReferee> pending;
-        Handle([&] { pending = OnResult(r); });  // no copy of a 300 kB plan
+        Handle([&] { pending = OnResult(r, writer); });  // no copy of a 300 kB plan
         if (!pending) return;
         // The MuJoCo replay takes a while (docs/referee.md): without the state lock, so that timers,
         // worker statuses and other requests go on meanwhile.
@@ -112,7 +118,21 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
       participant_,
       {.on_sample =
            [this](const msg::WorkerStatus& s, const dds::SampleInfo& info) {
-             HandleSample(s, [this, handle = info.instance_handle](const msg::WorkerStatus& st) {
+             if (auto bad = services::CheckIds(s)) {  // never a worker: no job is assigned to it
+               spdlog::warn("worker status refused: {}: {}", bad->field, bad->message);
+               return;
+             }
+             HandleSample(s, [this, handle = info.instance_handle,
+                              writer = info.sample_identity.writer_guid().guidPrefix](const msg::WorkerStatus& st) {
+               // A live worker's id belongs to the participant that announced it first: a status
+               // of that id from another participant is a forgery (its results would count).
+               auto known = worker_writers_.find(st.worker_id());
+               if (known != worker_writers_.end() && !(known->second == writer) && workers_.alive(st.worker_id())) {
+                 spdlog::warn("worker status refused: worker_id {} is already a live worker of another participant",
+                              st.worker_id());
+                 return;
+               }
+               worker_writers_[st.worker_id()] = writer;
                worker_instances_[handle] = st.worker_id();
                OnWorkerStatus(st);
              });
@@ -212,7 +232,7 @@ void GatewayService::Run() {
     std::lock_guard<std::mutex> state(state_mutex_);
     for (auto& e : batch) RunEvent(e);
     const auto now = Clock::now();
-    Requeue(workers_.ExpireSilent(now), "its worker is gone");
+    Requeue(workers_.ExpireSilent(now), "its worker is gone", true);
     CheckStartConfirmations(now);
     CheckWarmStartWindows(now);
     CheckDeadlines();
@@ -251,7 +271,9 @@ void GatewayService::Reject(const std::string& request_id, const std::string& fi
 }
 
 void GatewayService::OnRequest(const msg::PlanRequest& r) {
-  if (r.request_id().empty()) return Reject("", "request_id", "must not be empty");
+  // Ids first, before any state or instance: a request id over the bound is answered under its
+  // bounded form (services::BoundedId), the only key it can have.
+  if (auto bad = services::CheckIds(r)) return Reject(services::BoundedId(r.request_id()), bad->field, bad->message);
   if (requests_.count(r.request_id()) || finished_ids_.count(r.request_id())) {
     spdlog::debug("request {} already accepted; duplicate sample ignored", r.request_id());
     return;
@@ -263,6 +285,8 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
   if (!std::isfinite(r.deadline_s()) || r.deadline_s() > 86400)
     return Reject(r.request_id(), "deadline_s", "must be finite and at most one day");
   if (r.seeds_per_variant() > 64) return Reject(r.request_id(), "seeds_per_variant", "at most 64");
+  if (auto q = quarantined_.find(cito::Fnv1a64Hex(r.problem_yaml())); q != quarantined_.end())
+    return Reject(r.request_id(), "problem_yaml", "the same problem was " + q->second);
   RequestState st;
   st.request = r;
   PortfolioConfig pc = config_.portfolio;
@@ -343,7 +367,8 @@ void GatewayService::Withdraw(RequestState& st) {
 void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm) {
   st.warm_until.reset();
   const msg::PlanRequest& r = st.request;
-  const auto variants = ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()));
+  const auto variants =
+      ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()), services::kMaxIdBytes);
   for (size_t i = 0; i < variants.size(); ++i) {
     const Variant& v = variants[i];
     msg::Job job;
@@ -370,7 +395,7 @@ void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmS
     st.pending.push_back(v.job_id);
     job_request_[v.job_id] = r.request_id();
   }
-  spdlog::info("request {} ({}): {} variants{}", r.request_id(), r.problem_name(), variants.size(),
+  spdlog::info("request {} ({}): {} variants{}", r.request_id(), cito::Excerpt(r.problem_name(), 256), variants.size(),
                warm.empty() ? "" : fmt::format(" ({} warm)", std::count_if(variants.begin(), variants.end(), [](const Variant& v) {
                  return v.warm_candidate >= 0;
                })));
@@ -378,6 +403,10 @@ void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmS
 }
 
 void GatewayService::OnWarmStartReply(const msg::WarmStartReply& reply) {
+  if (auto bad = services::CheckIds(reply)) {
+    spdlog::warn("warm-start reply refused: {}: {}", bad->field, bad->message);
+    return;
+  }
   auto it = requests_.find(reply.request_id());
   if (it == requests_.end() || !it->second.warm_until) return;  // too late: it solves cold, or it is done
   std::vector<const msg::WarmStartCandidate*> usable;  // point into the reply: no copies
@@ -425,18 +454,39 @@ void GatewayService::Dispatch() {
   }
 }
 
-void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* why) {
+void GatewayService::Requeue(const std::vector<std::string>& jobs, const char* why, bool worker_died) {
+  std::vector<RequestState*> to_quarantine;
   for (const auto& job_id : jobs) {
     auto r = job_request_.find(job_id);
     if (r == job_request_.end()) continue;
     auto& st = requests_.at(r->second);
     if (st.done || st.finished.count(job_id)) continue;
     auto& js = st.jobs.at(job_id);
+    if (worker_died && st.killed_workers.insert(js.job.worker_id()).second &&
+        st.killed_workers.size() == kQuarantineAfterKills) {
+      to_quarantine.push_back(&st);
+      continue;
+    }
     js.job.attempt(js.job.attempt() + 1);
     js.confirm_by.reset();
     spdlog::warn("job {} requeued ({}), attempt {}", job_id, why, js.job.attempt());
     st.pending.push_front(job_id);
   }
+  for (RequestState* st : to_quarantine) Quarantine(*st);
+}
+
+void GatewayService::Quarantine(RequestState& st) {
+  std::string workers;
+  for (const std::string& w : st.killed_workers) workers += (workers.empty() ? "" : ", ") + w;
+  const std::string why = fmt::format("quarantined: planners {} died running its jobs; not dispatched again", workers);
+  spdlog::error("request {}: {}", st.request.request_id(), why);
+  const std::string problem = cito::Fnv1a64Hex(st.request.problem_yaml());
+  if (quarantined_.emplace(problem, why).second) quarantined_order_.push_back(problem);
+  while (quarantined_order_.size() > config_.max_finished_ids) {
+    quarantined_.erase(quarantined_order_.front());
+    quarantined_order_.pop_front();
+  }
+  Finish(st, msg::DONE_FAILED, why);
 }
 
 void GatewayService::CheckStartConfirmations(Clock::time_point now) {
@@ -484,7 +534,7 @@ void GatewayService::OnWorkerStatus(const msg::WorkerStatus& s) {
 void GatewayService::OnWorkerGone(const std::string& worker) {
   if (!workers_.alive(worker)) return;
   spdlog::warn("worker {} lost (no writer alive)", worker);
-  Requeue(workers_.Remove(worker), "its worker is gone");
+  Requeue(workers_.Remove(worker), "its worker is gone", true);
 }
 
 void GatewayService::ReleaseJob(JobState& js) {
@@ -495,7 +545,11 @@ void GatewayService::ReleaseJob(JobState& js) {
   (void)job_writer_->Unregister(js.job);
 }
 
-std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg::JobResult& r) {
+std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg::JobResult& r, const Writer& writer) {
+  if (auto bad = services::CheckIds(r)) {  // no job of ours has such an id: nothing to answer
+    spdlog::warn("job result refused: {}: {}", bad->field, bad->message);
+    return std::nullopt;
+  }
   auto req = requests_.find(r.request_id());
   if (req == requests_.end()) {
     // A result of a forgotten request (e.g. a job cancelled after the deadline): only its worker's slot.
@@ -507,6 +561,12 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
   if (job == st.jobs.end() || st.finished.count(r.job_id())) return std::nullopt;  // unknown or already counted
   JobState& js = job->second;
   if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return std::nullopt;  // stale
+  // Only the assigned worker's own participant may answer (its WorkerStatus writer's GUID prefix):
+  // anyone can read the Job topic and claim to be that worker.
+  if (auto w = worker_writers_.find(r.worker_id()); w == worker_writers_.end() || !(w->second == writer)) {
+    spdlog::warn("job {}: result refused: not written by worker {}'s participant", r.job_id(), r.worker_id());
+    return std::nullopt;
+  }
   workers_.Complete(r.job_id());
   js.confirm_by.reset();
   if (r.status() == msg::SOLVE_CANCELLED && !st.done) {
@@ -523,6 +583,14 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
       const cito::PlanCheck claimed = c.plan.check;
       // Never trust the worker's numbers: recompute validity here.
       c.plan.check = cito::CheckPlan(c.plan, *st.problem.model, st.problem.spec, st.problem.settings.tolerances);
+      // ... and whether it solves this request's task: start, goal, horizon, limits, model, cost.
+      const cito::TaskCheck task = cito::CheckPlanMeetsTask(c.plan, *st.problem.model, st.problem.spec);
+      if (!task.ok()) {
+        std::string why;
+        for (const std::string& f : task.failures) why += (why.empty() ? "" : "; ") + f;
+        spdlog::warn("job {} from {}: does not meet the request: {}", r.job_id(), r.worker_id(), cito::Excerpt(why, 400));
+        c.plan.check.valid = false;
+      }
       services::TracePoint("gw_verified", r.job_id());
       // The worker's JSON already says what the gateway found: publish it as is (no second
       // serialization of a plan that can be 300 kB). Otherwise PublishBest writes the gateway's.

@@ -89,6 +89,7 @@ class GatewayService {
     std::shared_ptr<const cito::ProblemDefinition> referee_problem;
     std::set<std::string> refereeing;  // results in, their referee run not yet done
     bool deadline_waits_for_referee = false;  // the deadline passed; it ends when `refereeing` is empty
+    std::set<std::string> killed_workers;     // workers that died while running one of its jobs
   };
   /// A valid result on its way to the referee (off the state lock), then to the selector.
   struct PendingReferee {
@@ -118,9 +119,13 @@ class GatewayService {
   void Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm);
   void OnWarmStartReply(const msg::WarmStartReply& r);
   void CheckWarmStartWindows(Clock::time_point now);
-  /// A job's result: checked here (CheckPlan); a valid one that the referee must judge is
-  /// returned for RunRefereeOf (without the state lock) and then OnRefereed.
-  std::optional<PendingReferee> OnResult(const msg::JobResult& r);
+  /// The participant that wrote a sample (its writer's GUID prefix).
+  using Writer = eprosima::fastrtps::rtps::GuidPrefix_t;
+  /// A job's result: counted only from the assigned worker's participant (`writer`) for the
+  /// assigned attempt; checked here (CheckPlan, CheckPlanMeetsTask against the request's own
+  /// problem); a valid one that the referee must judge is returned for RunRefereeOf (without the
+  /// state lock) and then OnRefereed.
+  std::optional<PendingReferee> OnResult(const msg::JobResult& r, const Writer& writer);
   /// Runs the referee on a pending result; serialized by referee_mutex_ (MuJoCo and the referee
   /// problem are used by one thread at a time).
   void RunRefereeOf(PendingReferee& pending);
@@ -129,7 +134,11 @@ class GatewayService {
   void Conclude(RequestState& st, Candidate c);
   void OnWorkerStatus(const msg::WorkerStatus& s);
   void OnWorkerGone(const std::string& worker);
-  void Requeue(const std::vector<std::string>& jobs, const char* why);
+  /// Puts jobs back in their requests' queues. `worker_died`: their worker died running them; a
+  /// request whose jobs were out on kQuarantineAfterKills workers that died is quarantined.
+  void Requeue(const std::vector<std::string>& jobs, const char* why, bool worker_died = false);
+  /// Ends a request that killed planners (DONE_FAILED) and refuses its problem text from now on.
+  void Quarantine(RequestState& st);
   void Dispatch();
   void CheckDeadlines();
   void CheckStartConfirmations(Clock::time_point now);
@@ -153,6 +162,7 @@ class GatewayService {
   std::map<std::string, RequestState*> open_;
   std::map<std::string, std::string> job_request_;  // job_id -> request_id
   std::map<eprosima::fastrtps::rtps::InstanceHandle_t, std::string> worker_instances_;
+  std::map<std::string, Writer> worker_writers_;  // worker id -> the participant of its WorkerStatus writer
   struct ToForget {
     Clock::time_point at;
     std::string request_id;
@@ -163,6 +173,10 @@ class GatewayService {
   std::set<std::string> rejected_;               // rejected, not forgotten yet: duplicates are re-answered
   std::set<std::string> finished_ids_;           // forgotten: duplicates are ignored
   std::deque<std::string> finished_order_;       // the same, oldest first (bounded)
+  // Problem texts (Fnv1a64Hex of problem_yaml) of quarantined requests -> why: a request with the
+  // same text is rejected at once (bounded, oldest forgotten first).
+  std::map<std::string, std::string> quarantined_;
+  std::deque<std::string> quarantined_order_;
 
   // The gateway's state (everything above) is guarded by state_mutex_: DDS callbacks handle their
   // samples on their own thread (Handle), the loop runs the timers (Run).

@@ -13,9 +13,13 @@
 #include <sstream>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/cito/pictures/svg.h"
+#include "footfall/cito/text.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/services/conversions.h"
+#include "footfall/services/ids.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"
 #include "footfall/services/signals.h"
@@ -23,18 +27,25 @@
 
 using namespace footfall;
 using namespace std::chrono_literals;
+using dds_sample_info = eprosima::fastdds::dds::SampleInfo;
 
 namespace {
 
 double ParseDuration(const std::string& text) {
   // "2s", "500ms", "1.5" (seconds)
   size_t used = 0;
-  double v = std::stod(text, &used);
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {  // std::stod's own message is only "stod"
+    throw std::invalid_argument("'" + cito::Excerpt(text) + "' is not a duration (e.g. 2s, 500ms, 1.5)");
+  }
   const std::string unit = text.substr(used);
   if (unit == "ms") v /= 1000.0;
   else if (unit == "min") v *= 60.0;
-  else if (!(unit.empty() || unit == "s")) throw std::invalid_argument("unknown unit '" + unit + "'");
-  if (!(v >= 0.0) || v > 86400) throw std::invalid_argument("out of range");
+  else if (!(unit.empty() || unit == "s"))
+    throw std::invalid_argument("unknown unit '" + cito::Excerpt(unit) + "' (expected s, ms or min)");
+  if (!(v >= 0.0) || v > 86400) throw std::invalid_argument("'" + cito::Excerpt(text) + "' is not within 0 s .. 1 day");
   return v;
 }
 
@@ -134,10 +145,22 @@ int main(int argc, char** argv) {
   }
   try {
     problem = cito::ParseProblem(problem_yaml, problem_path);  // fail fast, before any DDS traffic
-    if (!warm_path.empty()) warm_json = cito::PlanToJson(cito::ReadPlanFile(warm_path), -1);
   } catch (const std::exception& e) {
     std::cerr << "footfall: error: " << problem_path << ": " << e.what() << "\n";
     return 2;
+  }
+  if (!warm_path.empty()) {
+    try {
+      const cito::Plan warm = cito::ReadPlanFile(warm_path);
+      cito::CheckWarmStart(warm, problem, "--warm-start");  // the same model and horizon, or bad input
+      warm_json = cito::PlanToJson(warm, -1);
+    } catch (const cito::ProblemError& e) {
+      std::cerr << "footfall: error: " << e.what() << " (" << warm_path << ")\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "footfall: error: --warm-start: " << e.what() << "\n";
+      return 2;
+    }
   }
 
   try {
@@ -150,20 +173,37 @@ int main(int argc, char** argv) {
     int finished = 0;
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    const std::string client_id = std::string(host) + "-" + std::to_string(getpid());
-    const std::string request_id = client_id + "-" + std::to_string(services::UnixNanoseconds() % 1000000000ULL);
+    // Both within footfall.idl's Id bound whatever the host name's length (services::DerivedId).
+    const std::string client_id = services::DerivedId(host, "-" + std::to_string(getpid()));
+    const std::string request_id =
+        services::DerivedId(client_id, "-" + std::to_string(services::UnixNanoseconds() % 1000000000ULL));
+    // Answers count only from the gateway this request went to: the participant of the first answer
+    // (BestPlan, RequestDone or ErrorReport) whose participant also reads our requests; every later
+    // answer must come from that participant (issue 13: anyone can write a BestPlan).
+    std::unique_ptr<services::Writer<msg::PlanRequest>> request_writer;
+    std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> gateway;  // under m
+    int refused = 0;                                                 // under m
+    auto from_our_gateway = [&](const dds_sample_info& info) {      // with m held
+      const auto writer = info.sample_identity.writer_guid().guidPrefix;
+      if (!gateway && request_writer && request_writer->MatchedParticipant(writer)) gateway = writer;
+      if (gateway && *gateway == writer) return true;
+      ++refused;
+      return false;
+    };
     auto best_reader = services::MakeReader<msg::BestPlan>(
-        participant, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+        participant, {.on_sample = [&](const msg::BestPlan& b, const dds_sample_info& info) {
           if (b.request_id() != request_id) return;
           std::lock_guard<std::mutex> lock(m);
+          if (!from_our_gateway(info)) return;
           if (!best || b.revision() >= best->revision()) best = b;
           cv.notify_all();
         }});
     // Keeps this request's latest sample in `slot` and wakes the wait below.
-    auto keep_in = [&m, &cv, &request_id](auto& slot) {
-      return [&m, &cv, &request_id, slot = &slot](const auto& sample, const auto&) {
+    auto keep_in = [&m, &cv, &request_id, &from_our_gateway](auto& slot) {
+      return [&m, &cv, &request_id, &from_our_gateway, slot = &slot](const auto& sample, const dds_sample_info& info) {
         if (sample.request_id() != request_id) return;
         std::lock_guard<std::mutex> lock(m);
+        if (!from_our_gateway(info)) return;
         *slot = sample;
         cv.notify_all();
       };
@@ -177,7 +217,11 @@ int main(int argc, char** argv) {
           ++finished;
           cv.notify_all();
         }});
-    auto request_writer = services::MakeWriter<msg::PlanRequest>(participant);
+    {
+      auto writer = services::MakeWriter<msg::PlanRequest>(participant);
+      std::lock_guard<std::mutex> lock(m);
+      request_writer = std::move(writer);
+    }
     if (!request_writer->WaitForMatch(std::chrono::milliseconds(static_cast<int>(connect_s * 1000)))) {
       std::cerr << "footfall: error: no gateway answered on domain " << common.domain << " within " << connect_s
                 << " s (is footfall-gateway running?)\n";
@@ -227,6 +271,9 @@ int main(int argc, char** argv) {
       }
     }
     if (show) std::fprintf(stderr, "\n");
+    if (refused > 0)
+      std::fprintf(stderr, "footfall: note: %d answer(s) for this request from another participant than its gateway ignored\n",
+                   refused);
     if (error) {
       std::cerr << "footfall: error: " << error->field() << ": " << error->message() << "\n";
       return 1;
@@ -239,6 +286,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     cito::Plan plan = cito::PlanFromJson(best->plan_json());
+    // Trust no number of the answer: physics and the task re-checked against our own problem.
+    plan.check = cito::CheckPlan(plan, *problem.model, problem.spec, problem.settings.tolerances);
+    if (const cito::TaskCheck task = cito::CheckPlanMeetsTask(plan, *problem.model, problem.spec); !task.ok()) {
+      std::cerr << "footfall: error: the best plan does not meet the request: " << cito::Excerpt(task.failures.front(), 300)
+                << "\n";
+      return 1;
+    }
     WriteTextFile(PlanFileText(plan, best->referee()), out_path);
     cito::SvgOptions svg;
     svg.mu = problem.spec.mu;  // the friction panel's cone limit

@@ -2,14 +2,16 @@
 
 #include <algorithm>
 
+#include "footfall/cito/text.h"
+
 namespace footfall::gateway {
 
 std::vector<Variant> ExpandPortfolio(const std::string& request_id, const PortfolioConfig& config,
-                                     int num_warm_candidates) {
+                                     int num_warm_candidates, size_t max_job_id_bytes) {
   std::vector<Variant> out;
   auto add = [&](const std::string& strategy, const std::string& backend, int start, int seed) {
     Variant v;
-    v.job_id = request_id + "/" + std::to_string(out.size());
+    v.job_id = cito::DerivedText(request_id, "/" + std::to_string(out.size()), max_job_id_bytes);
     v.strategy = strategy;
     v.backend = backend;
     v.warm_candidate = start;

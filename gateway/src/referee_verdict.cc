@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "footfall/cito/text.h"
+
 namespace footfall::gateway {
 
 const char* ToString(RefereeVerdict::Kind kind) {
@@ -33,10 +35,8 @@ int Rank(RefereeVerdict::Kind kind) {
 std::string Bounded(const std::string& text, size_t max_bytes) {
   if (text.size() <= max_bytes) return text;
   const std::string ellipsis = "...";
-  size_t cut = max_bytes > ellipsis.size() ? max_bytes - ellipsis.size() : 0;
-  // Back off UTF-8 continuation bytes (10xxxxxx) so no character is split.
-  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-  return text.substr(0, cut) + ellipsis.substr(0, max_bytes - cut);
+  const std::string kept = cito::Utf8Prefix(text, max_bytes > ellipsis.size() ? max_bytes - ellipsis.size() : 0);
+  return kept + ellipsis.substr(0, max_bytes - kept.size());
 }
 
 RefereeVerdict VerdictOf(const referee::RefereeReport& report) {

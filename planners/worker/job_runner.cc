@@ -1,5 +1,8 @@
 #include "job_runner.h"
 
+#include <cmath>
+#include <utility>
+
 #include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::planner {
@@ -35,10 +38,11 @@ footfall::cito::Plan RunJob(const JobSpec& job, const std::atomic<bool>& cancel,
       } catch (const std::exception& e) {
         throw ProblemError("warm_start_json", e.what());
       }
+      CheckWarmStart(warm, def, "warm_start_json");
       options.warm_start = &warm;
     }
     options.seed = job.seed;
-  } catch (const ProblemError& e) {
+  } catch (const std::exception& e) {  // ProblemError names the field; anything else must not end the worker
     failed.message = e.what();
     return failed;
   }
@@ -57,7 +61,35 @@ footfall::cito::Plan RunJob(const JobSpec& job, const std::atomic<bool>& cancel,
     }
     return true;
   };
-  return SolveCito(def, options, progress);
+  // Whatever the solve does with a hostile problem, the worker answers: a throw or a non-finite
+  // plan is an error result, never the end of the process (issue 13, "No request kills a planner").
+  Plan plan;
+  try {
+    plan = SolveCito(def, options, progress);
+  } catch (const std::exception& e) {
+    failed.message = std::string("the solve failed: ") + e.what();
+    return failed;
+  }
+  if (const std::string bad = NonFiniteIn(plan); !bad.empty()) {
+    failed.message = "the solve produced a non-finite " + bad;
+    failed.iterations = plan.iterations;
+    failed.solve_time_s = plan.solve_time_s;
+    return failed;
+  }
+  return plan;
+}
+
+std::string NonFiniteIn(const footfall::cito::Plan& plan) {
+  if (!std::isfinite(plan.cost)) return "cost";
+  for (size_t k = 0; k < plan.trajectory.size(); ++k) {
+    const auto& knot = plan.trajectory[k];
+    using Member = std::pair<const char*, const Eigen::VectorXd*>;
+    for (const auto& [name, v] : {Member{"q", &knot.q}, Member{"v", &knot.v}, Member{"u", &knot.u},
+                                  Member{"lambda_n", &knot.lambda_n}, Member{"lambda_t", &knot.lambda_t}})
+      if (!v->allFinite()) return std::string(name) + " at knot " + std::to_string(k);
+    if (!std::isfinite(knot.t)) return "t at knot " + std::to_string(k);
+  }
+  return "";
 }
 
 }  // namespace footfall::planner

@@ -41,9 +41,13 @@ struct ProgressThrottle {
 
 /// Solves one job. A bad problem or variant gives a plan with status "error"
 /// and a message naming the field; `cancel` (checked at every iteration) ends
-/// the solve with status "error", message "cancelled".
+/// the solve with status "error", message "cancelled". Never throws: a solve that throws, or
+/// whose plan holds a NaN or an infinity, gives status "error" with a message saying so.
 footfall::cito::Plan RunJob(const JobSpec& job, const std::atomic<bool>& cancel,
                             const std::function<void(const JobProgressUpdate&)>& on_progress,
                             const ProgressThrottle& throttle = {});
+
+/// The first non-finite number of `plan` ("cost", "q at knot 3", ...); empty if every one is finite.
+std::string NonFiniteIn(const footfall::cito::Plan& plan);
 
 }  // namespace footfall::planner

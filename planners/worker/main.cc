@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <condition_variable>
 #include <algorithm>
 #include <deque>
@@ -15,6 +16,7 @@
 #include <utility>
 
 #include "footfall/services/conversions.h"
+#include "footfall/services/ids.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"
 #include "footfall/services/signals.h"
@@ -26,31 +28,42 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// The participant that wrote a sample (its writer's GUID prefix): a job's gateway.
+using Writer = eprosima::fastrtps::rtps::GuidPrefix_t;
+
+/// A job and the gateway (participant) that assigned it: only that gateway's RequestDone or
+/// reassignment cancels it (anyone can write a RequestDone, issue 13).
+struct QueuedJob {
+  msg::Job job;
+  Writer gateway;
+};
+
 /// Jobs assigned to this worker, in arrival order; cancelled requests drop out.
 class JobQueue {
  public:
-  void Push(msg::Job job) {
+  void Push(msg::Job job, const Writer& gateway) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      jobs_.push_back(std::move(job));
+      jobs_.push_back({std::move(job), gateway});
     }
     cv_.notify_one();
   }
-  std::optional<msg::Job> Pop(std::chrono::milliseconds timeout) {
+  std::optional<QueuedJob> Pop(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!cv_.wait_for(lock, timeout, [&] { return !jobs_.empty(); })) return std::nullopt;
-    msg::Job j = std::move(jobs_.front());
+    QueuedJob j = std::move(jobs_.front());
     jobs_.pop_front();
     return j;
   }
-  void DropRequest(const std::string& request_id) {
+  /// Drops the queued jobs of `request_id` that `gateway` assigned.
+  void DropRequest(const std::string& request_id, const Writer& gateway) {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::erase_if(jobs_, [&](const msg::Job& j) { return j.request_id() == request_id; });
+    std::erase_if(jobs_, [&](const QueuedJob& j) { return j.job.request_id() == request_id && j.gateway == gateway; });
   }
-  /// Drops queued copies of `job_id` (the gateway gave the job to another worker).
-  void DropJob(const std::string& job_id) {
+  /// Drops queued copies of `job_id` that `gateway` assigned (it gave the job to another worker).
+  void DropJob(const std::string& job_id, const Writer& gateway) {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::erase_if(jobs_, [&](const msg::Job& j) { return j.job_id() == job_id; });
+    std::erase_if(jobs_, [&](const QueuedJob& j) { return j.job.job_id() == job_id && j.gateway == gateway; });
   }
   size_t size() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -60,7 +73,7 @@ class JobQueue {
  private:
   mutable std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<msg::Job> jobs_;
+  std::deque<QueuedJob> jobs_;
 };
 
 std::string HostName() {
@@ -76,11 +89,15 @@ int main(int argc, char** argv) {
   services::CommonOptions common;
   services::AddCommonOptions(app, common);
   const std::string host = HostName();
-  std::string worker_id = host + "-" + std::to_string(getpid());
+  std::string worker_id = services::DerivedId(host, "-" + std::to_string(getpid()));  // within footfall.idl's Id
   double heartbeat_s = 0.5;
   app.add_option("--id", worker_id, "worker id (default host-pid)");
   app.add_option("--heartbeat", heartbeat_s, "seconds between status samples")->check(CLI::Range(0.05, 10.0));
   CLI11_PARSE(app, argc, argv);
+  if (auto bad = services::CheckIds({{"--id", worker_id}})) {
+    std::fprintf(stderr, "footfall-planner: error: %s %s\n", bad->field.c_str(), bad->message.c_str());
+    return 2;
+  }
   if (!services::StartProcess("footfall-planner", common)) return 2;
 
   try {
@@ -92,34 +109,42 @@ int main(int argc, char** argv) {
     JobQueue queue;
     std::mutex current_mutex;
     std::string current_job, current_request;
+    Writer current_gateway;  // (current_mutex) the participant that assigned the running job
     std::atomic<bool> cancel{false};
     std::atomic<unsigned long long> solved{0}, failed{0};
 
     auto job_reader = services::MakeReader<msg::Job>(
-        participant, {.on_sample = [&](const msg::Job& job, const auto&) {
+        participant, {.on_sample = [&](const msg::Job& job, const auto& info) {
+          const Writer from = info.sample_identity.writer_guid().guidPrefix;
+          if (auto bad = services::CheckIds(job)) {  // never a job of the gateway's: nothing to answer it under
+            spdlog::error("job refused: {}: {}", bad->field, bad->message);
+            return;
+          }
           if (job.worker_id() != worker_id) {
             // Assigned to another worker; if it was ours before (the gateway requeued it: we never
             // confirmed it in time), our copy is stale: its result would be ignored.
-            queue.DropJob(job.job_id());
+            queue.DropJob(job.job_id(), from);
             std::lock_guard<std::mutex> lock(current_mutex);
-            if (current_job == job.job_id()) {
+            if (current_job == job.job_id() && current_gateway == from) {
               spdlog::info("job {} was reassigned to {}: cancelling it here", job.job_id(), job.worker_id());
               cancel = true;
             }
             return;
           }
           services::TracePoint("wk_job_rx", job.job_id());
-          queue.Push(job);  // first: the job loop wakes while this thread logs
+          queue.Push(job, from);  // first: the job loop wakes while this thread logs
           spdlog::info("job {} ({} / {}) received", job.job_id(), services::FromStrategy(job.strategy()),
                        services::FromBackend(job.backend()));
         },
                      // Only enqueues: on Fast DDS's listener thread, one thread hand-off less per job.
                      .on_listener_thread = true});
     auto done_reader = services::MakeReader<msg::RequestDone>(
-        participant, {.on_sample = [&](const msg::RequestDone& done, const auto&) {
-          queue.DropRequest(done.request_id());
+        participant, {.on_sample = [&](const msg::RequestDone& done, const auto& info) {
+          if (services::CheckIds(done)) return;  // no job of ours has such a request id
+          const Writer from = info.sample_identity.writer_guid().guidPrefix;
+          queue.DropRequest(done.request_id(), from);
           std::lock_guard<std::mutex> lock(current_mutex);
-          if (current_request == done.request_id()) {
+          if (current_request == done.request_id() && current_gateway == from) {
             spdlog::info("request {} is done: cancelling job {}", done.request_id(), current_job);
             cancel = true;
           }
@@ -223,12 +248,14 @@ int main(int argc, char** argv) {
     spdlog::info("worker {} ready on domain {}", worker_id, common.domain);
 
     while (!services::ShutdownRequested()) {
-      auto job = queue.Pop(100ms);
-      if (!job) continue;
+      auto queued = queue.Pop(100ms);
+      if (!queued) continue;
+      msg::Job* job = &queued->job;
       {
         std::lock_guard<std::mutex> lock(current_mutex);
         current_job = job->job_id();
         current_request = job->request_id();
+        current_gateway = queued->gateway;
         cancel = services::ShutdownRequested();
       }
       // The start confirmation: the gateway requeues a job that no WorkerStatus shows taken in time.

@@ -83,7 +83,7 @@ TEST(TopicsTest, PlanRequestArrivesWithEveryFieldIntact) {
 }
 
 // The generated getKey() keeps its buffers in the type object every endpoint of a participant shares;
-// the participant registers types wrapped in KeySafePubSubType. Four threads computing keys at once
+// the participant registers types wrapped in KeySafePubSubType, which uses buffers of its own. Four threads computing keys at once
 // must all get the single-threaded result (the bare generated type gives wrong handles here).
 TEST(TopicsTest, InstanceKeysAreRightWhenComputedFromManyThreads) {
   using Handle = eprosima::fastrtps::rtps::InstanceHandle_t;
@@ -108,10 +108,16 @@ TEST(TopicsTest, InstanceKeysAreRightWhenComputedFromManyThreads) {
   for (auto& thread : threads) thread.join();
   EXPECT_EQ(wrong.load(), 0) << "instance keys corrupted by concurrent computation";
 
-  msg::JobResult too_long;
-  too_long.job_id(std::string(300, 'k'));  // longer than the generated key buffer
-  Handle handle;
-  EXPECT_FALSE(shared_type.getKey(&too_long, &handle, false));
+  // Longer than the generated key buffer (255 bytes): still a handle, the MD5 of the whole key, so
+  // that the sample reaches the service that refuses the id by name.
+  msg::JobResult too_long, other;
+  too_long.job_id(std::string(300, 'k'));
+  other.job_id(std::string(299, 'k'));
+  Handle handle, other_handle;
+  ASSERT_TRUE(shared_type.getKey(&too_long, &handle, false));
+  ASSERT_TRUE(shared_type.getKey(&other, &other_handle, false));
+  EXPECT_TRUE(handle.isDefined());
+  EXPECT_FALSE(handle == other_handle);
 }
 
 // One sample through each topic of the table, with the table's writer and reader QoS: catches a

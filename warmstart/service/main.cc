@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
+#include "footfall/services/ids.h"
 #include "footfall/services/options.h"
 #include "warmstart_service.h"
 
@@ -38,6 +40,10 @@ int main(int argc, char** argv) {
   app.add_option("--referee-max-base-error", config.referee.max_base_error, "m, bound on the tracking base error")
       ->check(CLI::PositiveNumber)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (auto bad = services::CheckIds({{"--id", config.service_id}})) {
+    std::fprintf(stderr, "footfall-warmstart: error: %s %s\n", bad->field.c_str(), bad->message.c_str());
+    return 2;
+  }
   config.requires_referee = requires_referee == "on";
   config.generator.budget = std::chrono::milliseconds(budget_ms);
   config.grow = !read_only;

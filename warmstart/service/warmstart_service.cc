@@ -7,6 +7,7 @@
 
 #include "footfall/cito/plan/validation.h"
 #include "footfall/services/conversions.h"
+#include "footfall/services/ids.h"
 #include "footfall/services/signals.h"
 
 namespace footfall::warmstart {
@@ -57,6 +58,10 @@ size_t WarmStartService::library_size() const {
 }
 
 void WarmStartService::OnQuery(const msg::WarmStartQuery& q) {
+  if (auto bad = services::CheckIds(q)) {  // no reply can be keyed by it
+    spdlog::warn("query refused: {}: {}", bad->field, bad->message);
+    return;
+  }
   msg::WarmStartReply reply;
   reply.request_id(q.request_id());
   reply.schema_version(msg::CURRENT_SCHEMA_VERSION);
@@ -83,7 +88,8 @@ void WarmStartService::OnQuery(const msg::WarmStartQuery& q) {
     for (const Candidate& c : result.candidates) {
       msg::WarmStartCandidate m;
       m.kind(c.kind);
-      m.source_ids(c.sources);
+      // Library files written before ids were bounded may hold longer ones.
+      for (const std::string& source : c.sources) m.source_ids().push_back(services::BoundedId(source));
       m.distances(c.distances);
       m.residual_before(c.projection.residual_before);
       m.residual_after(c.projection.residual_after);
@@ -104,6 +110,10 @@ void WarmStartService::OnQuery(const msg::WarmStartQuery& q) {
 
 void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
   if (!config_.grow || !b.final_plan()) return;  // only a request's final best plan is kept
+  if (auto bad = services::CheckIds(b)) {
+    spdlog::warn("best plan refused: {}: {}", bad->field, bad->message);
+    return;
+  }
   std::string yaml;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -121,6 +131,14 @@ void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
     const cito::PlanCheck check = cito::CheckPlan(plan, *problem.model, problem.spec, problem.settings.tolerances);
     if (!check.valid) {
       spdlog::warn("best plan of {} fails the independent check: not added to the library", b.request_id());
+      return;
+    }
+    // ... and it must solve the problem this service was asked about (start, goal, horizon, limits,
+    // model, a cost no lower than its trajectory's): a forged best plan must not poison the library.
+    const cito::TaskCheck task = cito::CheckPlanMeetsTask(plan, *problem.model, problem.spec);
+    if (!task.ok()) {
+      spdlog::warn("best plan of {} does not meet its request ({}): not added to the library", b.request_id(),
+                   task.failures.front());
       return;
     }
     if (config_.requires_referee) {

@@ -20,37 +20,60 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastrtps/utils/md5.h>
 #include <spdlog/spdlog.h>
+
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace footfall::services {
 
-/// @brief A fastddsgen PubSubType whose instance-key computation is safe from several threads.
+/// @brief A fastddsgen PubSubType whose instance-key computation is safe from several threads and
+/// for keys of any length.
 ///
 /// The generated getKey() serializes the key into member buffers (m_keyBuffer, m_md5) of the one
 /// TypeSupport that every writer and reader of the type in a participant shares. Concurrent key
 /// computations (a write on an application thread while a Fast DDS receive thread computes the key
 /// of a received sample) then corrupt each other's instance handle (measured on the bare type: up
-/// to 2,465 wrong handles of 80,000 with 4 threads). This serializes them. It also turns the exception a key string longer than the generated buffer (255 bytes per
-/// string) throws into a logged failure.
+/// to 2,465 wrong handles of 80,000 with 4 threads). Its buffer also holds 255 bytes per key string:
+/// a longer key threw, and Fast DDS aborted on the handle it never got. This one computes the same
+/// handle (MD5 of the big-endian CDR key, as the generated code and the RTPS specification do for
+/// keys that may exceed 16 bytes) in a buffer of its own, sized for the sample: no shared state, and
+/// a key of any length gets its handle, so that an over-long id reaches the service that refuses it
+/// by name (services/ids.h) instead of aborting the process.
 template <class PubSubType>
 class KeySafePubSubType final : public PubSubType {
  public:
+  using Type = typename PubSubType::type;
   bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5) override {
-    std::lock_guard<std::mutex> lock(key_mutex_);
+    if (!this->m_isGetKeyDefined) return false;
+    const Type& sample = *static_cast<const Type*>(data);
+    // The key is part of the sample: its whole serialized size bounds the key's.
+    std::vector<char> buffer(Type::getCdrSerializedSize(sample) + 8);
     try {
-      return PubSubType::getKey(data, handle, force_md5);
-    } catch (...) {
-      spdlog::error("type '{}': cannot compute the instance key (a @key string longer than 255 bytes?)",
-                    this->getName());
+      eprosima::fastcdr::FastBuffer fast_buffer(buffer.data(), buffer.size());
+      eprosima::fastcdr::Cdr ser(fast_buffer, eprosima::fastcdr::Cdr::BIG_ENDIANNESS);
+      sample.serializeKey(ser);
+      const auto length = static_cast<::MD5::size_type>(ser.getSerializedDataLength());
+      if (force_md5 || Type::getKeyMaxCdrSerializedSize() > 16) {
+        ::MD5 md5;
+        md5.init();
+        md5.update(buffer.data(), length);
+        md5.finalize();
+        for (size_t i = 0; i < 16; ++i) handle->value[i] = md5.digest[i];
+      } else {
+        for (size_t i = 0; i < 16; ++i) handle->value[i] = static_cast<eprosima::fastrtps::rtps::octet>(buffer[i]);
+      }
+      return true;
+    } catch (const std::exception& e) {
+      spdlog::error("type '{}': cannot compute the instance key: {}", this->getName(), e.what());
       return false;
     }
   }
-
- private:
-  std::mutex key_mutex_;
 };
 
 /// Which transports a default participant uses (ignored with a profile).

@@ -28,6 +28,8 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/common/Guid.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -38,6 +40,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -165,6 +168,14 @@ class TypedWriter {
     return matched_.WaitFor(min_readers, timeout);
   }
   int32_t matched_readers() const { return matched_.Get(); }
+  /// Whether a reader of participant `prefix` (a GUID prefix) is matched now: e.g. the client
+  /// takes answers only from a participant that reads its requests (a gateway).
+  bool MatchedParticipant(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+    std::lock_guard<std::mutex> lock(readers_mutex_);
+    for (const auto& guid : matched_reader_guids_)
+      if (guid.guidPrefix == prefix) return true;
+    return false;
+  }
   /// Waits until every matched reliable reader acknowledged everything written (e.g. before exit).
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
     return writer_->wait_for_acknowledgments(detail::ToDuration(timeout)) == ReturnCode_t::RETCODE_OK;
@@ -178,6 +189,12 @@ class TypedWriter {
     explicit Listener(TypedWriter& owner) : owner_(owner) {}
     void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                                 const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
+      {
+        const eprosima::fastrtps::rtps::GUID_t reader = eprosima::fastrtps::rtps::iHandle2GUID(status.last_subscription_handle);
+        std::lock_guard<std::mutex> lock(owner_.readers_mutex_);
+        if (status.current_count_change > 0) owner_.matched_reader_guids_.insert(reader);
+        if (status.current_count_change < 0) owner_.matched_reader_guids_.erase(reader);
+      }
       owner_.matched_.Set(status.current_count);
       spdlog::debug("topic '{}': writer matched {} reader(s)", owner_.topic_name_, status.current_count);
     }
@@ -243,6 +260,8 @@ class TypedWriter {
   Participant& participant_;
   std::string topic_name_;
   detail::MatchCounter matched_;
+  mutable std::mutex readers_mutex_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_reader_guids_;  ///< (readers_mutex_)
   Listener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   mutable std::mutex finals_mutex_;
