@@ -449,6 +449,8 @@ TEST_F(Hostile, ForgedResultsFromAnUnassignedWriterAreRefusedAndTheGenuineOneWin
   ASSERT_TRUE(statuses->Write(fake));
   EXPECT_TRUE(gateway_->WaitForLog("worker status refused: worker_id w1 is already a live worker", 10s))
       << gateway_->Log();
+  ASSERT_TRUE(statuses->Unregister(fake));  // disposes the w1 instance: not the worker's word
+  EXPECT_TRUE(gateway_->WaitForLog("worker w1: disposed by another participant; ignored", 10s)) << gateway_->Log();
   ASSERT_TRUE(SendUntil(*requests, Request("target", ExampleText("ball_throw.yaml")), answers,
                         [&] { return answers.done.count("target") > 0; }))
       << gateway_->Log();

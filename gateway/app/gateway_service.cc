@@ -141,9 +141,18 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
        .on_instance_state =
            [this](const dds::SampleInfo& info) {
              if (info.instance_state == dds::ALIVE_INSTANCE_STATE) return;
-             Handle([this, handle = info.instance_handle] {
+             const bool disposed = info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE;
+             const Writer from = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle).guidPrefix;
+             Handle([this, handle = info.instance_handle, disposed, from] {
                auto it = worker_instances_.find(handle);
-               if (it != worker_instances_.end()) OnWorkerGone(it->second);
+               if (it == worker_instances_.end()) return;
+               // Any writer of the instance can dispose it: only the worker's own participant may
+               // say it is gone that way (heartbeats and liveliness still tell a real death).
+               if (auto w = worker_writers_.find(it->second); disposed && w != worker_writers_.end() && !(w->second == from)) {
+                 spdlog::warn("worker {}: disposed by another participant; ignored", it->second);
+                 return;
+               }
+               OnWorkerGone(it->second);
              });
            },
        .on_listener_thread = true});
