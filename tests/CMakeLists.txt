@@ -43,6 +43,10 @@ target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TAR
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_solve_cli_test footfall-solve)
 
+footfall_test(problem_file_test)
+target_compile_definitions(problem_file_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+footfall_test(task_check_test)
+target_compile_definitions(task_check_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(cito_test)
 target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)
@@ -75,7 +79,7 @@ add_dependencies(warmstart_pipeline_test footfall-gateway footfall-planner footf
 # Problem families and the footfall-library tool (issue 4).
 footfall_test(warmstart_family_test footfall_warmstart)
 target_compile_definitions(warmstart_family_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
-footfall_test(footfall_library_cli_test footfall_warmstart)
+footfall_test(footfall_library_cli_test footfall_warmstart nlohmann_json::nlohmann_json)
 target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
@@ -94,3 +98,12 @@ footfall_test(variational_test footfall_referee)
 target_compile_definitions(variational_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(contact_conditions_test)
 target_compile_definitions(contact_conditions_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+
+# A hostile peer against the real pipeline (issue 13): over-long ids, poison problems, forged results
+# and answers, a request that kills planners.
+footfall_test(hostile_test footfall_services)
+target_compile_definitions(hostile_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfall-warmstart footfall-solve)

@@ -42,6 +42,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   referee::RefereeOptions& ro = config.referee;
+  ro.controller = referee::TrackingController::kPd;
+  app.add_option("--referee-controller", ro.controller,
+                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's default). pd here: the LQR "
+                 "fallbacks cost 1-3 s per failing plan (docs/referee.md)")
+      ->transform(CLI::CheckedTransformer(referee::TrackingControllerNames(), CLI::ignore_case))
+      ->capture_default_str();
   app.add_option("--referee-max-defect", ro.max_position_defect, "m, bound on the one-step position defect")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--referee-max-base-error", ro.max_base_error, "m, bound on the tracking base error")

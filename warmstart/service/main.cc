@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
+#include "footfall/services/ids.h"
 #include "footfall/services/options.h"
 #include "warmstart_service.h"
 
@@ -33,11 +35,21 @@ int main(int argc, char** argv) {
                  "add a best plan only if it passes the MuJoCo referee, re-run here (docs/referee.md)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  config.referee.controller = referee::TrackingController::kPd;
+  app.add_option("--referee-controller", config.referee.controller,
+                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's default). pd here: the LQR "
+                 "fallbacks cost 1-3 s per failing plan (docs/referee.md)")
+      ->transform(CLI::CheckedTransformer(referee::TrackingControllerNames(), CLI::ignore_case))
+      ->capture_default_str();
   app.add_option("--referee-max-defect", config.referee.max_position_defect, "m, bound on the one-step position defect")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--referee-max-base-error", config.referee.max_base_error, "m, bound on the tracking base error")
       ->check(CLI::PositiveNumber)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (auto bad = services::CheckIds({{"--id", config.service_id}})) {
+    std::fprintf(stderr, "footfall-warmstart: error: %s %s\n", bad->field.c_str(), bad->message.c_str());
+    return 2;
+  }
   config.requires_referee = requires_referee == "on";
   config.generator.budget = std::chrono::milliseconds(budget_ms);
   config.grow = !read_only;

@@ -25,6 +25,14 @@ const char* ToString(TrackingController controller) {
   return "?";
 }
 
+const std::map<std::string, TrackingController>& TrackingControllerNames() {
+  static const std::map<std::string, TrackingController> names{{"pd", TrackingController::kPd},
+                                                               {"lqr", TrackingController::kLqr},
+                                                               {"pd+lqr", TrackingController::kPdLqr},
+                                                               {"auto", TrackingController::kAuto}};
+  return names;
+}
+
 RefereePlan RefereePlanFromJson(const std::string& text, const std::string& source) {
   RefereePlan out;
   out.source = source;

@@ -14,6 +14,7 @@
 /// plan and every one-step defect is within max_position_defect.
 
 #include <Eigen/Core>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,6 +58,8 @@ void CheckPlanFitsProblem(const RefereePlan& plan, const cito::ProblemDefinition
 /// (the best run counts).
 enum class TrackingController { kFeedForward, kPd, kLqr, kPdLqr, kAuto };
 const char* ToString(TrackingController controller);
+/// The command-line names: pd, lqr, pd+lqr, auto (CLI11's CheckedTransformer takes it as is).
+const std::map<std::string, TrackingController>& TrackingControllerNames();
 
 /// @brief Tolerances, gains and MuJoCo settings of the referee (defaults: docs/referee.md).
 struct RefereeOptions {
