@@ -133,14 +133,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"hopper_hop.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
                       Case{"hopper_hop.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
                       Case{"hopper_platform.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{"hopper_platform.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone}),
+                      Case{"hopper_platform.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{"hopper_platform.yaml", ComplementarityMethod::kAugmentedLagrangian,
+                           FrictionModel::kCone}),
     [](const auto& info) { return Name(info.param); });
-// Not in the matrix: hopper_platform with alm. Since the joint ranges hold between knots
-// (JointRangeBetweenKnots) its penalty homotopy (rho up to 1e8) ends "solved (valid)" at cost
-// 29.65 with the hopper at the apex of a 3 m leap above the foothold, not standing on it
-// (relax: 4.75). Requiring the foot near the terrain at the last knot made alm fail outright
-// (45000 iterations, 183 s) and fb take 34 s, so the problem is unchanged and the gateway's
-// portfolio does not pick that plan (it costs 6x relax's).
 
 // The Jacobian and Hessian patterns are found by probing the blocks at random points
 // (Problem::Finalize). Away from a terrain edge tanh saturates to exactly +-1, so the
