@@ -418,8 +418,8 @@ final: {q: [0.0, 0.1], v: [0, 0]}
   EXPECT_LT(r.max_penetration, 1e-4) << "stiff contact";
 }
 
-TEST(referee, VerdictHopperStandingStillPasses) {
-  const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
+// The hopper standing still on its foot for the whole horizon of p.
+cito::Plan StandingPlan(const cito::ProblemDefinition& p) {
   cito::Plan plan = EmptyPlan(p);
   const double weight = p.model->total_mass() * kG;
   for (int k = 0; k <= p.spec.steps; ++k) {
@@ -428,6 +428,12 @@ TEST(referee, VerdictHopperStandingStillPasses) {
     plan.trajectory[k].u = Eigen::Vector2d(0.0, (10.0 + 1.0) * kG);  // the leg carries body and thigh
     plan.trajectory[k].lambda_n[0] = weight * p.spec.dt;
   }
+  return plan;
+}
+
+TEST(referee, VerdictHopperStandingStillPasses) {
+  const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
+  const cito::Plan plan = StandingPlan(p);
   const referee::RefereeReport r = referee::RunReferee(p, Wrap(plan));
   EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
   EXPECT_LT(r.max_defect_position, 1e-4);
@@ -440,14 +446,7 @@ TEST(referee, VerdictHopperStandingStillPasses) {
 // MuJoCo's one-step map holds it, and auto falls back to it when PD drifts beyond the bound.
 TEST(referee, TrackingLqrBalancesATiltedStandingHopperThatPdLetsTopple) {
   const cito::ProblemDefinition p = cito::ParseProblem(kStandingHopper, "standing hopper");
-  cito::Plan plan = EmptyPlan(p);
-  const double weight = p.model->total_mass() * kG;
-  for (int k = 0; k <= p.spec.steps; ++k) {
-    plan.trajectory[k].q = p.spec.q_initial;
-    if (k == p.spec.steps) continue;
-    plan.trajectory[k].u = Eigen::Vector2d(0.0, (10.0 + 1.0) * kG);
-    plan.trajectory[k].lambda_n[0] = weight * p.spec.dt;
-  }
+  cito::Plan plan = StandingPlan(p);
   plan.trajectory[0].q[2] += 0.03;  // pitch
   plan.trajectory[0].q[3] -= 0.03;  // hip: the leg stays vertical
   referee::RefereeOptions o;
