@@ -183,9 +183,12 @@ TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
     const cito::ProblemDefinition p = Example(name);
     const MujocoTwin twin(*p.model, p.spec);
     const mjModel* m = twin.model();
-    EXPECT_EQ(m->nq, p.model->nq());
-    EXPECT_EQ(m->nv, p.model->nq());
-    EXPECT_EQ(m->njnt, p.model->nq());
+    // Footfall's coordinates, and a free-turning sphere per point foot (docs/referee.md).
+    const int spins = p.model->name() == "planar_hopper" ? 1 : 0;
+    EXPECT_EQ(m->nq, p.model->nq() + spins);
+    EXPECT_EQ(m->nv, p.model->nq() + spins);
+    EXPECT_EQ(m->njnt, p.model->nq() + spins);
+    if (spins > 0) EXPECT_GE(mj_name2id(m, mjOBJ_JOINT, "foot0_spin"), 0);
     EXPECT_EQ(m->nu, p.model->nu());
     EXPECT_NEAR(mj_getTotalmass(m), p.model->total_mass(), 1e-12);
     EXPECT_LE(m->opt.timestep, 0.001);
@@ -369,6 +372,43 @@ TEST(referee, TwinTouchdownIsInelasticAndStiff) {
     EXPECT_LT(deepest, 0.003) << speed << " m/s";
     EXPECT_NEAR(twin.data()->qpos[twin.qpos_index()[1]], 0.1, 1e-4) << "at rest on the ground";
   }
+}
+
+// A point foot pivots, it does not roll. The hopper standing on flat ground, its body moving
+// forward at 0.4 m/s with the leg turning about the foot, no hip torque and the leg force holding
+// the leg's length (it carries the weight, so friction holds the foot): in 0.3 s the leg turns by
+// more than 0.15 rad. A sphere of radius r fixed to the leg would roll r per radian (1.5 mm
+// here); the twin's free-turning foot sphere with rolling friction keeps the foot within 0.1 mm.
+TEST(referee, TwinPointFootPivotsWithoutRolling) {
+  const cito::ProblemDefinition p = Example("hopper_hop");
+  const MujocoTwin twin(*p.model, p.spec);
+  ASSERT_GT(twin.edge_radius(), 0.005);
+  const double leg = 0.55, speed = 0.4;
+  mj_resetData(twin.model(), twin.data());
+  Eigen::VectorXd q(5), v(5);
+  q << 0.0, leg, 0.0, 0.0, leg;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  p.model->ContactJacobian(q.data(), 0, J);
+  v << speed, 0.0, 0.0, -speed * J(0, 0) / J(0, 3), 0.0;  // the foot at rest
+  twin.SetState(q, v);
+  auto foot = [&](const Eigen::VectorXd& s) {
+    double f[2];
+    p.model->ContactPoint(s.data(), 0, f);
+    return Eigen::Vector2d(f[0], f[1]);
+  };
+  const Eigen::Vector2d start = foot(twin.q());
+  double turned = 0.0, drift = 0.0;
+  for (int i = 0; i < 1200; ++i) {  // 0.3 s at 0.25 ms
+    const Eigen::VectorXd s0 = twin.q(), v0 = twin.v();
+    twin.data()->ctrl[0] = 0.0;
+    twin.data()->ctrl[1] = p.model->total_mass() * kG + 3000.0 * (leg - s0[4]) - 80.0 * v0[4];
+    mj_step(twin.model(), twin.data());
+    const Eigen::VectorXd s = twin.q();
+    turned = std::max(turned, std::abs(s[2] + s[3]));
+    drift = std::max(drift, std::abs(foot(s)[0] - start[0]));
+  }
+  EXPECT_GT(turned, 0.15);
+  EXPECT_LT(drift, 1e-4) << "the foot moved " << drift << " m while the leg turned " << turned << " rad";
 }
 
 // ---------------------------------------------------------------------------------------------

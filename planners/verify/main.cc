@@ -29,6 +29,15 @@ int main(int argc, char** argv) {
   app.add_option("--controller", o.controller, "feedback: pd | lqr | pd+lqr | auto (PD; where it fails tracking, also LQR and PD+LQR, the best counts)")
       ->transform(CLI::CheckedTransformer(referee::TrackingControllerNames(), CLI::ignore_case))
       ->capture_default_str();
+  // The LQR's Bryson scales: the error (or input share of the actuator range) that costs as much
+  // as any other; smaller = tighter.
+  auto* lqr = app.add_option_group("LQR weights", "Bryson scales of the time-varying LQR (docs/referee.md)");
+  lqr->add_option("--lqr-length", o.lqr_length, "m")->capture_default_str()->check(CLI::PositiveNumber);
+  lqr->add_option("--lqr-angle", o.lqr_angle, "rad")->capture_default_str()->check(CLI::PositiveNumber);
+  lqr->add_option("--lqr-velocity", o.lqr_velocity, "m/s")->capture_default_str()->check(CLI::PositiveNumber);
+  lqr->add_option("--lqr-angular-velocity", o.lqr_angular_velocity, "rad/s")->capture_default_str()->check(CLI::PositiveNumber);
+  lqr->add_option("--lqr-input-share", o.lqr_input_share, "share of each actuator's range")->capture_default_str()->check(CLI::PositiveNumber);
+  lqr->add_option("--lqr-terminal", o.lqr_terminal, "terminal weight, times the running one")->capture_default_str()->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

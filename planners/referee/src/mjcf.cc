@@ -20,6 +20,12 @@ using cito::PlanarBody;
 using cito::PlanarJoint;
 using cito::PlanarRigidBodyModel;
 
+// The free-turning sphere of a point foot (contact_geoms): rolling friction in units of mu r
+// (10: the rolling torque takes 1 % of the elliptic cone), and a sphere light enough to add
+// nothing to the leg's dynamics (its mass stays in the plan's foot).
+constexpr double kRollingFrictionPerMuR = 10.0;
+constexpr double kFootSphereMass = 1e-3, kFootSphereInertia = 1e-12, kFootSpinArmature = 1e-6;
+
 // Box edges at the hopper's body, as PlanarHopper::Draw draws it (0.36 m x 0.14 m).
 constexpr double kHopperBodyHalfWidth = 0.18, kHopperBodyHalfHeight = 0.07;
 
@@ -127,8 +133,25 @@ std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spe
     for (size_t c = 0; c < robot.contacts.size(); ++c) {
       const ContactSite& s = robot.contacts[c];
       if (s.body != body) continue;
-      x << indent << "<geom name=\"contact" << c << "\" type=\"sphere\" size=\"" << Num(s.radius + r) << "\" pos=\""
-        << XZ(s.point) << "\"/>\n";
+      if (s.radius > 0) {  // the ball: a sphere that is the body itself
+        x << indent << "<geom name=\"contact" << c << "\" type=\"sphere\" size=\"" << Num(s.radius + r)
+          << "\" pos=\"" << XZ(s.point) << "\"/>\n";
+        continue;
+      }
+      // A point foot. The sphere of radius r that makes MuJoCo's distance Footfall's phi would,
+      // fixed to the leg, roll as the leg turns in stance: its contact moves r per radian (1 cm/s
+      // at 1 rad/s), where a point foot pivots about a fixed point. So the sphere turns freely on
+      // its own frictionless hinge, and rolling friction (condim 6, larger than mu r) holds it
+      // still on the ground: the leg pivots about the sphere's centre, Footfall's foot point.
+      const double roll = kRollingFrictionPerMuR * spec.mu * r;
+      x << indent << "<body name=\"foot" << c << "\" pos=\"" << XZ(s.point) << "\">\n";
+      x << indent << " <joint name=\"foot" << c << "_spin\" type=\"hinge\" axis=\"0 1 0\" armature=\""
+        << Num(kFootSpinArmature) << "\"/>\n";
+      x << indent << " <inertial pos=\"0 0 0\" mass=\"" << Num(kFootSphereMass) << "\" diaginertia=\""
+        << Vec3(kFootSphereInertia, kFootSphereInertia, kFootSphereInertia) << "\"/>\n";
+      x << indent << " <geom name=\"contact" << c << "\" type=\"sphere\" size=\"" << Num(r)
+        << "\" condim=\"6\" friction=\"" << Num(spec.mu) << " " << Num(roll) << " " << Num(roll) << "\"/>\n";
+      x << indent << "</body>\n";
     }
     for (const LinkShape& s : robot.shapes) {
       if (s.body != body) continue;
@@ -177,7 +200,20 @@ std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spe
           x << in << "<joint name=\"" << names[qi] << "\" type=\"slide\" axis=\"" << XZ(b.prismatic_axis) << "\""
             << limits(qi) << "/>\n";
       }
-      inertial(b.com, std::max(b.mass, 1e-9), b.inertia, in);
+      // The point feet's spheres (contact_geoms) carry a little of the body's mass at the foot
+      // point; the body keeps the rest, so that mass, centre of mass and inertia are Footfall's.
+      double mass = b.mass, inertia = b.inertia;
+      Eigen::Vector2d com = b.com;
+      for (const ContactSite& site : robot.contacts) {
+        if (site.body != i || site.radius > 0 || !(mass > 2 * kFootSphereMass)) continue;
+        const double rest = mass - kFootSphereMass;
+        const Eigen::Vector2d moved = (mass * com - kFootSphereMass * site.point) / rest;
+        inertia -= rest * (moved - com).squaredNorm() + kFootSphereMass * (site.point - com).squaredNorm() +
+                   kFootSphereInertia;
+        mass = rest;
+        com = moved;
+      }
+      inertial(com, std::max(mass, 1e-9), inertia, in);
       contact_geoms(i, in);
       for (int child : children[i + 1]) write_body(child, in);
       x << indent << "</body>\n";
@@ -236,6 +272,13 @@ MujocoTwin::MujocoTwin(const cito::ContactModel& model, const cito::CitoSpec& sp
   for (int c = 0; c < model.num_contacts(); ++c) {
     const std::string n = "contact" + std::to_string(c);
     contact_geom_.push_back(mj_name2id(m_, mjOBJ_GEOM, n.c_str()));
+    const int spin = mj_name2id(m_, mjOBJ_JOINT, ("foot" + std::to_string(c) + "_spin").c_str());
+    if (spin < 0) continue;
+    std::vector<int> above;
+    for (int b = m_->body_parentid[m_->jnt_bodyid[spin]]; b > 0; b = m_->body_parentid[b])
+      for (int j = m_->body_jntadr[b]; j >= 0 && j < m_->body_jntadr[b] + m_->body_jntnum[b]; ++j)
+        if (m_->jnt_type[j] == mjJNT_HINGE) above.push_back(m_->jnt_dofadr[j]);
+    spins_.emplace_back(m_->jnt_dofadr[spin], above);
   }
 }
 
@@ -248,6 +291,11 @@ void MujocoTwin::SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& v) co
   for (size_t i = 0; i < qpos_index_.size(); ++i) {
     d_->qpos[qpos_index_[i]] = q[i];
     d_->qvel[dof_index_[i]] = v[i];
+  }
+  for (const auto& [spin, above] : spins_) {  // every hinge turns about the same y axis
+    double rate = 0.0;
+    for (int dof : above) rate += d_->qvel[dof];
+    d_->qvel[spin] = -rate;
   }
 }
 

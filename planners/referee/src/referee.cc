@@ -153,6 +153,7 @@ struct TrackingRun {
   std::vector<std::vector<bool>> simulated_contact;
   double max_penetration = 0.0;
   Eigen::VectorXd q_end, v_end;
+  std::vector<Eigen::VectorXd> q_knots;
   std::vector<bool> end_contact;  ///< per contact, MuJoCo's contact at t_N
 };
 
@@ -343,6 +344,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
     // Errors are taken at the knots: the plan's own data (between knots it says nothing exact).
     auto track_error = [&](int k) {
       const Eigen::VectorXd q = twin.q(), qr = plan.trajectory[k].q;
+      run.q_knots.push_back(q);
       const double e = std::hypot(q[0] - qr[0], q[1] - qr[1]);
       if (e > run.max_base_error) {
         run.max_base_error = e;
@@ -412,6 +414,7 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   r.time_of_max_base_error = run.time_of_max_base_error;
   r.final_base_error = run.final_base_error;
   r.max_angle_error = run.max_angle_error;
+  r.q_tracked = run.q_knots;
   r.saturated = run.saturated;
   r.simulated_contact = run.simulated_contact;
   r.max_penetration = run.max_penetration;
@@ -494,6 +497,8 @@ std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
   for (int k = 0; k < r.steps; ++k) per.push_back({{"k", k}, {"position", r.defect_position[k]}, {"angle", r.defect_angle[k]}});
   j["defect"] = {{"max_position", r.max_defect_position}, {"max_angle", r.max_defect_angle},
                  {"worst_knot", r.worst_defect_knot}, {"inputs_clamped", r.inputs_clamped}, {"per_step", per}};
+  ordered_json q_per_knot = ordered_json::array();
+  for (const Eigen::VectorXd& q : r.q_tracked) q_per_knot.push_back(std::vector<double>(q.data(), q.data() + q.size()));
   j["tracking"] = {{"controller", r.controller},
                    {"pd_max_base_error", r.pd_max_base_error >= 0 ? ordered_json(r.pd_max_base_error) : ordered_json()},
                    {"max_base_error", r.max_base_error},
@@ -502,6 +507,7 @@ std::string ReportToJson(const RefereeReport& r, const RefereeOptions& o) {
                    {"max_angle_error", r.max_angle_error},
                    {"saturated", r.saturated},
                    {"q_end", std::vector<double>(r.q_end.data(), r.q_end.data() + r.q_end.size())},
+                   {"q_per_knot", q_per_knot},
                    {"v_end", std::vector<double>(r.v_end.data(), r.v_end.data() + r.v_end.size())}};
   ordered_json checks = ordered_json::array();
   for (const TaskCheck& t : r.task)

@@ -96,7 +96,8 @@ class MujocoTwin {
   bool is_angle(int i) const { return is_angle_.at(i); }
   double edge_radius() const { return edge_radius_; }
 
-  /// Writes q, v into qpos, qvel (sizes nq).
+  /// Writes q, v into qpos, qvel (sizes nq). A point foot's sphere (docs/referee.md) is set not
+  /// turning in the world, as it is while it stands.
   void SetState(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   Eigen::VectorXd q() const;
   Eigen::VectorXd v() const;
@@ -112,6 +113,8 @@ class MujocoTwin {
   std::string xml_;
   std::vector<int> qpos_index_, dof_index_, contact_geom_;
   std::vector<bool> is_angle_;
+  /// Per point-foot sphere: its spin dof and the hinge dofs of the bodies above it.
+  std::vector<std::pair<int, std::vector<int>>> spins_;
   double edge_radius_ = 0.0;
 };
 

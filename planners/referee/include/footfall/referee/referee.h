@@ -113,6 +113,7 @@ struct RefereeReport {
   double time_of_max_base_error = 0.0;  ///< s
   double final_base_error = 0.0;        ///< m at t_N
   double max_angle_error = 0.0;         ///< rad, max over every angle coordinate and knot
+  std::vector<Eigen::VectorXd> q_tracked;  ///< simulated q at every knot t_0..t_N of the run that counts
   Eigen::VectorXd q_end, v_end;         ///< simulated state at t_N
   bool saturated = false;               ///< some input hit its limit
   double pd_max_base_error = -1.0;      ///< m, PD's when auto fell back to the LQR (else -1)
