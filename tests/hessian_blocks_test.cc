@@ -191,7 +191,8 @@ TEST(HessianBlocks, HopperVariationalAndSweptBlocksMatchFiniteDifferences) {
   spec.swept_samples = 1;
   const CitoTranscription tr(Hopper(), spec);
   const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 5);
-  for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "FinalVelocity", "phi"})
+  for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "FinalVelocity", "phi",
+                        "PostImpulseVelocity", "PostImpulsePath"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
   EXPECT_FALSE(kinds.count("TimeSteppingDynamics"));
   spec.linear_inputs = true;  // inputs linear between knots: u_{k+1} joins the blocks

@@ -1,5 +1,6 @@
 #include "footfall/cito/transcription/cito_problem.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -46,6 +47,7 @@ CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, 
   AddContacts();
   AddSweptNonPenetration();
   AddJointRangeBetweenKnots();
+  AddPostImpulsePath();
   AddBoundaryConditions();
   AddCosts();
 }
@@ -244,7 +246,7 @@ void CitoTranscription::AddSweptNonPenetration() {
       for (int c = 0; c < nc_ + ncol; ++c)
         p.AddConstraint(MakeAutoDiff("SweptDistance" + knot + "[" + std::to_string(c) + "]", 1,
                                      Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_)}),
-                                     SweptDistance{model_.get(), &spec_.terrain, c, s}),
+                                     PathDistance::Linear(model_.get(), &spec_.terrain, c, s)),
                         0.0, kInf);
     }
   }
@@ -274,6 +276,56 @@ void CitoTranscription::AddJointRangeBetweenKnots() {
                                      LinearForm{hermite}),
                         ql[i], qu[i]);
       }
+  }
+}
+
+void CitoTranscription::AddPostImpulsePath() {
+  // The variational knots are joined by straight lines, but the motion they stand for leaves
+  // q_k at the post-impulse velocity w_k under (about) constant forces. A lift-off foot on the
+  // ground at q_k with no impulse and moving down (hopper_block_towr relax: 0.69 m/s, the leg
+  // pulling it up with 42 N) then dips into the ground within the step, which the knots do not
+  // see; MuJoCo stops it, a one-step defect of 1.1 cm. So w_k is a variable (PostImpulseVelocity)
+  // and every contact stays out of the terrain along the quadratic path from (q_k, w_k) to
+  // q_{k+1} (PathDistance::Quadratic) at post_impulse_samples points: no force acts there.
+  if (spec_.integrator != Integrator::kVariationalMidpoint || spec_.post_impulse_samples <= 0 || nc_ == 0) return;
+  Problem& p = mpcc_.nlp();
+  w_ = p.AddVariableSet("w", N_ * nq_);
+  for (int k = 0; k < N_; ++k) {
+    const std::string knot = "[" + std::to_string(k) + "]";
+    p.AddConstraint(MakeAutoDiff("PostImpulseVelocity" + knot, nq_,
+                                 Concat({Range(q_index(k), nq_), Range(v_index(k), nq_), Range(w_index(k), nq_),
+                                         Range(lambda_n_index(k), nc_), Range(lambda_t_index(k), nc_),
+                                         Range(q_index(k + 1), nq_)}),
+                                 PostImpulseVelocity{model_.get(), &spec_.terrain}),
+                    0.0, 0.0);
+    for (int j = 1; j <= spec_.post_impulse_samples; ++j) {
+      const double s = static_cast<double>(j) / (spec_.post_impulse_samples + 1);
+      for (int c = 0; c < nc_; ++c)
+        p.AddConstraint(
+            MakeAutoDiff("PostImpulsePath" + knot + "[" + std::to_string(c) + "]", 1,
+                         Concat({Range(q_index(k), nq_), Range(q_index(k + 1), nq_), Range(w_index(k), nq_)}),
+                         PathDistance::Quadratic(model_.get(), &spec_.terrain, c, s, spec_.dt)),
+            0.0, kInf);
+    }
+  }
+}
+
+void CitoTranscription::FillPostImpulseVelocity(Eigen::VectorXd& x) const {
+  // w_k = v_k + M(q_k)^{-1} sum_c J_c(q_{k+1})^T (n lambda_n + t lambda_t): a start on its rows.
+  if (w_ < 0) return;
+  Eigen::MatrixXd M;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  for (int k = 0; k < N_; ++k) {
+    const double* q1 = x.data() + q_index(k + 1);
+    model_->MassMatrix(x.data() + q_index(k), M);
+    Eigen::VectorXd impulse = Eigen::VectorXd::Zero(nq_);
+    for (int c = 0; c < nc_; ++c) {
+      double n[2], t[2];
+      cito_blocks_detail::ContactFrame(*model_, spec_.terrain, q1, c, J, n, t);
+      const double ln = x[lambda_n_index(k) + c], lt = x[lambda_t_index(k) + c];
+      impulse += J.transpose() * Eigen::Vector2d(n[0] * ln + t[0] * lt, n[1] * ln + t[1] * lt);
+    }
+    x.segment(w_index(k), nq_) = x.segment(v_index(k), nq_) + M.ldlt().solve(impulse);
   }
 }
 
@@ -386,6 +438,7 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
       }
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  FillPostImpulseVelocity(x);
   mpcc_.InitializeSlacks(x);
   return x;
 }
@@ -431,6 +484,7 @@ Eigen::VectorXd CitoTranscription::GuessFromPlan(const Plan& plan) const {
   }
   const Problem& p = mpcc_.nlp();
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  FillPostImpulseVelocity(x);
   mpcc_.InitializeSlacks(x);
   return x;
 }
@@ -449,6 +503,7 @@ Eigen::VectorXd CitoTranscription::PerturbGuess(const Eigen::VectorXd& guess, un
       if (p.x_lower()[v_index(k) + i] < p.x_upper()[v_index(k) + i])
         x[v_index(k) + i] = (x[q_index(k) + i] - x[q_index(k - 1) + i]) / spec_.dt;
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  FillPostImpulseVelocity(x);
   mpcc_.InitializeSlacks(x);
   return x;
 }

@@ -268,7 +268,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     s.model = def.model->name();
 
     const Field horizon = root["horizon"];
-    horizon.expect_map({"steps", "dt", "swept_samples", "integrator", "inputs"});
+    horizon.expect_map({"steps", "dt", "swept_samples", "post_impulse_samples", "integrator", "inputs"});
     s.steps = horizon["steps"].integer();
     if (s.steps <= 0) horizon["steps"].fail("must be a positive integer, got " + std::to_string(s.steps));
     if (s.steps > kMaxSteps)
@@ -284,6 +284,12 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       s.linear_inputs = horizon["inputs"].choice({"zero_order_hold", "linear"}) == 1;
       if (s.linear_inputs && s.integrator != Integrator::kVariationalMidpoint)
         horizon["inputs"].fail("linear inputs need integrator: variational_midpoint");
+    }
+    if (horizon.has("post_impulse_samples")) {
+      s.post_impulse_samples = horizon["post_impulse_samples"].integer();
+      if (s.post_impulse_samples < 0 || s.post_impulse_samples > 8)
+        horizon["post_impulse_samples"].fail("must be an integer in [0, 8], got " +
+                                             std::to_string(s.post_impulse_samples));
     }
     if (horizon.has("swept_samples")) {
       s.swept_samples = horizon["swept_samples"].integer();

@@ -140,6 +140,70 @@ inline void AddSymmetric(double* H, int n, int i, int j, double value) {
   if (i != j) H[j + i * n] += value;
 }
 
+/// y -= sum_c J_c(q1)^T (n_c lambda_n,c + t_c lambda_t,c): the contact impulses on the
+/// coordinates, in the frame at q1 (generic scalars: the AD path).
+template <class Model, class T>
+void SubtractContactImpulses(const Model& m, const Terrain& terrain, const T* q1, const T* ln, const T* lt, T* y) {
+  thread_local Eigen::Matrix<T, 2, Eigen::Dynamic> J;  // per-thread scratch: no allocation per call
+  for (int c = 0; c < m.num_contacts(); ++c) {
+    T n[2], t[2];
+    ContactFrame(m, terrain, q1, c, J, n, t);
+    const T fx = n[0] * ln[c] + t[0] * lt[c];
+    const T fz = n[1] * ln[c] + t[1] * lt[c];
+    for (int i = 0; i < m.nq(); ++i) y[i] -= J(0, i) * fx + J(1, i) * fz;
+  }
+}
+
+/// The impulse term -sum_c (N_c(q1) lambda_n,c + T_c(q1) lambda_t,c) of a block's rows for the
+/// structured derivatives: N_c = J_c^T n_c, T_c = J_c^T t_c as jets Q over q1 (the locals at
+/// column `q1`), lambda_n and lambda_t at columns `ln`, `lt`.
+template <class Q, int nq, int nc>
+struct ContactImpulseJets {
+  std::array<std::array<Q, nq>, nc> normal, tangent;
+  int q1, ln, lt;
+
+  template <class Model>
+  ContactImpulseJets(const Model& m, const Terrain& terrain, const double* x, int q1_col, int ln_col, int lt_col)
+      : q1(q1_col), ln(ln_col), lt(lt_col) {
+    for (int c = 0; c < nc; ++c) ContactDirectionJets(m, terrain, x + q1, c, tangent[c].data(), normal[c].data());
+  }
+  /// Row i's term, and its Jacobian: the q1 columns are added to, the lambda columns set.
+  template <class Jy>
+  double Row(const double* x, int i, Jy&& jy) const {
+    double r = 0.0;
+    for (int c = 0; c < nc; ++c) {
+      const double l_n = x[ln + c], l_t = x[lt + c];
+      r -= normal[c][i].value * l_n + tangent[c][i].value * l_t;
+      for (int a = 0; a < nq; ++a) jy(i, q1 + a) -= normal[c][i].grad[a] * l_n + tangent[c][i].grad[a] * l_t;
+      jy(i, ln + c) = -normal[c][i].value;
+      jy(i, lt + c) = -tangent[c][i].value;
+    }
+    return r;
+  }
+  /// Adds the Hessian of omega^T (the term) to H (n x n): the (q1, q1) block and the
+  /// (q1, lambda) cross terms (needs Q of order 2).
+  void AddHessian(const double* x, const double* omega, int n, double* H) const {
+    double packed[Q::kPacked] = {};
+    for (int i = 0; i < nq; ++i)
+      for (int c = 0; c < nc; ++c) {
+        const double sn = omega[i] * x[ln + c], st = omega[i] * x[lt + c];
+        for (int k = 0; k < Q::kPacked; ++k) packed[k] -= sn * normal[c][i].hess[k] + st * tangent[c][i].hess[k];
+      }
+    for (int a = 0; a < nq; ++a)
+      for (int b = a; b < nq; ++b) AddSymmetric(H, n, q1 + a, q1 + b, packed[Q::PackedIndex(a, b)]);
+    for (int a = 0; a < nq; ++a)
+      for (int c = 0; c < nc; ++c) {
+        double sn = 0.0, st = 0.0;
+        for (int i = 0; i < nq; ++i) {
+          sn += omega[i] * normal[c][i].grad[a];
+          st += omega[i] * tangent[c][i].grad[a];
+        }
+        AddSymmetric(H, n, q1 + a, ln + c, -sn);
+        AddSymmetric(H, n, q1 + a, lt + c, -st);
+      }
+  }
+};
+
 }  // namespace cito_blocks_detail
 
 /// @brief Velocity level of Stewart–Trinkle time stepping (59.2.2), nq rows:
@@ -185,7 +249,6 @@ struct TimeSteppingDynamics {
     const T* q1 = lt + nc;
     thread_local MatX<T> M;  // per-thread scratch: no allocation per call
     thread_local VecX<T> h;
-    thread_local Eigen::Matrix<T, 2, Eigen::Dynamic> J;
     model->MassMatrix(q, M);
     model->Bias(q, v0, h);
     for (int i = 0; i < nq; ++i) {
@@ -195,13 +258,7 @@ struct TimeSteppingDynamics {
         if (B(i, a) != 0.0) r -= dt * B(i, a) * u[a];
       y[i] = r;
     }
-    for (int c = 0; c < nc; ++c) {
-      T n[2], t[2];
-      cito_blocks_detail::ContactFrame(*model, *terrain, q1, c, J, n, t);
-      const T fx = n[0] * ln[c] + t[0] * lt[c];
-      const T fz = n[1] * ln[c] + t[1] * lt[c];
-      for (int i = 0; i < nq; ++i) y[i] -= J(0, i) * fx + J(1, i) * fz;
-    }
+    cito_blocks_detail::SubtractContactImpulses(*model, *terrain, q1, ln, lt, y);
   }
 
   bool Jacobian(const double* x, double* y, double* J) const {
@@ -228,16 +285,12 @@ struct TimeSteppingDynamics {
     constexpr int nq = Model::kNq, nu = Model::kNu, nc = Model::kNc;
     using Q = Jet<nq, 1>;
     const double* u = x + 3 * nq;
-    const double* ln = u + nu;
-    const double* lt = ln + nc;
     const int q1 = 3 * nq + nu + 2 * nc;  // column of q_{k+1}
     thread_local VecX<Jet<2 * nq, 1>> tau;  // per-thread scratch: no allocation per call
     thread_local MatX<double> M;
     InverseDynamicsJets(m, x, tau);
     m.template MassMatrixT<double>(x, M);
-    std::array<std::array<Q, nq>, nc> normal, tangent;
-    for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirectionJets(m, *terrain, x + q1, c, tangent[c].data(), normal[c].data());
+    const cito_blocks_detail::ContactImpulseJets<Q, nq, nc> impulse(m, *terrain, x, q1, 3 * nq + nu, 3 * nq + nu + nc);
     // Columns: q [0, nq), v_k [nq, 2nq), v_{k+1} [2nq, 3nq), u, lambda_n, lambda_t, q_{k+1}.
     auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
     for (int i = 0; i < nq; ++i) {
@@ -252,13 +305,7 @@ struct TimeSteppingDynamics {
         if (B(i, a) != 0.0) r -= dt * B(i, a) * u[a];
         Jy(i, 3 * nq + a) = -dt * B(i, a);
       }
-      for (int c = 0; c < nc; ++c) {
-        r -= normal[c][i].value * ln[c] + tangent[c][i].value * lt[c];
-        for (int a = 0; a < nq; ++a) Jy(i, q1 + a) -= normal[c][i].grad[a] * ln[c] + tangent[c][i].grad[a] * lt[c];
-        Jy(i, 3 * nq + nu + c) = -normal[c][i].value;
-        Jy(i, 3 * nq + nu + nc + c) = -tangent[c][i].value;
-      }
-      y[i] = r;
+      y[i] = r + impulse.Row(x, i, Jy);
     }
   }
 
@@ -271,50 +318,30 @@ struct TimeSteppingDynamics {
     using Q = Jet<nq, 2>;
     using Q1 = Jet<nq, 1>;
     using cito_blocks_detail::AddSymmetric;
-    const double* ln = x + 3 * nq + nu;
-    const double* lt = ln + nc;
     thread_local VecX<X> tau;  // per-thread scratch: no allocation per call
     thread_local MatX<Q1> M;
     InverseDynamicsJets(m, x, tau);
     Q1 qk[nq];
     cito_blocks_detail::SeedJets(x, nq, qk);
     m.template MassMatrixT<Q1>(qk, M);
-    std::array<std::array<Q, nq>, nc> normal, tangent;
-    for (int c = 0; c < nc; ++c)
-      cito_blocks_detail::ContactDirectionJets(m, *terrain, x + q1, c, tangent[c].data(), normal[c].data());
     std::fill(H, H + n * n, 0.0);
     double psi[X::kPacked] = {};  // packed over (q, v_k)
-    double phi[Q::kPacked] = {};  // packed over q_{k+1}
     for (int i = 0; i < nq; ++i) {
       const double s = dt * w[i];
       for (int k = 0; k < X::kPacked; ++k) psi[k] += s * tau[i].hess[k];
-      for (int c = 0; c < nc; ++c) {
-        const double sn = w[i] * ln[c], st = w[i] * lt[c];
-        for (int k = 0; k < Q::kPacked; ++k) phi[k] -= sn * normal[c][i].hess[k] + st * tangent[c][i].hess[k];
-      }
     }
     for (int a = 0; a < 2 * nq; ++a)
       for (int b = a; b < 2 * nq; ++b) AddSymmetric(H, n, a, b, psi[X::PackedIndex(a, b)]);
+    cito_blocks_detail::ContactImpulseJets<Q, nq, nc>(m, *terrain, x, q1, 3 * nq + nu, 3 * nq + nu + nc)
+        .AddHessian(x, w, n, H);
+    // Cross terms of M's gradient with the velocities, which enter linearly.
     for (int a = 0; a < nq; ++a)
-      for (int b = a; b < nq; ++b) AddSymmetric(H, n, q1 + a, q1 + b, phi[Q::PackedIndex(a, b)]);
-    // Cross terms with the variables that enter linearly: gradients of r, n_c, t_c.
-    for (int a = 0; a < nq; ++a) {
       for (int j = 0; j < nq; ++j) {
         double r = 0.0;
         for (int i = 0; i < nq; ++i) r += w[i] * M(i, j).grad[a];
         AddSymmetric(H, n, a, nq + j, -r);
         AddSymmetric(H, n, a, 2 * nq + j, r);
       }
-      for (int c = 0; c < nc; ++c) {
-        double sn = 0.0, st = 0.0;
-        for (int i = 0; i < nq; ++i) {
-          sn += w[i] * normal[c][i].grad[a];
-          st += w[i] * tangent[c][i].grad[a];
-        }
-        AddSymmetric(H, n, q1 + a, 3 * nq + nu + c, -sn);
-        AddSymmetric(H, n, q1 + a, 3 * nq + nu + nc + c, -st);
-      }
-    }
   }
 };
 
@@ -604,58 +631,171 @@ struct ContactDistance : ConfigurationFunction<ContactDistance> {
   }
 };
 
-/// @brief Gap of contact or collision point c at a configuration between two knots,
-/// phi_c((1 - s) q_k + s q_{k+1}), 0 < s < 1: non-penetration without force along the step,
-/// so that a foot or a leg cannot pass through a corner between knots (knots alone are 0.05 s
-/// apart while a foot moves 0.2-0.3 m). Local variables: q_k (nq), q_{k+1} (nq). One row.
+/// @brief Gap of contact or collision point c at a configuration inside a step, an affine
+/// combination of blocks of nq local variables: phi_c(sum_b a_b x_b). Plain inequality rows:
+/// non-penetration without force between knots.
+///  - Linear (SweptDistance): q_s = (1 - s) q_k + s q_{k+1}, so that a foot or a leg cannot pass
+///    through a corner between knots (knots 0.05 s apart while a foot moves 0.2-0.3 m).
+///    Locals: q_k, q_{k+1}.
+///  - Quadratic (PostImpulsePath): q_s = q_k + s h w_k + s^2 (q_{k+1} - q_k - h w_k), the motion
+///    under a constant acceleration that leaves q_k with the post-impulse velocity w_k and
+///    reaches q_{k+1}; the variational knots alone let a lift-off foot, on the ground at q_k with
+///    no impulse and moving down, dip into the ground within the step (PostImpulseVelocity).
+///    Locals: q_k, q_{k+1}, w_k.
 ///
-/// Derivatives (jet models): with q_s = (1 - s) q_k + s q_{k+1} and g, G the gradient and
-/// Hessian of phi at q_s (ContactDistance's jets), dy/dq_k = (1 - s) g, dy/dq_{k+1} = s g, and
-/// H = [(1-s)^2 G, (1-s) s G; s (1-s) G, s^2 G].
-struct SweptDistance {
+/// Derivatives (jet models): with g, G the gradient and Hessian of phi at q_s (ContactDistance's
+/// jets), dy/dx_b = a_b g and H_(b, b') = a_b a_b' G.
+struct PathDistance {
   const ContactModel* model;
   const Terrain* terrain;
   int contact;
-  double s;
+  std::array<double, 3> a{};  ///< weights of the local blocks
+  int blocks = 2;
+
+  static PathDistance Linear(const ContactModel* m, const Terrain* t, int c, double s) {
+    return {m, t, c, {1.0 - s, s, 0.0}, 2};
+  }
+  static PathDistance Quadratic(const ContactModel* m, const Terrain* t, int c, double s, double h) {
+    return {m, t, c, {1.0 - s * s, s * s, h * (s - s * s)}, 3};
+  }
 
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
-    const int nq = model->nq();
     thread_local VecX<T> q;  // per-thread scratch: no allocation per call
-    q.resize(nq);
-    for (int i = 0; i < nq; ++i) q[i] = (1.0 - s) * x[i] + s * x[nq + i];
+    q.resize(model->nq());
+    Combine(x, q.data());
     ContactDistance{model, terrain, contact}(q.data(), y);
   }
 
   bool Jacobian(const double* x, double* y, double* J) const {
     const int nq = model->nq();
     double q[kMaxLocalVars], g[kMaxLocalVars];
-    Interpolate(x, q);
+    Combine(x, q);
     if (!ContactDistance{model, terrain, contact}.Jacobian(q, y, g)) return false;
-    for (int i = 0; i < nq; ++i) {
-      J[i] = (1.0 - s) * g[i];
-      J[nq + i] = s * g[i];
-    }
+    for (int b = 0; b < blocks; ++b)
+      for (int i = 0; i < nq; ++i) J[b * nq + i] = a[b] * g[i];
     return true;
   }
 
   bool Hessian(const double* x, const double* w, double* H) const {
-    const int nq = model->nq(), n = 2 * nq;
+    const int nq = model->nq(), n = blocks * nq;
     double q[kMaxLocalVars], G[kMaxLocalVars * kMaxLocalVars];
-    Interpolate(x, q);
+    Combine(x, q);
     if (!ContactDistance{model, terrain, contact}.Hessian(q, w, G)) return false;
-    const double a[2] = {1.0 - s, s};
-    for (int bi = 0; bi < 2; ++bi)
-      for (int bj = 0; bj < 2; ++bj)
+    for (int bi = 0; bi < blocks; ++bi)
+      for (int bj = 0; bj < blocks; ++bj)
         for (int i = 0; i < nq; ++i)
           for (int j = 0; j < nq; ++j) H[(bi * nq + i) + (bj * nq + j) * n] = a[bi] * a[bj] * G[i + j * nq];
     return true;
   }
 
  private:
-  void Interpolate(const double* x, double* q) const {
+  template <class T>
+  void Combine(const T* x, T* q) const {
     const int nq = model->nq();
-    for (int i = 0; i < nq; ++i) q[i] = (1.0 - s) * x[i] + s * x[nq + i];
+    for (int i = 0; i < nq; ++i) {
+      T v = a[0] * x[i];
+      for (int b = 1; b < blocks; ++b) v += a[b] * x[b * nq + i];
+      q[i] = v;
+    }
+  }
+};
+
+/// @brief The velocity just after knot k's contact impulse, w_k (nq rows):
+///   M(q_k) (w_k - v_k) - sum_c J_c(q_{k+1})^T (n_c lambda_n,c + t_c lambda_t,c) = 0,
+/// with the impulse in the frame at q_{k+1}, as in DiscreteEulerLagrange. The variational knot
+/// velocity v_k is the one before the impulse (a foot pushed down reads metres per second into
+/// the ground); w_k is the rate at which the step leaves q_k, the start of PostImpulsePath.
+/// Local variables: q_k (nq), v_k (nq), w_k (nq), lambda_n (nc), lambda_t (nc), q_{k+1} (nq).
+///
+/// Derivatives (jet models): y is affine in (v_k, w_k, lambda); with d = w_k - v_k and
+/// N_c = J_c^T n_c, T_c = J_c^T t_c (functions of q_{k+1}):
+///   dy/dq_k = (dM d), dy/dv_k = -M, dy/dw_k = M, dy/dlambda_n,c = -N_c, dy/dlambda_t,c = -T_c,
+///   dy/dq_{k+1} = -sum_c (N_c' lambda_n,c + T_c' lambda_t,c);
+/// for L = omega^T y: H_(q_k,q_k) = omega^T (M'' d), H_(q_k, w_k) = omega^T M' = -H_(q_k, v_k),
+///   H_(q_{k+1}, q_{k+1}) = -sum_c omega^T (N_c'' lambda_n,c + T_c'' lambda_t,c),
+///   H_(q_{k+1}, lambda_n,c) = -omega^T N_c', H_(q_{k+1}, lambda_t,c) = -omega^T T_c'.
+struct PostImpulseVelocity {
+  const ContactModel* model;
+  const Terrain* terrain;
+
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    const int nq = model->nq(), nc = model->num_contacts();
+    const T *q = x, *v = x + nq, *w = x + 2 * nq, *ln = x + 3 * nq, *lt = ln + nc, *q1 = lt + nc;
+    thread_local MatX<T> M;  // per-thread scratch: no allocation per call
+    model->MassMatrix(q, M);
+    for (int i = 0; i < nq; ++i) {
+      T r = T(0.0);
+      for (int j = 0; j < nq; ++j) r += M(i, j) * (w[j] - v[j]);
+      y[i] = r;
+    }
+    cito_blocks_detail::SubtractContactImpulses(*model, *terrain, q1, ln, lt, y);
+  }
+
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return VisitJetModel(model, [&](const auto& m) { StructuredJacobian(m, x, y, J); });
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return VisitJetModel(model, [&](const auto& m) { StructuredHessian(m, x, w, H); });
+  }
+
+ private:
+  template <class Model>
+  void StructuredJacobian(const Model& m, const double* x, double* y, double* J) const {
+    constexpr int nq = Model::kNq, nc = Model::kNc, q1 = 3 * nq + 2 * nc;
+    using Q = Jet<nq, 1>;
+    const double *v = x + nq, *w = x + 2 * nq;
+    Q qj[nq];
+    cito_blocks_detail::SeedJets(x, nq, qj);
+    thread_local MatX<Q> M;  // per-thread scratch: no allocation per call
+    m.template MassMatrixT<Q>(qj, M);
+    const cito_blocks_detail::ContactImpulseJets<Q, nq, nc> impulse(m, *terrain, x, q1, 3 * nq, 3 * nq + nc);
+    auto Jy = [&](int i, int col) -> double& { return J[i + col * nq]; };
+    for (int i = 0; i < nq; ++i) {
+      double r = 0.0;
+      for (int a = 0; a < nq; ++a) {
+        double dq = 0.0;
+        for (int j = 0; j < nq; ++j) dq += M(i, j).grad[a] * (w[j] - v[j]);
+        Jy(i, a) = dq;
+        Jy(i, q1 + a) = 0.0;
+      }
+      for (int j = 0; j < nq; ++j) {
+        r += M(i, j).value * (w[j] - v[j]);
+        Jy(i, nq + j) = -M(i, j).value;
+        Jy(i, 2 * nq + j) = M(i, j).value;
+      }
+      y[i] = r + impulse.Row(x, i, Jy);
+    }
+  }
+
+  template <class Model>
+  void StructuredHessian(const Model& m, const double* x, const double* omega, double* H) const {
+    constexpr int nq = Model::kNq, nc = Model::kNc, n = 4 * nq + 2 * nc, q1 = 3 * nq + 2 * nc;
+    using Q = Jet<nq, 2>;
+    using cito_blocks_detail::AddSymmetric;
+    const double *v = x + nq, *w = x + 2 * nq;
+    Q qj[nq];
+    cito_blocks_detail::SeedJets(x, nq, qj);
+    thread_local MatX<Q> M;  // per-thread scratch: no allocation per call
+    m.template MassMatrixT<Q>(qj, M);
+    std::fill(H, H + n * n, 0.0);
+    double mass[Q::kPacked] = {};
+    for (int i = 0; i < nq; ++i)
+      for (int j = 0; j < nq; ++j) {
+        const double s = omega[i] * (w[j] - v[j]);
+        for (int k = 0; k < Q::kPacked; ++k) mass[k] += s * M(i, j).hess[k];
+      }
+    for (int a = 0; a < nq; ++a)
+      for (int b = a; b < nq; ++b) AddSymmetric(H, n, a, b, mass[Q::PackedIndex(a, b)]);
+    cito_blocks_detail::ContactImpulseJets<Q, nq, nc>(m, *terrain, x, q1, 3 * nq, 3 * nq + nc).AddHessian(x, omega, n, H);
+    for (int a = 0; a < nq; ++a)
+      for (int j = 0; j < nq; ++j) {
+        double r = 0.0;
+        for (int i = 0; i < nq; ++i) r += omega[i] * M(i, j).grad[a];
+        AddSymmetric(H, n, a, nq + j, -r);
+        AddSymmetric(H, n, a, 2 * nq + j, r);
+      }
   }
 };
 

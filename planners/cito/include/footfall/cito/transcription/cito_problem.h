@@ -81,6 +81,12 @@ struct CitoSpec {
   /// now: one midpoint took the 1 m hop from 0.38 to 2.8 s and still left the platform plan
   /// 8 cm deep between samples (BENCHMARKS.md, "Tunnelling").
   int swept_samples = 0;
+  /// Variational integrator only: points s = j / (n + 1), j = 1..n, of each step where every
+  /// contact stays out of the terrain along PostImpulsePath (the constant-acceleration motion
+  /// from q_k at the post-impulse velocity w_k to q_{k+1}); 0 turns the rows and the w_k
+  /// variables off. A lift-off foot on the ground with no impulse and moving down dipped into
+  /// the ground between the knots, and MuJoCo stopped it: one-step defects of 1.1-1.3 cm.
+  int post_impulse_samples = 3;
 };
 
 /// @brief Builds the Mpcc of a CitoSpec and maps between its vector and a Plan.
@@ -113,6 +119,8 @@ class CitoTranscription {
   int u_index(int k) const { return u_ + k * nu_; }
   int lambda_n_index(int k) const { return ln_ + k * nc_; }
   int lambda_t_index(int k) const { return lt_ + k * nc_; }
+  /// The post-impulse velocity w_k (PostImpulseVelocity), k < N; -1 where it is not a variable.
+  int w_index(int k) const { return w_ < 0 ? -1 : w_ + k * nq_; }
 
  private:
   void AddVariables();
@@ -120,6 +128,8 @@ class CitoTranscription {
   void AddContacts();
   void AddSweptNonPenetration();
   void AddJointRangeBetweenKnots();
+  void AddPostImpulsePath();
+  void FillPostImpulseVelocity(Eigen::VectorXd& x) const;
   void AddBoundaryConditions();
   void AddCosts();
 
@@ -127,7 +137,7 @@ class CitoTranscription {
   CitoSpec spec_;
   Mpcc mpcc_;
   int nq_, nu_, nc_, N_;
-  int q_ = 0, v_ = 0, u_ = 0, ln_ = 0, lt_ = 0, friction_ = 0;  // variable-set offsets
+  int q_ = 0, v_ = 0, u_ = 0, ln_ = 0, lt_ = 0, friction_ = 0, w_ = -1;  // variable-set offsets
 };
 
 }  // namespace footfall::cito
