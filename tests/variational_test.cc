@@ -192,3 +192,36 @@ TEST(VariationalIntegrator, ProblemFileNamesTheIntegrator) {
   EXPECT_TRUE(ParseProblem(head + "horizon: {steps: 10, dt: 0.05, integrator: variational_midpoint, inputs: linear}\n")
                   .spec.linear_inputs);
 }
+
+// The independent check follows a variational step as the motion it stands for: from q_k at the
+// velocity after the knot's impulse, under a constant acceleration, to q_{k+1}. A ball on the
+// ground moving down at 1 m/s with no impulse, whose next knot is where it is: the knots and the
+// straight line between them stay on the ground, the motion dips h/4 = 1 cm into it (s = 1/2).
+// With the impulse that stops it, m * 1 m/s, nothing dips.
+TEST(VariationalIntegrator, SweptCheckFollowsThePostImpulsePath) {
+  const BouncingBall ball(BouncingBall::Parameters{});
+  const double r = ball.contact_radius(0), m = ball.total_mass(), h = 0.04;
+  CitoSpec spec;
+  spec.steps = 1;
+  spec.dt = h;
+  spec.integrator = Integrator::kVariationalMidpoint;
+  spec.q_initial = Eigen::Vector2d(0.0, r);
+  spec.v_initial = spec.q_final = spec.v_final = Eigen::Vector2d::Constant(NAN);
+  Plan plan;
+  plan.model = ball.name();
+  plan.dt = h;
+  plan.integrator = ToString(Integrator::kVariationalMidpoint);
+  plan.trajectory.resize(2);
+  for (Knot& k : plan.trajectory) {
+    k.q = Eigen::Vector2d(0.0, r);
+    k.v = Eigen::Vector2d(0.0, -1.0);
+    k.u = Eigen::VectorXd(0);
+    k.lambda_n = k.lambda_t = Eigen::VectorXd::Zero(1);
+  }
+  plan.trajectory[1].t = h;
+  EXPECT_NEAR(CheckPlan(plan, ball, spec).swept_penetration, h / 4, 1e-4) << "no impulse: it dips";
+  plan.trajectory[0].lambda_n[0] = m * 1.0;
+  const Eigen::VectorXd w = VelocityAfterImpulse(plan.trajectory[0], plan.trajectory[1].q, ball, spec.terrain);
+  EXPECT_NEAR(w[1], 0.0, 1e-12);
+  EXPECT_LT(CheckPlan(plan, ball, spec).swept_penetration, 1e-12) << "the impulse stops it";
+}

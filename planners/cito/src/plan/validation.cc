@@ -1,5 +1,6 @@
 #include "footfall/cito/plan/validation.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,23 +18,34 @@ constexpr int kSweptSubsteps = 10;     // configurations per step, knots include
 constexpr int kPointsPerSegment = 16;  // samples along a link
 
 // Deepest penetration of the contacts and the collision segments over the motion, linear in
-// q between knots (as q_{k+1} = q_k + h v_{k+1} moves), against the exact terrain.
+// q between knots (as q_{k+1} = q_k + h v_{k+1} moves), against the exact terrain. For a
+// variational plan the contacts are also followed along the motion the step stands for: the
+// constant-acceleration path from q_k at the post-impulse velocity to q_{k+1} (a lift-off foot
+// moving down at a knot dips into the ground within the step).
 double SweptPenetration(const Plan& plan, const ContactModel& model, const Terrain& terrain) {
   const int N = static_cast<int>(plan.trajectory.size()) - 1;
   const int nc = model.num_contacts();
+  const bool variational = plan.integrator == ToString(Integrator::kVariationalMidpoint);
   double deepest = 0.0;
   Eigen::VectorXd q;
   for (int k = 0; k < N; ++k) {
-    const Eigen::VectorXd& a = plan.trajectory[k].q;
-    const Eigen::VectorXd& b = plan.trajectory[k + 1].q;
+    const Knot &ka = plan.trajectory[k], &kb = plan.trajectory[k + 1];
+    const Eigen::VectorXd& a = ka.q;
+    const Eigen::VectorXd& b = kb.q;
+    const Eigen::VectorXd hw = variational ? Eigen::VectorXd(plan.dt * VelocityAfterImpulse(ka, kb.q, model, terrain))
+                                           : Eigen::VectorXd();
     for (int j = 0; j < kSweptSubsteps; ++j) {
-      q = a + (static_cast<double>(j) / kSweptSubsteps) * (b - a);
+      const double s = static_cast<double>(j) / kSweptSubsteps;
+      q = a + s * (b - a);
       for (int c = 0; c < nc; ++c) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
-      for (const Segment& s : model.CollisionSegments(q.data()))
+      for (const Segment& seg : model.CollisionSegments(q.data()))
         for (int i = 0; i <= kPointsPerSegment; ++i) {
-          const Eigen::Vector2d p = s.from + (static_cast<double>(i) / kPointsPerSegment) * (s.to - s.from);
+          const Eigen::Vector2d p = seg.from + (static_cast<double>(i) / kPointsPerSegment) * (seg.to - seg.from);
           deepest = std::max(deepest, -terrain.Distance(p.x(), p.y()));
         }
+      if (!variational) continue;
+      q = a + s * hw + s * s * (b - a - hw);
+      for (int c = 0; c < nc; ++c) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
     }
   }
   return std::isfinite(deepest) ? deepest : INFINITY;
@@ -70,6 +82,20 @@ double VariationalResidual(const ContactModel& model, const CitoSpec& spec, cons
 }
 
 }  // namespace
+
+Eigen::VectorXd VelocityAfterImpulse(const Knot& a, const Eigen::VectorXd& q_next, const ContactModel& model,
+                                     const Terrain& terrain) {
+  Eigen::MatrixXd M;
+  model.MassMatrix(a.q.data(), M);
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(model.nq());
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  for (int c = 0; c < model.num_contacts() && c < a.lambda_n.size() && c < a.lambda_t.size(); ++c) {
+    const ContactGeometry g = EvaluateContact(model, terrain, q_next.data(), c);
+    model.ContactJacobian(q_next.data(), c, J);
+    impulse += J.transpose() * (g.normal * a.lambda_n[c] + g.tangent * a.lambda_t[c]);
+  }
+  return a.v + M.ldlt().solve(impulse);
+}
 
 double TrajectoryCost(const Plan& plan, const ContactModel& model, const CitoSpec& spec) {
   const int N = spec.steps, nq = model.nq(), nu = model.nu(), nc = model.num_contacts();

@@ -1,6 +1,5 @@
 #include "footfall/cito/transcription/cito_problem.h"
 
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -311,21 +310,15 @@ void CitoTranscription::AddPostImpulsePath() {
 }
 
 void CitoTranscription::FillPostImpulseVelocity(Eigen::VectorXd& x) const {
-  // w_k = v_k + M(q_k)^{-1} sum_c J_c(q_{k+1})^T (n lambda_n + t lambda_t): a start on its rows.
+  // w_k from the guess's q, v and impulses: a start on the PostImpulseVelocity rows.
   if (w_ < 0) return;
-  Eigen::MatrixXd M;
-  Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+  Knot a;
   for (int k = 0; k < N_; ++k) {
-    const double* q1 = x.data() + q_index(k + 1);
-    model_->MassMatrix(x.data() + q_index(k), M);
-    Eigen::VectorXd impulse = Eigen::VectorXd::Zero(nq_);
-    for (int c = 0; c < nc_; ++c) {
-      double n[2], t[2];
-      cito_blocks_detail::ContactFrame(*model_, spec_.terrain, q1, c, J, n, t);
-      const double ln = x[lambda_n_index(k) + c], lt = x[lambda_t_index(k) + c];
-      impulse += J.transpose() * Eigen::Vector2d(n[0] * ln + t[0] * lt, n[1] * ln + t[1] * lt);
-    }
-    x.segment(w_index(k), nq_) = x.segment(v_index(k), nq_) + M.ldlt().solve(impulse);
+    a.q = x.segment(q_index(k), nq_);
+    a.v = x.segment(v_index(k), nq_);
+    a.lambda_n = x.segment(lambda_n_index(k), nc_);
+    a.lambda_t = x.segment(lambda_t_index(k), nc_);
+    x.segment(w_index(k), nq_) = VelocityAfterImpulse(a, x.segment(q_index(k + 1), nq_), *model_, spec_.terrain);
   }
 }
 

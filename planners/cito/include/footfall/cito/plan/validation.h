@@ -26,6 +26,12 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
 /// the one before the knot's impulse (SlipDisplacement, cito_blocks.h). The plan's sizes must fit.
 double SlipVelocity(const Plan& plan, const ContactModel& model, const Terrain& terrain, int k, int c);
 
+/// The velocity just after knot a's contact impulses: a.v + M(q_a)^{-1} sum_c J_c(q_next)^T
+/// (n_c lambda_n,c + t_c lambda_t,c), in the frame at q_next (the next knot's q), as the
+/// variational integrator applies them; its a.v is the velocity before.
+Eigen::VectorXd VelocityAfterImpulse(const Knot& a, const Eigen::VectorXd& q_next, const ContactModel& model,
+                                     const Terrain& terrain);
+
 /// @brief What a plan must meet of the task it claims to solve, beyond physics (CheckPlan).
 struct TaskCheck {
   /// Each unmet requirement, naming it: "model: ...", "knots: ...", "t[3]: ...", "initial.q[1] (z):
