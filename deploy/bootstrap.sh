@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libmujoco-dev
+  openssl cyclonedds-dev cyclonedds-tools
 )
 
 missing=()

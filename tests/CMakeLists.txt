@@ -107,3 +107,32 @@ target_compile_definitions(hostile_test PRIVATE
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfall-warmstart footfall-solve)
+
+# The DDS Security profile (issue 13 item 2): a test PKI made at test time, the pipeline with
+# --security, and participants without credentials or with another role's.
+footfall_test(security_test footfall_services)
+target_compile_definitions(security_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_MAKE_TEST_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make_test_pki.sh")
+add_dependencies(security_test footfall-gateway footfall-planner footfall)
+
+# Another client or vendor (issue 13 item 10): cancel, late-joining error readers, and a Cyclone DDS
+# program (tests/cyclone) when Cyclone DDS is installed.
+footfall_test(interop_test footfall_services)
+target_compile_definitions(interop_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(interop_test footfall-gateway footfall-planner footfall)
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  enable_language(C)
+  # Cyclone's own C types from the same IDL, final (its default may become appendable).
+  idlc_generate(TARGET footfall_cyclone_types FILES ${PROJECT_SOURCE_DIR}/idl/footfall.idl DEFAULT_EXTENSIBILITY final)
+  add_executable(footfall-cyclone-client cyclone/footfall_cyclone_client.c)
+  target_link_libraries(footfall-cyclone-client PRIVATE footfall_cyclone_types CycloneDDS::ddsc)
+  target_compile_definitions(interop_test PRIVATE FOOTFALL_CYCLONE_CLIENT="$<TARGET_FILE:footfall-cyclone-client>")
+  add_dependencies(interop_test footfall-cyclone-client)
+else()
+  message(STATUS "Cyclone DDS not found: interop_test skips its Cyclone test (deploy/bootstrap.sh installs it)")
+endif()

@@ -87,11 +87,22 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
   error_writer_ = services::MakeWriter<msg::ErrorReport>(participant_);
   done_writer_ = services::MakeWriter<msg::RequestDone>(participant_);
   request_reader_ = services::MakeReader<msg::PlanRequest>(
-      participant_, {.on_sample = [this](const msg::PlanRequest& r, const dds::SampleInfo&) {
+      participant_, {.on_sample = [this](const msg::PlanRequest& r, const dds::SampleInfo& info) {
         services::TracePoint("gw_request_rx", r.request_id());
-        HandleSample(r, [this](const msg::PlanRequest& s) { OnRequest(s); });
+        HandleSample(r, [this, writer = info.sample_identity.writer_guid().guidPrefix](const msg::PlanRequest& s) {
+          OnRequest(s);
+          if (auto it = requests_.find(s.request_id()); it != requests_.end() && !it->second.submitter)
+            it->second.submitter = writer;
+        });
       },
                      // Handled on Fast DDS's listener thread, under the state lock (no hand-off to the loop).
+                     .on_listener_thread = true});
+  cancel_reader_ = services::MakeReader<msg::CancelRequest>(
+      participant_, {.on_sample =
+                         [this](const msg::CancelRequest& c, const dds::SampleInfo& info) {
+                           HandleSample(c, [this, writer = info.sample_identity.writer_guid().guidPrefix](
+                                               const msg::CancelRequest& s) { OnCancel(s, writer); });
+                         },
                      .on_listener_thread = true});
   result_reader_ = services::MakeReader<msg::JobResult>(
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo& info) {
@@ -671,6 +682,28 @@ void GatewayService::Conclude(RequestState& st, Candidate c) {
   } else if (improved) {
     Remember(PublishBest(st, false));
   }
+}
+
+void GatewayService::OnCancel(const msg::CancelRequest& c, const Writer& from) {
+  if (auto bad = services::CheckIds(c)) {
+    spdlog::warn("cancel refused: {}: {}", bad->field, bad->message);
+    return;
+  }
+  auto it = open_.find(c.request_id());
+  if (it == open_.end()) {
+    spdlog::debug("cancel of {}: not an open request; ignored", c.request_id());
+    return;
+  }
+  RequestState& st = *it->second;
+  // Anyone may write a CancelRequest (with DDS Security, anyone with a client certificate): only
+  // the request's own participant and client id stop it (the client id alone for a request that did
+  // not come in as a sample, e.g. one resumed after a restart).
+  if ((st.submitter && !(*st.submitter == from)) || c.client_id() != st.request.client_id()) {
+    spdlog::warn("cancel of {} refused: not from the participant and client that submitted it", c.request_id());
+    return;
+  }
+  Finish(st, msg::DONE_CANCELLED, st.selector.best() ? "cancelled by the client: best so far published"
+                                                     : "cancelled by the client");
 }
 
 void GatewayService::CheckDeadlines() {

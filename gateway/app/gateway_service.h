@@ -90,6 +90,8 @@ class GatewayService {
     std::set<std::string> refereeing;  // results in, their referee run not yet done
     bool deadline_waits_for_referee = false;  // the deadline passed; it ends when `refereeing` is empty
     std::set<std::string> killed_workers;     // workers that died while running one of its jobs
+    // The participant that wrote the request first: the only one whose CancelRequest counts.
+    std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> submitter;
   };
   /// A valid result on its way to the referee (off the state lock), then to the selector.
   struct PendingReferee {
@@ -132,6 +134,9 @@ class GatewayService {
   void OnRefereed(PendingReferee pending);
   /// Offers a judged candidate and ends the request when it was its last result.
   void Conclude(RequestState& st, Candidate c);
+  /// A client's CancelRequest: ends the open request (DONE_CANCELLED; its workers cancel its jobs)
+  /// if it comes from the participant that submitted it, with its client_id.
+  void OnCancel(const msg::CancelRequest& c, const Writer& from);
   void OnWorkerStatus(const msg::WorkerStatus& s);
   void OnWorkerGone(const std::string& worker);
   /// Puts jobs back in their requests' queues. `worker_died`: their worker died running them; a
@@ -195,6 +200,7 @@ class GatewayService {
   std::unique_ptr<services::Writer<msg::ErrorReport>> error_writer_;
   std::unique_ptr<services::Writer<msg::RequestDone>> done_writer_;
   std::unique_ptr<services::Reader<msg::PlanRequest>> request_reader_;
+  std::unique_ptr<services::Reader<msg::CancelRequest>> cancel_reader_;
   std::unique_ptr<services::Reader<msg::JobResult>> result_reader_;
   std::unique_ptr<services::Reader<msg::WorkerStatus>> status_reader_;
   std::unique_ptr<WarmStartClient> warm_;

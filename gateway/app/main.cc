@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
   config.start_timeout = std::chrono::milliseconds(static_cast<int>(start_timeout_s * 1000));
   config.forget_after = std::chrono::milliseconds(static_cast<long long>(forget_after_s * 1000));
   try {
-    services::Participant participant(common.ToParticipantOptions("footfall-gateway"));
+    services::Participant participant(common.ToParticipantOptions("footfall-gateway", services::Role::kGateway));
     gateway::GatewayService service(participant, config);
     service.Run();
   } catch (const std::exception& e) {

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -92,6 +93,18 @@ void WriteTextFile(const std::string& text, const std::string& path) {
   std::filesystem::rename(tmp, path);
 }
 
+/// Asks the gateway to stop `request_id` and waits (`wait_for_done`) for its RequestDone.
+bool CancelRequest(services::Writer<msg::CancelRequest>& writer, const std::string& request_id,
+                   const std::string& client_id, const std::function<bool()>& wait_for_done) {
+  if (!writer.WaitForMatch(1s)) return false;
+  msg::CancelRequest c;
+  c.request_id(request_id);
+  c.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  c.client_id(client_id);
+  c.sent_unix_ns(services::UnixNanoseconds());
+  return writer.Write(c) && wait_for_done();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -164,7 +177,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    services::Participant participant(common.ToParticipantOptions("footfall client"));
+    services::Participant participant(common.ToParticipantOptions("footfall client", services::Role::kClient));
     std::mutex m;
     std::condition_variable cv;
     std::optional<msg::BestPlan> best;
@@ -222,6 +235,7 @@ int main(int argc, char** argv) {
       std::lock_guard<std::mutex> lock(m);
       request_writer = std::move(writer);
     }
+    auto cancel_writer = services::MakeWriter<msg::CancelRequest>(participant);  // on SIGINT / SIGTERM
     if (!request_writer->WaitForMatch(std::chrono::milliseconds(static_cast<int>(connect_s * 1000)))) {
       std::cerr << "footfall: error: no gateway answered on domain " << common.domain << " within " << connect_s
                 << " s (is footfall-gateway running?)\n";
@@ -271,6 +285,16 @@ int main(int argc, char** argv) {
       }
     }
     if (show) std::fprintf(stderr, "\n");
+    if (!done && !error) {  // interrupted: stop the request's jobs rather than leave them running
+      lock.unlock();
+      const bool cancelled = CancelRequest(*cancel_writer, request_id, client_id, [&] {
+        std::unique_lock<std::mutex> relock(m);
+        return cv.wait_for(relock, 3s, [&] { return done.has_value(); });
+      });
+      std::fprintf(stderr, "footfall: interrupted: request %s %s\n", request_id.c_str(),
+                   cancelled ? "cancelled" : "not confirmed cancelled (no RequestDone within 3 s)");
+      return 1;
+    }
     if (refused > 0)
       std::fprintf(stderr, "footfall: note: %d answer(s) for this request from another participant than its gateway ignored\n",
                    refused);

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    services::Participant participant(common.ToParticipantOptions("footfall-follow"));
+    services::Participant participant(common.ToParticipantOptions("footfall-follow", services::Role::kClient));
     std::mutex m;
     std::condition_variable cv;
     std::optional<msg::BestPlan> latest;

@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   if (!services::StartProcess("footfall-planner", common)) return 2;
 
   try {
-    services::Participant participant(common.ToParticipantOptions("footfall-planner " + worker_id));
+    services::Participant participant(common.ToParticipantOptions("footfall-planner " + worker_id, services::Role::kPlanner));
     auto status_writer = services::MakeWriter<msg::WorkerStatus>(participant);
     auto progress_writer = services::MakeWriter<msg::JobProgress>(participant);
     auto result_writer = services::MakeWriter<msg::JobResult>(participant);

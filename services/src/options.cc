@@ -7,12 +7,14 @@
 
 namespace footfall::services {
 
-ParticipantOptions CommonOptions::ToParticipantOptions(const std::string& participant_name) const {
+ParticipantOptions CommonOptions::ToParticipantOptions(const std::string& participant_name, Role role) const {
   ParticipantOptions participant;
   participant.domain_id = domain;
   participant.name = participant_name;
   participant.profile_file = profile_file;
   participant.profile_name = profile_name;
+  participant.security_dir = security_dir;
+  participant.role = role;
   return participant;
 }
 
@@ -25,6 +27,11 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
       ->check(CLI::ExistingFile);
   app.add_option("--profile-name", options.profile_name,
                  "participant profile to use (default: Footfall's built-in participant QoS)");
+  app.add_option("--security", options.security_dir,
+                 "directory of DDS Security credentials (docs/security.md): authenticated, encrypted, "
+                 "permissions by role")
+      ->envname(kSecurityEnv)
+      ->check(CLI::ExistingDirectory);
   app.add_option("--log-level", options.log_level,
                  std::string("log level; the environment variable ") + kLogLevelEnv + " overrides it")
       ->check(CLI::IsMember(LogLevelNames()))

@@ -155,12 +155,17 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     if (!options.profile_file.empty()) LoadProfilesFile(options.profile_file);  // for writer/reader profiles
     qos = DefaultParticipantQos(options);
   }
+  if (!options.security_dir.empty()) AddSecurityProperties(qos, options.security_dir, options.role);
   participant_ = CreateWithFreshPorts(options.domain_id, qos, chosen_id_);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id) +
                              (options.profile_name.empty() ? std::string(" with Footfall's default QoS")
                                                            : " with " + ProfileLabel(options.profile_file,
-                                                                                     options.profile_name)));
+                                                                                     options.profile_name)) +
+                             (options.security_dir.empty() ? std::string()
+                                                           : " and the " + RoleName(options.role) +
+                                                                 " credentials of --security " + options.security_dir +
+                                                                 " (Fast DDS logged why)"));
   dds::PublisherQos publisher_qos = dds::PUBLISHER_QOS_DEFAULT;
   dds::SubscriberQos subscriber_qos = dds::SUBSCRIBER_QOS_DEFAULT;
   if (!options.partition.empty()) {

@@ -84,9 +84,13 @@ EndpointQos WorkerStatusQos() {
   return qos;
 }
 
-EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 16, 16); }
+// Transient-local: a client whose error reader matches after the gateway answered (a fast rejection)
+// still gets the error; each writer releases a request's error instances when the request is over.
+EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 16, 16); }
 
 EndpointQos RequestDoneQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
+
+EndpointQos CancelRequestQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 2); }
 
 EndpointQos WarmStartQueryQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 1, 2); }
 

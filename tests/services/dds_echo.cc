@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   try {
     if (!StartProcess("footfall_dds_echo", common)) return 2;
 
-    ParticipantOptions participant_options = common.ToParticipantOptions("footfall_dds_echo");
+    ParticipantOptions participant_options = common.ToParticipantOptions("footfall_dds_echo", Role::kClient);
     participant_options.partition = partition;
     participant_options.transport = transport == "shm"   ? Transport::kSharedMemoryOnly
                                     : transport == "udp" ? Transport::kUdpOnly

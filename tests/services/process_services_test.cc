@@ -69,7 +69,7 @@ TEST(OptionsTest, CommonFlagsParse) {
   EXPECT_EQ(o.profile_name, "fast");
   EXPECT_EQ(o.log_level, "debug");
   EXPECT_TRUE(o.profile_file.empty());
-  const ParticipantOptions p = o.ToParticipantOptions("worker");
+  const ParticipantOptions p = o.ToParticipantOptions("worker", Role::kPlanner);
   EXPECT_EQ(p.domain_id, 7);
   EXPECT_EQ(p.profile_name, "fast");
   EXPECT_EQ(p.name, "worker");

@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   config.grow = !read_only;
   if (!services::StartProcess("footfall-warmstart", common)) return 2;
   try {
-    services::Participant participant(common.ToParticipantOptions("footfall-warmstart " + config.service_id));
+    services::Participant participant(common.ToParticipantOptions("footfall-warmstart " + config.service_id, services::Role::kWarmStart));
     warmstart::WarmStartService service(participant, config);
     service.Run();
   } catch (const std::exception& e) {

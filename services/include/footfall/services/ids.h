@@ -41,6 +41,7 @@ std::optional<IdError> CheckIds(const msg::BestPlan& s);
 std::optional<IdError> CheckIds(const msg::WorkerStatus& s);
 std::optional<IdError> CheckIds(const msg::ErrorReport& s);
 std::optional<IdError> CheckIds(const msg::RequestDone& s);
+std::optional<IdError> CheckIds(const msg::CancelRequest& s);
 std::optional<IdError> CheckIds(const msg::WarmStartQuery& s);
 std::optional<IdError> CheckIds(const msg::WarmStartReply& s);
 

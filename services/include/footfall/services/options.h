@@ -10,6 +10,8 @@
 ///                       FOOTFALL_LOG_LEVEL overrides it, see logging.h)
 ///   --heap-reserve MIB  heap touched at start-up and kept, 0-1024 (tuning.h; default 64 for the services,
 ///                       0 for the command-line client; 0 = glibc's defaults)
+///   --security DIR      DDS Security credentials (security.h, docs/security.md); FOOTFALL_SECURITY
+///                       sets the default; empty: no security
 ///   --cpus LIST         run on these CPUs only, e.g. 1 or 0,2-3 (tuning.h; default: all)
 
 #include <CLI/CLI.hpp>
@@ -31,12 +33,14 @@ struct CommonOptions {
   std::string log_level = "info";
   int heap_reserve_mib = kDefaultHeapReserveMiB;
   std::string cpus;  ///< --cpus; empty: all
+  std::string security_dir;  ///< --security; empty: no DDS Security
 
-  /// The participant these options describe, named `participant_name` (ignored with a profile).
-  ParticipantOptions ToParticipantOptions(const std::string& participant_name) const;
+  /// The participant these options describe, named `participant_name` (ignored with a profile),
+  /// presenting `role`'s credentials when --security is given.
+  ParticipantOptions ToParticipantOptions(const std::string& participant_name, Role role) const;
 };
 
-/// Adds --domain, --profile, --profile-name, --log-level, --heap-reserve and --cpus to `app`, writing into `options`
+/// Adds --domain, --profile, --profile-name, --security, --log-level, --heap-reserve and --cpus to `app`, writing into `options`
 /// (which must outlive the parse). The current values of `options` are the defaults.
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
 

@@ -30,6 +30,8 @@
 #include <string>
 #include <vector>
 
+#include "footfall/services/security.h"
+
 namespace footfall::services {
 
 /// @brief A fastddsgen PubSubType whose instance-key computation is safe from several threads and
@@ -96,6 +98,9 @@ struct ParticipantOptions {
   /// only match within the same partition, so separate pipelines (or test runs) can share a
   /// domain. Empty: the default partition.
   std::string partition;
+  /// Directory of DDS Security credentials (security.h); empty: no security. With a profile too.
+  std::string security_dir;
+  Role role = Role::kNone;  ///< whose credentials in security_dir this participant presents
 };
 
 /// Footfall's default participant QoS (transports, buffers, discovery timing) for `options`.

@@ -32,6 +32,7 @@ inline constexpr const char* kBestPlan = "footfall/best_plan";
 inline constexpr const char* kWorkerStatus = "footfall/worker_status";
 inline constexpr const char* kErrorReport = "footfall/error";
 inline constexpr const char* kRequestDone = "footfall/request_done";
+inline constexpr const char* kCancelRequest = "footfall/cancel_request";
 inline constexpr const char* kWarmStartQuery = "footfall/warmstart_query";
 inline constexpr const char* kWarmStartReply = "footfall/warmstart_reply";
 }  // namespace topic_names
@@ -80,12 +81,16 @@ EndpointQos BestPlanQos();
 /// status; a killed worker is reported not alive within the lease; a worker that stops cleanly
 /// writes WORKER_STOPPED and unregisters.
 EndpointQos WorkerStatusQos();
-/// footfall/error: RELIABLE, VOLATILE, KEEP_LAST 16 per request_id (several fields or jobs of one
-/// request can fail at once; none may overwrite another before it is taken).
+/// footfall/error: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 16 per request_id (several fields or jobs of
+/// one request can fail at once; none may overwrite another before it is taken; a client whose
+/// reader matched after the answer still gets it).
 EndpointQos ErrorReportQos();
 /// footfall/request_done: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per request_id: a
 /// worker that (re)joins learns which requests are over.
 EndpointQos RequestDoneQos();
+/// footfall/cancel_request: RELIABLE, VOLATILE, writer KEEP_LAST 1 / reader 2 per request_id: a
+/// cancel matters only to the gateway running the request, now.
+EndpointQos CancelRequestQos();
 
 /// footfall/warmstart_query and footfall/warmstart_reply: RELIABLE, VOLATILE, writer KEEP_LAST 1 /
 /// reader 2 per request_id, written once (WriteFinal). Volatile: a query is only worth answering

@@ -34,6 +34,7 @@ FOOTFALL_TOPIC(BestPlan, topic_names::kBestPlan, BestPlanQos);
 FOOTFALL_TOPIC(WorkerStatus, topic_names::kWorkerStatus, WorkerStatusQos);
 FOOTFALL_TOPIC(ErrorReport, topic_names::kErrorReport, ErrorReportQos);
 FOOTFALL_TOPIC(RequestDone, topic_names::kRequestDone, RequestDoneQos);
+FOOTFALL_TOPIC(CancelRequest, topic_names::kCancelRequest, CancelRequestQos);
 FOOTFALL_TOPIC(WarmStartQuery, topic_names::kWarmStartQuery, WarmStartQueryQos);
 FOOTFALL_TOPIC(WarmStartReply, topic_names::kWarmStartReply, WarmStartReplyQos);
 

@@ -96,7 +96,7 @@ class TypedWriter {
                                                           eprosima::fastdds::dds::StatusMask::all());
     if (writer_ == nullptr)
       throw std::runtime_error("Fast DDS could not create a writer on topic '" + topic_name_ +
-                               "' (inconsistent QoS?)");
+                               "' (inconsistent QoS, or not permitted under DDS Security?)");
   }
   ~TypedWriter() {
     {
@@ -313,7 +313,7 @@ class TypedReader {
                                                            eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr)
       throw std::runtime_error("Fast DDS could not create a reader on topic '" + topic_name_ +
-                               "' (inconsistent QoS?)");
+                               "' (inconsistent QoS, or not permitted under DDS Security?)");
     if (DispatchesSamples() || callbacks_.on_liveliness_changed)
       dispatcher_ = std::thread([this] { Dispatch(); });
   }
