@@ -35,10 +35,13 @@ class Security : public ProcessTest {
   /// One test PKI for the whole suite (fresh keys each run; nothing private is committed).
   static void SetUpTestSuite() {
     pki_ = fs::temp_directory_path() / ("footfall_security_pki_" + std::to_string(getpid()));
-    Process make({"/bin/bash", FOOTFALL_MAKE_TEST_PKI, pki_.string()}, fs::temp_directory_path() / "footfall_pki.log");
+    Process make({"/bin/bash", FOOTFALL_MAKE_TEST_PKI, pki_.string()}, pki_.string() + ".log");
     ASSERT_EQ(make.Wait(), 0) << make.Log();
   }
-  static void TearDownTestSuite() { fs::remove_all(pki_); }
+  static void TearDownTestSuite() {
+    fs::remove_all(pki_);
+    fs::remove(pki_.string() + ".log");
+  }
   void TearDown() override {
     planner_.reset();
     gateway_.reset();

@@ -21,14 +21,14 @@ void AddSecurityProperties(eprosima::fastdds::dds::DomainParticipantQos& qos, co
   if (role == Role::kNone) throw std::runtime_error("--security " + directory + ": this participant has no role");
   const std::filesystem::path dir = std::filesystem::absolute(directory);
   const std::string prefix = RoleName(role);
-  // Fast DDS takes "file:" URIs; a missing file would only show as a failed participant creation.
+  // Fast DDS takes "file://PATH" URIs; a missing file would only show as a failed participant creation.
   auto uri = [&dir](const std::string& name) {
     const std::filesystem::path file = dir / name;
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec))
       throw std::runtime_error("--security " + dir.string() + ": no " + name +
                                " (deploy/security/make_test_pki.sh makes a test set)");
-    return "file:" + file.string();
+    return "file://" + file.string();
   };
   auto& properties = qos.properties().properties();
   properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
