@@ -113,9 +113,10 @@ add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfal
 footfall_test(security_test footfall_services)
 target_compile_definitions(security_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
   FOOTFALL_MAKE_TEST_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make_test_pki.sh")
-add_dependencies(security_test footfall-gateway footfall-planner footfall)
+add_dependencies(security_test footfall-gateway footfall-planner footfall footfall-warmstart)
 
 # Another client or vendor (issue 13 item 10): cancel, late-joining error readers, and a Cyclone DDS
 # program (tests/cyclone) when Cyclone DDS is installed.

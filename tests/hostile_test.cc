@@ -107,7 +107,7 @@ class Hostile : public ProcessTest {
     r.strategies({"relax"});
     return r;
   }
-  /// Writes `r` every 300 ms (the error topic is volatile; the gateway re-answers a duplicate of a
+  /// Writes `r` every 300 ms (the first sample after discovery can be lost; the gateway re-answers a duplicate of a
   /// rejected request) until `answered` or 15 s.
   static bool SendUntil(services::Writer<msg::PlanRequest>& writer, const msg::PlanRequest& r, Answers& answers,
                         const std::function<bool()>& answered) {

@@ -231,6 +231,7 @@ TEST_F(Interop, CycloneClientsRequestIsSolvedAndItsBestPlanArrivesIntact) {
   }
   ASSERT_TRUE(fast_copy) << "no final BestPlan reached the Fast DDS reader";
   const std::string via_cyclone = ReadText(dir_ / "cyclone_plan.json");
+  std::printf("BestPlan plan_json through Cyclone: %zu bytes\n", via_cyclone.size());
   EXPECT_EQ(via_cyclone.size(), fast_copy->plan_json().size());
   EXPECT_TRUE(via_cyclone == fast_copy->plan_json()) << "plan_json differs between the vendors";
   std::smatch cost;

@@ -45,9 +45,15 @@ class Security : public ProcessTest {
   void TearDown() override {
     planner_.reset();
     gateway_.reset();
+    warmstart_.reset();
     CleanUp();
   }
   void StartPipeline() {
+    warmstart_ = std::make_unique<Process>(
+        std::vector<std::string>{FOOTFALL_WARMSTART, "--domain", Domain(), "--security", pki_.string(), "--library",
+                                 (dir_ / "lib.ffl").string()},
+        dir_ / "warmstart.log");
+    ASSERT_TRUE(warmstart_->WaitForLog("ready", 20s)) << warmstart_->Log();
     gateway_ = std::make_unique<Process>(
         std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", Domain(), "--security", pki_.string(), "--verify", "off"},
         dir_ / "gateway.log");
@@ -77,13 +83,14 @@ class Security : public ProcessTest {
   }
 
   static fs::path pki_;
-  std::unique_ptr<Process> gateway_, planner_;
+  std::unique_ptr<Process> gateway_, planner_, warmstart_;
 };
 fs::path Security::pki_;
 
 }  // namespace
 
-// A participant without credentials on the secure pipeline's domain: none of its readers matches
+// A participant without credentials on the secure pipeline's domain (gateway, planner and warm-start
+// service with their credentials): none of its readers matches
 // (it receives no job, best plan or answer, not even of the genuine request solved meanwhile), and
 // its plan requests reach no one (the gateway never hears of them), while a client with its
 // certificate is answered.
@@ -121,7 +128,8 @@ TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
   EXPECT_FALSE(status->WaitForMatch(0ms));
   EXPECT_EQ(received.load(), 0);
   EXPECT_EQ(gateway_->Log().find("uncredentialed"), std::string::npos) << gateway_->Log();
-  EXPECT_NE(gateway_->Log().find("request "), std::string::npos) << gateway_->Log();
+  // The warm-start service's role works too: its reply reached the gateway.
+  EXPECT_NE(gateway_->Log().find("warm-start candidate(s) from"), std::string::npos) << gateway_->Log();
   jobs.reset();
   best.reset();
   done.reset();
