@@ -126,7 +126,8 @@ target_compile_definitions(interop_test PRIVATE
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(interop_test footfall-gateway footfall-planner footfall)
 find_package(CycloneDDS QUIET)
-if(CycloneDDS_FOUND)
+find_program(CYCLONEDDS_IDLC idlc)  # cyclonedds-tools; the -dev package alone has no compiler
+if(CycloneDDS_FOUND AND CYCLONEDDS_IDLC)
   enable_language(C)
   # Cyclone's own C types from the same IDL, final (its default may become appendable).
   idlc_generate(TARGET footfall_cyclone_types FILES ${PROJECT_SOURCE_DIR}/idl/footfall.idl DEFAULT_EXTENSIBILITY final)
@@ -135,5 +136,6 @@ if(CycloneDDS_FOUND)
   target_compile_definitions(interop_test PRIVATE FOOTFALL_CYCLONE_CLIENT="$<TARGET_FILE:footfall-cyclone-client>")
   add_dependencies(interop_test footfall-cyclone-client)
 else()
-  message(STATUS "Cyclone DDS not found: interop_test skips its Cyclone test (deploy/bootstrap.sh installs it)")
+  message(STATUS "Cyclone DDS (library and idlc) not found: interop_test skips its Cyclone test "
+                 "(deploy/bootstrap.sh installs it)")
 endif()

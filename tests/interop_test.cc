@@ -2,7 +2,7 @@
 // footfall-planner and footfall processes over real Fast DDS: a client's cancel stops its jobs,
 // an ErrorReport reaches a client that joined after it was written, and a Cyclone DDS program
 // (tests/cyclone, built when Cyclone DDS is installed) reads a BestPlan and has its PlanRequest
-// solved. Each test on its own domain (153..).
+// solved. Each test on its own domain (163..).
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <ifaddrs.h>
@@ -111,7 +111,7 @@ class Interop : public ProcessTest {
 // instead of solving on for half a minute (hopper_platform with fb takes ~33 s). A CancelRequest
 // from another participant, even with the right ids, is refused.
 TEST_F(Interop, InterruptedClientCancelsItsJobs) {
-  domain_ = 153;
+  domain_ = 163;
   ASSERT_NO_FATAL_FAILURE(StartGateway());
   ASSERT_NO_FATAL_FAILURE(StartPlanner());
   Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", Example("hopper_platform.yaml"),
@@ -154,7 +154,7 @@ TEST_F(Interop, InterruptedClientCancelsItsJobs) {
 // gets it (transient-local), until the gateway releases the request (--forget-after); a reader that
 // joins after that gets nothing.
 TEST_F(Interop, ErrorReportReachesAClientThatJoinedLate) {
-  domain_ = 154;
+  domain_ = 164;
   ASSERT_NO_FATAL_FAILURE(StartGateway({"--forget-after", "3"}));
   services::Participant raw(Raw());
   auto requests = services::MakeWriter<msg::PlanRequest>(raw);
@@ -198,7 +198,7 @@ TEST_F(Interop, CycloneClientsRequestIsSolvedAndItsBestPlanArrivesIntact) {
 #else
   const std::string address = HostAddress();
   if (address.empty()) GTEST_SKIP() << "this host has no IPv4 interface but loopback, which Fast DDS does not announce";
-  domain_ = 155;
+  domain_ = 165;
   ASSERT_NO_FATAL_FAILURE(StartGateway());
   ASSERT_NO_FATAL_FAILURE(StartPlanner());
   services::Participant raw(Raw());

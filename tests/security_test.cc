@@ -2,7 +2,7 @@
 // footfall-planner and footfall client processes over real Fast DDS: a test PKI made by
 // deploy/security/make_test_pki.sh, then the pipeline with --security; a participant without
 // credentials and one with a client certificate try what they may not. Each test on its own domain
-// (150..).
+// (160..).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -95,7 +95,7 @@ fs::path Security::pki_;
 // its plan requests reach no one (the gateway never hears of them), while a client with its
 // certificate is answered.
 TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
-  domain_ = 150;
+  domain_ = 160;
   ASSERT_NO_FATAL_FAILURE(StartPipeline());
   services::Participant plain(Peer(services::Role::kNone));
   std::atomic<int> received{0};
@@ -141,7 +141,7 @@ TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
 // Fast DDS refuses it a writer on the topics of planners (job results, worker status) and of the
 // gateway (jobs, best plans, done messages), and a planner certificate no gateway topic.
 TEST_F(Security, ClientCertificateCannotPublishResults) {
-  domain_ = 151;
+  domain_ = 161;
   services::Participant client(Peer(services::Role::kClient));
   EXPECT_THROW(services::MakeWriter<msg::JobResult>(client), std::runtime_error);
   EXPECT_THROW(services::MakeWriter<msg::WorkerStatus>(client), std::runtime_error);
@@ -160,7 +160,7 @@ TEST_F(Security, ClientCertificateCannotPublishResults) {
 
 // The secure pipeline end to end, started from the environment variable instead of the flag.
 TEST_F(Security, EnvironmentVariableSelectsTheSecureProfile) {
-  domain_ = 152;
+  domain_ = 162;
   setenv(services::kSecurityEnv, pki_.c_str(), 1);
   gateway_ = std::make_unique<Process>(std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", Domain(), "--verify", "off"},
                                        dir_ / "gateway.log");
