@@ -90,10 +90,10 @@ fs::path Security::pki_;
 }  // namespace
 
 // A participant without credentials on the secure pipeline's domain (gateway, planner and warm-start
-// service with their credentials): none of its readers matches
+// service with their credentials): none of its endpoints matches
 // (it receives no job, best plan or answer, not even of the genuine request solved meanwhile), and
-// its plan requests reach no one (the gateway never hears of them), while a client with its
-// certificate is answered.
+// its plan requests and worker heartbeats reach no one (the gateway never hears of them, and no job
+// goes to the would-be worker), while a client with its certificate is answered.
 TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
   domain_ = 160;
   ASSERT_NO_FATAL_FAILURE(StartPipeline());
@@ -103,8 +103,13 @@ TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
   auto jobs = services::MakeReader<msg::Job>(plain, {.on_sample = count});
   auto best = services::MakeReader<msg::BestPlan>(plain, {.on_sample = count});
   auto done = services::MakeReader<msg::RequestDone>(plain, {.on_sample = count});
-  auto status = services::MakeReader<msg::WorkerStatus>(plain, {.on_sample = count});
   auto requests = services::MakeWriter<msg::PlanRequest>(plain);
+  auto fake_worker = services::MakeWriter<msg::WorkerStatus>(plain);  // a would-be planner that takes jobs
+  msg::WorkerStatus intruder;
+  intruder.worker_id("intruder");
+  intruder.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  intruder.state(msg::WORKER_IDLE);
+  intruder.capacity(1);
   msg::PlanRequest forged;
   forged.request_id("uncredentialed-1");
   forged.schema_version(msg::CURRENT_SCHEMA_VERSION);
@@ -115,6 +120,8 @@ TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
   std::thread writer([&] {  // best effort all along the genuine solve: nothing may get through
     while (!stop) {
       (void)requests->Write(forged);
+      intruder.heartbeat_seq(intruder.heartbeat_seq() + 1);
+      (void)fake_worker->Write(intruder);
       std::this_thread::sleep_for(200ms);
     }
   });
@@ -122,19 +129,20 @@ TEST_F(Security, ParticipantWithoutCredentialsReceivesNothingAndIsNotHeard) {
   stop = true;
   writer.join();
   EXPECT_FALSE(requests->WaitForMatch(0ms)) << "the gateway's request reader matched a participant without credentials";
+  EXPECT_FALSE(fake_worker->WaitForMatch(0ms));
   EXPECT_FALSE(jobs->WaitForMatch(0ms));
   EXPECT_FALSE(best->WaitForMatch(0ms));
   EXPECT_FALSE(done->WaitForMatch(0ms));
-  EXPECT_FALSE(status->WaitForMatch(0ms));
   EXPECT_EQ(received.load(), 0);
   EXPECT_EQ(gateway_->Log().find("uncredentialed"), std::string::npos) << gateway_->Log();
+  EXPECT_EQ(gateway_->Log().find("intruder"), std::string::npos) << gateway_->Log();
   // The warm-start service's role works too: its reply reached the gateway.
   EXPECT_NE(gateway_->Log().find("warm-start candidate(s) from"), std::string::npos) << gateway_->Log();
   jobs.reset();
   best.reset();
   done.reset();
-  status.reset();
   requests.reset();
+  fake_worker.reset();
 }
 
 // A participant with a genuine client certificate may write plan requests and read answers, but
