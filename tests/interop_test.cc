@@ -210,12 +210,11 @@ TEST_F(Interop, CycloneClientsRequestIsSolvedAndItsBestPlanArrivesIntact) {
                                                     }});
   const fs::path config = dir_ / "cyclone.xml";
   std::ofstream(config) << CycloneConfig(address);
-  setenv("CYCLONEDDS_URI", ("file://" + config.string()).c_str(), 1);
   const auto t0 = std::chrono::steady_clock::now();
-  Process cyclone({FOOTFALL_CYCLONE_CLIENT, Domain(), "cyclone-1", Example("ball_throw.yaml"),
+  // Through env(1): no setenv while Fast DDS's threads run in this process.
+  Process cyclone({"/usr/bin/env", "CYCLONEDDS_URI=file://" + config.string(), FOOTFALL_CYCLONE_CLIENT, Domain(), "cyclone-1", Example("ball_throw.yaml"),
                    (dir_ / "cyclone_plan.json").string(), "60"},
                   dir_ / "cyclone.log");
-  unsetenv("CYCLONEDDS_URI");
   ASSERT_EQ(cyclone.Wait(), 0) << cyclone.Log() << gateway_->Log();
   std::printf("Cyclone client: request to final best plan and RequestDone in %.2f s\n", SecondsSince(t0));
   const std::string out = cyclone.Log();

@@ -169,12 +169,13 @@ TEST_F(Security, ClientCertificateCannotPublishResults) {
 // The secure pipeline end to end, started from the environment variable instead of the flag.
 TEST_F(Security, EnvironmentVariableSelectsTheSecureProfile) {
   domain_ = 162;
-  setenv(services::kSecurityEnv, pki_.c_str(), 1);
-  gateway_ = std::make_unique<Process>(std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", Domain(), "--verify", "off"},
-                                       dir_ / "gateway.log");
-  planner_ = std::make_unique<Process>(std::vector<std::string>{FOOTFALL_PLANNER, "--domain", Domain(), "--id", "w1"},
-                                       dir_ / "w1.log");
-  unsetenv(services::kSecurityEnv);
+  const std::string env = std::string(services::kSecurityEnv) + "=" + pki_.string();  // through env(1)
+  gateway_ = std::make_unique<Process>(
+      std::vector<std::string>{"/usr/bin/env", env, FOOTFALL_GATEWAY, "--domain", Domain(), "--verify", "off"},
+      dir_ / "gateway.log");
+  planner_ = std::make_unique<Process>(
+      std::vector<std::string>{"/usr/bin/env", env, FOOTFALL_PLANNER, "--domain", Domain(), "--id", "w1"},
+      dir_ / "w1.log");
   ASSERT_TRUE(gateway_->WaitForLog("worker w1 joined", 20s)) << gateway_->Log();
   // A client without credentials finds no gateway.
   Process plain({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem",
