@@ -14,7 +14,8 @@ add_library(footfall_services STATIC
   src/logging.cc
   src/tuning.cc
   src/options.cc
-  src/ids.cc)
+  src/ids.cc
+  src/gateway_presence.cc)
 target_include_directories(footfall_services PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Only the core's header-only footfall/cito/text.h (cutting text for messages): no link to the core.
 target_include_directories(footfall_services PRIVATE ${PROJECT_SOURCE_DIR}/planners/cito/include)

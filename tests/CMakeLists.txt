@@ -65,6 +65,12 @@ target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
   FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve footfall-verify)
+# Restarts (kill -9 at each stage of a request) and a hot-standby gateway (issue 13 items 5, 6).
+footfall_test(failover_test footfall_services)
+target_compile_definitions(failover_test PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(failover_test footfall-gateway footfall-planner footfall)
 footfall_test(hessian_blocks_test)
 footfall_test(ldl_kkt_solver_test)
 footfall_test(warmstart_test footfall_warmstart)

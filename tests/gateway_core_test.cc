@@ -2,11 +2,17 @@
 // worker bookkeeping with dead-worker requeue.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "footfall/cito/transcription/problem_file.h"
+#include "footfall/gateway/election.h"
 #include "footfall/gateway/portfolio.h"
+#include "footfall/gateway/request_store.h"
 #include "footfall/gateway/referee_verdict.h"
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"
@@ -62,6 +68,7 @@ Candidate Make(const std::string& id, double cost, double time, bool valid, std:
   c.job_id = id;
   c.plan.status = status;
   c.plan.cost = cost;
+  c.cost = cost;  // the gateway's recomputation, here equal to the claim
   c.plan.solve_time_s = time;
   c.plan.check.valid = valid;
   return c;
@@ -79,6 +86,24 @@ TEST(Selection, LowestValidCostWinsTiesGoToTheFasterSolve) {
   EXPECT_EQ(s.best()->job_id, "f");
   EXPECT_EQ(s.offered(), 6);
   EXPECT_EQ(s.valid(), 4);
+}
+
+// Issue 13: the plan's claimed cost decided the best plan. A worker's objective carries the friction
+// multipliers' regularization on top of the trajectory's cost, so a claim may be anywhere above it:
+// only the gateway's recomputation (Candidate::cost, TrajectoryCost) may decide.
+TEST(Selection, TheRecomputedCostDecidesNeverTheClaimedOne) {
+  BestPlanSelector s;
+  Candidate cheap_claim = Make("claims-1-costs-9", 1.0, 1.0, true);
+  cheap_claim.cost = 9.0;
+  Candidate dear_claim = Make("claims-50-costs-2", 50.0, 1.0, true);
+  dear_claim.cost = 2.0;
+  EXPECT_TRUE(s.Offer(cheap_claim));
+  EXPECT_TRUE(s.Offer(dear_claim));
+  EXPECT_EQ(s.best()->job_id, "claims-50-costs-2");
+  Candidate unknown = Make("not-recomputed", 0.1, 0.1, true);
+  unknown.cost = std::nan("");  // the trajectory's cost could not be recomputed: never chosen
+  EXPECT_FALSE(s.Offer(unknown));
+  EXPECT_EQ(s.valid(), 2);
 }
 
 namespace {
@@ -267,4 +292,69 @@ TEST(WorkerRegistry, LeastLoadedFirstAndRequeueOfSilentWorkers) {
   const auto gone = r.Remove("w2");
   EXPECT_EQ(gone.size(), 1u);
   EXPECT_EQ(r.size(), 0u);
+}
+
+// ---- one gateway answers (election.h) ----
+
+TEST(Election, AStartingGatewayWaitsThenDefersToALiveActiveOne) {
+  const ElectionPeer self{"b", Role::kElecting, 200, true};
+  const ElectionPeer active{"a", Role::kActive, 300, true};
+  EXPECT_EQ(Elect(Role::kElecting, self, {}, false), Role::kElecting);  // an active one may not be discovered yet
+  EXPECT_EQ(Elect(Role::kElecting, self, {}, true), Role::kActive);
+  // Even one that started later: there is one active gateway, and it stays.
+  EXPECT_EQ(Elect(Role::kElecting, self, {active}, true), Role::kStandby);
+  EXPECT_EQ(Elect(Role::kElecting, self, {active}, false), Role::kStandby);
+  EXPECT_EQ(Elect(Role::kActive, self, {active}, true), Role::kActive);  // never steps down
+}
+
+TEST(Election, TheEarliestLiveStandbyTakesOverWhenTheActiveOneDies) {
+  const ElectionPeer dead_active{"a", Role::kActive, 100, false};
+  const ElectionPeer older{"b", Role::kStandby, 200, true}, self{"c", Role::kStandby, 300, true};
+  EXPECT_EQ(Elect(Role::kStandby, self, {dead_active, older}, true), Role::kStandby);  // b goes first
+  EXPECT_EQ(Elect(Role::kStandby, older, {dead_active, self}, true), Role::kActive);
+  ElectionPeer dead_older = older;
+  dead_older.alive = false;
+  EXPECT_EQ(Elect(Role::kStandby, self, {dead_active, dead_older}, true), Role::kActive);
+  // Equal start times: the smaller id.
+  const ElectionPeer twin{"bb", Role::kStandby, 300, true};
+  EXPECT_EQ(Elect(Role::kStandby, self, {twin}, true), Role::kStandby);
+  EXPECT_EQ(Elect(Role::kStandby, twin, {self}, true), Role::kActive);
+}
+
+// ---- accepted requests on disk (request_store.h) ----
+
+TEST(RequestStore, SavesLoadsAndRemovesRequestsAndNamesWhatIsWrong) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("footfall_request_store_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const RequestStore store(dir);
+  StoredRequest a;
+  a.request_id = "a/b";
+  a.problem_yaml = "model: x\n";
+  a.deadline_s = 2.5;
+  a.strategies = {"relax", "alm"};
+  a.received_unix_ns = 20;
+  StoredRequest b = a;
+  b.request_id = "a_b";  // the same file-safe spelling: another file all the same
+  b.received_unix_ns = 10;
+  store.Save(a);
+  store.Save(b);
+  EXPECT_NE(store.PathOf(a.request_id), store.PathOf(b.request_id));
+  {
+    std::ofstream bad(dir / "x.request");
+    bad << R"({"request_id": "x", "client_id": 3})";
+  }
+  const RequestStore::Loaded loaded = store.LoadAll();
+  ASSERT_EQ(loaded.requests.size(), 2u);
+  EXPECT_EQ(loaded.requests[0].request_id, "a_b");  // in order of receipt
+  EXPECT_EQ(loaded.requests[1].request_id, "a/b");
+  EXPECT_EQ(loaded.requests[1].strategies, a.strategies);
+  EXPECT_DOUBLE_EQ(loaded.requests[1].deadline_s, 2.5);
+  ASSERT_EQ(loaded.errors.size(), 1u);
+  EXPECT_NE(loaded.errors[0].find("x.request: client_id: has the wrong type"), std::string::npos) << loaded.errors[0];
+  store.Remove("a/b");
+  store.Remove("never-stored");
+  EXPECT_EQ(store.LoadAll().requests.size(), 1u);
+  EXPECT_THROW(StoredRequestFromJson(R"({"request_id": "y"})"), std::invalid_argument);
+  fs::remove_all(dir);
 }

@@ -16,6 +16,8 @@
 #include <thread>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/plan/validation.h"
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/services/ids.h"
 #include "footfall/services/topics.h"
 #include "process.h"
@@ -550,4 +552,65 @@ TEST(ClientCli, BadDeadlineAndWarmStartNameTheOption) {
     EXPECT_NE(missing.Log().find("--warm-start"), std::string::npos) << missing.Log();
   }
   fs::remove_all(dir);
+}
+
+// Issue 13 (gateway): the best plan's cost was the worker's claim. A worker whose claim is above its
+// trajectory's cost (the solver's objective carries the multipliers' regularization; a forger may
+// inflate or shade it) must neither decide the selection nor be published: BestPlan.cost is the
+// gateway's recomputation (TrajectoryCost) from the trajectory.
+TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
+  domain_ = 147;
+  cito::Plan genuine;
+  ASSERT_NO_FATAL_FAILURE(SolveBall(genuine));
+  ASSERT_NO_FATAL_FAILURE(StartGateway({"--verify", "off"}));
+  RawPeer peer(Raw());
+  auto& [raw, answers, listener, requests] = peer;
+  std::mutex m;
+  std::optional<msg::BestPlan> best;
+  auto best_reader = services::MakeReader<msg::BestPlan>(raw, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+                                                             std::lock_guard<std::mutex> lock(m);
+                                                             if (b.request_id() == "claims") best = b;
+                                                           }});
+  auto results = services::MakeWriter<msg::JobResult>(raw);
+  auto statuses = services::MakeWriter<msg::WorkerStatus>(raw);
+  const double claimed = genuine.cost + 5.0;  // above the trajectory's cost: not refused as forged
+  cito::Plan inflated = genuine;
+  inflated.cost = claimed;
+  // The raw participant is the worker "honest" here (its own WorkerStatus): its result counts.
+  auto worker = services::MakeReader<msg::Job>(raw, {.on_sample = [&](const msg::Job& j, const auto&) {
+                                                   if (j.request_id() != "claims" || j.worker_id() != "honest") return;
+                                                   msg::JobResult r;
+                                                   r.job_id(j.job_id());
+                                                   r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+                                                   r.request_id(j.request_id());
+                                                   r.worker_id(j.worker_id());
+                                                   r.attempt(j.attempt());
+                                                   r.strategy(j.strategy());
+                                                   r.status(msg::SOLVE_SOLVED);
+                                                   r.cost(claimed);
+                                                   r.plan_json(cito::PlanToJson(inflated, -1));
+                                                   (void)results->Write(r);
+                                                 }});
+  ASSERT_TRUE(peer.Matched());
+  ASSERT_TRUE(results->WaitForMatch(10s));
+  ASSERT_TRUE(statuses->WaitForMatch(10s));
+  msg::WorkerStatus status;
+  status.worker_id("honest");
+  status.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  status.state(msg::WORKER_IDLE);
+  status.capacity(1);
+  ASSERT_TRUE(statuses->Write(status));
+  ASSERT_TRUE(gateway_->WaitForLog("worker honest joined", 10s)) << gateway_->Log();
+  ASSERT_TRUE(SendUntil(*requests, Request("claims", ExampleText("ball_throw.yaml")), answers,
+                        [&] { return answers.done.count("claims") > 0; }))
+      << gateway_->Log();
+  ASSERT_TRUE(answers.Wait([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return best && best->final_plan();
+  }, 5s));
+  const cito::ProblemDefinition problem = cito::ParseProblem(ExampleText("ball_throw.yaml"), "ball_throw.yaml");
+  const double recomputed = cito::TrajectoryCost(genuine, *problem.model, problem.spec);
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_NEAR(best->cost(), recomputed, 1e-9 * std::max(1.0, std::abs(recomputed))) << "claimed " << claimed;
+  EXPECT_LT(best->cost(), claimed - 4.0);
 }

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -78,6 +80,40 @@ RefereeVerdict VerdictFromJson(const std::string& line) {
   return v;
 }
 
+StoredRequest ToStored(const msg::PlanRequest& r, uint64_t received_unix_ns) {
+  StoredRequest s;
+  s.request_id = r.request_id();
+  s.client_id = r.client_id();
+  s.problem_name = r.problem_name();
+  s.problem_yaml = r.problem_yaml();
+  s.warm_start_json = r.warm_start_json();
+  s.deadline_s = r.deadline_s();
+  s.improve_after_deadline = r.improve_after_deadline();
+  s.strategies.assign(r.strategies().begin(), r.strategies().end());
+  s.backends.assign(r.backends().begin(), r.backends().end());
+  s.seeds_per_variant = r.seeds_per_variant();
+  s.submitted_unix_ns = r.submitted_unix_ns();
+  s.received_unix_ns = received_unix_ns;
+  return s;
+}
+
+msg::PlanRequest FromStored(const StoredRequest& s) {
+  msg::PlanRequest r;
+  r.request_id(s.request_id);
+  r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  r.client_id(s.client_id);
+  r.problem_name(s.problem_name);
+  r.problem_yaml(s.problem_yaml);
+  r.warm_start_json(s.warm_start_json);
+  r.deadline_s(s.deadline_s);
+  r.improve_after_deadline(s.improve_after_deadline);
+  r.strategies(s.strategies);
+  r.backends(s.backends);
+  r.seeds_per_variant(s.seeds_per_variant);
+  r.submitted_unix_ns(s.submitted_unix_ns);
+  return r;
+}
+
 }  // namespace
 
 GatewayService::GatewayService(services::Participant& participant, GatewayConfig config)
@@ -97,21 +133,16 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
       participant_, {.on_sample = [this](const msg::JobResult& r, const dds::SampleInfo& info) {
         services::TracePoint("gw_result_rx", r.job_id());
         const Writer writer = info.sample_identity.writer_guid().guidPrefix;  // which participant wrote it
-        if (!ready_) {  // still constructing: the loop handles it, referee run included
+        if (!ready_) {  // still constructing: the loop handles it
           return Post([this, r, writer] {
-            if (auto pending = OnResult(r, writer)) {
-              RunRefereeOf(*pending);
-              OnRefereed(std::move(*pending));
-            }
+            if (auto pending = OnResult(r, writer)) EnqueueReferee(std::move(*pending));
           });
         }
         std::optional<PendingReferee> pending;
         Handle([&] { pending = OnResult(r, writer); });  // no copy of a 300 kB plan
-        if (!pending) return;
-        // The MuJoCo replay takes a while (docs/referee.md): without the state lock, so that timers,
-        // worker statuses and other requests go on meanwhile.
-        RunRefereeOf(*pending);
-        Handle([&] { OnRefereed(std::move(*pending)); });
+        // The MuJoCo replay takes up to ~2 s (docs/referee.md): on the referee thread, so that this
+        // receive thread goes on delivering worker statuses and results meanwhile.
+        if (pending) EnqueueReferee(std::move(*pending));
       },
                      .on_listener_thread = true});
   status_reader_ = services::MakeReader<msg::WorkerStatus>(
@@ -161,8 +192,153 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
         participant_, [this](const msg::WarmStartReply& r) {
           HandleSample(r, [this](const msg::WarmStartReply& s) { OnWarmStartReply(s); });  // k + 1 plans: no copy
         });
-  if (!config_.state_dir.empty()) RepublishRemembered();
+  // Standby: the active gateway's answers, so that a takeover resumes each open request from its
+  // best plan and skips the finished ones. Dropped on activation.
+  follow_best_ = services::MakeReader<msg::BestPlan>(
+      participant_, {.on_sample = [this](const msg::BestPlan& b, const dds::SampleInfo& info) {
+        if (drop_followers_) return;
+        HandleSample(b, [this, from = info.sample_identity.writer_guid().guidPrefix](const msg::BestPlan& s) {
+          OnFollowedBest(s, from);
+        });
+      },
+                     .on_listener_thread = true});
+  follow_done_ = services::MakeReader<msg::RequestDone>(
+      participant_, {.on_sample = [this](const msg::RequestDone& d, const dds::SampleInfo& info) {
+        if (drop_followers_) return;
+        HandleSample(d, [this, from = info.sample_identity.writer_guid().guidPrefix](const msg::RequestDone& s) {
+          OnFollowedDone(s, from);
+        });
+      },
+                     .on_listener_thread = true});
+  {
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    gateway_id_ = services::DerivedId(host, "-" + std::to_string(getpid()));
+  }
+  started_unix_ns_ = role_since_unix_ns_ = services::UnixNanoseconds();
+  elect_after_ = Clock::now() + config_.election_wait;
+  if (!config_.state_dir.empty()) {
+    LoadRemembered();
+    store_.emplace(config_.state_dir);
+    RequestStore::Loaded stored = store_->LoadAll();
+    for (const std::string& e : stored.errors) spdlog::warn("ignoring stored request {}", e);
+    for (const StoredRequest& sr : stored.requests) {
+      Followed& f = followed_[sr.request_id];
+      f.request = FromStored(sr);
+      f.received_unix_ns = sr.received_unix_ns;
+      if (auto b = remembered_.find(sr.request_id); b != remembered_.end()) f.best = b->second;
+    }
+    if (!stored.requests.empty())
+      spdlog::info("{} unfinished request(s) in {}: resumed once this gateway is active", stored.requests.size(),
+                   config_.state_dir.string());
+  }
+  presence_ = std::make_unique<services::GatewayPresence>(participant_, true, [this] {
+    Handle([this] { Elect(Clock::now()); });
+  });
+  presence_->Announce(Status());
+  referee_thread_ = std::thread([this] { RefereeLoop(); });
   ready_ = true;  // from now on DDS callbacks handle their samples themselves (Handle)
+}
+
+GatewayService::~GatewayService() {
+  {
+    std::lock_guard<std::mutex> lock(referee_queue_mutex_);
+    referee_stop_ = true;
+  }
+  referee_cv_.notify_all();
+  if (referee_thread_.joinable()) referee_thread_.join();
+}
+
+void GatewayService::EnqueueReferee(PendingReferee pending) {
+  {
+    std::lock_guard<std::mutex> lock(referee_queue_mutex_);
+    referee_queue_.push_back(std::move(pending));
+  }
+  referee_cv_.notify_one();
+}
+
+void GatewayService::RefereeLoop() {
+  for (;;) {
+    PendingReferee pending;
+    {
+      std::unique_lock<std::mutex> lock(referee_queue_mutex_);
+      referee_cv_.wait(lock, [&] { return referee_stop_ || !referee_queue_.empty(); });
+      if (referee_stop_) return;
+      pending = std::move(referee_queue_.front());
+      referee_queue_.pop_front();
+    }
+    RunRefereeOf(pending);
+    Handle([&] { OnRefereed(std::move(pending)); });
+  }
+}
+
+msg::GatewayStatus GatewayService::Status() const {
+  msg::GatewayStatus s;
+  s.gateway_id(gateway_id_);
+  s.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  s.role(role_ == Role::kActive ? msg::GATEWAY_ACTIVE : role_ == Role::kStandby ? msg::GATEWAY_STANDBY : msg::GATEWAY_ELECTING);
+  s.started_unix_ns(started_unix_ns_);
+  s.succeeds(succeeds_);
+  s.role_since_unix_ns(role_since_unix_ns_);
+  return s;
+}
+
+bool GatewayService::FromActivePeer(const Writer& from) const {
+  const auto peer = presence_->Peer(from);
+  return peer && peer->role == msg::GATEWAY_ACTIVE;
+}
+
+void GatewayService::Elect(Clock::time_point now) {
+  if (role_ == Role::kActive) return;
+  std::vector<ElectionPeer> others;
+  for (const auto& [prefix, p] : presence_->Peers()) {
+    const Role role = p.role == msg::GATEWAY_ACTIVE ? Role::kActive
+                      : p.role == msg::GATEWAY_STANDBY ? Role::kStandby
+                                                       : Role::kElecting;
+    if (role == Role::kActive && p.alive) last_active_ = p.gateway_id;
+    others.push_back({p.gateway_id, role, p.started_unix_ns, p.alive});
+  }
+  const Role next = gateway::Elect(role_, {gateway_id_, Role::kElecting, started_unix_ns_, true}, others,
+                                   now >= elect_after_);
+  if (next == role_) return;
+  if (next == Role::kActive) return Activate();
+  role_ = next;
+  role_since_unix_ns_ = services::UnixNanoseconds();
+  presence_->Announce(Status());
+  if (role_ == Role::kStandby)
+    spdlog::info("gateway standby on domain {} ({} answers; this one takes over when it dies)", participant_.domain_id(),
+                 last_active_.empty() ? "an earlier gateway" : last_active_);
+}
+
+void GatewayService::Activate() {
+  const bool takeover = role_ == Role::kStandby && !last_active_.empty();
+  if (takeover) succeeds_ = last_active_;
+  role_ = Role::kActive;
+  role_since_unix_ns_ = services::UnixNanoseconds();
+  presence_->Announce(Status());
+  drop_followers_ = true;
+  if (takeover) spdlog::warn("gateway {} took over from {} (its liveliness lapsed)", gateway_id_, succeeds_);
+  spdlog::info("gateway ready on domain {} (active, {})", participant_.domain_id(), gateway_id_);
+  RepublishRemembered();
+  std::vector<Followed*> order;
+  for (auto& [id, f] : followed_) order.push_back(&f);
+  std::sort(order.begin(), order.end(), [](const Followed* a, const Followed* b) { return a->received_unix_ns < b->received_unix_ns; });
+  if (!order.empty()) spdlog::info("resuming {} request(s)", order.size());
+  for (Followed* f : order) Admit(f->request, f->received_unix_ns, f->best ? &*f->best : nullptr);
+  followed_.clear();
+}
+
+void GatewayService::OnFollowedBest(const msg::BestPlan& b, const Writer& from) {
+  if (role_ == Role::kActive || services::CheckIds(b) || !FromActivePeer(from)) return;
+  auto f = followed_.find(b.request_id());
+  if (f == followed_.end()) return;  // never seen its request: its client's resend brings it
+  if (!f->second.best || b.revision() >= f->second.best->revision()) f->second.best = b;
+}
+
+void GatewayService::OnFollowedDone(const msg::RequestDone& d, const Writer& from) {
+  if (role_ == Role::kActive || services::CheckIds(d) || !FromActivePeer(from)) return;
+  followed_.erase(d.request_id());
+  RememberFinishedId(d.request_id());  // a late resend of it is a duplicate, after a takeover too
 }
 
 void GatewayService::RunEvent(const std::function<void()>& event) {
@@ -218,11 +394,13 @@ Clock::time_point GatewayService::NextTimer(Clock::time_point now) const {
       if (js.confirm_by) next = std::min(next, *js.confirm_by);
   }
   if (!forget_queue_.empty()) next = std::min(next, forget_queue_.front().at);
+  if (role_ == Role::kElecting) next = std::min(next, elect_after_);
   return next;
 }
 
 void GatewayService::Run() {
-  spdlog::info("gateway ready on domain {}", participant_.domain_id());
+  spdlog::info("gateway {} on domain {}: looking for an active gateway for {} ms", gateway_id_,
+               participant_.domain_id(), config_.election_wait.count());
   Clock::time_point next;
   {
     std::lock_guard<std::mutex> state(state_mutex_);
@@ -238,16 +416,31 @@ void GatewayService::Run() {
       batch.swap(events_);
       wake_ = false;
     }
+    {
+      std::lock_guard<std::mutex> state(state_mutex_);
+      for (auto& e : batch) RunEvent(e);
+      const auto now = Clock::now();
+      Requeue(workers_.ExpireSilent(now), "its worker is gone", true);
+      CheckStartConfirmations(now);
+      CheckWarmStartWindows(now);
+      CheckDeadlines();
+      Dispatch();
+      Forget(now);
+      Elect(now);
+      next = wake_at_ = NextTimer(Clock::now());
+    }
+    // Not under the state lock: a reader's destructor waits for its running callback, which may be
+    // waiting for that lock.
+    if (drop_followers_ && follow_best_) {
+      follow_best_.reset();
+      follow_done_.reset();
+    }
+  }
+  {
     std::lock_guard<std::mutex> state(state_mutex_);
-    for (auto& e : batch) RunEvent(e);
-    const auto now = Clock::now();
-    Requeue(workers_.ExpireSilent(now), "its worker is gone", true);
-    CheckStartConfirmations(now);
-    CheckWarmStartWindows(now);
-    CheckDeadlines();
-    Dispatch();
-    Forget(now);
-    next = wake_at_ = NextTimer(Clock::now());
+    msg::GatewayStatus last = Status();
+    last.role(msg::GATEWAY_STOPPED);
+    presence_->Stop(last);  // a standby takes over now, not after the lease
   }
   (void)best_writer_->WaitForAcknowledgments(1s);
 }
@@ -280,6 +473,16 @@ void GatewayService::Reject(const std::string& request_id, const std::string& fi
 }
 
 void GatewayService::OnRequest(const msg::PlanRequest& r) {
+  if (role_ != Role::kActive) {
+    // The active gateway answers it; this one only remembers it, to resume it if that one dies.
+    if (services::CheckIds(r) || requests_.count(r.request_id()) || finished_ids_.count(r.request_id())) return;
+    followed_.try_emplace(r.request_id(), Followed{r, services::UnixNanoseconds(), std::nullopt});
+    return;
+  }
+  Admit(r, services::UnixNanoseconds(), nullptr);
+}
+
+void GatewayService::Admit(const msg::PlanRequest& r, uint64_t received_unix_ns, const msg::BestPlan* seed) {
   // Ids first, before any state or instance: a request id over the bound is answered under its
   // bounded form (services::BoundedId), the only key it can have.
   if (auto bad = services::CheckIds(r)) return Reject(services::BoundedId(r.request_id()), bad->field, bad->message);
@@ -324,11 +527,19 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     }
   }
   st.portfolio = pc;
-  const auto received = Clock::now();
+  // The deadline counts from the first receipt, across a restart or a takeover.
+  const uint64_t now_unix = services::UnixNanoseconds();
+  const auto received = Clock::now() - std::chrono::nanoseconds(now_unix > received_unix_ns ? now_unix - received_unix_ns : 0);
   if (r.deadline_s() > 0)
     st.deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.deadline_s()));
   RequestState& added = requests_.emplace(r.request_id(), std::move(st)).first->second;
   open_[r.request_id()] = &added;
+  if (seed && seed->final_plan()) {
+    // Its final best plan was out before the restart: the same answer again, no new solve.
+    if (!ParseProblemOf(added)) return;
+    Seed(added, *seed);
+    if (added.selector.best()) return Finish(added, msg::DONE_ALL_FINISHED, "finished before the gateway restarted");
+  }
   if (!r.warm_start_json().empty()) {
     // The request brings its own guess: that is the warm candidate.
     msg::WarmStartCandidate own;
@@ -336,29 +547,70 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
     own.plan_json(r.warm_start_json());
     Expand(added, {&own});
   } else if (warm_ && warm_->Ask(r.request_id(), r.problem_yaml(), config_.warmstart_candidates)) {
-    added.warm_until = received + config_.warmstart_window;
+    added.warm_until = Clock::now() + config_.warmstart_window;
     spdlog::debug("request {}: asked the warm-start service", r.request_id());
   } else {
     Expand(added, {});
   }
   // The problem is parsed after the jobs are written: the workers parse and solve it meanwhile, so
   // the gateway's parse (which only the re-verification of results needs) is off the request's
-  // critical path. A problem that does not parse withdraws the request: its workers drop the jobs
-  // on the RequestDone, and their error results find no request.
+  // critical path.
+  if (added.problem.model == nullptr && !ParseProblemOf(added)) return;
+  if (seed && !seed->final_plan()) Seed(added, *seed);
+  if (store_) {
+    try {  // off the critical path too: the jobs are out
+      store_->Save(ToStored(r, received_unix_ns));
+    } catch (const std::exception& e) {
+      spdlog::warn("request {}: not kept for a restart: {}", r.request_id(), e.what());
+    }
+  }
+}
+
+bool GatewayService::ParseProblemOf(RequestState& added) {
+  // A problem that does not parse withdraws the request: its workers drop the jobs on the
+  // RequestDone, and their error results find no request.
+  const msg::PlanRequest r = added.request;
   try {
     added.problem = cito::ParseProblem(r.problem_yaml(), "problem_yaml");
     if (config_.verify)
       added.referee_problem =
           std::make_shared<const cito::ProblemDefinition>(cito::ParseProblem(r.problem_yaml(), "problem_yaml"));
+    return true;
   } catch (const cito::ProblemError& e) {
     Withdraw(added);
     // "problem_yaml: horizon.steps" / "must be a positive integer".
     const std::string field = e.field() == "problem_yaml" ? e.field() : "problem_yaml: " + e.field();
-    return Reject(r.request_id(), field, e.message());
+    Reject(r.request_id(), field, e.message());
   } catch (const std::exception& e) {  // the request must not stay without its problem
     Withdraw(added);
-    return Reject(r.request_id(), "problem_yaml", e.what());
+    Reject(r.request_id(), "problem_yaml", e.what());
   }
+  return false;
+}
+
+void GatewayService::Seed(RequestState& st, const msg::BestPlan& b) {
+  Candidate c;
+  c.job_id = b.job_id();
+  c.origin = {b.variant_index(), b.worker_id(), static_cast<int>(b.strategy()), static_cast<int>(b.backend())};
+  try {
+    // Re-verified as any result: it is a sample from the domain (or a file) like any other.
+    c.plan = cito::PlanFromJson(b.plan_json());
+    const cito::PlanCheck claimed = c.plan.check;
+    c.plan.check = cito::CheckPlan(c.plan, *st.problem.model, st.problem.spec, st.problem.settings.tolerances);
+    const cito::TaskCheck task = cito::CheckPlanMeetsTask(c.plan, *st.problem.model, st.problem.spec);
+    if (!task.ok()) c.plan.check.valid = false;
+    c.cost = task.cost;
+    if (c.plan.check == claimed) c.plan_json = b.plan_json();
+  } catch (const std::exception& e) {
+    spdlog::warn("request {}: its earlier best plan is unusable: {}", st.request.request_id(), e.what());
+    return;
+  }
+  c.referee = FromRefereeNumbers(b.referee());
+  st.revision = std::max(st.revision, b.revision());  // clients see the revisions go on
+  const bool valid = c.plan.check.valid;
+  st.selector.Offer(std::move(c));
+  spdlog::info("request {}: resumed from its best plan {} (revision {}, {})", st.request.request_id(), b.job_id(),
+               b.revision(), valid ? "valid" : "not valid: ignored");
 }
 
 void GatewayService::Withdraw(RequestState& st) {
@@ -369,6 +621,7 @@ void GatewayService::Withdraw(RequestState& st) {
     // late result of it finds no request and no slot).
     workers_.Complete(job_id);
   }
+  if (store_) store_->Remove(st.request.request_id());
   open_.erase(st.request.request_id());
   requests_.erase(st.request.request_id());
 }
@@ -586,6 +839,8 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
   st.finished.insert(r.job_id());
   Candidate c;
   c.job_id = r.job_id();
+  c.origin = {js.job.variant_index(), js.job.worker_id(), static_cast<int>(js.job.strategy()),
+              static_cast<int>(js.job.backend())};
   if (!r.plan_json().empty()) {
     try {
       c.plan = cito::PlanFromJson(r.plan_json());
@@ -600,6 +855,7 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
         spdlog::warn("job {} from {}: does not meet the request: {}", r.job_id(), r.worker_id(), cito::Excerpt(why, 400));
         c.plan.check.valid = false;
       }
+      c.cost = task.cost;  // what selection compares: the trajectory's cost, not the claim
       services::TracePoint("gw_verified", r.job_id());
       // The worker's JSON already says what the gateway found: publish it as is (no second
       // serialization of a plan that can be 300 kB). Otherwise PublishBest writes the gateway's.
@@ -612,8 +868,8 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
   } else {
     c.plan.status = services::FromSolveStatus(r.status());
   }
-  spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {})", r.job_id(), r.worker_id(), c.plan.status,
-               c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
+  spdlog::info("job {} from {}: {} cost {:.6g} (claimed {:.6g}; {}, {} iterations, {})", r.job_id(), r.worker_id(),
+               c.plan.status, c.cost, c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
   // After the best plan: unregistering the job's instance is a DDS write to its worker that the
   // client need not wait for (it was 0.13 ms of the result's critical path, pipeline bench).
   struct ReleaseAtExit {
@@ -700,18 +956,17 @@ void GatewayService::CheckDeadlines() {
 
 msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   const Candidate& b = *st.selector.best();
-  const msg::Job& job = st.jobs.at(b.job_id).job;
   msg::BestPlan best;
   best.request_id(st.request.request_id());
   best.schema_version(msg::CURRENT_SCHEMA_VERSION);
   best.revision(++st.revision);
   best.job_id(b.job_id);
-  best.variant_index(job.variant_index());
-  best.worker_id(job.worker_id());
-  best.strategy(job.strategy());
-  best.backend(job.backend());
+  best.variant_index(b.origin.variant_index);
+  best.worker_id(b.origin.worker_id);
+  best.strategy(static_cast<msg::Strategy>(b.origin.strategy));
+  best.backend(static_cast<msg::Backend>(b.origin.backend));
   best.status(services::ToSolveStatus(b.plan.status, b.plan.message));
-  best.cost(b.plan.cost);
+  best.cost(b.cost);  // the gateway's recomputation, never the worker's claim
   best.check(services::ToCheckNumbers(b.plan.check));
   best.referee(ToRefereeNumbers(b.referee));
   best.final_plan(final_plan);
@@ -755,6 +1010,8 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
   }
   forget_queue_.push_back({Clock::now() + config_.forget_after, st.request.request_id(), false, false});
   if (best) Remember(*best);  // after the RequestDone: the client need not wait for the disk
+  // A crash before this line resumes the request: a final best plan remembered ends it at once.
+  if (store_) store_->Remove(st.request.request_id());
 }
 
 void GatewayService::RememberFinishedId(const std::string& request_id) {
@@ -813,12 +1070,13 @@ void GatewayService::Remember(const msg::BestPlan& best) {
     const fs::path tmp = path.string() + ".tmp";
     {
       std::ofstream out(tmp, std::ios::binary);
-      // request id, job id, flags, cost, then the plan JSON (one line each)
+      // request id, job id, flags (then the recomputed cost), worker, the plan JSON, the verdict (one line each)
       out << best.request_id() << "\n"
           << best.job_id() << "\n"
           << best.revision() << " " << best.variant_index() << " " << static_cast<int>(best.strategy()) << " "
           << static_cast<int>(best.backend()) << " " << static_cast<int>(best.status()) << " "
-          << best.final_plan() << " " << best.improved_after_deadline() << "\n"
+          << best.final_plan() << " " << best.improved_after_deadline() << " "
+          << fmt::format("{:.17g}", best.cost()) << "\n"
           << best.worker_id() << "\n"
           << best.plan_json() << "\n"
           << VerdictJson(FromRefereeNumbers(best.referee())) << "\n";
@@ -839,11 +1097,11 @@ void GatewayService::Remember(const msg::BestPlan& best) {
   }
 }
 
-void GatewayService::RepublishRemembered() {
+void GatewayService::LoadRemembered() {
   namespace fs = std::filesystem;
-  if (!fs::exists(config_.state_dir)) return;
-  int count = 0;
-  for (const auto& e : fs::directory_iterator(config_.state_dir)) {
+  std::error_code ec;
+  if (!fs::is_directory(config_.state_dir, ec)) return;
+  for (const auto& e : fs::directory_iterator(config_.state_dir, ec)) {
     if (e.path().extension() != ".bestplan") continue;
     try {
       std::ifstream in(e.path(), std::ios::binary);
@@ -864,6 +1122,8 @@ void GatewayService::RepublishRemembered() {
       if (!(f >> revision >> variant >> strategy >> backend >> status >> final_plan >> after))
         throw std::runtime_error("corrupt header");
       const cito::Plan plan = cito::PlanFromJson(plan_json);  // refuses a truncated file
+      double cost = plan.cost;  // files of an older gateway: the plan's claim
+      if (double recomputed; f >> recomputed) cost = recomputed;
       msg::BestPlan best;
       best.request_id(request_id);
       best.schema_version(msg::CURRENT_SCHEMA_VERSION);
@@ -874,22 +1134,30 @@ void GatewayService::RepublishRemembered() {
       best.strategy(static_cast<msg::Strategy>(strategy));
       best.backend(static_cast<msg::Backend>(backend));
       best.status(static_cast<msg::SolveStatus>(status));
-      best.cost(plan.cost);
+      best.cost(cost);
       best.check(services::ToCheckNumbers(plan.check));
       best.referee(ToRefereeNumbers(verdict));
       best.final_plan(final_plan != 0);
       best.improved_after_deadline(after != 0);
       best.plan_json(plan_json);
-      best.published_unix_ns(services::UnixNanoseconds());
-      (void)best_writer_->Write(best);
-      // Late consumers get it for one grace period, as if the request had just ended.
-      forget_queue_.push_back({Clock::now() + config_.forget_after, request_id, false, true});
-      ++count;
+      remembered_[request_id] = std::move(best);
     } catch (const std::exception& ex) {
       spdlog::warn("ignoring remembered best plan {}: {}", e.path().string(), ex.what());
     }
   }
+}
+
+void GatewayService::RepublishRemembered() {
+  int count = 0;
+  for (auto& [request_id, best] : remembered_) {
+    best.published_unix_ns(services::UnixNanoseconds());
+    (void)best_writer_->Write(best);
+    // Late consumers get it for one grace period, as if the request had just ended.
+    forget_queue_.push_back({Clock::now() + config_.forget_after, request_id, false, true});
+    ++count;
+  }
   if (count) spdlog::info("republished {} remembered best plan(s) from {}", count, config_.state_dir.string());
+  remembered_.clear();
 }
 
 }  // namespace footfall::gateway

@@ -7,7 +7,13 @@
 /// after a grace period. One event at a time under one state lock: a DDS callback
 /// handles its sample on its own thread (Handle); Run() sleeps until the next
 /// timer (deadline, start confirmation, warm-start window, forgetting, heartbeat
-/// expiry) and runs the samples that arrived while the service was constructed.
+/// expiry) and runs the samples that arrived while the service was constructed. The MuJoCo
+/// referee runs on a thread of its own (never on a DDS receive thread: a 2 s replay there delayed
+/// worker statuses until live planners looked dead).
+///
+/// One gateway of a domain answers (election.h): the others are hot standbys that follow the active
+/// one's requests and best plans and resume them when it dies. Accepted requests are kept in the
+/// state directory until they end (request_store.h), so a restarted gateway resumes them too.
 
 #include <atomic>
 #include <condition_variable>
@@ -21,12 +27,16 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "footfall/cito/transcription/problem_file.h"
+#include "footfall/gateway/election.h"
 #include "footfall/gateway/portfolio.h"
+#include "footfall/gateway/request_store.h"
 #include "footfall/gateway/referee_verdict.h"
 #include "footfall/gateway/selection.h"
 #include "footfall/gateway/worker_registry.h"
+#include "footfall/services/gateway_presence.h"
 #include "footfall/services/topics.h"
 #include "warm_start_client.h"
 
@@ -52,16 +62,22 @@ struct GatewayConfig {
   /// the best plan prefers a pass and carries the verdict. Off: every verdict is "not_run".
   bool verify = true;
   referee::RefereeOptions referee;    ///< thresholds as footfall-verify's defaults
+  /// How long a starting gateway looks for an active one before it may become active itself
+  /// (longer than discovery, which takes 10-80 ms and at worst one 0.5 s announcement period).
+  std::chrono::milliseconds election_wait{1000};
 };
 
 /// @brief The gateway process's logic over its DDS endpoints.
 class GatewayService {
  public:
   GatewayService(services::Participant& participant, GatewayConfig config);
+  ~GatewayService();
   /// Runs the timers until shutdown is requested.
   void Run();
 
  private:
+  /// The participant that wrote a sample (its writer's GUID prefix).
+  using Writer = eprosima::fastrtps::rtps::GuidPrefix_t;
   struct JobState {
     msg::Job job;
     bool written = false;   // the job instance exists on the writer (written at least once)
@@ -99,6 +115,14 @@ class GatewayService {
     std::string interpolation_json;  // the worker's text, kept only if it names its input interpolation
   };
 
+  /// A request this gateway knows but does not serve yet: seen while standby or electing (the
+  /// active gateway answers it), or found in the state directory. Admitted on activation.
+  struct Followed {
+    msg::PlanRequest request;
+    uint64_t received_unix_ns = 0;
+    std::optional<msg::BestPlan> best;  // the active gateway's latest (or the remembered) best plan
+  };
+
   void Post(std::function<void()> event);
   /// Runs a DDS callback's event on the calling (listener) thread under the state lock; before the
   /// service is ready, posts it to the loop instead (so `event` must own what it captures).
@@ -113,14 +137,32 @@ class GatewayService {
   static void RunEvent(const std::function<void()>& event);
   Clock::time_point NextTimer(Clock::time_point now) const;
   void OnRequest(const msg::PlanRequest& r);
+  /// Checks and runs a request received at `received_unix_ns` (the deadline counts from then). `seed`:
+  /// its best plan before this gateway took it over (re-verified, then it competes; a final one ends
+  /// the request at once).
+  void Admit(const msg::PlanRequest& r, uint64_t received_unix_ns, const msg::BestPlan* seed);
+  /// Parses the request's problem (for re-verification and the referee); a problem that does not
+  /// parse withdraws the request with an ErrorReport. False then.
+  bool ParseProblemOf(RequestState& st);
+  /// Offers a best plan published before a restart or takeover to the request's selector.
+  void Seed(RequestState& st, const msg::BestPlan& b);
+  /// Standby: the active gateway's best plans and RequestDones of the requests followed.
+  void OnFollowedBest(const msg::BestPlan& b, const Writer& from);
+  void OnFollowedDone(const msg::RequestDone& d, const Writer& from);
+  bool FromActivePeer(const Writer& from) const;
+  /// Recomputes this gateway's role from the others' statuses (election.h); activates it if due.
+  void Elect(Clock::time_point now);
+  void Activate();
+  msg::GatewayStatus Status() const;
+  /// The referee thread: runs queued valid results through MuJoCo, then OnRefereed.
+  void RefereeLoop();
+  void EnqueueReferee(PendingReferee pending);
   /// Drops a request and its jobs' instances (forgotten, or withdrawn after its jobs went out).
   void Withdraw(RequestState& st);
   /// Turns a request into its jobs: the portfolio over `warm` candidates plus cold variants.
   void Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm);
   void OnWarmStartReply(const msg::WarmStartReply& r);
   void CheckWarmStartWindows(Clock::time_point now);
-  /// The participant that wrote a sample (its writer's GUID prefix).
-  using Writer = eprosima::fastrtps::rtps::GuidPrefix_t;
   /// A job's result: counted only from the assigned worker's participant (`writer`) for the
   /// assigned attempt; checked here (CheckPlan, CheckPlanMeetsTask against the request's own
   /// problem); a valid one that the referee must judge is returned for RunRefereeOf (without the
@@ -151,6 +193,9 @@ class GatewayService {
   static msg::RequestDone DoneSample(const std::string& request_id, msg::DoneReason reason, const std::string& detail);
   void Reject(const std::string& request_id, const std::string& field, const std::string& message);
   void Remember(const msg::BestPlan& best);
+  /// Reads state_dir's best plans into remembered_ (a file that does not read is named and skipped).
+  void LoadRemembered();
+  /// Publishes remembered_ (late consumers get them for one grace period), on activation.
   void RepublishRemembered();
 
   services::Participant& participant_;
@@ -198,6 +243,29 @@ class GatewayService {
   std::unique_ptr<services::Reader<msg::JobResult>> result_reader_;
   std::unique_ptr<services::Reader<msg::WorkerStatus>> status_reader_;
   std::unique_ptr<WarmStartClient> warm_;
+
+  // One gateway answers (election.h). Guarded by state_mutex_.
+  std::string gateway_id_;
+  uint64_t started_unix_ns_ = 0;
+  Role role_ = Role::kElecting;
+  uint64_t role_since_unix_ns_ = 0;
+  Clock::time_point elect_after_;      // the election wait ends
+  std::string last_active_;            // the last active gateway seen alive (whom a takeover succeeds)
+  std::string succeeds_;               // set on a takeover
+  std::map<std::string, Followed> followed_;      // by request id, until activation
+  std::map<std::string, msg::BestPlan> remembered_;  // best plans from state_dir, republished on activation
+  std::optional<RequestStore> store_;  // accepted requests on disk (with state_dir)
+  std::atomic<bool> drop_followers_{false};  // activated: the loop drops the follower readers
+  std::unique_ptr<services::GatewayPresence> presence_;
+  std::unique_ptr<services::Reader<msg::BestPlan>> follow_best_;
+  std::unique_ptr<services::Reader<msg::RequestDone>> follow_done_;
+
+  // The referee's queue and thread (RefereeLoop).
+  std::mutex referee_queue_mutex_;
+  std::condition_variable referee_cv_;
+  std::deque<PendingReferee> referee_queue_;
+  bool referee_stop_ = false;
+  std::thread referee_thread_;
 };
 
 }  // namespace footfall::gateway

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   app.add_option("--seeds", config.portfolio.seeds, "default cold starts per strategy")->check(CLI::Range(1, 64));
   app.add_option("--heartbeat-timeout", heartbeat_timeout_s, "seconds of silence before a worker counts as dead")
       ->check(CLI::Range(0.1, 60.0));
-  app.add_option("--state-dir", state_dir, "keep best plans here so a restarted gateway republishes them");
+  app.add_option("--state-dir", state_dir, "keep accepted requests and best plans here: a restarted gateway resumes and republishes them");
   double start_timeout_s = 3.0, forget_after_s = 60.0;
   app.add_option("--start-timeout", start_timeout_s,
                  "seconds a worker has to show an assigned job as started before it is requeued")
@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16));
   app.add_option("--max-warm", config.portfolio.max_warm_candidates, "warm-start candidates solved per request")
       ->check(CLI::Range(0, 17));
+  double election_wait_s = 1.0;
+  app.add_option("--election-wait", election_wait_s,
+                 "seconds a starting gateway looks for an active one before it answers (else it is a hot standby)")
+      ->check(CLI::Range(0.1, 60.0))->capture_default_str();
   std::string verify = "on";
   app.add_option("--verify", verify,
                  "replay every valid result in MuJoCo (footfall_referee, docs/referee.md); the best plan prefers a "
@@ -71,6 +75,7 @@ int main(int argc, char** argv) {
   config.state_dir = state_dir;
   config.start_timeout = std::chrono::milliseconds(static_cast<int>(start_timeout_s * 1000));
   config.forget_after = std::chrono::milliseconds(static_cast<long long>(forget_after_s * 1000));
+  config.election_wait = std::chrono::milliseconds(static_cast<int>(election_wait_s * 1000));
   try {
     services::Participant participant(common.ToParticipantOptions("footfall-gateway"));
     gateway::GatewayService service(participant, config);

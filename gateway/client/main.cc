@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -19,6 +20,7 @@
 #include "footfall/cito/text.h"
 #include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/services/conversions.h"
+#include "footfall/services/gateway_presence.h"
 #include "footfall/services/ids.h"
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"
@@ -179,37 +181,99 @@ int main(int argc, char** argv) {
         services::DerivedId(client_id, "-" + std::to_string(services::UnixNanoseconds() % 1000000000ULL));
     // Answers count only from the gateway this request went to: the participant of the first answer
     // (BestPlan, RequestDone or ErrorReport) whose participant also reads our requests; every later
-    // answer must come from that participant (issue 13: anyone can write a BestPlan).
+    // answer must come from that participant (issue 13: anyone can write a BestPlan). Its successor
+    // counts once that gateway is dead (its GatewayStatus liveliness lapsed, or it stopped) and the
+    // successor announces itself ACTIVE and reads our requests (docs/topics.md "One gateway
+    // answers"); answers of an active gateway that came before are held until then.
     std::unique_ptr<services::Writer<msg::PlanRequest>> request_writer;
-    std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> gateway;  // under m
+    using Prefix = services::ParticipantPrefix;
+    std::optional<Prefix> gateway;  // under m
+    std::optional<Prefix> best_from;  // under m: who wrote `best`
     int refused = 0;                                                 // under m
+    int successors = 0;                                              // under m: takeovers followed
+    struct Held {
+      std::optional<msg::BestPlan> best;
+      std::optional<msg::RequestDone> done;
+      std::optional<msg::ErrorReport> error;
+    };
+    std::map<Prefix, Held> held;  // under m: answers of active gateways other than ours, newest kept
+    std::unique_ptr<services::GatewayPresence> presence;
+    auto successor_allowed = [&](const Prefix& writer) {  // with m held
+      if (!gateway || !presence || !request_writer || !request_writer->MatchedParticipant(writer)) return false;
+      const auto ours = presence->Peer(*gateway), candidate = presence->Peer(writer);
+      return ours && !ours->alive && candidate && candidate->alive && candidate->role == msg::GATEWAY_ACTIVE;
+    };
+    auto accept_best = [&](const msg::BestPlan& b, const Prefix& writer) {  // with m held
+      // A successor numbers its revisions on from what it knew: take its first one whatever it is.
+      if (!best || !best_from || !(*best_from == writer) || b.revision() >= best->revision()) {
+        best = b;
+        best_from = writer;
+      }
+    };
+    // Switches to a successor and replays what it had already sent. With m held.
+    auto switch_to = [&](const Prefix& writer) {
+      gateway = writer;
+      ++successors;
+      if (auto h = held.find(writer); h != held.end()) {
+        if (h->second.best) accept_best(*h->second.best, writer);
+        if (h->second.done) done = h->second.done;
+        if (h->second.error) error = h->second.error;
+      }
+      held.clear();
+      cv.notify_all();
+    };
     auto from_our_gateway = [&](const dds_sample_info& info) {      // with m held
       const auto writer = info.sample_identity.writer_guid().guidPrefix;
       if (!gateway && request_writer && request_writer->MatchedParticipant(writer)) gateway = writer;
       if (gateway && *gateway == writer) return true;
+      if (successor_allowed(writer)) {
+        switch_to(writer);
+        return true;
+      }
       ++refused;
       return false;
+    };
+    auto hold = [&](const dds_sample_info& info) -> Held* {  // with m held: a refused answer's slot
+      const auto writer = info.sample_identity.writer_guid().guidPrefix;
+      if (!request_writer || !request_writer->MatchedParticipant(writer)) return nullptr;
+      return &held[writer];
     };
     auto best_reader = services::MakeReader<msg::BestPlan>(
         participant, {.on_sample = [&](const msg::BestPlan& b, const dds_sample_info& info) {
           if (b.request_id() != request_id) return;
           std::lock_guard<std::mutex> lock(m);
-          if (!from_our_gateway(info)) return;
-          if (!best || b.revision() >= best->revision()) best = b;
+          if (!from_our_gateway(info)) {
+            if (Held* h = hold(info)) h->best = b;
+            return;
+          }
+          accept_best(b, info.sample_identity.writer_guid().guidPrefix);
           cv.notify_all();
         }});
-    // Keeps this request's latest sample in `slot` and wakes the wait below.
-    auto keep_in = [&m, &cv, &request_id, &from_our_gateway](auto& slot) {
-      return [&m, &cv, &request_id, &from_our_gateway, slot = &slot](const auto& sample, const dds_sample_info& info) {
+    // Keeps this request's latest sample in `slot` (or, from another gateway, in its held slot) and
+    // wakes the wait below.
+    auto keep_in = [&m, &cv, &request_id, &from_our_gateway, &hold](auto& slot, auto held_slot) {
+      return [&m, &cv, &request_id, &from_our_gateway, &hold, slot = &slot, held_slot](const auto& sample,
+                                                                                   const dds_sample_info& info) {
         if (sample.request_id() != request_id) return;
         std::lock_guard<std::mutex> lock(m);
-        if (!from_our_gateway(info)) return;
+        if (!from_our_gateway(info)) {
+          if (Held* h = hold(info)) h->*held_slot = sample;
+          return;
+        }
         *slot = sample;
         cv.notify_all();
       };
     };
-    auto done_reader = services::MakeReader<msg::RequestDone>(participant, {.on_sample = keep_in(done)});
-    auto error_reader = services::MakeReader<msg::ErrorReport>(participant, {.on_sample = keep_in(error)});
+    auto done_reader = services::MakeReader<msg::RequestDone>(participant, {.on_sample = keep_in(done, &Held::done)});
+    auto error_reader = services::MakeReader<msg::ErrorReport>(participant, {.on_sample = keep_in(error, &Held::error)});
+    // Our gateway's death, or its successor's announcement, may come after the successor's answers.
+    presence = std::make_unique<services::GatewayPresence>(participant, false, [&] {
+      std::lock_guard<std::mutex> lock(m);
+      if (!gateway) return;
+      for (const auto& [writer, h] : held)
+        if (successor_allowed(writer)) return switch_to(writer);
+      cv.notify_all();  // the loop below resends at once to a successor that has not answered yet
+    });
     auto result_reader = services::MakeReader<msg::JobResult>(
         participant, {.on_sample = [&](const msg::JobResult& r, const auto&) {
           if (r.request_id() != request_id) return;
@@ -251,10 +315,19 @@ int main(int argc, char** argv) {
     int shown_finished = -1;
     uint32_t shown_revision = 0;
     auto last_sent = std::chrono::steady_clock::now();
+    int resent_for = 0;  // the takeovers the request was resent for
     while (!done && !error && !services::ShutdownRequested()) {
-      // The first sample after discovery can be lost (Fast DDS first-sample gap,
-      // docs/topics.md): resend until the gateway shows it has the request.
-      if (!best && finished == 0 && std::chrono::steady_clock::now() - last_sent > 2s) {
+      // The first sample after discovery can be lost (Fast DDS first-sample gap, docs/topics.md),
+      // and a gateway may die before it finished the request: resend until it is done (a gateway
+      // ignores a request id it already has), at once when our gateway has a successor.
+      bool gateway_dead = false;
+      if (gateway) {
+        const auto peer = presence->Peer(*gateway);
+        gateway_dead = peer && !peer->alive;
+      }
+      const auto since = std::chrono::steady_clock::now() - last_sent;
+      if (since > 2s || (successors != resent_for) || (gateway_dead && since > 500ms)) {
+        resent_for = successors;
         last_sent = std::chrono::steady_clock::now();
         (void)request_writer->Write(req);
       }
@@ -271,6 +344,9 @@ int main(int argc, char** argv) {
       }
     }
     if (show) std::fprintf(stderr, "\n");
+    if (successors > 0)
+      std::fprintf(stderr, "footfall: note: the gateway changed %d time(s) during this request (a successor took over)\n",
+                   successors);
     if (refused > 0)
       std::fprintf(stderr, "footfall: note: %d answer(s) for this request from another participant than its gateway ignored\n",
                    refused);

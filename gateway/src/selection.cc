@@ -8,7 +8,7 @@ namespace footfall::gateway {
 bool BestPlanSelector::Offer(Candidate c) {
   ++offered_;
   const auto& p = c.plan;
-  const bool ok = (p.status == "solved" || p.status == "acceptable") && p.check.valid && std::isfinite(p.cost);
+  const bool ok = (p.status == "solved" || p.status == "acceptable") && p.check.valid && std::isfinite(c.cost);
   if (!ok) return false;
   ++valid_;
   if (c.referee.kind == RefereeVerdict::Kind::kPass) ++passed_;
@@ -20,10 +20,10 @@ bool BestPlanSelector::Offer(Candidate c) {
       best_ = std::move(c);
       return true;
     }
-    const double b = best_->plan.cost;
+    const double b = best_->cost;
     const double tie = 1e-9 * std::max(1.0, std::abs(b));
-    if (p.cost > b + tie) return false;
-    if (std::abs(p.cost - b) <= tie && p.solve_time_s >= best_->plan.solve_time_s) return false;
+    if (c.cost > b + tie) return false;
+    if (std::abs(c.cost - b) <= tie && p.solve_time_s >= best_->plan.solve_time_s) return false;
   }
   best_ = std::move(c);
   return true;

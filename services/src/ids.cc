@@ -39,6 +39,9 @@ std::optional<IdError> CheckIds(const msg::ErrorReport& s) {
 std::optional<IdError> CheckIds(const msg::RequestDone& s) {
   return CheckIds({{"request_id", s.request_id(), true}, {"best_job_id", s.best_job_id(), true}});
 }
+std::optional<IdError> CheckIds(const msg::GatewayStatus& s) {
+  return CheckIds({{"gateway_id", s.gateway_id()}, {"succeeds", s.succeeds(), true}});
+}
 std::optional<IdError> CheckIds(const msg::WarmStartQuery& s) { return CheckIds({{"request_id", s.request_id()}}); }
 std::optional<IdError> CheckIds(const msg::WarmStartReply& s) {
   if (auto e = CheckIds({{"request_id", s.request_id()}, {"service_id", s.service_id(), true}})) return e;

@@ -43,6 +43,7 @@ std::optional<IdError> CheckIds(const msg::ErrorReport& s);
 std::optional<IdError> CheckIds(const msg::RequestDone& s);
 std::optional<IdError> CheckIds(const msg::WarmStartQuery& s);
 std::optional<IdError> CheckIds(const msg::WarmStartReply& s);
+std::optional<IdError> CheckIds(const msg::GatewayStatus& s);
 
 /// `base + suffix` within kMaxIdBytes (cito::DerivedText: if too long, a prefix of `base`, "~", the
 /// FNV-1a 64 hash of `base` in hex, then `suffix`). Job ids are DerivedId(request_id, "/<variant>").

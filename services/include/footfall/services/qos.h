@@ -34,6 +34,7 @@ inline constexpr const char* kErrorReport = "footfall/error";
 inline constexpr const char* kRequestDone = "footfall/request_done";
 inline constexpr const char* kWarmStartQuery = "footfall/warmstart_query";
 inline constexpr const char* kWarmStartReply = "footfall/warmstart_reply";
+inline constexpr const char* kGatewayStatus = "footfall/gateway_status";
 }  // namespace topic_names
 
 /// A worker that stops asserting liveliness for this long is reported dead (on_liveliness_changed).
@@ -42,6 +43,12 @@ inline constexpr std::chrono::milliseconds kWorkerLivelinessLease{2000};
 inline constexpr std::chrono::milliseconds kWorkerLivelinessAnnouncement{500};
 /// How often a worker should publish its WorkerStatus (application heartbeat, heartbeat_seq + 1).
 inline constexpr std::chrono::milliseconds kWorkerStatusPeriod{1000};
+
+/// A gateway whose process died is reported not alive after this long (standbys take over then, and
+/// clients accept its successor): short, since the takeover must come within 1 s of the death.
+inline constexpr std::chrono::milliseconds kGatewayLivelinessLease{600};
+/// How often Fast DDS asserts a live gateway's liveliness (< 0.7 lease: five assertions may be lost).
+inline constexpr std::chrono::milliseconds kGatewayLivelinessAnnouncement{100};
 
 namespace detail {
 /// A Fast DDS duration of `ms` milliseconds.
@@ -92,5 +99,10 @@ EndpointQos RequestDoneQos();
 /// within the gateway's short window, so a late joiner has nothing to catch up on.
 EndpointQos WarmStartQueryQos();
 EndpointQos WarmStartReplyQos();
+
+/// footfall/gateway_status: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per gateway_id,
+/// liveliness AUTOMATIC with lease kGatewayLivelinessLease: a gateway or client that starts late
+/// learns every live gateway's role; a killed gateway is reported not alive within the lease.
+EndpointQos GatewayStatusQos();
 
 }  // namespace footfall::services

@@ -36,6 +36,7 @@ FOOTFALL_TOPIC(ErrorReport, topic_names::kErrorReport, ErrorReportQos);
 FOOTFALL_TOPIC(RequestDone, topic_names::kRequestDone, RequestDoneQos);
 FOOTFALL_TOPIC(WarmStartQuery, topic_names::kWarmStartQuery, WarmStartQueryQos);
 FOOTFALL_TOPIC(WarmStartReply, topic_names::kWarmStartReply, WarmStartReplyQos);
+FOOTFALL_TOPIC(GatewayStatus, topic_names::kGatewayStatus, GatewayStatusQos);
 
 #undef FOOTFALL_TOPIC
 
