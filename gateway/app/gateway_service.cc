@@ -326,18 +326,19 @@ void GatewayService::Activate() {
   if (!order.empty()) spdlog::info("resuming {} request(s)", order.size());
   for (Followed* f : order) Admit(f->request, f->received_unix_ns, f->best ? &*f->best : nullptr);
   followed_.clear();
+  if (!followed_best_.empty()) drop_followed_best_at_ = Clock::now() + config_.forget_after;
 }
 
 void GatewayService::OnFollowedBest(const msg::BestPlan& b, const Writer& from) {
   if (role_ == Role::kActive || services::CheckIds(b) || !FromActivePeer(from)) return;
-  auto f = followed_.find(b.request_id());
-  if (f == followed_.end()) return;  // never seen its request: its client's resend brings it
-  if (!f->second.best || b.revision() >= f->second.best->revision()) f->second.best = b;
+  auto [it, added] = followed_best_.try_emplace(b.request_id(), b);
+  if (!added && b.revision() >= it->second.revision()) it->second = b;
 }
 
 void GatewayService::OnFollowedDone(const msg::RequestDone& d, const Writer& from) {
   if (role_ == Role::kActive || services::CheckIds(d) || !FromActivePeer(from)) return;
   followed_.erase(d.request_id());
+  followed_best_.erase(d.request_id());
   RememberFinishedId(d.request_id());  // a late resend of it is a duplicate, after a takeover too
 }
 
@@ -482,7 +483,14 @@ void GatewayService::OnRequest(const msg::PlanRequest& r) {
   Admit(r, services::UnixNanoseconds(), nullptr);
 }
 
-void GatewayService::Admit(const msg::PlanRequest& r, uint64_t received_unix_ns, const msg::BestPlan* seed) {
+void GatewayService::Admit(const msg::PlanRequest& r, uint64_t received_unix_ns, const msg::BestPlan* given_seed) {
+  // The active gateway's best plan, if it had one before this gateway took the request over.
+  std::optional<msg::BestPlan> followed;
+  if (auto f = followed_best_.find(r.request_id()); f != followed_best_.end()) {
+    followed = std::move(f->second);
+    followed_best_.erase(f);
+  }
+  const msg::BestPlan* seed = given_seed ? given_seed : followed ? &*followed : nullptr;
   // Ids first, before any state or instance: a request id over the bound is answered under its
   // bounded form (services::BoundedId), the only key it can have.
   if (auto bad = services::CheckIds(r)) return Reject(services::BoundedId(r.request_id()), bad->field, bad->message);
@@ -1024,6 +1032,10 @@ void GatewayService::RememberFinishedId(const std::string& request_id) {
 }
 
 void GatewayService::Forget(Clock::time_point now) {
+  if (drop_followed_best_at_ && now >= *drop_followed_best_at_) {
+    followed_best_.clear();  // their requests were never resent
+    drop_followed_best_at_.reset();
+  }
   while (!forget_queue_.empty() && forget_queue_.front().at <= now) {
     const ToForget f = std::move(forget_queue_.front());
     forget_queue_.pop_front();

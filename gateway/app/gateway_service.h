@@ -254,6 +254,11 @@ class GatewayService {
   std::string succeeds_;               // set on a takeover
   std::map<std::string, Followed> followed_;      // by request id, until activation
   std::map<std::string, msg::BestPlan> remembered_;  // best plans from state_dir, republished on activation
+  // The active gateway's latest best plan of each request it has not finished, whether this one saw
+  // the request or not (a client resends it after a takeover): the seed when it is admitted. Kept
+  // for one grace period after the activation.
+  std::map<std::string, msg::BestPlan> followed_best_;
+  std::optional<Clock::time_point> drop_followed_best_at_;
   std::optional<RequestStore> store_;  // accepted requests on disk (with state_dir)
   std::atomic<bool> drop_followers_{false};  // activated: the loop drops the follower readers
   std::unique_ptr<services::GatewayPresence> presence_;

@@ -293,6 +293,13 @@ int main(int argc, char** argv) {
     }
     // Let the result/best-plan readers match the gateway's writers before asking.
     (void)best_reader->WaitForMatch(2s);
+    {
+      // And every live gateway's request reader, so that a standby follows this request from its
+      // first sample (else it learns it from a resend).
+      int gateways = 0;
+      for (const auto& [prefix, peer] : presence->Peers()) gateways += peer.alive ? 1 : 0;
+      if (gateways > 1) (void)request_writer->WaitForMatch(1s, gateways);
+    }
 
     msg::PlanRequest req;
     req.request_id(request_id);

@@ -22,30 +22,20 @@ GatewayPresence::GatewayPresence(Participant& participant, bool announce, std::f
              }
              const ParticipantPrefix from = info.sample_identity.writer_guid().guidPrefix;
              if (from == self_) return;
+             bool changed;
              {
                std::lock_guard<std::mutex> lock(mutex_);
                GatewayPeer& p = peers_[from];
+               const bool alive = s.role() != msg::GATEWAY_STOPPED;
+               changed = p.gateway_id != s.gateway_id() || p.role != s.role() || p.alive != alive;
                p.gateway_id = s.gateway_id();
                p.role = s.role();
                p.started_unix_ns = s.started_unix_ns();
                p.succeeds = s.succeeds();
-               p.alive = s.role() != msg::GATEWAY_STOPPED;
+               p.alive = alive;
+               p.last_heard = std::chrono::steady_clock::now();
              }
-             Changed();
-           },
-       // A killed gateway: its writer's liveliness lapses (no sample arrives for that).
-       .on_liveliness_changed =
-           [this](const dds::LivelinessChangedStatus& status) {
-             const ParticipantPrefix who = iHandle2GUID(status.last_publication_handle).guidPrefix;
-             if (who == self_) return;
-             {
-               std::lock_guard<std::mutex> lock(mutex_);
-               auto it = peers_.find(who);
-               if (it == peers_.end()) return;  // its first status sample says the rest
-               if (status.not_alive_count_change > 0) it->second.alive = false;
-               else if (status.alive_count_change > 0 && it->second.role != msg::GATEWAY_STOPPED) it->second.alive = true;
-             }
-             Changed();
+             if (changed) Changed();
            },
        // A clean stop unregisters the status.
        .on_instance_state =
@@ -55,11 +45,53 @@ GatewayPresence::GatewayPresence(Participant& participant, bool announce, std::f
              {
                std::lock_guard<std::mutex> lock(mutex_);
                auto it = peers_.find(who);
-               if (it == peers_.end()) return;
+               if (it == peers_.end() || !it->second.alive) return;
                it->second.alive = false;
              }
              Changed();
            }});
+  ticker_ = std::thread([this] { Tick(); });
+}
+
+GatewayPresence::~GatewayPresence() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+}
+
+void GatewayPresence::Tick() {
+  using Clock = std::chrono::steady_clock;
+  // The lease is checked 4 times a period: a death is seen within lease + period / 4.
+  const auto check = kGatewayStatusPeriod / 4;
+  Clock::time_point next_write = Clock::now();
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, check, [&] { return stopping_; });
+    if (stopping_) return;
+    const auto now = Clock::now();
+    if (own_ && writer_ && now >= next_write) {
+      const msg::GatewayStatus s = *own_;
+      next_write = now + kGatewayStatusPeriod;
+      lock.unlock();
+      if (!writer_->Write(s)) spdlog::warn("gateway status of {} not written", s.gateway_id());
+      lock.lock();
+    }
+    bool lapsed = false;
+    for (auto& [prefix, p] : peers_)
+      if (p.alive && now - p.last_heard > kGatewayStatusLease) {
+        p.alive = false;
+        lapsed = true;
+        spdlog::info("gateway {} not heard for {} ms: dead", p.gateway_id, kGatewayStatusLease.count());
+      }
+    if (lapsed) {
+      lock.unlock();
+      Changed();
+      lock.lock();
+    }
+  }
 }
 
 void GatewayPresence::Changed() {
@@ -67,12 +99,21 @@ void GatewayPresence::Changed() {
 }
 
 void GatewayPresence::Announce(const msg::GatewayStatus& status) {
-  if (writer_ && !writer_->Write(status)) spdlog::warn("gateway status of {} not written", status.gateway_id());
+  if (!writer_) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    own_ = status;
+  }
+  if (!writer_->Write(status)) spdlog::warn("gateway status of {} not written", status.gateway_id());
 }
 
 void GatewayPresence::Stop(const msg::GatewayStatus& last) {
   if (!writer_) return;
-  Announce(last);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    own_.reset();  // no more heartbeats
+  }
+  (void)writer_->Write(last);
   (void)writer_->WaitForAcknowledgments(std::chrono::milliseconds(500));
   (void)writer_->Unregister(last);
 }

@@ -53,19 +53,6 @@ EndpointQos Pair(Reliability reliability, Durability durability, int32_t writer_
   return {Writer(reliability, durability, writer_depth), Reader(reliability, durability, reader_depth)};
 }
 
-/// Reliable, transient-local status with AUTOMATIC liveliness: the writer's process is reported dead
-/// `lease` after it stops asserting. Offered lease <= requested lease for the two to match; equal
-/// here. Fast DDS requires the announcement period < lease (and advises < 0.7 lease).
-EndpointQos StatusWithLiveliness(std::chrono::milliseconds lease, std::chrono::milliseconds announcement) {
-  EndpointQos qos = Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2);
-  qos.writer.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  qos.writer.liveliness().lease_duration = detail::ToDuration(lease);
-  qos.writer.liveliness().announcement_period = detail::ToDuration(announcement);
-  qos.reader.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
-  qos.reader.liveliness().lease_duration = detail::ToDuration(lease);
-  return qos;
-}
-
 }  // namespace
 
 // The unregister/dispose notification of an instance is a sample of that instance too. With KEEP_LAST
@@ -85,10 +72,22 @@ EndpointQos JobResultQos() { return Pair(Reliability::kReliable, Durability::kVo
 
 EndpointQos BestPlanQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
-// 0.5 s announcements of a 2 s lease tolerate three lost assertions.
-EndpointQos WorkerStatusQos() { return StatusWithLiveliness(kWorkerLivelinessLease, kWorkerLivelinessAnnouncement); }
+EndpointQos WorkerStatusQos() {
+  EndpointQos qos = Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2);
+  // Offered lease <= requested lease for the two to match; equal here. Fast DDS requires the
+  // announcement period < lease (and advises < 0.7 lease): 0.5 s tolerates three lost assertions.
+  qos.writer.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  qos.writer.liveliness().lease_duration = detail::ToDuration(kWorkerLivelinessLease);
+  qos.writer.liveliness().announcement_period = detail::ToDuration(kWorkerLivelinessAnnouncement);
+  qos.reader.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  qos.reader.liveliness().lease_duration = detail::ToDuration(kWorkerLivelinessLease);
+  return qos;
+}
 
-EndpointQos GatewayStatusQos() { return StatusWithLiveliness(kGatewayLivelinessLease, kGatewayLivelinessAnnouncement); }
+// No DDS liveliness: a killed gateway's AUTOMATIC liveliness (lease 0.6 s) was never reported lost
+// here (only its participant's removal, 5 s later); the status is a heartbeat with a lease of its own
+// (GatewayPresence).
+EndpointQos GatewayStatusQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
 
 EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kVolatile, 16, 16); }
 

@@ -44,11 +44,11 @@ inline constexpr std::chrono::milliseconds kWorkerLivelinessAnnouncement{500};
 /// How often a worker should publish its WorkerStatus (application heartbeat, heartbeat_seq + 1).
 inline constexpr std::chrono::milliseconds kWorkerStatusPeriod{1000};
 
-/// A gateway whose process died is reported not alive after this long (standbys take over then, and
+/// A gateway whose status is not heard for this long counts as dead (standbys take over then, and
 /// clients accept its successor): short, since the takeover must come within 1 s of the death.
-inline constexpr std::chrono::milliseconds kGatewayLivelinessLease{600};
-/// How often Fast DDS asserts a live gateway's liveliness (< 0.7 lease: five assertions may be lost).
-inline constexpr std::chrono::milliseconds kGatewayLivelinessAnnouncement{100};
+inline constexpr std::chrono::milliseconds kGatewayStatusLease{600};
+/// How often a gateway writes its GatewayStatus (five in a row may be late before the lease lapses).
+inline constexpr std::chrono::milliseconds kGatewayStatusPeriod{100};
 
 namespace detail {
 /// A Fast DDS duration of `ms` milliseconds.
@@ -100,9 +100,9 @@ EndpointQos RequestDoneQos();
 EndpointQos WarmStartQueryQos();
 EndpointQos WarmStartReplyQos();
 
-/// footfall/gateway_status: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per gateway_id,
-/// liveliness AUTOMATIC with lease kGatewayLivelinessLease: a gateway or client that starts late
-/// learns every live gateway's role; a killed gateway is reported not alive within the lease.
+/// footfall/gateway_status: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per gateway_id: a
+/// gateway or client that starts late learns every gateway's role. Written every
+/// kGatewayStatusPeriod; a gateway not heard for kGatewayStatusLease is dead (GatewayPresence).
 EndpointQos GatewayStatusQos();
 
 }  // namespace footfall::services
