@@ -212,7 +212,9 @@ TEST_F(Failover, TwoGatewaysAnswerEachRequestOnce) {
   Process& a = StartGateway("a", "");
   ASSERT_TRUE(a.WaitForLog("gateway ready", 10s)) << a.Log();
   Process& b = StartGateway("b", "");
-  ASSERT_TRUE(b.WaitForLog("gateway standby", 10s)) << b.Log();
+  // (An older gateway says "ready" where this one says "standby": the checks below tell.)
+  ASSERT_TRUE(WaitFor([&] { return b.Log().find("gateway standby") != std::string::npos ||
+                                   b.Log().find("gateway ready") != std::string::npos; }, 10s)) << b.Log();
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w2"));
   ASSERT_TRUE(a.WaitForLog("worker w2 joined", 10s)) << a.Log();
@@ -237,6 +239,7 @@ TEST_F(Failover, TwoGatewaysAnswerEachRequestOnce) {
   for (const auto& [id, writers] : answers.final_plans) EXPECT_EQ(writers.size(), 1u) << id;
   for (const auto& [job, writers] : answers.job_writers) EXPECT_EQ(writers.size(), 1u) << job;
   EXPECT_EQ(CountOf(b.Log(), "variants"), 0) << b.Log();
+  EXPECT_NE(b.Log().find("gateway standby"), std::string::npos) << b.Log();
 }
 
 // kill -9 of the active gateway while a request runs: the standby takes over within 1 s of the

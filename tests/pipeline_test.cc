@@ -567,3 +567,30 @@ TEST_F(Pipeline, DeadlineDuringARefereeRunWaitsForIt) {
   EXPECT_NE(plan["referee"]["verdict"], "not_run") << plan["referee"].dump();
   EXPECT_GT(plan["referee"]["time_s"].get<double>(), 0.5) << plan["referee"].dump();
 }
+
+// The MuJoCo referee used to run on the Fast DDS receive thread: a replay with the LQR fallbacks
+// (1-3 s for a failing hopper plan) held back every worker status behind it, so that live planners
+// looked dead (heartbeat timeout) and rejoined. On its own thread, statuses go on arriving.
+TEST_F(Pipeline, LivePlannersStayJoinedWhileTheRefereeRunsLong) {
+  domain_ = 106;
+  gateway_ = std::make_unique<Process>(
+      std::vector<std::string>{FOOTFALL_GATEWAY, "--domain", Domain(), "--heartbeat-timeout", "0.6",
+                               "--referee-controller", "auto"},
+      dir_ / "gateway.log");
+  ASSERT_TRUE(gateway_->WaitForLog("gateway ready", 10s)) << gateway_->Log();
+  ASSERT_NO_FATAL_FAILURE(StartPlanner("w1", "0.1"));
+  ASSERT_NO_FATAL_FAILURE(StartPlanner("w2", "0.1"));
+  ASSERT_TRUE(WaitWorkersJoined(2)) << gateway_->Log();
+  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), dir_ / "plan.json", {"--strategies", "relax", "alm"}), 0)
+      << ReadTextFile((dir_ / "plan.json").string() + ".log");
+  const std::string log = gateway_->Log();
+  // The test means something only if a replay outlasted the heartbeat timeout.
+  double longest_ms = 0;
+  for (size_t p = log.find("referee fail in "); p != std::string::npos; p = log.find("referee fail in ", p + 1))
+    longest_ms = std::max(longest_ms, std::stod(log.substr(p + 16)));
+  RecordProperty("longest_referee_ms", static_cast<int>(longest_ms));
+  EXPECT_GT(longest_ms, 600) << log;
+  EXPECT_EQ(CountOf(log, "worker w1 joined"), 1) << log;
+  EXPECT_EQ(CountOf(log, "worker w2 joined"), 1) << log;
+  EXPECT_EQ(CountOf(log, "requeued"), 0) << log;
+}
