@@ -599,11 +599,20 @@ TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
   status.schema_version(msg::CURRENT_SCHEMA_VERSION);
   status.state(msg::WORKER_IDLE);
   status.capacity(1);
-  ASSERT_TRUE(statuses->Write(status));
-  ASSERT_TRUE(gateway_->WaitForLog("worker honest joined", 10s)) << gateway_->Log();
-  ASSERT_TRUE(SendUntil(*requests, Request("claims", ExampleText("ball_throw.yaml")), answers,
-                        [&] { return answers.done.count("claims") > 0; }))
-      << gateway_->Log();
+  std::atomic<bool> beating{true};
+  std::thread heartbeat([&] {  // a worker gets jobs from its second status on, until it is silent
+    for (unsigned long long seq = 0; beating; ++seq) {
+      status.heartbeat_seq(seq);
+      (void)statuses->Write(status);
+      std::this_thread::sleep_for(200ms);
+    }
+  });
+  const bool answered = gateway_->WaitForLog("worker honest joined", 10s) &&
+                        SendUntil(*requests, Request("claims", ExampleText("ball_throw.yaml")), answers,
+                                  [&] { return answers.done.count("claims") > 0; });
+  beating = false;
+  heartbeat.join();
+  ASSERT_TRUE(answered) << gateway_->Log();
   ASSERT_TRUE(answers.Wait([&] {
     std::lock_guard<std::mutex> lock(m);
     return best && best->final_plan();

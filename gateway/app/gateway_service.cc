@@ -933,7 +933,7 @@ void GatewayService::Conclude(RequestState& st, Candidate c) {
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
            std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
   } else if (improved) {
-    Remember(PublishBest(st, false));
+    PublishBest(st, false);
   }
 }
 
@@ -946,7 +946,7 @@ void GatewayService::CheckDeadlines() {
     RequestState& st = *open;
     st.deadline_passed = true;
     if (st.request.improve_after_deadline()) {
-      if (st.selector.best()) Remember(PublishBest(st, false));  // best so far; later ones are flagged
+      if (st.selector.best()) PublishBest(st, false);  // best so far; later ones are flagged
       continue;
     }
     if (!st.refereeing.empty()) {
@@ -981,6 +981,10 @@ msg::BestPlan GatewayService::PublishBest(RequestState& st, bool final_plan) {
   best.improved_after_deadline(st.deadline_passed && !final_plan && st.revision > 1);
   best.plan_json(b.plan_json.empty() ? cito::PlanToJson(b.plan, -1) : b.plan_json);
   best.published_unix_ns(services::UnixNanoseconds());
+  // A revision is on disk before anyone can see it: a gateway killed right after resumes from it. (The
+  // final one is remembered after the RequestDone, off the client's critical path: a crash in
+  // between is answered from the request file by solving again.)
+  if (!final_plan) Remember(best);
   if (final_plan) services::TracePoint("gw_best_write", best.request_id());
   (void)best_writer_->Write(best);
   if (final_plan) services::TracePoint("gw_best_written", best.request_id());
