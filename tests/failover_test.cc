@@ -58,6 +58,8 @@ class Failover : public ProcessTest {
     client_.reset();
     planners_.clear();
     gateways_.clear();
+    observe_.reset();
+    observer_.reset();
     CleanUp();
   }
   /// Gateway `name` on the test's domain with the state directory `state` (empty: none).
@@ -115,6 +117,22 @@ class Failover : public ProcessTest {
     }
     return ready();
   }
+  /// Gateways "a" (active) and "b" (its standby; an older gateway says "ready" where this one says
+  /// "standby": the tests' checks tell), without state directories.
+  void StartActiveAndStandby(Process*& a, Process*& b) {
+    a = &StartGateway("a", "");
+    ASSERT_TRUE(a->WaitForLog("gateway ready", 10s)) << a->Log();
+    b = &StartGateway("b", "");
+    ASSERT_TRUE(WaitFor([&] { return b->Log().find("gateway standby") != std::string::npos ||
+                                     b->Log().find("gateway ready") != std::string::npos; }, 10s)) << b->Log();
+  }
+  /// Waits for the first best plan of any request (the client's).
+  static bool WaitFirstBest(AnswerLog& answers) {
+    return WaitFor([&] {
+      std::lock_guard<std::mutex> lock(answers.m);
+      return !answers.best.empty();
+    }, 30s);
+  }
   bool RequestFileExists(const std::string& state) const {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir_ / state, ec))
@@ -128,10 +146,20 @@ class Failover : public ProcessTest {
     EXPECT_NO_THROW((void)cito::ReadPlanFile(dir_ / "plan.json")) << client_->Log();
   }
 
+  /// The test's observer participant, recording every answer on the domain from now on.
+  AnswerLog& Watch() {
+    observer_ = std::make_unique<services::Participant>(Observer());
+    observe_ = std::make_unique<Observe>(*observer_, answers_);
+    return answers_;
+  }
+
   std::map<std::string, std::unique_ptr<Process>> gateways_;
   std::map<std::string, std::unique_ptr<Process>> planners_;
   std::unique_ptr<Process> client_;
   int starts_ = 0;
+  std::unique_ptr<services::Participant> observer_;
+  AnswerLog answers_;
+  std::unique_ptr<Observe> observe_;
 };
 
 }  // namespace
@@ -175,18 +203,13 @@ TEST_F(Failover, RequestWhoseJobsRunIsAnsweredAfterAKill) {
 // another participant). Now the restarted gateway resumes it from that plan and finishes it.
 TEST_F(Failover, RequestWithANonFinalBestPlanIsFinishedAfterAKill) {
   domain_ = 153;
-  services::Participant observer(Observer());
-  AnswerLog answers;
-  Observe observe(observer, answers);
+  AnswerLog& answers = Watch();
   Process& first = StartGateway("gw", "state");
   ASSERT_TRUE(first.WaitForLog("gateway ready", 10s)) << first.Log();
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   // Six variants one after the other on one planner: a best plan is out long before the last.
   StartClient("ball_throw.yaml", {"--strategies", "relax", "--seeds", "6"});
-  ASSERT_TRUE(WaitFor([&] {
-    std::lock_guard<std::mutex> lock(answers.m);
-    return !answers.best.empty();
-  }, 30s)) << first.Log();
+  ASSERT_TRUE(WaitFirstBest(answers)) << first.Log();
   first.Stop(SIGKILL);
   {
     std::lock_guard<std::mutex> lock(answers.m);
@@ -206,19 +229,14 @@ TEST_F(Failover, RequestWithANonFinalBestPlanIsFinishedAfterAKill) {
 // and every job is written by one gateway.
 TEST_F(Failover, TwoGatewaysAnswerEachRequestOnce) {
   domain_ = 154;
-  services::Participant observer(Observer());
-  AnswerLog answers;
-  Observe observe(observer, answers);
-  Process& a = StartGateway("a", "");
-  ASSERT_TRUE(a.WaitForLog("gateway ready", 10s)) << a.Log();
-  Process& b = StartGateway("b", "");
-  // (An older gateway says "ready" where this one says "standby": the checks below tell.)
-  ASSERT_TRUE(WaitFor([&] { return b.Log().find("gateway standby") != std::string::npos ||
-                                   b.Log().find("gateway ready") != std::string::npos; }, 10s)) << b.Log();
+  AnswerLog& answers = Watch();
+  Process *pa = nullptr, *pb = nullptr;
+  ASSERT_NO_FATAL_FAILURE(StartActiveAndStandby(pa, pb));
+  Process &a = *pa, &b = *pb;
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w2"));
   ASSERT_TRUE(a.WaitForLog("worker w2 joined", 10s)) << a.Log();
-  auto requests = services::MakeWriter<msg::PlanRequest>(observer);
+  auto requests = services::MakeWriter<msg::PlanRequest>(*observer_);
   ASSERT_TRUE(requests->WaitForMatch(10s, 2));
   const int n = 9;
   for (int i = 0; i < n; ++i) {
@@ -244,23 +262,18 @@ TEST_F(Failover, TwoGatewaysAnswerEachRequestOnce) {
 
 // kill -9 of the active gateway while a request runs: the standby takes over within 1 s of the
 // death, resumes the request from the active one's best plan, and the client accepts the successor
-// (its gateway's liveliness lapsed, the successor announced itself active).
+// (its gateway went unheard for the lease, the successor announced itself active).
 TEST_F(Failover, StandbyTakesOverWithinASecondAndTheClientFollowsIt) {
   domain_ = 155;
-  services::Participant observer(Observer());
-  AnswerLog answers;
-  Observe observe(observer, answers);
-  Process& a = StartGateway("a", "");
-  ASSERT_TRUE(a.WaitForLog("gateway ready", 10s)) << a.Log();
-  Process& b = StartGateway("b", "");
-  ASSERT_TRUE(b.WaitForLog("gateway standby", 10s)) << b.Log();
+  AnswerLog& answers = Watch();
+  Process *pa = nullptr, *pb = nullptr;
+  ASSERT_NO_FATAL_FAILURE(StartActiveAndStandby(pa, pb));
+  Process &a = *pa, &b = *pb;
+  ASSERT_TRUE(b.WaitForLog("gateway standby", 1s)) << b.Log();
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   ASSERT_TRUE(a.WaitForLog("worker w1 joined", 10s)) << a.Log();
   StartClient("ball_throw.yaml", {"--strategies", "relax", "--seeds", "6"});
-  ASSERT_TRUE(WaitFor([&] {
-    std::lock_guard<std::mutex> lock(answers.m);
-    return !answers.best.empty();
-  }, 30s)) << a.Log();
+  ASSERT_TRUE(WaitFirstBest(answers)) << a.Log();
   const auto killed = std::chrono::steady_clock::now();
   a.Stop(SIGKILL);
   ASSERT_TRUE(b.WaitForLog("took over from", 5s)) << b.Log();

@@ -162,6 +162,31 @@ struct RawPeer {
   std::unique_ptr<services::Writer<msg::PlanRequest>> requests;
 };
 
+/// The newest BestPlan of one request as a raw participant receives it, and writers to answer jobs as
+/// a worker would (results, statuses).
+struct WorkerSide {
+  WorkerSide(services::Participant& raw, const std::string& request_id)
+      : best_reader(services::MakeReader<msg::BestPlan>(raw, {.on_sample = [this, request_id](const msg::BestPlan& b,
+                                                                                              const auto&) {
+          std::lock_guard<std::mutex> lock(m);
+          if (b.request_id() == request_id) best = b;
+        }})),
+        results(services::MakeWriter<msg::JobResult>(raw)),
+        statuses(services::MakeWriter<msg::WorkerStatus>(raw)) {}
+  /// Waits (polling `answers`) until the final best plan arrived.
+  bool WaitFinal(Answers& answers) {
+    return answers.Wait([&] {
+      std::lock_guard<std::mutex> lock(m);
+      return best && best->final_plan();
+    }, 5s);
+  }
+  std::mutex m;
+  std::optional<msg::BestPlan> best;  // (m)
+  std::unique_ptr<services::Reader<msg::BestPlan>> best_reader;
+  std::unique_ptr<services::Writer<msg::JobResult>> results;
+  std::unique_ptr<services::Writer<msg::WorkerStatus>> statuses;
+};
+
 }  // namespace
 
 TEST(Ids, DerivedIdsStayWithinTheBound) {
@@ -406,14 +431,8 @@ TEST_F(Hostile, ForgedResultsFromAnUnassignedWriterAreRefusedAndTheGenuineOneWin
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   RawPeer peer(Raw());
   auto& [raw, answers, listener, requests] = peer;
-  std::mutex m;
-  std::optional<msg::BestPlan> best;
-  auto best_reader = services::MakeReader<msg::BestPlan>(raw, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
-                                                             std::lock_guard<std::mutex> lock(m);
-                                                             if (b.request_id() == "target") best = b;
-                                                           }});
-  auto results = services::MakeWriter<msg::JobResult>(raw);
-  auto statuses = services::MakeWriter<msg::WorkerStatus>(raw);
+  WorkerSide side(raw, "target");
+  auto& [m, best, best_reader, results, statuses] = side;
   std::vector<cito::Plan> forgeries(3, genuine);
   forgeries[0].cost = -1000;
   forgeries[1].dt *= 10;
@@ -462,10 +481,7 @@ TEST_F(Hostile, ForgedResultsFromAnUnassignedWriterAreRefusedAndTheGenuineOneWin
     std::lock_guard<std::mutex> lock(answers.m);
     EXPECT_EQ(answers.done["target"].reason(), msg::DONE_ALL_FINISHED) << answers.done["target"].detail();
   }
-  ASSERT_TRUE(answers.Wait([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return best && best->final_plan();
-  }, 5s));
+  ASSERT_TRUE(side.WaitFinal(answers));
   std::lock_guard<std::mutex> lock(m);
   const cito::Plan got = cito::PlanFromJson(best->plan_json());
   EXPECT_EQ(best->worker_id(), "w1");
@@ -565,14 +581,8 @@ TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
   ASSERT_NO_FATAL_FAILURE(StartGateway({"--verify", "off"}));
   RawPeer peer(Raw());
   auto& [raw, answers, listener, requests] = peer;
-  std::mutex m;
-  std::optional<msg::BestPlan> best;
-  auto best_reader = services::MakeReader<msg::BestPlan>(raw, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
-                                                             std::lock_guard<std::mutex> lock(m);
-                                                             if (b.request_id() == "claims") best = b;
-                                                           }});
-  auto results = services::MakeWriter<msg::JobResult>(raw);
-  auto statuses = services::MakeWriter<msg::WorkerStatus>(raw);
+  WorkerSide side(raw, "claims");
+  auto& [m, best, best_reader, results, statuses] = side;
   const double claimed = genuine.cost + 5.0;  // above the trajectory's cost: not refused as forged
   cito::Plan inflated = genuine;
   inflated.cost = claimed;
@@ -613,10 +623,7 @@ TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
   beating = false;
   heartbeat.join();
   ASSERT_TRUE(answered) << gateway_->Log();
-  ASSERT_TRUE(answers.Wait([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return best && best->final_plan();
-  }, 5s));
+  ASSERT_TRUE(side.WaitFinal(answers));
   const cito::ProblemDefinition problem = cito::ParseProblem(ExampleText("ball_throw.yaml"), "ball_throw.yaml");
   const double recomputed = cito::TrajectoryCost(genuine, *problem.model, problem.spec);
   std::lock_guard<std::mutex> lock(m);

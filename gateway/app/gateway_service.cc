@@ -317,7 +317,8 @@ void GatewayService::Activate() {
   role_since_unix_ns_ = services::UnixNanoseconds();
   presence_->Announce(Status());
   drop_followers_ = true;
-  if (takeover) spdlog::warn("gateway {} took over from {} (its liveliness lapsed)", gateway_id_, succeeds_);
+  if (takeover) spdlog::warn("gateway {} took over from {} (not heard for {} ms)", gateway_id_, succeeds_,
+                             services::kGatewayStatusLease.count());
   spdlog::info("gateway ready on domain {} (active, {})", participant_.domain_id(), gateway_id_);
   RepublishRemembered();
   std::vector<Followed*> order;
@@ -615,7 +616,8 @@ void GatewayService::Seed(RequestState& st, const msg::BestPlan& b) {
   }
   c.referee = FromRefereeNumbers(b.referee());
   st.revision = std::max(st.revision, b.revision());  // clients see the revisions go on
-  const bool valid = c.plan.check.valid;
+  const bool valid = c.plan.check.valid && std::isfinite(c.cost);
+  st.seeded += valid ? 1 : 0;  // not one of this gateway's variants
   st.selector.Offer(std::move(c));
   spdlog::info("request {}: resumed from its best plan {} (revision {}, {})", st.request.request_id(), b.job_id(),
                b.revision(), valid ? "valid" : "not valid: ignored");
@@ -931,7 +933,7 @@ void GatewayService::Conclude(RequestState& st, Candidate c) {
   if (st.finished.size() == st.jobs.size() && st.refereeing.empty()) {
     // The last variant: Finish publishes one final best plan (not a revision and then the same as final).
     Finish(st, st.selector.best() ? msg::DONE_ALL_FINISHED : msg::DONE_FAILED,
-           std::to_string(st.selector.valid()) + " of " + std::to_string(st.jobs.size()) + " variants valid");
+           std::to_string(st.selector.valid() - st.seeded) + " of " + std::to_string(st.jobs.size()) + " variants valid");
   } else if (improved) {
     PublishBest(st, false);
   }
@@ -1012,7 +1014,7 @@ void GatewayService::Finish(RequestState& st, msg::DoneReason reason, const std:
   msg::RequestDone d = DoneSample(st.request.request_id(), reason, detail);
   d.best_job_id(st.selector.best() ? st.selector.best()->job_id : "");
   d.jobs_total(static_cast<uint32_t>(st.jobs.size()));
-  d.jobs_succeeded(static_cast<uint32_t>(st.selector.valid()));
+  d.jobs_succeeded(static_cast<uint32_t>(st.selector.valid() - st.seeded));
   (void)done_writer_->Write(d);
   spdlog::info("request {} done: {}", st.request.request_id(), detail);
   // Jobs still out (the deadline passed; their workers cancel them on the RequestDone) are over too.

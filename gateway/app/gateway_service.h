@@ -106,6 +106,7 @@ class GatewayService {
     std::set<std::string> refereeing;  // results in, their referee run not yet done
     bool deadline_waits_for_referee = false;  // the deadline passed; it ends when `refereeing` is empty
     std::set<std::string> killed_workers;     // workers that died while running one of its jobs
+    int seeded = 0;  // valid best plans from before a restart or takeover offered to `selector`
   };
   /// A valid result on its way to the referee (off the state lock), then to the selector.
   struct PendingReferee {

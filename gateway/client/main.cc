@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     // Answers count only from the gateway this request went to: the participant of the first answer
     // (BestPlan, RequestDone or ErrorReport) whose participant also reads our requests; every later
     // answer must come from that participant (issue 13: anyone can write a BestPlan). Its successor
-    // counts once that gateway is dead (its GatewayStatus liveliness lapsed, or it stopped) and the
+    // counts once that gateway is dead (its GatewayStatus unheard for the lease, or stopped) and the
     // successor announces itself ACTIVE and reads our requests (docs/topics.md "One gateway
     // answers"); answers of an active gateway that came before are held until then.
     std::unique_ptr<services::Writer<msg::PlanRequest>> request_writer;

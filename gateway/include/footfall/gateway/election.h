@@ -3,7 +3,7 @@
 /// @brief Which gateway of a domain answers (issue 13 item 6, docs/topics.md "One gateway
 /// answers"): one is active, the others are hot standbys. A gateway that starts looks for an active
 /// one for an election wait (longer than discovery) before it may become active; when the active
-/// one dies (its status writer's liveliness lapses), the live standby that started first takes
+/// one dies (its status unheard for kGatewayStatusLease), the live standby that started first takes
 /// over. An active gateway stays active. Plain C++: the DDS side is services/gateway_presence.h.
 
 #include <cstdint>
