@@ -878,8 +878,8 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
   } else {
     c.plan.status = services::FromSolveStatus(r.status());
   }
-  spdlog::info("job {} from {}: {} cost {:.6g} (claimed {:.6g}; {}, {} iterations, {})", r.job_id(), r.worker_id(),
-               c.plan.status, c.cost, c.plan.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start);
+  spdlog::info("job {} from {}: {} cost {:.6g} ({}, {} iterations, {}; claimed {:.6g})", r.job_id(), r.worker_id(),
+               c.plan.status, c.cost, c.plan.check.valid ? "valid" : "not valid", r.iterations(), js.start, c.plan.cost);
   // After the best plan: unregistering the job's instance is a DDS write to its worker that the
   // client need not wait for (it was 0.13 ms of the result's critical path, pipeline bench).
   struct ReleaseAtExit {
