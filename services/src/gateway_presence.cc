@@ -51,6 +51,7 @@ GatewayPresence::GatewayPresence(Participant& participant, bool announce, std::f
              Changed();
            }});
   ticker_ = std::thread([this] { Tick(); });
+  if (writer_) announcer_ = std::thread([this] { Announcer(); });
 }
 
 GatewayPresence::~GatewayPresence() {
@@ -60,25 +61,18 @@ GatewayPresence::~GatewayPresence() {
   }
   wake_.notify_all();
   if (ticker_.joinable()) ticker_.join();
+  if (announcer_.joinable()) announcer_.join();
 }
 
 void GatewayPresence::Tick() {
-  using Clock = std::chrono::steady_clock;
-  // The lease is checked 4 times a period: a death is seen within lease + period / 4.
-  const auto check = kGatewayStatusPeriod / 4;
-  Clock::time_point next_write = Clock::now();
+  // The lease is checked 4 times a period: a death is seen within lease + period / 4. No DDS call
+  // here: a write to a killed peer's shared-memory port may block for 1 s at a time (Fast DDS:
+  // "Interprocess mutex timeout when locking ... owner died"), which once delayed a takeover to 4 s.
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
-    wake_.wait_for(lock, check, [&] { return stopping_; });
+    wake_.wait_for(lock, kGatewayStatusPeriod / 4, [&] { return stopping_; });
     if (stopping_) return;
-    const auto now = Clock::now();
-    if (own_ && writer_ && now >= next_write) {
-      const msg::GatewayStatus s = *own_;
-      next_write = now + kGatewayStatusPeriod;
-      lock.unlock();
-      if (!writer_->Write(s)) spdlog::warn("gateway status of {} not written", s.gateway_id());
-      lock.lock();
-    }
+    const auto now = std::chrono::steady_clock::now();
     bool lapsed = false;
     for (auto& [prefix, p] : peers_)
       if (p.alive && now - p.last_heard > kGatewayStatusLease) {
@@ -94,6 +88,21 @@ void GatewayPresence::Tick() {
   }
 }
 
+void GatewayPresence::Announcer() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    if (own_) {
+      const msg::GatewayStatus s = *own_;
+      announced_ = true;
+      lock.unlock();
+      if (!writer_->Write(s)) spdlog::warn("gateway status of {} not written", s.gateway_id());
+      lock.lock();
+    }
+    // Every period, and at once when the status changed.
+    wake_.wait_for(lock, kGatewayStatusPeriod, [&] { return stopping_ || !announced_; });
+  }
+}
+
 void GatewayPresence::Changed() {
   if (on_change_) on_change_();
 }
@@ -103,8 +112,9 @@ void GatewayPresence::Announce(const msg::GatewayStatus& status) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     own_ = status;
+    announced_ = false;
   }
-  if (!writer_->Write(status)) spdlog::warn("gateway status of {} not written", status.gateway_id());
+  wake_.notify_all();  // written by the announcer thread: the caller never waits on a DDS write
 }
 
 void GatewayPresence::Stop(const msg::GatewayStatus& last) {

@@ -41,7 +41,8 @@ class GatewayPresence {
   /// lapsed (no lock of this object held); it may call Peers().
   GatewayPresence(Participant& participant, bool announce, std::function<void()> on_change = {});
   ~GatewayPresence();
-  /// Writes this gateway's status now, and from now on every kGatewayStatusPeriod (only with `announce`).
+  /// Has this gateway's status written at once (on the announcer thread), then every
+  /// kGatewayStatusPeriod (only with `announce`).
   void Announce(const msg::GatewayStatus& status);
   /// Every gateway seen, live or not, but this participant.
   std::map<ParticipantPrefix, GatewayPeer> Peers() const;
@@ -51,8 +52,10 @@ class GatewayPresence {
 
  private:
   void Changed();
-  /// The heartbeat (with `announce`) and the lease check of the peers.
+  /// The lease check of the peers.
   void Tick();
+  /// The heartbeat (with `announce`): writes own_ every period and when it changed.
+  void Announcer();
 
   ParticipantPrefix self_;
   std::function<void()> on_change_;
@@ -61,9 +64,10 @@ class GatewayPresence {
   std::unique_ptr<Writer<msg::GatewayStatus>> writer_;
   std::unique_ptr<Reader<msg::GatewayStatus>> reader_;
   std::optional<msg::GatewayStatus> own_;  // (mutex_) rewritten every period
+  bool announced_ = true;                  // (mutex_) own_ was written since it changed
   bool stopping_ = false;                  // (mutex_)
   std::condition_variable wake_;
-  std::thread ticker_;
+  std::thread ticker_, announcer_;
 };
 
 }  // namespace footfall::services
