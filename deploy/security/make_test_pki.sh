@@ -30,13 +30,13 @@ sign "$here/governance.xml" governance.p7s
 # What each role may publish and subscribe to (topic names without "footfall/"; docs/security.md).
 declare -A publish=(
   [client]="plan_request cancel_request"
-  [gateway]="job best_plan request_done error warmstart_query"
+  [gateway]="job best_plan request_done error warmstart_query gateway_status"
   [planner]="job_result job_progress worker_status error"
   [warmstart]="warmstart_reply"
 )
 declare -A subscribe=(
-  [client]="best_plan request_done error job_result job_progress"
-  [gateway]="plan_request cancel_request job_result worker_status warmstart_reply"
+  [client]="best_plan request_done error job_result job_progress gateway_status"
+  [gateway]="plan_request cancel_request job_result worker_status warmstart_reply gateway_status best_plan request_done"
   [planner]="job request_done"
   [warmstart]="warmstart_query best_plan"
 )

@@ -42,6 +42,9 @@ std::optional<IdError> CheckIds(const msg::RequestDone& s) {
 std::optional<IdError> CheckIds(const msg::CancelRequest& s) {
   return CheckIds({{"request_id", s.request_id()}, {"client_id", s.client_id(), true}});
 }
+std::optional<IdError> CheckIds(const msg::GatewayStatus& s) {
+  return CheckIds({{"gateway_id", s.gateway_id()}, {"succeeds", s.succeeds(), true}});
+}
 std::optional<IdError> CheckIds(const msg::WarmStartQuery& s) { return CheckIds({{"request_id", s.request_id()}}); }
 std::optional<IdError> CheckIds(const msg::WarmStartReply& s) {
   if (auto e = CheckIds({{"request_id", s.request_id()}, {"service_id", s.service_id(), true}})) return e;

@@ -84,6 +84,11 @@ EndpointQos WorkerStatusQos() {
   return qos;
 }
 
+// No DDS liveliness: a killed gateway's AUTOMATIC liveliness (lease 0.6 s) was never reported lost
+// here (only its participant's removal, 5 s later); the status is a heartbeat with a lease of its own
+// (GatewayPresence).
+EndpointQos GatewayStatusQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 1, 2); }
+
 // Transient-local: a client whose error reader matches after the gateway answered (a fast rejection)
 // still gets the error; each writer releases a request's error instances when the request is over.
 EndpointQos ErrorReportQos() { return Pair(Reliability::kReliable, Durability::kTransientLocal, 16, 16); }

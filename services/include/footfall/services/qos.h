@@ -35,6 +35,7 @@ inline constexpr const char* kRequestDone = "footfall/request_done";
 inline constexpr const char* kCancelRequest = "footfall/cancel_request";
 inline constexpr const char* kWarmStartQuery = "footfall/warmstart_query";
 inline constexpr const char* kWarmStartReply = "footfall/warmstart_reply";
+inline constexpr const char* kGatewayStatus = "footfall/gateway_status";
 }  // namespace topic_names
 
 /// A worker that stops asserting liveliness for this long is reported dead (on_liveliness_changed).
@@ -43,6 +44,12 @@ inline constexpr std::chrono::milliseconds kWorkerLivelinessLease{2000};
 inline constexpr std::chrono::milliseconds kWorkerLivelinessAnnouncement{500};
 /// How often a worker should publish its WorkerStatus (application heartbeat, heartbeat_seq + 1).
 inline constexpr std::chrono::milliseconds kWorkerStatusPeriod{1000};
+
+/// A gateway whose status is not heard for this long counts as dead (standbys take over then, and
+/// clients accept its successor): short, since the takeover must come within 1 s of the death.
+inline constexpr std::chrono::milliseconds kGatewayStatusLease{600};
+/// How often a gateway writes its GatewayStatus (five in a row may be late before the lease lapses).
+inline constexpr std::chrono::milliseconds kGatewayStatusPeriod{100};
 
 namespace detail {
 /// A Fast DDS duration of `ms` milliseconds.
@@ -97,5 +104,10 @@ EndpointQos CancelRequestQos();
 /// within the gateway's short window, so a late joiner has nothing to catch up on.
 EndpointQos WarmStartQueryQos();
 EndpointQos WarmStartReplyQos();
+
+/// footfall/gateway_status: RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1 / reader 2 per gateway_id: a
+/// gateway or client that starts late learns every gateway's role. Written every
+/// kGatewayStatusPeriod; a gateway not heard for kGatewayStatusLease is dead (GatewayPresence).
+EndpointQos GatewayStatusQos();
 
 }  // namespace footfall::services

@@ -37,6 +37,7 @@ FOOTFALL_TOPIC(RequestDone, topic_names::kRequestDone, RequestDoneQos);
 FOOTFALL_TOPIC(CancelRequest, topic_names::kCancelRequest, CancelRequestQos);
 FOOTFALL_TOPIC(WarmStartQuery, topic_names::kWarmStartQuery, WarmStartQueryQos);
 FOOTFALL_TOPIC(WarmStartReply, topic_names::kWarmStartReply, WarmStartReplyQos);
+FOOTFALL_TOPIC(GatewayStatus, topic_names::kGatewayStatus, GatewayStatusQos);
 
 #undef FOOTFALL_TOPIC
 
