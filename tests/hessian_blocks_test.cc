@@ -384,6 +384,22 @@ TEST(HessianBlocks, JetElementaryFunctionsMatchDenseAD) {
   CheckAgainstDenseAD("ElementaryFunctions", ElementaryFunctions{}, 5, 3, 21);
 }
 
+/// ElementaryFunctions with kMaxVars: only the jet sizes up to 4 are compiled for it.
+struct BoundedElementaryFunctions : ElementaryFunctions {
+  static constexpr int kMaxVars = 3;
+};
+
+TEST(HessianBlocks, BoundedFunctorMatchesDenseADAndRefusesMoreVariables) {
+  static_assert(MaxLocalVars<BoundedElementaryFunctions>() == 3 && MaxLocalVars<ElementaryFunctions>() == kMaxLocalVars);
+  CheckAgainstDenseAD("BoundedElementaryFunctions", BoundedElementaryFunctions{}, 5, 3, 23);
+  try {
+    MakeAutoDiff("four", 5, {0, 1, 2, 3}, BoundedElementaryFunctions{});
+    ADD_FAILURE() << "a block with more variables than kMaxVars was made";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "four: 4 local variables, at most 3 (its functor's kMaxVars)");
+  }
+}
+
 // pow, abs, min and max against equivalent expressions, all with jets.
 TEST(HessianBlocks, JetPowAbsMinMaxMatchEquivalentExpressions) {
   const double x[2] = {1.7, 0.4}, w[1] = {1.0};

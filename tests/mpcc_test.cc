@@ -4,6 +4,8 @@
 
 #include "strategy_cases.h"
 
+#include <cmath>
+
 #include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/models/complementarity_exercise.h"
 #include "footfall/cito/mpcc/stationarity.h"
@@ -25,7 +27,96 @@ MpccResult SolveExercise(const ComplementarityExercise& ex, const Case& c) {
   return strategy->Solve(m, *solver, start, SolverOptions{});
 }
 
+// (x_i - t)^2 and the identity over a block's variables: functors for the bound tests.
+struct Square {
+  static constexpr int kMaxVars = 1;
+  double t;
+  template <class T>
+  void operator()(const T* v, T* out) const {
+    out[0] = (v[0] - t) * (v[0] - t);
+  }
+};
+struct Identity2 {
+  static constexpr bool kAffine = true;
+  static constexpr int kMaxVars = 2;
+  template <class T>
+  void operator()(const T* v, T* out) const {
+    out[0] = v[0];
+    out[1] = v[1];
+  }
+};
+
+// min sum_i (x_i - t_i)^2 + (y - 1)^2, t = (3, 0, 1), with one bound pair per element of x:
+// -1 <= x0 <= 2, x1 >= 0.5, x2 <= 0.25, one bound pair per row of the block (x1, x2):
+// x1 >= 0.6, x2 <= 0.2, and 0 <= x0 ⊥ y >= 0. The branch x0 = 0 costs 9 + ...; the optimum is
+// x = (2, 0.6, 0.2), y = 0, f = 1 + 0.36 + 0.64 + 1 = 3.
+Mpcc PerElementBoundsProblem() {
+  Mpcc m;
+  Problem& nlp = m.nlp();
+  const int x = nlp.AddVariableSet("x", Eigen::Vector3d(-1.0, 0.5, -kInf), Eigen::Vector3d(2.0, kInf, 0.25),
+                                   Eigen::Vector3d(1.5, 1.0, 0.0));
+  const int y = nlp.AddVariableSet("y", 1, -kInf, kInf, 0.2);
+  const double target[] = {3.0, 0.0, 1.0};
+  for (int i = 0; i < 3; ++i) nlp.AddCost(MakeAutoDiff(std::string("x").append(std::to_string(i)), 1, {x + i}, Square{target[i]}));  // not "x" + s: GCC 12 -Wrestrict false positive
+  nlp.AddCost(MakeAutoDiff("y", 1, {y}, Square{1.0}));
+  nlp.AddConstraint(MakeAutoDiff("x12", 2, {x + 1, x + 2}, Identity2{}), Eigen::Vector2d(0.6, -kInf),
+                    Eigen::Vector2d(kInf, 0.2));
+  m.AddComplementarity("x0_y", x, y);
+  return m;
+}
+
+class PerElementBoundsTest : public ::testing::TestWithParam<Case> {};
+
 }  // namespace
+
+TEST_P(PerElementBoundsTest, EachElementAndRowKeepsItsOwnBounds) {
+  Mpcc m = PerElementBoundsProblem();
+  EXPECT_EQ(m.nlp().x_lower()[0], 0.0);  // tightened by the pair
+  EXPECT_EQ(m.nlp().x_upper()[0], 2.0);
+  auto solver = MakeSolver(GetParam().solver);
+  PrimalDual start;
+  start.x = m.nlp().x_initial();
+  const MpccResult r = MakeStrategy(GetParam().method)->Solve(m, *solver, start, SolverOptions{});
+  ASSERT_TRUE(Succeeded(r.status)) << r.message;
+  EXPECT_NEAR(r.objective, 3.0, 1e-5);
+  EXPECT_NEAR(r.solution.x[0], 2.0, 1e-5);
+  EXPECT_NEAR(r.solution.x[1], 0.6, 1e-5);
+  EXPECT_NEAR(r.solution.x[2], 0.2, 1e-5);
+  EXPECT_NEAR(r.solution.x[3], 0.0, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllStrategies, PerElementBoundsTest, testing_cases::AllStrategyCases(),
+                         testing_cases::StrategyCaseName);
+
+TEST(PerElementBounds, ErrorsNameTheSetAndElement) {
+  Problem nlp;
+  const auto message = [&](auto&& add) -> std::string {
+    try {
+      add();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(message([&] { nlp.AddVariableSet("q", Eigen::Vector2d(0.0, 1.0), Eigen::Vector3d::Zero()); }),
+            "variable set q: 2 lower bounds, 3 upper bounds, 0 start values");
+  EXPECT_EQ(message([&] { nlp.AddVariableSet("q", Eigen::Vector2d(0.0, 1.0), Eigen::Vector2d(1.0, 0.5)); }),
+            "variable set q[1]: lower bound 1 > upper bound 0.5");
+  EXPECT_EQ(message([&] { nlp.AddVariableSet("q", 2, 1.0, 0.0); }),
+            "variable set q[0]: lower bound 1 > upper bound 0");
+  EXPECT_EQ(message([&] {
+              nlp.AddVariableSet("v", Eigen::Vector2d(0.0, std::nan("")), Eigen::Vector2d(1.0, 1.0));
+            }),
+            "variable set v[1]: bound is NaN");
+  EXPECT_EQ(nlp.num_variables(), 0);  // a rejected set adds nothing
+  const int v = nlp.AddVariableSet("v", Eigen::Vector2d(0.0, -kInf), Eigen::Vector2d(1.0, kInf));
+  EXPECT_EQ(message([&] {
+              nlp.AddConstraint(MakeAutoDiff("c", 2, {v, v + 1}, Identity2{}), Eigen::Vector2d(0.0, 2.0),
+                                Eigen::Vector2d(1.0, 1.0));
+            }),
+            "constraint c[1]: lower bound 2 > upper bound 1");
+  EXPECT_EQ(nlp.num_constraints(), 0);
+}
 
 TEST_P(ExerciseTest, Exercise59_3b_GlobalOptimum) {
   // min (a-2)^2 + (b-3)^2, 0 <= a ⊥ b >= 0: global optimum (0, 3), cost 4.

@@ -2,24 +2,53 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <unordered_map>
 
 namespace footfall::cito {
 
+namespace {
+// Every element's bounds are ordered and not NaN; `what` is "variable set x" or "constraint c".
+void CheckBounds(const std::string& what, const std::string& name, const Eigen::VectorXd& lower,
+                 const Eigen::VectorXd& upper) {
+  for (Eigen::Index i = 0; i < lower.size(); ++i) {
+    const std::string element = what + " " + name + "[" + std::to_string(i) + "]";
+    if (std::isnan(lower[i]) || std::isnan(upper[i])) throw std::invalid_argument(element + ": bound is NaN");
+    if (lower[i] > upper[i]) {
+      char text[96];
+      std::snprintf(text, sizeof text, ": lower bound %.17g > upper bound %.17g", lower[i], upper[i]);
+      throw std::invalid_argument(element + text);
+    }
+  }
+}
+}  // namespace
+
 int Problem::AddVariableSet(const std::string& name, int size, double lower, double upper,
                             double initial) {
   if (size < 0) throw std::invalid_argument("variable set " + name + ": negative size");
+  return AddVariableSet(name, Eigen::VectorXd::Constant(size, lower), Eigen::VectorXd::Constant(size, upper),
+                        Eigen::VectorXd::Constant(size, initial));
+}
+
+int Problem::AddVariableSet(const std::string& name, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                            const Eigen::VectorXd& initial) {
+  const Eigen::Index size = lower.size();
+  if (upper.size() != size || (initial.size() != 0 && initial.size() != size))
+    throw std::invalid_argument("variable set " + name + ": " + std::to_string(size) + " lower bounds, " +
+                                std::to_string(upper.size()) + " upper bounds, " + std::to_string(initial.size()) +
+                                " start values");
+  CheckBounds("variable set", name, lower, upper);
   const int offset = num_variables();
-  variable_sets_.push_back({name, offset, size});
-  auto grow = [&](Eigen::VectorXd& v, double value) {
+  variable_sets_.push_back({name, offset, static_cast<int>(size)});
+  auto grow = [&](Eigen::VectorXd& v, const Eigen::VectorXd& values) {
     v.conservativeResize(offset + size);
-    v.tail(size).setConstant(value);
+    v.tail(size) = values;
   };
   grow(x_lower_, lower);
   grow(x_upper_, upper);
-  grow(x_initial_, initial);
+  grow(x_initial_, initial.size() ? initial : Eigen::VectorXd(Eigen::VectorXd::Zero(size)));
   finalized_ = false;
   return offset;
 }
@@ -28,6 +57,7 @@ int Problem::AddConstraint(std::shared_ptr<LocalFunction> f, const Eigen::Vector
                            const Eigen::VectorXd& upper) {
   if (lower.size() != f->rows() || upper.size() != f->rows())
     throw std::invalid_argument("constraint " + f->name() + ": bound size mismatch");
+  CheckBounds("constraint", f->name(), lower, upper);
   for (int v : f->vars())
     if (v < 0 || v >= num_variables())
       throw std::invalid_argument("constraint " + f->name() + ": variable index out of range");

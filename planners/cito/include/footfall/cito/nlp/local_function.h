@@ -70,6 +70,12 @@ class LocalFunction {
 /// @brief Optional members of an AutoDiffFunction functor F (detected at compile time).
 ///  - `static constexpr bool kAffine = true;`: y is affine in x, so the Hessian is zero and
 ///    is not computed (SemiImplicitEuler, LinearForm).
+///  - `static constexpr int kMaxVars = n;`: the block never has more than n local variables,
+///    so only the jet sizes that hold n are compiled, not all five (2 ... 32). Each jet size is
+///    code for every functor type, compiled in the user's translation unit: examples/mpcc, two
+///    functors on 1-2 variables, compiles in about half the time with kMaxVars = 2
+///    (BENCHMARKS.md, "Compile cost"). A block with more variables than kMaxVars is refused
+///    when it is made.
 ///  - `bool Jacobian(const double* x, double* y, double* J) const` and
 ///    `bool Hessian(const double* x, const double* w, double* H) const`: derivatives the
 ///    functor computes itself, in the layout of LocalFunction (e.g. by exploiting its
@@ -93,23 +99,32 @@ concept HasHessianHook = requires(const F& f, const double* x, double* H) {
 template <class F>
 concept TerrainFunctor = requires(F f) { f.terrain = f.terrain->PatternProbe(); };
 template <class F>
+concept BoundedFunctor = requires { requires F::kMaxVars >= 1; };
+template <class F>
 concept JetFunctor = requires(const F& f, const Jet<1, 1>* x, Jet<1, 1>* y) { f(x, y); };
 
-/// Calls g(std::integral_constant<int, N>()) with the smallest N in {2, 4, 8, 16, 32} that
-/// holds n variables: a few jet sizes per functor keep compile times and padding small.
-template <class G>
+/// Most local variables a block of functor F can have: F::kMaxVars if F says, else kMaxLocalVars.
+template <class F>
+constexpr int MaxLocalVars() {
+  if constexpr (BoundedFunctor<F>) {
+    return F::kMaxVars < kMaxLocalVars ? F::kMaxVars : kMaxLocalVars;
+  } else {
+    return kMaxLocalVars;
+  }
+}
+
+/// Calls g(std::integral_constant<int, N>()) with the smallest N in {S, 2 S, ..., 32} that holds
+/// n variables, where sizes beyond the first that holds MaxN are never compiled: a few jet sizes
+/// per functor keep compile times and padding small.
+template <int MaxN = kMaxLocalVars, int S = 2, class G>
 void WithJetSize(int n, G&& g) {
   static_assert(kMaxLocalVars == 32, "update the jet sizes");
-  if (n <= 2) {
-    g(std::integral_constant<int, 2>());
-  } else if (n <= 4) {
-    g(std::integral_constant<int, 4>());
-  } else if (n <= 8) {
-    g(std::integral_constant<int, 8>());
-  } else if (n <= 16) {
-    g(std::integral_constant<int, 16>());
+  if constexpr (S >= MaxN || S >= kMaxLocalVars) {
+    g(std::integral_constant<int, S>());
+  } else if (n <= S) {
+    g(std::integral_constant<int, S>());
   } else {
-    g(std::integral_constant<int, 32>());
+    WithJetSize<MaxN, 2 * S>(n, std::forward<G>(g));
   }
 }
 
@@ -122,7 +137,10 @@ class AutoDiffFunction final : public LocalFunction {
  public:
   AutoDiffFunction(std::string name, int rows, std::vector<int> vars, F f)
       : LocalFunction(std::move(name), rows, std::move(vars)), f_(std::move(f)) {
-    if (cols() > kMaxLocalVars) throw std::invalid_argument(this->name() + ": too many local variables");
+    if (cols() > MaxLocalVars<F>())
+      throw std::invalid_argument(this->name() + ": " + std::to_string(cols()) + " local variables, at most " +
+                                  std::to_string(MaxLocalVars<F>()) +
+                                  (BoundedFunctor<F> ? " (its functor's kMaxVars)" : ""));
   }
 
   const F& functor() const { return f_; }
@@ -135,7 +153,7 @@ class AutoDiffFunction final : public LocalFunction {
       if (f_.Jacobian(x, y, J)) return;
     }
     if constexpr (JetFunctor<F>) {
-      WithJetSize(cols(), [&](auto N) { JetJacobian<decltype(N)::value>(f_, cols(), rows(), x, y, J); });
+      WithJetSize<MaxLocalVars<F>()>(cols(), [&](auto N) { JetJacobian<decltype(N)::value>(f_, cols(), rows(), x, y, J); });
     } else {
       EigenJacobian(x, y, J);
     }
@@ -162,7 +180,7 @@ class AutoDiffFunction final : public LocalFunction {
         if (f_.Hessian(x, w, H)) return;
       }
       if constexpr (JetFunctor<F>) {
-        WithJetSize(cols(), [&](auto N) { JetHessian<decltype(N)::value>(f_, cols(), rows(), x, w, H); });
+        WithJetSize<MaxLocalVars<F>()>(cols(), [&](auto N) { JetHessian<decltype(N)::value>(f_, cols(), rows(), x, w, H); });
       } else {
         EigenHessian(x, w, H);
       }

@@ -37,10 +37,18 @@ struct ConstraintBlock {
 /// @brief The NLP: variables with bounds, constraint blocks, cost terms.
 class Problem {
  public:
-  /// Adds `size` variables; returns the offset of the first one.
+  /// Adds `size` variables, each with the same bounds and start; returns the offset of the
+  /// first one. Throws std::invalid_argument if lower > upper or a bound is NaN.
   int AddVariableSet(const std::string& name, int size, double lower = -kInf, double upper = kInf,
                      double initial = 0.0);
-  /// Adds constraint rows lower <= f(x) <= upper (dims f->rows()); returns the first row.
+  /// Adds lower.size() variables with a bound pair per element (dims equal; -kInf / kInf for
+  /// none) and a start per element (dim lower.size(); empty: 0). Returns the offset of the
+  /// first one. Throws std::invalid_argument naming the set and element ("x[2]") if a size
+  /// differs, lower > upper, or a bound is NaN.
+  int AddVariableSet(const std::string& name, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                     const Eigen::VectorXd& initial = Eigen::VectorXd());
+  /// Adds constraint rows lower <= f(x) <= upper, a bound pair per row (dims f->rows());
+  /// returns the first row. Throws std::invalid_argument naming the block and row as above.
   int AddConstraint(std::shared_ptr<LocalFunction> f, const Eigen::VectorXd& lower,
                     const Eigen::VectorXd& upper);
   /// Same bounds for every row.
