@@ -57,7 +57,8 @@ Mpcc PerElementBoundsProblem() {
                                    Eigen::Vector3d(1.5, 1.0, 0.0));
   const int y = nlp.AddVariableSet("y", 1, -kInf, kInf, 0.2);
   const double target[] = {3.0, 0.0, 1.0};
-  for (int i = 0; i < 3; ++i) nlp.AddCost(MakeAutoDiff(std::string("x").append(std::to_string(i)), 1, {x + i}, Square{target[i]}));  // not "x" + s: GCC 12 -Wrestrict false positive
+  for (int i = 0; i < 3; ++i)  // not "x" + s: a GCC 12 -Wrestrict false positive
+    nlp.AddCost(MakeAutoDiff(std::string("x").append(std::to_string(i)), 1, {x + i}, Square{target[i]}));
   nlp.AddCost(MakeAutoDiff("y", 1, {y}, Square{1.0}));
   nlp.AddConstraint(MakeAutoDiff("x12", 2, {x + 1, x + 2}, Identity2{}), Eigen::Vector2d(0.6, -kInf),
                     Eigen::Vector2d(kInf, 0.2));
