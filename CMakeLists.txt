@@ -15,7 +15,17 @@ endif()
 option(FOOTFALL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FOOTFALL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
+option(FOOTFALL_FUZZ "Also build the libFuzzer harnesses of tests/fuzz (clang; everything with AddressSanitizer)" OFF)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(FOOTFALL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FOOTFALL_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+  endif()
+  # Coverage for the fuzzer and ASan in every library the harnesses reach, not only in the harnesses.
+  add_compile_options(-fsanitize=address,fuzzer-no-link -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

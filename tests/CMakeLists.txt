@@ -107,3 +107,4 @@ target_compile_definitions(hostile_test PRIVATE
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfall-warmstart footfall-solve)
+add_subdirectory(fuzz)

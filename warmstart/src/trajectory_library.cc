@@ -284,17 +284,22 @@ void TrajectoryLibrary::CheckEntry(const LibraryEntry& e, size_t index,
 uint64_t LibraryChecksum(const std::string& body) { return Fnv1a64(body); }
 
 TrajectoryLibrary TrajectoryLibrary::Load(const std::string& path, LibraryOptions options) {
-  TrajectoryLibrary lib(options);
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    if (errno == ENOENT) return lib;
+    if (errno == ENOENT) return TrajectoryLibrary(options);
     throw LibraryFileError(path + ": cannot read: " + std::strerror(errno));
   }
-  std::string header;
-  std::getline(in, header);
-  std::stringstream rest;
-  rest << in.rdbuf();
-  std::string text = rest.str();
+  std::stringstream contents;
+  contents << in.rdbuf();
+  return Parse(contents.str(), path, options);
+}
+
+TrajectoryLibrary TrajectoryLibrary::Parse(const std::string& contents, const std::string& path,
+                                           LibraryOptions options) {
+  TrajectoryLibrary lib(options);
+  const size_t newline = contents.find('\n');
+  const std::string header = contents.substr(0, newline);
+  std::string text = newline == std::string::npos ? std::string() : contents.substr(newline + 1);
   if (!text.empty() && text.back() == '\n') text.pop_back();
   char tag[64] = {0};
   int version = 0;

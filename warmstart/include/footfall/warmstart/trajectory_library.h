@@ -100,6 +100,8 @@ class TrajectoryLibrary {
   /// Reads a library. A missing file is an empty library; a corrupt one throws LibraryFileError
   /// (callers that must not fail catch it, warn, and start empty).
   static TrajectoryLibrary Load(const std::string& path, LibraryOptions options = {});
+  /// The same from a file's contents (header line, then the JSON body); `path` names it in errors.
+  static TrajectoryLibrary Parse(const std::string& contents, const std::string& path, LibraryOptions options = {});
 
  private:
   /// Every entry read from a file is checked before it is used (issue 13: a crafted file with a

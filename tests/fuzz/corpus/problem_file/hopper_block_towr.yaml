@@ -1,0 +1,24 @@
+# TOWR's block task for the monoped: onto a 0.5 m block whose edge is 0.6 m ahead, standing on
+# it at x = 1 m after 2 s, with TOWR's contact assumptions (no slip in stance, landing no
+# faster than 1.5 m/s) and the variational integrator (59.5). No contact schedule is given
+# (TOWR's first schedule for this task, 0.6/0.4/0.5 s, ends in restoration failure). dt 0.02 s,
+# as hopper_hop_towr.yaml (relax: one-step defects within 1.14 cm in MuJoCo).
+model: planar_hopper
+horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
+terrain:
+  edge_radius: 0.01
+  boxes:
+    - {x_min: 0.6, x_max: 3.0, height: 0.5}
+friction: {mu: 0.8, model: cone}
+contact: {slip: none, max_touchdown_speed: 1.5}
+initial:
+  q: [0.0, 0.55, 0.0, 0.0, 0.55]
+  v: [0, 0, 0, 0, 0]
+final:
+  q: [1.0, null, 0.0, 0.0, 0.55]
+  v: [0, 0, 0, 0, 0]
+  contact_x: [[0.8, 1.2]]
+costs:
+  effort: [1.0e-2, 1.0e-4]
+  force_rate: 1.0e-2
+solver: {strategy: relax, backend: ipopt}

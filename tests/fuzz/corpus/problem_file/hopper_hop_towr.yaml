@@ -1,0 +1,20 @@
+# TOWR's monoped task with TOWR's contact assumptions: hop 1 m forward on flat ground in 2 s,
+# from rest to rest, the foot not sliding while it carries an impulse (TOWR's stance) and
+# landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
+# schedule is given. dt 0.02 s: MuJoCo follows each step within about a centimetre (relax:
+# 1.25 cm; at 0.05 s: 8-23 cm), but does not yet track the whole hop within 5 cm (6-10 cm;
+# BENCHMARKS.md, "Physics, second session").
+model: planar_hopper
+horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
+friction: {mu: 0.8, model: cone}
+contact: {slip: none, max_touchdown_speed: 1.5}
+initial:
+  q: [0.0, 0.55, 0.0, 0.0, 0.55]   # x, z, pitch, hip, leg
+  v: [0, 0, 0, 0, 0]
+final:
+  q: [1.0, null, 0.0, 0.0, 0.55]
+  v: [0, 0, 0, 0, 0]
+costs:
+  effort: [1.0e-2, 1.0e-4]
+  force_rate: 1.0e-2
+solver: {strategy: relax, backend: ipopt}

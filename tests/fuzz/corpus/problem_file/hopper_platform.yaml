@@ -1,0 +1,21 @@
+# Exercise 59.X: the hopper jumps from flat ground onto a 0.5 m platform
+# (edge at x = 0.6 m) and stands on it, foot between 0.8 m and 1.2 m.
+# Crouch, push-off, flight and landing are discovered, not prescribed.
+model: planar_hopper
+horizon: {steps: 30, dt: 0.05}
+terrain:
+  edge_radius: 0.01
+  boxes:
+    - {x_min: 0.6, x_max: 3.0, height: 0.5}
+friction: {mu: 0.8, model: cone}
+initial:
+  q: [0.0, 0.55, 0.0, 0.0, 0.55]
+  v: [0, 0, 0, 0, 0]
+final:
+  q: [1.0, null, 0.0, 0.0, 0.55]   # height follows from standing on the platform
+  v: [0, 0, 0, 0, 0]
+  contact_x: [[0.8, 1.2]]
+costs:
+  effort: [1.0e-2, 1.0e-4]
+  force_rate: 1.0e-2
+solver: {strategy: relax, backend: ipopt}
