@@ -16,7 +16,7 @@ namespace {
 // c0 + c x0 + d x1 over up to two variables, and (x0 - t)^2: functors templated on the scalar
 // type, differentiated automatically (local_function.h). kMaxVars, the most variables a block of
 // the functor has, is optional: without it every derivative size up to 32 variables is compiled,
-// and this file takes about twice as long to compile.
+// and this file takes half as long again to compile.
 struct Affine {
   static constexpr int kMaxVars = 2;
   double c0, c, d;

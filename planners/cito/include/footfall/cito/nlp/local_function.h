@@ -73,7 +73,7 @@ class LocalFunction {
 ///  - `static constexpr int kMaxVars = n;`: the block never has more than n local variables,
 ///    so only the jet sizes that hold n are compiled, not all five (2 ... 32). Each jet size is
 ///    code for every functor type, compiled in the user's translation unit: examples/mpcc, two
-///    functors on 1-2 variables, compiles in about half the time with kMaxVars = 2
+///    functors on 1-2 variables, compiles in a third less time with kMaxVars 1 and 2
 ///    (BENCHMARKS.md, "Compile cost"). A block with more variables than kMaxVars is refused
 ///    when it is made.
 ///  - `bool Jacobian(const double* x, double* y, double* J) const` and
