@@ -27,13 +27,15 @@ MpccResult SolveExercise(const ComplementarityExercise& ex, const Case& c) {
   return strategy->Solve(m, *solver, start, SolverOptions{});
 }
 
-// (x_i - t)^2 and the identity over a block's variables: functors for the bound tests.
-struct Square {
-  static constexpr int kMaxVars = 1;
-  double t;
+// sum_i (v_i - t_i)^2 over (x0, x1, x2, y), t = (3, 0, 1, 1), and the identity over two variables:
+// functors for the bound tests.
+struct DistanceToTargets {
+  static constexpr int kMaxVars = 4;
   template <class T>
   void operator()(const T* v, T* out) const {
-    out[0] = (v[0] - t) * (v[0] - t);
+    const double t[] = {3.0, 0.0, 1.0, 1.0};
+    out[0] = T(0.0);
+    for (int i = 0; i < 4; ++i) out[0] += (v[i] - t[i]) * (v[i] - t[i]);
   }
 };
 struct Identity2 {
@@ -56,10 +58,7 @@ Mpcc PerElementBoundsProblem() {
   const int x = nlp.AddVariableSet("x", Eigen::Vector3d(-1.0, 0.5, -kInf), Eigen::Vector3d(2.0, kInf, 0.25),
                                    Eigen::Vector3d(1.5, 1.0, 0.0));
   const int y = nlp.AddVariableSet("y", 1, -kInf, kInf, 0.2);
-  const double target[] = {3.0, 0.0, 1.0};
-  for (int i = 0; i < 3; ++i)  // not "x" + s: a GCC 12 -Wrestrict false positive
-    nlp.AddCost(MakeAutoDiff(std::string("x").append(std::to_string(i)), 1, {x + i}, Square{target[i]}));
-  nlp.AddCost(MakeAutoDiff("y", 1, {y}, Square{1.0}));
+  nlp.AddCost(MakeAutoDiff("distance", 1, {x, x + 1, x + 2, y}, DistanceToTargets{}));
   nlp.AddConstraint(MakeAutoDiff("x12", 2, {x + 1, x + 2}, Identity2{}), Eigen::Vector2d(0.6, -kInf),
                     Eigen::Vector2d(kInf, 0.2));
   m.AddComplementarity("x0_y", x, y);
