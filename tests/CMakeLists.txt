@@ -145,3 +145,5 @@ else()
   message(STATUS "Cyclone DDS (library and idlc) not found: interop_test skips its Cyclone test "
                  "(deploy/bootstrap.sh installs it)")
 endif()
+
+add_subdirectory(fuzz)
