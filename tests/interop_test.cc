@@ -30,11 +30,7 @@ using namespace std::chrono_literals;
 namespace {
 using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
-
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::ReadText;
 
 std::string Example(const std::string& name) { return (fs::path(FOOTFALL_EXAMPLES) / name).string(); }
 

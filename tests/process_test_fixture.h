@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "shm_cleanup.h"
@@ -33,5 +35,11 @@ class ProcessTest : public ::testing::Test {
  private:
   std::string prefix_;
 };
+
+/// The whole text of a file ("" if it cannot be read).
+inline std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
 
 }  // namespace footfall::testing_support

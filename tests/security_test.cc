@@ -20,11 +20,7 @@ using namespace std::chrono_literals;
 namespace {
 using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
-
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::ReadText;
 
 std::string ExampleText(const std::string& name) { return ReadText(fs::path(FOOTFALL_EXAMPLES) / name); }
 
