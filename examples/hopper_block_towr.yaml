@@ -2,7 +2,8 @@
 # it at x = 1 m after 2 s, with TOWR's contact assumptions (no slip in stance, landing no
 # faster than 1.5 m/s) and the variational integrator (59.5). No contact schedule is given
 # (TOWR's first schedule for this task, 0.6/0.4/0.5 s, ends in restoration failure). dt 0.02 s,
-# as hopper_hop_towr.yaml (relax: one-step defects within 1.14 cm in MuJoCo).
+# as hopper_hop_towr.yaml (relax: one-step defects within 0.21 cm in MuJoCo, tracking 4.6 cm; the
+# final velocities still miss by a few hundredths: BENCHMARKS.md, "Physics, third session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 terrain:

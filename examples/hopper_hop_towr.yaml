@@ -1,9 +1,9 @@
 # TOWR's monoped task with TOWR's contact assumptions: hop 1 m forward on flat ground in 2 s,
 # from rest to rest, the foot not sliding while it carries an impulse (TOWR's stance) and
 # landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
-# schedule is given. dt 0.02 s: MuJoCo follows each step within about a centimetre (relax:
-# 1.25 cm; at 0.05 s: 8-23 cm), but does not yet track the whole hop within 5 cm (6-10 cm;
-# BENCHMARKS.md, "Physics, second session").
+# schedule is given. dt 0.02 s: MuJoCo follows each step within half a centimetre (relax:
+# 0.38 cm, fb 0.52 cm; at 0.05 s: 8-23 cm), but does not yet track the whole hop within 5 cm
+# (8-15 cm; BENCHMARKS.md, "Physics, third session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 friction: {mu: 0.8, model: cone}
