@@ -8,7 +8,7 @@ target_include_directories(footfall_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(footfall_gateway_core PUBLIC footfall_cito footfall_referee PRIVATE nlohmann_json::nlohmann_json)
 
 # footfall-gateway: the process (DDS) around the decisions above.
-add_executable(footfall-gateway app/main.cc app/gateway_service.cc app/warm_start_client.cc)
+add_executable(footfall-gateway app/main.cc app/gateway_service.cc app/request_check.cc app/warm_start_client.cc)
 target_link_libraries(footfall-gateway PRIVATE footfall_gateway_core footfall_services nlohmann_json::nlohmann_json)
 
 # footfall: the command-line client; footfall-follow: an example online consumer.

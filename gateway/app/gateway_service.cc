@@ -1,5 +1,7 @@
 #include "gateway_service.h"
 
+#include "request_check.h"
+
 #include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
@@ -510,43 +512,13 @@ void GatewayService::Admit(const msg::PlanRequest& r, uint64_t received_unix_ns,
     spdlog::debug("request {} already accepted; duplicate sample ignored", r.request_id());
     return;
   }
-  if (r.schema_version() != msg::CURRENT_SCHEMA_VERSION)
-    return Reject(r.request_id(), "schema_version",
-                  "is " + std::to_string(r.schema_version()) + ", this gateway speaks " +
-                      std::to_string(msg::CURRENT_SCHEMA_VERSION));
-  if (!std::isfinite(r.deadline_s()) || r.deadline_s() > 86400)
-    return Reject(r.request_id(), "deadline_s", "must be finite and at most one day");
-  if (r.seeds_per_variant() > 64) return Reject(r.request_id(), "seeds_per_variant", "at most 64");
+  auto checked = CheckRequest(r, config_.portfolio);
+  if (auto* bad = std::get_if<RequestRefusal>(&checked)) return Reject(r.request_id(), bad->field, bad->message);
   if (auto q = quarantined_.find(cito::Fnv1a64Hex(r.problem_yaml())); q != quarantined_.end())
     return Reject(r.request_id(), "problem_yaml", "the same problem was " + q->second);
   RequestState st;
   st.request = r;
-  PortfolioConfig pc = config_.portfolio;
-  if (!r.strategies().empty()) pc.strategies.assign(r.strategies().begin(), r.strategies().end());
-  if (!r.backends().empty()) pc.backends.assign(r.backends().begin(), r.backends().end());
-  pc.seeds = std::max<int>(1, static_cast<int>(r.seeds_per_variant()));
-  for (size_t i = 0; i < pc.strategies.size(); ++i) {
-    try {
-      (void)services::ToStrategy(pc.strategies[i]);
-    } catch (const std::invalid_argument& e) {
-      return Reject(r.request_id(), "strategies[" + std::to_string(i) + "]", e.what());
-    }
-  }
-  for (size_t i = 0; i < pc.backends.size(); ++i) {
-    try {
-      (void)services::ToBackend(pc.backends[i]);
-    } catch (const std::invalid_argument& e) {
-      return Reject(r.request_id(), "backends[" + std::to_string(i) + "]", e.what());
-    }
-  }
-  if (!r.warm_start_json().empty()) {
-    try {
-      (void)cito::PlanFromJson(r.warm_start_json());
-    } catch (const std::exception& e) {
-      return Reject(r.request_id(), "warm_start_json", e.what());
-    }
-  }
-  st.portfolio = pc;
+  st.portfolio = std::get<PortfolioConfig>(std::move(checked));
   // The deadline counts from the first receipt, across a restart or a takeover.
   const uint64_t now_unix = services::UnixNanoseconds();
   const auto received = Clock::now() - std::chrono::nanoseconds(now_unix > received_unix_ns ? now_unix - received_unix_ns : 0);
@@ -720,6 +692,10 @@ void GatewayService::Dispatch() {
   for (auto& [id, open] : open_) {
     RequestState& st = *open;
     while (!st.pending.empty()) {
+      if (st.finished.count(st.pending.front())) {  // answered while requeued (an earlier attempt's result)
+        st.pending.pop_front();
+        continue;
+      }
       JobState& js = st.jobs.at(st.pending.front());
       const auto worker = workers_.PickWorker(js.unconfirmed_by);
       if (!worker) return;  // every live worker is busy
@@ -807,7 +783,21 @@ void GatewayService::OnWorkerStatus(const msg::WorkerStatus& s) {
   if (s.current_job_id().empty()) return;
   auto r = job_request_.find(s.current_job_id());
   if (r == job_request_.end()) return;
-  auto& js = requests_.at(r->second).jobs.at(s.current_job_id());
+  RequestState& st = requests_.at(r->second);
+  auto& js = st.jobs.at(s.current_job_id());
+  if (!st.done && !st.finished.count(s.current_job_id()) && !workers_.WorkerOf(s.current_job_id()) &&
+      workers_.JobsOf(s.worker_id()) == 0) {
+    // It runs a job of ours that no worker holds: one an earlier gateway (killed, or the active one
+    // this gateway took over from) assigned it under the same id. Adopted, not dispatched again: its
+    // result counts, and the busy worker gets no second job that would time out behind it.
+    if (auto p = std::find(st.pending.begin(), st.pending.end(), s.current_job_id()); p != st.pending.end()) {
+      st.pending.erase(p);
+      js.job.worker_id(s.worker_id());
+      workers_.Assign(s.current_job_id(), s.worker_id());
+      spdlog::info("job {}: adopted from {} (it runs it for an earlier gateway)", s.current_job_id(), s.worker_id());
+      return;
+    }
+  }
   if (js.confirm_by && js.job.worker_id() == s.worker_id()) {
     js.confirm_by.reset();
     spdlog::debug("job {} started on {}", s.current_job_id(), s.worker_id());
@@ -843,7 +833,14 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
   auto job = st.jobs.find(r.job_id());
   if (job == st.jobs.end() || st.finished.count(r.job_id())) return std::nullopt;  // unknown or already counted
   JobState& js = job->second;
-  if (r.attempt() != js.job.attempt() || r.worker_id() != js.job.worker_id()) return std::nullopt;  // stale
+  // A result from a worker the job is no longer assigned to is stale (its worker was given up on).
+  // From the assigned worker any attempt counts: an earlier one is the same job solved (the job was
+  // requeued to the same worker, e.g. not confirmed in time because it was busy), and a worker
+  // solves each job once (planner's JobQueue). Requiring the newest attempt here left a request
+  // that a single busy worker could never finish.
+  if (r.worker_id() != js.job.worker_id()) return std::nullopt;
+  if (r.attempt() != js.job.attempt())
+    spdlog::debug("job {}: result of attempt {} taken for attempt {}", r.job_id(), r.attempt(), js.job.attempt());
   // Only the assigned worker's own participant may answer (its WorkerStatus writer's GUID prefix):
   // anyone can read the Job topic and claim to be that worker.
   if (auto w = worker_writers_.find(r.worker_id()); w == worker_writers_.end() || !(w->second == writer)) {

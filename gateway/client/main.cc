@@ -211,10 +211,17 @@ int main(int argc, char** argv) {
     };
     std::map<Prefix, Held> held;  // under m: answers of active gateways other than ours, newest kept
     std::unique_ptr<services::GatewayPresence> presence;
+    std::chrono::steady_clock::time_point gateway_since;  // under m: when `gateway` was set
     auto successor_allowed = [&](const Prefix& writer) {  // with m held
       if (!gateway || !presence || !request_writer || !request_writer->MatchedParticipant(writer)) return false;
       const auto ours = presence->Peer(*gateway), candidate = presence->Peer(writer);
-      return ours && !ours->alive && candidate && candidate->alive && candidate->role == msg::GATEWAY_ACTIVE;
+      // Our gateway is dead when its status lapsed, or when none ever came for twice the lease since
+      // its first answer: a live gateway announces itself every 100 ms, and one killed right after
+      // its first answer may die before its status writer is discovered here (it never came, in 1
+      // of about 5 restarts in Failover.RequestWithANonFinalBestPlanIsFinishedAfterAKill).
+      const bool ours_dead = ours ? !ours->alive
+                                  : std::chrono::steady_clock::now() - gateway_since > 2 * services::kGatewayStatusLease;
+      return ours_dead && candidate && candidate->alive && candidate->role == msg::GATEWAY_ACTIVE;
     };
     auto accept_best = [&](const msg::BestPlan& b, const Prefix& writer) {  // with m held
       // A successor numbers its revisions on from what it knew: take its first one whatever it is.
@@ -226,6 +233,7 @@ int main(int argc, char** argv) {
     // Switches to a successor and replays what it had already sent. With m held.
     auto switch_to = [&](const Prefix& writer) {
       gateway = writer;
+      gateway_since = std::chrono::steady_clock::now();
       ++successors;
       if (auto h = held.find(writer); h != held.end()) {
         if (h->second.best) accept_best(*h->second.best, writer);
@@ -237,7 +245,10 @@ int main(int argc, char** argv) {
     };
     auto from_our_gateway = [&](const dds_sample_info& info) {      // with m held
       const auto writer = info.sample_identity.writer_guid().guidPrefix;
-      if (!gateway && request_writer && request_writer->MatchedParticipant(writer)) gateway = writer;
+      if (!gateway && request_writer && request_writer->MatchedParticipant(writer)) {
+        gateway = writer;
+        gateway_since = std::chrono::steady_clock::now();
+      }
       if (gateway && *gateway == writer) return true;
       if (successor_allowed(writer)) {
         switch_to(writer);
@@ -246,9 +257,15 @@ int main(int argc, char** argv) {
       ++refused;
       return false;
     };
-    auto hold = [&](const dds_sample_info& info) -> Held* {  // with m held: a refused answer's slot
+    // With m held: a refused answer's slot. Held whether or not its writer is matched to our requests
+    // yet: a restarted gateway that resumed the request from its state directory can answer before
+    // discovery reports its reader here, and a dropped final answer never comes again. The wait
+    // below re-checks the held writers (successor_allowed) until one qualifies; at most kMaxHeld
+    // writers, so a flood of forgers costs bounded memory.
+    constexpr size_t kMaxHeld = 16;
+    auto hold = [&](const dds_sample_info& info) -> Held* {
       const auto writer = info.sample_identity.writer_guid().guidPrefix;
-      if (!request_writer || !request_writer->MatchedParticipant(writer)) return nullptr;
+      if (!held.count(writer) && held.size() >= kMaxHeld) return nullptr;
       return &held[writer];
     };
     auto best_reader = services::MakeReader<msg::BestPlan>(
@@ -352,7 +369,15 @@ int main(int argc, char** argv) {
         last_sent = std::chrono::steady_clock::now();
         (void)request_writer->Write(req);
       }
-      if (cv.wait_for(lock, 200ms) == std::cv_status::timeout &&
+      const bool timed_out = cv.wait_for(lock, 200ms) == std::cv_status::timeout;
+      if (!done && !error)
+        for (const auto& [writer, h] : held) {
+          if (successor_allowed(writer)) {  // e.g. its reader of our requests is matched only now
+            switch_to(writer);
+            break;
+          }
+        }
+      if (timed_out && !done && !error &&
           std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
         std::cerr << "footfall: error: no answer within " << timeout_s << " s (request " << request_id << ")\n";
         return 1;

@@ -41,10 +41,18 @@ struct QueuedJob {
 /// Jobs assigned to this worker, in arrival order; cancelled requests drop out.
 class JobQueue {
  public:
+  /// Queues `job`; a newer attempt of a job already queued from the same gateway replaces it in
+  /// place (the gateway requeued it to this worker: one solve answers both, any attempt counts).
   void Push(msg::Job job, const Writer& gateway) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      jobs_.push_back({std::move(job), gateway});
+      auto same = std::find_if(jobs_.begin(), jobs_.end(), [&](const QueuedJob& j) {
+        return j.job.job_id() == job.job_id() && j.gateway == gateway;
+      });
+      if (same != jobs_.end())
+        same->job = std::move(job);
+      else
+        jobs_.push_back({std::move(job), gateway});
     }
     cv_.notify_one();
   }
@@ -130,6 +138,11 @@ int main(int argc, char** argv) {
               cancel = true;
             }
             return;
+          }
+          {
+            // Requeued to us while we run it (we confirmed too late): the running solve answers it.
+            std::lock_guard<std::mutex> lock(current_mutex);
+            if (current_job == job.job_id() && current_gateway == from) return;
           }
           services::TracePoint("wk_job_rx", job.job_id());
           queue.Push(job, from);  // first: the job loop wakes while this thread logs

@@ -20,11 +20,11 @@ endfunction()
 footfall_fuzz_harness(problem_file LIBRARIES footfall_cito)
 footfall_fuzz_harness(plan_reader LIBRARIES footfall_cito)
 footfall_fuzz_harness(library_reader LIBRARIES footfall_warmstart)
-# The gateway's portfolio is compiled in rather than linked (footfall_gateway_core also holds the
-# referee, MuJoCo): the request checks need none of it.
+# The gateway's request check and portfolio are compiled in rather than linked (footfall_gateway_core
+# also holds the referee, MuJoCo): the request checks need none of it.
 footfall_fuzz_harness(gateway_request SOURCES ${PROJECT_SOURCE_DIR}/gateway/src/portfolio.cc
-  LIBRARIES footfall_cito footfall_services)
-target_include_directories(gateway_request_replay PRIVATE ${PROJECT_SOURCE_DIR}/gateway/include)
+  ${PROJECT_SOURCE_DIR}/gateway/app/request_check.cc LIBRARIES footfall_cito footfall_services)
+target_include_directories(gateway_request_replay PRIVATE ${PROJECT_SOURCE_DIR}/gateway/include ${PROJECT_SOURCE_DIR}/gateway/app)
 if(FOOTFALL_FUZZ)
-  target_include_directories(gateway_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/gateway/include)
+  target_include_directories(gateway_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/gateway/include ${PROJECT_SOURCE_DIR}/gateway/app)
 endif()

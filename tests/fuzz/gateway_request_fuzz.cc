@@ -1,10 +1,10 @@
 // Fuzz target: what the gateway does with a PlanRequest sample from any participant
-// (GatewayService::OnRequest, gateway/app), minus the DDS writes: the id bounds, the schema
-// version, the deadline, the seeds, the strategy and backend names, the request's warm start, the
-// portfolio's job ids, the problem text; then, for a request that passes, the re-verification of
-// a result (CheckPlan, CheckPlanMeetsTask against the request's own problem), fed the warm start
-// as a worker's plan. OnRequest runs these checks inline; the harness calls the same functions in
-// the same order.
+// (GatewayService::Admit, gateway/app), minus the DDS writes: CheckRequest (gateway/app/request_check.h,
+// the very function Admit calls: ids, schema version, deadline, seeds, strategy and backend names,
+// the request's warm start), the portfolio's job ids, the problem text (ParseProblem, as
+// GatewayService::ParseProblemOf); then, for a request that passes, the re-verification of a result
+// (CheckPlan, CheckPlanMeetsTask against the request's own problem), fed the warm start as a
+// worker's plan.
 //
 // Input: a first line of tab-separated fields
 //   request_id, client_id, schema_version, deadline_s, seeds_per_variant, strategies (a,b), backends
@@ -16,11 +16,13 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/gateway/portfolio.h"
+#include "request_check.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/ids.h"
 
@@ -65,31 +67,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   r.problem_yaml(problem);
   r.warm_start_json(warm);
 
-  if (services::CheckIds(r)) {
+  const auto checked = footfall::gateway::CheckRequest(r, footfall::gateway::PortfolioConfig{});
+  if (std::holds_alternative<footfall::gateway::RequestRefusal>(checked)) {
+    // Refused under the bounded id, the only key it can have.
     if (services::BoundedId(r.request_id()).size() > services::kMaxIdBytes) std::abort();
     return 0;
   }
-  if (r.schema_version() != msg::CURRENT_SCHEMA_VERSION) return 0;
-  if (!std::isfinite(r.deadline_s()) || r.deadline_s() > 86400) return 0;
-  if (r.seeds_per_variant() > 64) return 0;
-  footfall::gateway::PortfolioConfig pc;
-  if (!r.strategies().empty()) pc.strategies.assign(r.strategies().begin(), r.strategies().end());
-  if (!r.backends().empty()) pc.backends.assign(r.backends().begin(), r.backends().end());
-  pc.seeds = std::max<int>(1, static_cast<int>(r.seeds_per_variant()));
-  try {
-    for (const auto& s : pc.strategies) (void)services::ToStrategy(s);
-    for (const auto& b : pc.backends) (void)services::ToBackend(b);
-  } catch (const std::invalid_argument&) {
-    return 0;
-  }
+  const auto& pc = std::get<footfall::gateway::PortfolioConfig>(checked);
   cito::Plan plan;
-  if (!r.warm_start_json().empty()) {
-    try {
-      plan = cito::PlanFromJson(r.warm_start_json());
-    } catch (const std::runtime_error&) {
-      return 0;
-    }
-  }
+  if (!warm.empty()) plan = cito::PlanFromJson(warm);  // CheckRequest read it already: it must not throw
   for (const auto& v : footfall::gateway::ExpandPortfolio(r.request_id(), pc, warm.empty() ? 0 : 1, services::kMaxIdBytes))
     if (v.job_id.size() > services::kMaxIdBytes) std::abort();
   cito::ProblemDefinition def;

@@ -38,6 +38,11 @@ class WorkerRegistry {
   bool alive(const std::string& worker) const { return workers_.count(worker) > 0; }
   size_t size() const { return workers_.size(); }
   std::optional<std::string> WorkerOf(const std::string& job) const;
+  /// How many jobs `worker` holds (0 for an unknown worker).
+  size_t JobsOf(const std::string& worker) const {
+    auto it = workers_.find(worker);
+    return it == workers_.end() ? 0 : it->second.jobs.size();
+  }
 
  private:
   struct Worker {
