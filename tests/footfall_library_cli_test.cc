@@ -56,8 +56,11 @@ std::string Write(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-std::string BallFamily(const std::string& name, const std::string& values) {
-  return Write(name + ".yaml", "base: " + kExamples + "/ball_throw.yaml\nname: " + name +
+// Balls thrown with the variational integrator: their relax plans pass the MuJoCo referee, which a
+// build requires by default (ball_throw.yaml's semi-implicit Euler throws end 8 cm short there).
+std::string BallFamily(const std::string& name, const std::string& values,
+                       const std::string& base = "ball_throw_variational.yaml") {
+  return Write(name + ".yaml", "base: " + kExamples + "/" + base + "\nname: " + name +
                                    "\ngrid:\n  - {name: x, set: {\"final.q[0]\": 0}, values: [" + values + "]}\n");
 }
 
@@ -80,24 +83,24 @@ void ExpectOneErrorLine(const Result& r, const std::string& text) {
 TEST(FootfallLibraryCli, BuildExtendStatsQuery) {
   const std::string lib = (Dir() / "ball.ffl").string();
   fs::remove(lib);
-  Result b = RunTool("build --family " + BallFamily("balls", "1.6, 2.0") + " --library " + lib + " --jobs 2");
+  Result b = RunTool("build --family " + BallFamily("balls", "1.7, 2.0") + " --library " + lib + " --jobs 2");
   ASSERT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("[1/2]"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("[2/2]"), std::string::npos) << b.out;
-  EXPECT_NE(b.out.find("x=1.6"), std::string::npos) << b.out;
-  EXPECT_NE(b.out.find("2 of 2 solved valid, 0 failed"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("x=1.7"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("2 of 2 solved valid and pass the referee, 0 failed"), std::string::npos) << b.out;
   {
     const auto l = warmstart::TrajectoryLibrary::Load(lib);
     ASSERT_EQ(l.size(), 2u);
     for (const auto& e : l.entries()) {
-      EXPECT_TRUE(e->id == "balls/x=1.6" || e->id == "balls/x=2") << e->id;
+      EXPECT_TRUE(e->id == "balls/x=1.7" || e->id == "balls/x=2") << e->id;
       EXPECT_EQ(e->model, "bouncing_ball");
       EXPECT_TRUE(e->plan.check.valid);
       EXPECT_GT(e->iterations, 0);
     }
   }
   // An existing library is loaded and extended, not replaced.
-  b = RunTool("build --family " + BallFamily("more", "2.4") + " --library " + lib + " --jobs 1");
+  b = RunTool("build --family " + BallFamily("more", "2.2") + " --library " + lib + " --jobs 1");
   ASSERT_EQ(b.code, 0) << b.out;
   EXPECT_NE(b.out.find("(2 entries)"), std::string::npos) << b.out;
   EXPECT_EQ(warmstart::TrajectoryLibrary::Load(lib).size(), 3u);
@@ -107,26 +110,26 @@ TEST(FootfallLibraryCli, BuildExtendStatsQuery) {
   EXPECT_NE(s.out.find("3 entries, 1 signatures"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("bouncing_ball 3"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("qN[0]-x0"), std::string::npos) << s.out;  // the one varying feature
-  EXPECT_NE(s.out.find("[       16,        24]"), std::string::npos) << s.out;  // 1.6 .. 2.4 m in 0.1 m units
+  EXPECT_NE(s.out.find("[       17,        22]"), std::string::npos) << s.out;  // 1.7 .. 2.2 m in 0.1 m units
   EXPECT_NE(s.out.find("iterations"), std::string::npos) << s.out;
 
   // Query a problem between the entries; candidates written and usable by footfall-solve.
-  std::ifstream in(kExamples + "/ball_throw.yaml");
+  std::ifstream in(kExamples + "/ball_throw_variational.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string problem = text.str();
   const auto at = problem.find("q: [2.0, null]");
   ASSERT_NE(at, std::string::npos);
-  problem.replace(at, 14, "q: [1.7, null]");
-  const std::string problem_path = Write("ball17.yaml", problem);
+  problem.replace(at, 14, "q: [1.8, null]");
+  const std::string problem_path = Write("ball18.yaml", problem);
   const fs::path out_dir = Dir() / "candidates";
   fs::remove_all(out_dir);
   const Result q = RunTool("query --library " + lib + " --problem " + problem_path + " -k 2 --out-dir " + out_dir.string());
   ASSERT_EQ(q.code, 0) << q.out;
-  const auto first = q.out.find("balls/x=1.6");
+  const auto first = q.out.find("balls/x=1.7");
   ASSERT_NE(first, std::string::npos) << q.out;
   EXPECT_LT(first, q.out.find("balls/x=2")) << "nearest first:\n" << q.out;
-  EXPECT_EQ(q.out.find("more/x=2.4"), std::string::npos) << "k = 2:\n" << q.out;
+  EXPECT_EQ(q.out.find("more/x=2.2"), std::string::npos) << "k = 2:\n" << q.out;
   EXPECT_NE(q.out.find("3 candidates"), std::string::npos) << q.out;
   EXPECT_NE(q.out.find("blend"), std::string::npos) << q.out;
   const fs::path cand = out_dir / "candidate-1-neighbour.json";
@@ -151,8 +154,26 @@ TEST(FootfallLibraryCli, AFailedSolveIsSkippedNotFatal) {
   // 20 m in 1.2 s with |v0| <= 10 m/s is infeasible; 2.0 m is the example.
   const Result b = RunTool("build --family " + BallFamily("mixed", "2.0, 20") + " --library " + lib + " --time-limit 5");
   EXPECT_EQ(b.code, 1) << b.out;
-  EXPECT_NE(b.out.find("1 of 2 solved valid, 1 failed"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("1 of 2 solved valid and pass the referee, 1 failed"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("-> skipped"), std::string::npos) << b.out;
+  EXPECT_EQ(warmstart::TrajectoryLibrary::Load(lib).size(), 1u);
+}
+
+// The library grows only from plans MuJoCo executes (issue 11 item 5): a semi-implicit Euler throw
+// is valid by Footfall's own check but ends short in MuJoCo, so it is skipped, with the referee's
+// reason; --requires-referee off adds it.
+TEST(FootfallLibraryCli, AValidPlanThatFailsTheRefereeIsNotAdded) {
+  const std::string lib = (Dir() / "euler.ffl").string();
+  fs::remove(lib);
+  const std::string family = BallFamily("euler", "2.0", "ball_throw.yaml");
+  Result b = RunTool("build --family " + family + " --library " + lib);
+  EXPECT_EQ(b.code, 1) << b.out;
+  EXPECT_NE(b.out.find("-> skipped: fails the referee: "), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("1 failed (1 of them fail the referee)"), std::string::npos) << b.out;
+  EXPECT_EQ(warmstart::TrajectoryLibrary::Load(lib).size(), 0u);
+  b = RunTool("build --family " + family + " --library " + lib + " --requires-referee off");
+  EXPECT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("1 of 1 solved valid, 0 failed"), std::string::npos) << b.out;
   EXPECT_EQ(warmstart::TrajectoryLibrary::Load(lib).size(), 1u);
 }
 

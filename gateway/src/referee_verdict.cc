@@ -62,13 +62,7 @@ RefereeVerdict JudgeWithReferee(const cito::ProblemDefinition& problem, const ci
   const auto t0 = std::chrono::steady_clock::now();
   RefereeVerdict v;
   try {
-    referee::RefereePlan rp;
-    // Only a plan that names its input interpolation needs its text read a second time.
-    if (plan_json.find("\"input_interpolation\"") != std::string::npos)
-      rp = referee::RefereePlanFromJson(plan_json, "plan");
-    rp.plan = plan;  // the gateway's parse (and check) of the same text
-    referee::CheckPlanFitsProblem(rp, problem);
-    v = VerdictOf(referee::RunReferee(problem, rp, options));
+    v = VerdictOf(referee::JudgePlan(problem, plan, plan_json, options));
   } catch (const std::exception& e) {
     v = RefereeVerdict{};
     v.reason = Bounded(std::string("referee could not run: ") + e.what());

@@ -144,13 +144,8 @@ void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
     if (config_.requires_referee) {
       // Replayed here in MuJoCo, whatever verdict the sample carries: the library feeds every later solve.
       const auto t0 = std::chrono::steady_clock::now();
-      referee::RefereePlan rp;
-      if (b.plan_json().find("\"input_interpolation\"") != std::string::npos)
-        rp = referee::RefereePlanFromJson(b.plan_json(), "best plan of " + b.request_id());
-      rp.plan = plan;
-      rp.source = "best plan of " + b.request_id();
-      referee::CheckPlanFitsProblem(rp, problem);
-      const referee::RefereeReport report = referee::RunReferee(problem, rp, config_.referee);
+      const referee::RefereeReport report =
+          referee::JudgePlan(problem, plan, b.plan_json(), config_.referee, "best plan of " + b.request_id());
       const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!report.pass) {
         std::string why;

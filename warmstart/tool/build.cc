@@ -11,11 +11,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 
 #include "commands.h"
+#include "footfall/cito/plan/plan.h"
+#include "footfall/cito/text.h"
 #include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/referee/referee.h"
 #include "footfall/warmstart/problem_family.h"
 #include "footfall/warmstart/trajectory_library.h"
 #include "footfall/warmstart/warm_start_generator.h"
@@ -47,6 +51,7 @@ struct Running {
 
 struct Tally {
   int valid = 0, failed = 0;
+  int refereed_out = 0;  // valid, but the referee failed them (among `failed`)
   std::map<warmstart::AddOutcome, int> outcomes;
 };
 
@@ -57,12 +62,32 @@ cito::ProblemDefinition PrepareProblem(const warmstart::FamilyProblem& p, const 
   return problem;
 }
 
-// The child: never returns. Exit 0 with the plan written, 3 if even that failed.
+fs::path VerdictPath(const fs::path& out) { return fs::path(out.string() + ".referee"); }
+
+bool Valid(const cito::Plan& plan) {
+  return (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
+}
+
+// The child: never returns. Exit 0 with the plan written (and, for a valid plan when the referee is
+// required, its verdict beside it: "pass", or the reasons it fails), 3 if even that failed. The
+// referee runs here, in parallel with the other solves, not in the parent.
 [[noreturn]] void RunChild(const warmstart::FamilyProblem& p, const BuildArgs& args, const fs::path& out) {
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
   try {
-    const cito::Plan plan = cito::SolveCito(PrepareProblem(p, args));
+    const cito::ProblemDefinition problem = PrepareProblem(p, args);
+    const cito::Plan plan = cito::SolveCito(problem);
+    if (args.requires_referee && Valid(plan)) {
+      std::string verdict;
+      try {
+        const referee::RefereeReport report = referee::JudgePlan(problem, plan, cito::PlanToJson(plan, -1), args.referee, p.label);
+        for (const std::string& r : report.reasons) verdict += (verdict.empty() ? "" : "; ") + r;
+        if (report.pass) verdict = "pass";
+      } catch (const std::exception& e) {
+        verdict = std::string("referee could not run: ") + e.what();
+      }
+      std::ofstream(VerdictPath(out)) << verdict;
+    }
     cito::WritePlanFile(plan, out.string());
     _exit(0);
   } catch (const std::exception& e) {
@@ -91,8 +116,13 @@ std::optional<cito::Plan> Collect(int wait_status, const fs::path& out, std::str
   }
 }
 
-bool Valid(const cito::Plan& plan) {
-  return (plan.status == "solved" || plan.status == "acceptable") && plan.check.valid;
+// The verdict the child left for a valid plan; "" if it left none (the referee was not required).
+std::string ReadVerdict(const fs::path& out) {
+  std::string verdict;
+  if (std::ifstream in(VerdictPath(out)); in) verdict.assign(std::istreambuf_iterator<char>(in), {});
+  std::error_code ec;
+  fs::remove(VerdictPath(out), ec);
+  return verdict.empty() ? "the referee left no verdict" : verdict;
 }
 
 void Report(const BuildArgs& args, int done, size_t total, const warmstart::FamilyProblem& p,
@@ -183,7 +213,12 @@ int RunBuild(const BuildArgs& args) {
     std::string why;
     const std::optional<cito::Plan> plan = Collect(st, r.out, why);
     std::string added;
-    if (plan && Valid(*plan)) {
+    const std::string verdict = plan && Valid(*plan) && args.requires_referee ? ReadVerdict(r.out) : "pass";
+    if (plan && Valid(*plan) && verdict != "pass") {
+      ++tally.failed;
+      ++tally.refereed_out;
+      added = "-> skipped: fails the referee: " + cito::Excerpt(verdict, 200);
+    } else if (plan && Valid(*plan)) {
       const warmstart::AddOutcome o = library.Add(warmstart::MakeEntry(family.name + "/" + p.label, p.problem_yaml, *plan));
       ++tally.outcomes[o];
       ++tally.valid;
@@ -204,9 +239,12 @@ int RunBuild(const BuildArgs& args) {
   std::error_code ec;
   fs::remove_all(tmp, ec);
   library.Save(args.library);
-  std::printf("%d of %zu solved valid, %d failed%s; library %s: %zu entries (was %zu; %d added, %d replaced a "
-              "near-duplicate, %d kept the existing one)\n",
-              tally.valid, problems.size(), tally.failed, interrupted ? ", interrupted (finished plans saved)" : "",
+  const std::string refereed =
+      args.requires_referee ? " (" + std::to_string(tally.refereed_out) + " of them fail the referee)" : "";
+  std::printf("%d of %zu solved valid%s, %d failed%s%s; library %s: %zu entries (was %zu; "
+              "%d added, %d replaced a near-duplicate, %d kept the existing one)\n",
+              tally.valid, problems.size(), args.requires_referee ? " and pass the referee" : "", tally.failed,
+              refereed.c_str(), interrupted ? ", interrupted (finished plans saved)" : "",
               args.library.c_str(), library.size(), before, tally.outcomes[warmstart::AddOutcome::kAdded],
               tally.outcomes[warmstart::AddOutcome::kReplacedDuplicate],
               tally.outcomes[warmstart::AddOutcome::kKeptExisting]);

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "footfall/referee/referee.h"
+
 namespace footfall::library_tool {
 
 /// Bad input (file or field named in the message): exit code 2.
@@ -17,8 +19,13 @@ struct BuildArgs {
   int jobs = 2;
   double time_limit = 0.0;  ///< > 0: overrides the NLP time limit per stage (s)
   bool quiet = false;
+  /// Add a valid plan only if the MuJoCo referee (footfall_referee, docs/referee.md) passes it, as
+  /// the warm-start service does (issue 11 item 5: the library only grows from plans that pass).
+  bool requires_referee = true;
+  referee::RefereeOptions referee;
 };
-/// 0: every problem gave a valid plan; 1: some failed (the library is still saved); 130: interrupted.
+/// 0: every problem gave a valid plan (that passes the referee, when required); 1: some did not (the
+/// library is still saved); 130: interrupted.
 int RunBuild(const BuildArgs& args);
 
 struct StatsArgs {

@@ -19,6 +19,15 @@ int main(int argc, char** argv) {
   build->add_option("--strategy", b.strategy, "complementarity strategy: relax | fb | alm (default: the file's)");
   build->add_option("--time-limit", b.time_limit, "NLP time limit per homotopy stage, s (default: the file's)");
   build->add_flag("--quiet", b.quiet, "only the summary");
+  std::string requires_referee = "on";
+  build->add_option("--requires-referee", requires_referee,
+                    "add a valid plan only if it passes the MuJoCo referee, run in the solve's process (docs/referee.md)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  b.referee.controller = footfall::referee::TrackingController::kPd;  // as footfall-warmstart's default
+  build->add_option("--referee-controller", b.referee.controller, "feedback while tracking: pd | lqr | pd+lqr | auto")
+      ->transform(CLI::CheckedTransformer(footfall::referee::TrackingControllerNames(), CLI::ignore_case))
+      ->capture_default_str();
   StatsArgs s;
   CLI::App* stats = app.add_subcommand("stats", "entries, features, costs and usage of a library");
   stats->add_option("--library", s.library, "library file")->required();
@@ -37,6 +46,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   q.blend = !no_blend;
+  b.requires_referee = requires_referee == "on";
   try {
     if (*build) return RunBuild(b);
     if (*stats) return RunStats(s);

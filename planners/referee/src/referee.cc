@@ -220,6 +220,16 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
 
 }  // namespace
 
+RefereeReport JudgePlan(const cito::ProblemDefinition& problem, const cito::Plan& plan, const std::string& plan_json,
+                        const RefereeOptions& options, const std::string& source) {
+  RefereePlan rp;
+  if (plan_json.find("\"input_interpolation\"") != std::string::npos) rp = RefereePlanFromJson(plan_json, source);
+  rp.plan = plan;  // the caller's parse (and check) of the same text
+  rp.source = source;
+  CheckPlanFitsProblem(rp, problem);
+  return RunReferee(problem, rp, options);
+}
+
 RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePlan& rp, const RefereeOptions& o) {
   const cito::ContactModel& model = *problem.model;
   const cito::CitoSpec& spec = problem.spec;

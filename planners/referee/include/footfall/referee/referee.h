@@ -135,6 +135,13 @@ struct RefereeReport {
 RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePlan& plan,
                          const RefereeOptions& options = {});
 
+/// The referee on a plan already parsed (and checked) by its caller, from the text it came in
+/// (read a second time only for its "input_interpolation"): CheckPlanFitsProblem, then
+/// RunReferee. The gateway, the warm-start service and footfall-library judge a plan this one way.
+/// Throws RefereeInputError when the plan does not fit the problem.
+RefereeReport JudgePlan(const cito::ProblemDefinition& problem, const cito::Plan& plan, const std::string& plan_json,
+                        const RefereeOptions& options = {}, const std::string& source = "plan");
+
 /// JSON text of a report (with the MuJoCo settings used).
 std::string ReportToJson(const RefereeReport& report, const RefereeOptions& options);
 /// A few lines for people: verdict, defects, tracking, task, contacts.
