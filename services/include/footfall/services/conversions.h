@@ -64,6 +64,8 @@ inline msg::PlanCheckNumbers ToCheckNumbers(const footfall::cito::PlanCheck& c) 
   n.friction_violation(c.friction_violation);
   n.negative_normal_impulse(c.negative_normal_impulse);
   n.valid(c.valid);
+  n.complementarity_residual(c.complementarity_residual);
+  n.swept_penetration(c.swept_penetration);
   return n;
 }
 
