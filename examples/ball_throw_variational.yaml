@@ -1,7 +1,7 @@
 # ball_throw.yaml with the midpoint variational integrator (59.5). With semi-implicit Euler
-# the throw ends 8 cm short in MuJoCo (footfall-verify); with this one the relax and alm
-# plans pass (BENCHMARKS.md, "Physics"). fb does not solve it yet (infeasible from its first
-# smoothing stage), so ball_throw.yaml keeps semi-implicit Euler for now.
+# the throw ends 8 cm short in MuJoCo (footfall-verify); with this one the relax, fb and alm
+# plans pass (BENCHMARKS.md, "Physics"), since an impulse acts only where the contact is closed
+# at both ends of its step (before, fb's plan stopped the ball sideways 11 cm in the air).
 #
 # A ball (point mass, radius 0.1 m) thrown from 1 m height must come to rest
 # on the ground at x = 2 m after 1.2 s. The launch velocity is free; the cost is

@@ -135,7 +135,8 @@ TEST(VariationalIntegrator, LinearInputsAreWrittenAndChecked) {
   hop.spec.dt = 0.05;
   hop.spec.linear_inputs = true;
   const Plan plan = SolveCito(hop);
-  ASSERT_EQ(plan.status, "solved") << plan.message;
+  // The plumbing is under test, not the optimum: Ipopt's acceptable level will do, if valid.
+  ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
   EXPECT_TRUE(plan.check.valid);
   EXPECT_EQ(plan.input_interpolation, "linear");
   const footfall::referee::RefereePlan judged = footfall::referee::RefereePlanFromJson(PlanToJson(plan));

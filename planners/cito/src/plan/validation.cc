@@ -240,6 +240,13 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
       worse(out.negative_normal_impulse, -ln);
       worse(out.complementarity_violation, std::abs(g.phi * ln));
       worse(out.complementarity_residual, std::abs(std::min(g.phi, ln)));
+      if (spec.integrator == Integrator::kVariationalMidpoint) {
+        // The variational impulse changes the momentum at q_k: it acts only where the contact is
+        // closed there too (CitoTranscription::AddContacts).
+        const double phi_start = EvaluateContact(model, spec.terrain, a.q.data(), c).phi;
+        worse(out.complementarity_violation, std::abs(phi_start * ln));
+        worse(out.complementarity_residual, std::abs(std::min(phi_start, ln)));
+      }
       // Coulomb cone and maximum dissipation (59.2.4): |lambda_t| <= mu lambda_n,
       // friction never pushes along the slip, and slipping puts it on the cone.
       worse(out.friction_violation, std::abs(lt) - spec.mu * ln);

@@ -124,6 +124,15 @@ void CitoTranscription::AddContacts() {
   const int per_contact = pyramid ? 3 : 1;
   friction_ = p.AddVariableSet(pyramid ? "beta_zeta" : "gamma", N_ * nc_ * per_contact, 0.0, kInf);
   const int excess0 = touchdown_limit ? p.AddVariableSet("touchdown_excess", N_ * nc_, 0.0, kInf) : -1;
+  const bool variational = spec_.integrator == Integrator::kVariationalMidpoint;
+  // phi(q_k) per contact, as a lifted slack: the previous step's gap (phi(q_0) its own slack).
+  std::vector<int> gap_at_start(nc_, -1);
+  if (variational)
+    for (int c = 0; c < nc_; ++c) {
+      const std::string tag = "[start][" + std::to_string(c) + "]";
+      gap_at_start[c] = mpcc_.AddLiftedSlack(
+          "phi" + tag, MakeAutoDiff("phi" + tag, 1, Range(q_index(0), nq_), ContactDistance{model_.get(), &spec_.terrain, c}));
+    }
   for (int k = 0; k < N_; ++k) {
     const std::string knot = "[" + std::to_string(k) + "]";
     const auto q0 = Range(q_index(k), nq_);
@@ -141,6 +150,15 @@ void CitoTranscription::AddContacts() {
       // then 0 where lambda_n > 0): the gap, and with the options the slip speed and the
       // touchdown excess max(0, phi(q_k) - h v_max) (a slack s >= phi(q_k) - h v_max).
       std::vector<int> in_contact{phi};
+      // Variational integrator: the impulse of step k changes the momentum at its start (the
+      // discrete Euler-Lagrange equation at q_k, 59.5), so it acts only where the contact is
+      // closed at both ends of the step: phi(q_k) = 0 too. Without it the impulse acted in the
+      // air: ball_throw_variational's fb plan stopped the ball sideways 11 cm above the ground
+      // (knot 28) and MuJoCo, where it flew on 3.4 cm before landing, ended 3.2 cm off.
+      if (variational) {
+        in_contact.push_back(gap_at_start[c]);
+        gap_at_start[c] = phi;  // the next step starts at q_{k+1}
+      }
       const int speed = pyramid ? f0 + 2 : f0;  // gamma (cone) or zeta (pyramid): >= |v_t|
       if (spec_.no_slip) in_contact.push_back(speed);
       if (touchdown_limit) {
@@ -161,7 +179,6 @@ void CitoTranscription::AddContacts() {
       }
       // The slip over the step: t . J(q_{k+1}) v_{k+1} (semi-implicit Euler, whose v_{k+1} is
       // the chord), the points' displacement for the variational integrator (SlipDisplacement).
-      const bool variational = spec_.integrator == Integrator::kVariationalMidpoint;
       auto sliding = [&](int zeta, double sign, const std::string& name) {
         if (variational)
           return mpcc_.AddLiftedSlack(name, MakeAutoDiff(name, 1, Concat({q1, q0, {zeta}}),
