@@ -26,6 +26,10 @@ namespace dds = eprosima::fastdds::dds;
 
 namespace {
 
+/// How long after activation a job that a worker shows running for an earlier gateway is adopted
+/// (OnWorkerStatus): several heartbeat periods of the planners (0.5 s by default).
+constexpr std::chrono::seconds kAdoptionWindow{3};
+
 /// A request whose jobs were running on this many planners that died is quarantined.
 constexpr size_t kQuarantineAfterKills = 2;
 
@@ -328,6 +332,7 @@ void GatewayService::Activate() {
   if (takeover) succeeds_ = last_active_;
   role_ = Role::kActive;
   role_since_unix_ns_ = services::UnixNanoseconds();
+  active_since_ = Clock::now();
   presence_->Announce(Status());
   drop_followers_ = true;
   if (takeover) spdlog::warn("gateway {} took over from {} (not heard for {} ms)", gateway_id_, succeeds_,
@@ -786,10 +791,13 @@ void GatewayService::OnWorkerStatus(const msg::WorkerStatus& s) {
   RequestState& st = requests_.at(r->second);
   auto& js = st.jobs.at(s.current_job_id());
   if (!st.done && !st.finished.count(s.current_job_id()) && !workers_.WorkerOf(s.current_job_id()) &&
-      workers_.JobsOf(s.worker_id()) == 0) {
+      workers_.JobsOf(s.worker_id()) == 0 && Clock::now() - active_since_ < kAdoptionWindow) {
     // It runs a job of ours that no worker holds: one an earlier gateway (killed, or the active one
     // this gateway took over from) assigned it under the same id. Adopted, not dispatched again: its
-    // result counts, and the busy worker gets no second job that would time out behind it.
+    // result counts, and the busy worker gets no second job that would time out behind it. Only
+    // in the first seconds after activation, when a worker's first heartbeats show what it runs
+    // (it is offered jobs from its second one): later no worker runs a job of ours unassigned,
+    // and a forged status must not pull pending jobs to a participant that never solves them.
     if (auto p = std::find(st.pending.begin(), st.pending.end(), s.current_job_id()); p != st.pending.end()) {
       st.pending.erase(p);
       js.job.worker_id(s.worker_id());

@@ -256,6 +256,7 @@ class GatewayService {
   uint64_t started_unix_ns_ = 0;
   Role role_ = Role::kElecting;
   uint64_t role_since_unix_ns_ = 0;
+  Clock::time_point active_since_{};  // when this gateway became active (jobs are adopted only soon after)
   Clock::time_point elect_after_;      // the election wait ends
   std::string last_active_;            // the last active gateway seen alive (whom a takeover succeeds)
   std::string succeeds_;               // set on a takeover
