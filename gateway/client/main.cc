@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <fstream>
@@ -265,7 +266,14 @@ int main(int argc, char** argv) {
     constexpr size_t kMaxHeld = 16;
     auto hold = [&](const dds_sample_info& info) -> Held* {
       const auto writer = info.sample_identity.writer_guid().guidPrefix;
-      if (!held.count(writer) && held.size() >= kMaxHeld) return nullptr;
+      if (!held.count(writer) && held.size() >= kMaxHeld) {
+        // Full: make room by dropping a writer that does not read our requests (no gateway of ours).
+        auto stranger = std::find_if(held.begin(), held.end(), [&](const auto& e) {
+          return !request_writer || !request_writer->MatchedParticipant(e.first);
+        });
+        if (stranger == held.end()) return nullptr;
+        held.erase(stranger);
+      }
       return &held[writer];
     };
     auto best_reader = services::MakeReader<msg::BestPlan>(
