@@ -79,6 +79,26 @@ TEST(ContactConditions, TouchdownSpeedIsLimited) {
   }
 }
 
+// With the variational integrator an impulse needs the contact closed at q_k already (the knot
+// where it acts), so the limit bounds the gap the step before closed: phi(q_{k-1}) <= h v_max.
+// (It bounded phi(q_k), which is then 0: no limit at all.)
+TEST(ContactConditions, TouchdownSpeedIsLimitedWithTheVariationalIntegrator) {
+  const double v_max = 1.0;
+  ProblemDefinition def = Hop("slip: none, max_touchdown_speed: 1.0");
+  def.spec.integrator = Integrator::kVariationalMidpoint;
+  const Plan plan = SolveCito(def);
+  ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  int impulses = 0;
+  for (int k = 1; k + 1 < static_cast<int>(plan.trajectory.size()); ++k) {
+    if (plan.trajectory[k].lambda_n[0] < 1e-3) continue;
+    ++impulses;
+    const double gap = EvaluateContact(*def.model, def.spec.terrain, plan.trajectory[k - 1].q.data(), 0).phi;
+    EXPECT_LE(gap, def.spec.dt * v_max + 1e-6) << "step " << k;
+  }
+  EXPECT_GT(impulses, 0);
+}
+
 TEST(ContactConditions, ProblemFileErrorsNameTheField) {
   auto error_of = [](const std::string& contact) {
     try {

@@ -148,7 +148,8 @@ void CitoTranscription::AddContacts() {
           "phi" + tag, MakeAutoDiff("phi" + tag, 1, q1, ContactDistance{model_.get(), &spec_.terrain, c}));
       // What must vanish while lambda_n > 0, as non-negative terms of one pair (each term is
       // then 0 where lambda_n > 0): the gap, and with the options the slip speed and the
-      // touchdown excess max(0, phi(q_k) - h v_max) (a slack s >= phi(q_k) - h v_max).
+      // touchdown excess max(0, phi(q_k) - h v_max) (a slack s >= phi(q_k) - h v_max; q_{k-1}
+      // for the variational integrator).
       std::vector<int> in_contact{phi};
       // Variational integrator: the impulse of step k changes the momentum at its start (the
       // discrete Euler-Lagrange equation at q_k, 59.5), so it acts only where the contact is
@@ -163,7 +164,11 @@ void CitoTranscription::AddContacts() {
       if (spec_.no_slip) in_contact.push_back(speed);
       if (touchdown_limit) {
         const int excess = excess0 + k * nc_ + c;
-        p.AddConstraint(MakeAutoDiff("TouchdownSpeed" + tag, 1, Concat({q0, {excess}}),
+        // The gap closed by the step that brings the contact to the impulse: step k with the
+        // Euler rule (its impulse acts at q_{k+1}); with the variational one the impulse needs
+        // phi(q_k) = 0 too (above), so it is step k-1 (the first step: none before it).
+        const auto before = variational && k > 0 ? Range(q_index(k - 1), nq_) : q0;
+        p.AddConstraint(MakeAutoDiff("TouchdownSpeed" + tag, 1, Concat({before, {excess}}),
                                      TouchdownGap{model_.get(), &spec_.terrain, c}),
                         -kInf, spec_.dt * spec_.max_touchdown_speed);
         in_contact.push_back(excess);
