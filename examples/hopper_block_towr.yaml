@@ -2,8 +2,10 @@
 # it at x = 1 m after 2 s, with TOWR's contact assumptions (no slip in stance, landing no
 # faster than 1.5 m/s) and the variational integrator (59.5). No contact schedule is given
 # (TOWR's first schedule for this task, 0.6/0.4/0.5 s, ends in restoration failure). dt 0.02 s,
-# as hopper_hop_towr.yaml (relax: one-step defects within 0.21 cm in MuJoCo, tracking 4.6 cm; the
-# final velocities still miss by a few hundredths: BENCHMARKS.md, "Physics, third session").
+# as hopper_hop_towr.yaml. final.standing: at rest means on the block (without it the relax plan
+# ended at the apex of a last jump, 17 cm above it). relax: solved in 13 s, one-step defects
+# within 0.33 cm in MuJoCo, but the last 0.06 s snap the hip to its goal and MuJoCo does not
+# follow (BENCHMARKS.md, "Physics, fourth session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 terrain:
@@ -18,6 +20,7 @@ initial:
 final:
   q: [1.0, null, 0.0, 0.0, 0.55]
   v: [0, 0, 0, 0, 0]
+  standing: [true]
   contact_x: [[0.8, 1.2]]
 costs:
   effort: [1.0e-2, 1.0e-4]

@@ -99,6 +99,21 @@ TEST(ContactConditions, TouchdownSpeedIsLimitedWithTheVariationalIntegrator) {
   EXPECT_GT(impulses, 0);
 }
 
+// final.standing: the hop ends with its foot on the ground (FinalStanding), and the independent
+// task check agrees.
+TEST(ContactConditions, StandingGoalEndsOnTheGround) {
+  ProblemDefinition def = Hop("slip: none");
+  def.spec.integrator = Integrator::kVariationalMidpoint;
+  def.spec.final_standing = {true};
+  const Plan plan = SolveCito(def);
+  ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  const double phi = EvaluateContact(*def.model, def.spec.terrain, plan.trajectory.back().q.data(), 0).phi;
+  EXPECT_NEAR(phi, 0.0, 1e-6);
+  const TaskCheck task = CheckPlanMeetsTask(plan, *def.model, def.spec);
+  EXPECT_TRUE(task.ok()) << (task.failures.empty() ? "" : task.failures.front());
+}
+
 TEST(ContactConditions, ProblemFileErrorsNameTheField) {
   auto error_of = [](const std::string& contact) {
     try {

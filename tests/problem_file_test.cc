@@ -73,6 +73,10 @@ const BadFile kBadFiles[] = {
      "friction: {mu: 0.5, model: cone}\nfriction: {mu: 0.9}", "friction", "duplicate key"},
     {"duplicate_inner_key", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{steps: 30, dt: 0.04, steps: 3}",
      "horizon.steps", "duplicate key"},
+    {"standing_of_two_contacts", "hopper_block_towr.yaml", "  standing: [true]\n", "  standing: [true, true]\n",
+     "final.standing", "expected one true or false per contact (1)"},
+    {"standing_not_a_boolean", "hopper_block_towr.yaml", "  standing: [true]\n", "  standing: [maybe]\n",
+     "final.standing[0]", "expected true or false"},
 };
 
 class BadProblemFile : public ::testing::TestWithParam<BadFile> {};

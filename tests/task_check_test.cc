@@ -53,6 +53,18 @@ TEST_F(TaskCheckTest, GenuinePlanMeetsItsTaskAndItsCostIsTheTrajectorys) {
   EXPECT_GT(t.cost, 0.5 * genuine_->cost);
 }
 
+// final.standing: the ball must end on the ground; the genuine plan does, the same plan lifted
+// 5 cm at its last knot does not, named by the field.
+TEST_F(TaskCheckTest, StandingGoalIsCheckedAtTheLastKnot) {
+  CitoSpec spec = problem_->spec;
+  spec.final_standing = {true};
+  EXPECT_TRUE(CheckPlanMeetsTask(*genuine_, *problem_->model, spec).ok());
+  Plan lifted = *genuine_;
+  lifted.trajectory.back().q[1] += 0.05;
+  const TaskCheck t = CheckPlanMeetsTask(lifted, *problem_->model, spec);
+  EXPECT_TRUE(Says(t, "final.standing[0]: the contact ends 0.05 m from the terrain")) << All(t);
+}
+
 TEST_F(TaskCheckTest, ForgedCostIsRefused) {
   Plan p = *genuine_;
   p.cost = -1000;

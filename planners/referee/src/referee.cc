@@ -459,11 +459,13 @@ RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePl
   }
   for (int c = 0; c < nc; ++c) {
     // The plan ends standing on contact c if it pushes over the last step and its own phi at
-    // q_N is (about) zero, as its complementarity phi(q_N) lambda_{N-1} = 0 says.
+    // q_N is (about) zero, as its complementarity phi(q_N) lambda_{N-1} = 0 says; or the task
+    // demands it (final.standing).
     double foot[2];
     model.ContactPoint(plan.trajectory[N].q.data(), c, foot);
     const double phi_end = spec.terrain.SignedDistance(foot[0], foot[1]) - model.contact_radius(c);
-    if (!r.planned_contact[N - 1][c] || phi_end > o.contact_distance) continue;
+    const bool required = c < static_cast<int>(spec.final_standing.size()) && spec.final_standing[c];
+    if (!required && (!r.planned_contact[N - 1][c] || phi_end > o.contact_distance)) continue;
     const bool standing = run.end_contact[c];
     r.task.push_back({"standing[" + std::to_string(c) + "]", standing ? 1.0 : 0.0, 1.0, 0.0, standing});
   }

@@ -164,8 +164,13 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
     const double goal_tol = spec.final_tolerance + tolerance;
     if (std::isfinite(spec.q_final[i]) && !(std::abs(last.q[i] - spec.q_final[i]) <= goal_tol))
       fail(coordinate("final.q", i) + ": the plan ends at " + num(last.q[i]) + ", the goal is " + num(spec.q_final[i]));
-    if (std::isfinite(spec.v_final[i]) && !(std::abs(last.v[i] - spec.v_final[i]) <= goal_tol))
-      fail(coordinate("final.v", i) + ": " + num(last.v[i]) + ", the goal's " + num(spec.v_final[i]));
+    // The variational knot velocity precedes the knot's impulse (a body resting on the ground
+    // arrives with -g h/2): final.v is the last step's motion there, as the transcription has it.
+    const double v_end = spec.integrator == Integrator::kVariationalMidpoint && N >= 1
+                             ? (last.q[i] - plan.trajectory[static_cast<size_t>(N - 1)].q[i]) / spec.dt
+                             : last.v[i];
+    if (std::isfinite(spec.v_final[i]) && !(std::abs(v_end - spec.v_final[i]) <= goal_tol))
+      fail(coordinate("final.v", i) + ": " + num(v_end) + ", the goal's " + num(spec.v_final[i]));
   }
   for (size_t c = 0; c < spec.final_contact_x.size(); ++c) {
     double p[2];
@@ -173,6 +178,12 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
     const auto [lo, hi] = spec.final_contact_x[c];
     if ((std::isfinite(lo) && p[0] < lo - tolerance) || (std::isfinite(hi) && p[0] > hi + tolerance))
       fail("final.contact_x[" + std::to_string(c) + "]: the contact ends at x = " + num(p[0]));
+  }
+  for (size_t c = 0; c < spec.final_standing.size(); ++c) {
+    if (!spec.final_standing[c]) continue;
+    const double phi = EvaluateContact(model, spec.terrain, last.q.data(), static_cast<int>(c)).phi;
+    if (!(std::abs(phi) <= tolerance))
+      fail("final.standing[" + std::to_string(c) + "]: the contact ends " + num(phi) + " m from the terrain");
   }
   const Eigen::VectorXd qlo = model.q_lower(), qhi = model.q_upper(), ulo = model.u_lower(), uhi = model.u_upper();
   for (int k = 0; k <= N && out.failures.size() < 20; ++k) {

@@ -370,6 +370,11 @@ void CitoTranscription::AddBoundaryConditions() {
       fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
     }
   }
+  for (int c = 0; c < static_cast<int>(spec_.final_standing.size()) && c < nc_; ++c)
+    if (spec_.final_standing[c])
+      p.AddConstraint(MakeAutoDiff("FinalStanding[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
+                                   ContactDistance{model_.get(), &spec_.terrain, c}),
+                      0.0, 0.0);
   for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
     const auto [lo, hi] = spec_.final_contact_x[c];
     if (!std::isfinite(lo) && !std::isfinite(hi)) continue;

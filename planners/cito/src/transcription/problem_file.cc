@@ -359,7 +359,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     s.v_final = Eigen::VectorXd::Constant(nq, NAN);
     if (root.has("final")) {
       const Field fin = root["final"];
-      fin.expect_map({"q", "v", "tolerance", "contact_x"});
+      fin.expect_map({"q", "v", "tolerance", "contact_x", "standing"});
       if (fin.has("q")) s.q_final = fin["q"].vector(nq, true);
       if (fin.has("v")) s.v_final = fin["v"].vector(nq, true);
       s.final_tolerance = fin["tolerance"].number_or(0.0);
@@ -372,6 +372,16 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
           const Eigen::VectorXd r = cx.at(c).vector(2, true);
           if (r[0] > r[1]) cx.at(c).fail("x_min exceeds x_max");
           s.final_contact_x.emplace_back(r[0], r[1]);
+        }
+      }
+      if (fin.has("standing")) {
+        const Field st = fin["standing"];
+        if (!st.node.IsSequence() || static_cast<int>(st.node.size()) != nc)
+          st.fail("expected one true or false per contact (" + std::to_string(nc) + ")");
+        for (int c = 0; c < nc; ++c) {
+          bool on = false;
+          if (!YAML::convert<bool>::decode(st.node[c], on)) st.at(c).fail("expected true or false");
+          s.final_standing.push_back(on);
         }
       }
     }

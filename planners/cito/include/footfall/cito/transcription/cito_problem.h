@@ -75,6 +75,10 @@ struct CitoSpec {
   double final_tolerance = 0.0;          ///< |q_N - q_final| <= tol (0: equality)
   /// Per contact: [x_min, x_max] that contact must lie in at the last knot (NaN pair = free).
   std::vector<std::pair<double, double>> final_contact_x;
+  /// Per contact: true = on the terrain at the last knot, phi(q_N) = 0 (empty = free). "At rest"
+  /// is in contact: without it a plan met final.v = 0 at the apex of a last small jump
+  /// (hopper_block_towr relax ended 17 cm above the block).
+  std::vector<bool> final_standing;
   CostWeights weights;
   /// Configurations inside each step (linear in q) where contacts and collision points must
   /// stay out of the terrain (SweptDistance); 0 checks the knots only. Off by default for
