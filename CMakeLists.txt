@@ -42,6 +42,7 @@ add_subdirectory(services)
 add_subdirectory(planners)
 add_subdirectory(warmstart)
 add_subdirectory(gateway)
+add_subdirectory(logs)
 
 if(FOOTFALL_BUILD_TESTS)
   enable_testing()
