@@ -5,7 +5,7 @@
 #    planner's job runner, the log tool's pieces;
 #  - app/: footfall-record, footfall-replay, footfall-log.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # GLOBAL: tests craft zstd chunks too
 
 add_library(footfall_mcap STATIC src/mcap_writer.cc src/mcap_reader.cc src/omgidl.cc src/log_view.cc)
 target_include_directories(footfall_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -24,7 +24,7 @@ file(CONFIGURE OUTPUT ${FOOTFALL_IDL_TEXT_CC} CONTENT [=[
 namespace footfall::logs {
 
 const std::string& FootfallIdlText() {
-  static const std::string text = R"footfall_idl_text(${FOOTFALL_IDL_TEXT})footfall_idl_text";
+  static const std::string text = R"idl_text(${FOOTFALL_IDL_TEXT})idl_text";
   return text;
 }
 

@@ -147,3 +147,4 @@ else()
 endif()
 
 add_subdirectory(fuzz)
+add_subdirectory(logs)

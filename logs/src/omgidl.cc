@@ -395,10 +395,11 @@ class CdrReader {
     return s;
   }
   [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
-    throw IdlError((path.empty() ? std::string("sample") : path) + " (byte " + std::to_string(pos_) + "): " + what);
+    throw IdlError((path.empty() ? std::string("sample") : path) + " (byte " + std::to_string(field_start_) + "): " + what);
   }
   std::string_view Take(uint64_t n, size_t align, const std::string& path) {
     const size_t aligned = 4 + ((pos_ - 4 + align - 1) / align) * align;  // alignment from the end of the header
+    field_start_ = std::min(aligned, in_.size());
     if (aligned > in_.size() || n > in_.size() - aligned)
       Fail(path, "needs " + std::to_string(n) + " bytes, " + std::to_string(in_.size() - std::min(aligned, in_.size())) + " left");
     pos_ = aligned + n;
@@ -415,6 +416,7 @@ class CdrReader {
   }
   std::string_view in_;
   size_t pos_ = 0;
+  size_t field_start_ = 0;  ///< where the field being read starts (for errors)
   bool little_ = true;
 };
 
