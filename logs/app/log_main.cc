@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "footfall/logs/log_tool.h"
+#include "tool_main.h"
 
 using namespace footfall;
 
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   exp->add_option("--out", out, "plan file to write: .json, .csv or .svg");
   exp->add_option("--scene", scene, "MCAP file to write with a foxglove.SceneUpdate channel of the plan");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return logs::RunTool("footfall-log", 1, [&] {
     const logs::McapReader log(file);
     if (!log.summary().stopped.empty())
       std::fprintf(stderr, "footfall-log: note: %s: %s; read up to there\n", file.c_str(), log.summary().stopped.c_str());
@@ -48,12 +49,6 @@ int main(int argc, char** argv) {
       if (!scene.empty()) logs::ExportScene(plan, scene, first);
       std::fprintf(stderr, "footfall-log: exported %s\n", plan.source.c_str());
     }
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "footfall-log: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "footfall-log: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -9,6 +9,7 @@
 #include "footfall/logs/recorder.h"
 #include "footfall/services/options.h"
 #include "footfall/services/signals.h"
+#include "tool_main.h"
 
 using namespace footfall;
 
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (zstd) options.compression = "zstd";
   if (!services::StartProcess("footfall-record", common)) return 2;
-  try {
+  return logs::RunTool("footfall-record", 1, [&] {
     options.filter.Check();
     services::Participant participant(common.ToParticipantOptions("footfall-record", services::Role::kNone));
     logs::Recorder recorder(participant, options);
@@ -41,12 +42,6 @@ int main(int argc, char** argv) {
     const auto stats = recorder.stats();
     spdlog::info("recorded {} message(s), {} payload bytes, in {} file(s): {}", stats.messages, stats.payload_bytes,
                  stats.files.size(), fmt::join(stats.files, " "));
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "footfall-record: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "footfall-record: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

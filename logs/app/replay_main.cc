@@ -7,6 +7,7 @@
 #include "footfall/logs/replayer.h"
 #include "footfall/logs/resolve.h"
 #include "footfall/services/options.h"
+#include "tool_main.h"
 
 using namespace footfall;
 
@@ -29,7 +30,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--resolve", resolve_id, "instead of replaying: rerun this request's recorded jobs and compare");
   CLI11_PARSE(app, argc, argv);
-  try {
+  // A file that does not read is bad input here: exit code 2, as for bad options.
+  return logs::RunTool("footfall-replay", 2, [&] {
     options.filter.Check();
     const logs::McapReader log(file);
     if (!log.summary().stopped.empty())
@@ -48,12 +50,6 @@ int main(int argc, char** argv) {
     spdlog::info("replayed {} message(s) of {} topic(s), {} pass(es); lateness median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms",
                  stats.messages, stats.topics.size(), stats.loops, at(0.5) * 1e3, at(0.99) * 1e3,
                  late.empty() ? 0.0 : late.back() * 1e3);
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "footfall-replay: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "footfall-replay: error: %s\n", e.what());
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }

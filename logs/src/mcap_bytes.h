@@ -84,8 +84,10 @@ class Decoder {
   }
   bool done() const { return pos_ >= in_.size(); }
   uint64_t offset() const { return offset_ + pos_; }
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw McapError(where_ + " (byte " + std::to_string(offset_ + pos_) + "): " + what);
+  [[noreturn]] void Fail(const std::string& what) const { FailAt(offset_ + pos_, what); }
+  /// As Fail, naming the field that starts at file offset `at` (one read earlier).
+  [[noreturn]] void FailAt(uint64_t at, const std::string& what) const {
+    throw McapError(where_ + " (byte " + std::to_string(at) + "): " + what);
   }
 
  private:

@@ -174,34 +174,38 @@ void McapReader::ParseRecords(std::string_view in, uint64_t base, bool in_chunk,
         if (in_chunk) d.Fail("a chunk inside a chunk");
         d.U64("message_start_time");
         d.U64("message_end_time");
+        const uint64_t size_at = d.offset();
         const uint64_t uncompressed_size = d.U64("uncompressed_size");
+        const uint64_t crc_at = d.offset();
         const uint32_t crc = d.U32("uncompressed_crc");
+        const uint64_t compression_at = d.offset();
         const std::string compression = d.String("compression");
+        const uint64_t records_at = d.offset();
         const std::string_view records = d.Bytes64("records");
         if (uncompressed_size > limits.max_chunk_uncompressed)
-          d.Fail("uncompressed_size: " + std::to_string(uncompressed_size) + " bytes, more than the " +
+          d.FailAt(size_at, "uncompressed_size: " + std::to_string(uncompressed_size) + " bytes, more than the " +
                  std::to_string(limits.max_chunk_uncompressed) + " this reader accepts");
         std::string plain;
         if (compression.empty()) {
           if (records.size() != uncompressed_size)
-            d.Fail("uncompressed_size: " + std::to_string(uncompressed_size) + ", but the records are " +
+            d.FailAt(size_at, "uncompressed_size: " + std::to_string(uncompressed_size) + ", but the records are " +
                    std::to_string(records.size()) + " bytes");
           plain = std::string(records);
         } else if (compression == "zstd") {
           const unsigned long long declared = ZSTD_getFrameContentSize(records.data(), records.size());
-          if (declared == ZSTD_CONTENTSIZE_ERROR) d.Fail("records: not a zstd frame");
+          if (declared == ZSTD_CONTENTSIZE_ERROR) d.FailAt(records_at, "records: not a zstd frame");
           if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != uncompressed_size)
-            d.Fail("uncompressed_size: " + std::to_string(uncompressed_size) + ", but the zstd frame holds " +
+            d.FailAt(size_at, "uncompressed_size: " + std::to_string(uncompressed_size) + ", but the zstd frame holds " +
                    std::to_string(declared) + " bytes");
           plain.resize(uncompressed_size);  // bounded above: the output can never grow past it
           const size_t n = ZSTD_decompress(plain.data(), plain.size(), records.data(), records.size());
-          if (ZSTD_isError(n)) d.Fail(std::string("records: zstd: ") + ZSTD_getErrorName(n));
+          if (ZSTD_isError(n)) d.FailAt(records_at, std::string("records: zstd: ") + ZSTD_getErrorName(n));
           if (n != uncompressed_size)
-            d.Fail("uncompressed_size: " + std::to_string(uncompressed_size) + ", but zstd gave " + std::to_string(n));
+            d.FailAt(size_at, "uncompressed_size: " + std::to_string(uncompressed_size) + ", but zstd gave " + std::to_string(n));
         } else {
-          d.Fail("compression: '" + compression + "' is not supported (\"\" or \"zstd\")");
+          d.FailAt(compression_at, "compression: '" + compression + "' is not supported (\"\" or \"zstd\")");
         }
-        if (crc != 0 && Crc32(plain.data(), plain.size()) != crc) d.Fail("uncompressed_crc: the records do not match it");
+        if (crc != 0 && Crc32(plain.data(), plain.size()) != crc) d.FailAt(crc_at, "uncompressed_crc: the records do not match it");
         ++summary_.chunk_count;
         ++summary_.compression_chunks[compression];
         summary_.compressed_bytes += records.size();

@@ -208,11 +208,16 @@ class Parser {
     }
     --pos_;
     const std::string name = ScopedName();
-    for (std::string s = scope;; s = Outer(s)) {
-      if (auto it = constants_.find(s + name); it != constants_.end()) return it->second;
-      if (s.empty()) break;
-    }
+    if (const uint64_t* value = Resolve(constants_, scope, name)) return *value;
     Fail("bound '" + name + "' is not a known integer constant");
+  }
+  /// `name` as IDL scoping finds it from `scope`: in that module, then in each enclosing one.
+  template <class Map>
+  static const typename Map::mapped_type* Resolve(const Map& map, std::string scope, const std::string& name) {
+    for (;; scope = Outer(scope)) {
+      if (auto it = map.find(scope + name); it != map.end()) return &it->second;
+      if (scope.empty()) return nullptr;
+    }
   }
   std::string ScopedName() {
     std::string name;
@@ -290,10 +295,7 @@ class Parser {
     }
     --pos_;
     const std::string name = ScopedName();
-    for (std::string s = scope;; s = Outer(s)) {
-      if (auto it = types_.find(s + name); it != types_.end()) return it->second;
-      if (s.empty()) break;
-    }
+    if (const auto* type = Resolve(types_, scope, name)) return *type;
     Fail("unknown type '" + name + "'");
   }
 

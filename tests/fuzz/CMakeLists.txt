@@ -28,3 +28,5 @@ target_include_directories(gateway_request_replay PRIVATE ${PROJECT_SOURCE_DIR}/
 if(FOOTFALL_FUZZ)
   target_include_directories(gateway_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/gateway/include)
 endif()
+# MCAP logs (issue 15): the reader and the CDR decoder of the stored IDL; seeds from make_mcap_seeds.py.
+footfall_fuzz_harness(mcap_reader LIBRARIES footfall_mcap)
