@@ -157,14 +157,14 @@ std::string PlanCsv(const LoggedPlan& logged) {
   const size_t nq = plan.trajectory.empty() ? 0 : plan.trajectory[0].q.size();
   const size_t nu = plan.trajectory.empty() ? 0 : plan.trajectory[0].u.size();
   const size_t nc = plan.trajectory.empty() ? 0 : plan.trajectory[0].lambda_n.size();
-  if (qn.size() != nq) {
-    qn.clear();
-    for (size_t i = 0; i < nq; ++i) qn.push_back("q" + std::to_string(i));
-  }
-  if (un.size() != nu) {
-    un.clear();
-    for (size_t i = 0; i < nu; ++i) un.push_back("u" + std::to_string(i));
-  }
+  // The model's names when they fit the plan, else q0, q1, ... (fmt: GCC 12 warns falsely on "q" + to_string).
+  auto fit = [](std::vector<std::string>& names, size_t n, const char* prefix) {
+    if (names.size() == n) return;
+    names.clear();
+    for (size_t i = 0; i < n; ++i) names.push_back(fmt::format("{}{}", prefix, i));
+  };
+  fit(qn, nq, "q");
+  fit(un, nu, "u");
   std::ostringstream o;
   o << "t";
   for (const auto& n : qn) o << ",q_" << n;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
+#include <functional>
+#include <set>
 
 namespace footfall::logs {
 
@@ -68,10 +70,17 @@ std::vector<Token> Tokenize(const std::string& s) {
   return out;
 }
 
+/// One named definition (const, typedef, enum, struct) as tokens, and the names it uses.
+struct DefinitionText {
+  std::string name, scope, text;
+  std::set<std::string> uses;
+};
+
 class Parser {
  public:
-  Parser(const std::string& text, std::map<std::string, std::shared_ptr<Type>>& types, std::vector<std::string>& order)
-      : tokens_(Tokenize(text)), types_(types), order_(order) {}
+  Parser(const std::string& text, std::map<std::string, std::shared_ptr<Type>>& types, std::vector<std::string>& order,
+         std::vector<DefinitionText>* definitions = nullptr)
+      : tokens_(Tokenize(text)), types_(types), order_(order), definitions_(definitions) {}
 
   void Definitions(const std::string& scope) {
     while (pos_ < tokens_.size() && Peek() != "}") Definition(scope);
@@ -120,6 +129,8 @@ class Parser {
     }
   }
   void Definition(const std::string& scope) {
+    const size_t first = pos_;
+    uses_.clear();
     Annotations();
     const std::string kw = Next();
     if (kw == "module") {
@@ -178,11 +189,14 @@ class Parser {
       if (!value.empty() && std::isdigit(static_cast<unsigned char>(value[0]))) {
         try {
           constants_[name] = std::stoull(value, nullptr, 0);
+          defined_ = name;
         } catch (const std::exception&) {
           Fail("constant " + name + ": '" + value + "' is not an integer");
         }
       } else if (value.empty() || value[0] != '"') {
         Fail("constant " + name + ": only integer and string literals are supported");
+      } else {
+        defined_ = name;
       }
     } else if (kw == "union" || kw == "bitset" || kw == "bitmask" || kw == "interface" || kw == "map") {
       --pos_;
@@ -192,10 +206,26 @@ class Parser {
       Fail("unexpected '" + kw + "'");
     }
     Expect(";");
+    if (definitions_ != nullptr && kw != "module") definitions_->push_back({defined_, scope, Join(first, pos_), uses_});
+  }
+  /// Tokens [from, to) as IDL text without comments: a line per member.
+  std::string Join(size_t from, size_t to) const {
+    std::string out;
+    for (size_t i = from; i < to; ++i) {
+      const std::string& t = tokens_[i].text;
+      const std::string& prev = i > from ? tokens_[i - 1].text : "";
+      const bool tight = i == from || prev == "@" || prev == "::" || prev == "<" || prev == "(" || t == "::" ||
+                         t == ";" || t == "," || t == "<" || t == ">" || t == ")" || out.back() == '\n';
+      if (!tight) out += ' ';
+      out += t;
+      if (t == ";" || t == "{") out += '\n';
+    }
+    return out;
   }
   void Define(const std::string& name, std::shared_ptr<Type> t) {
     if (types_.count(name)) Fail("'" + name + "' is defined twice");
     types_[name] = std::move(t);
+    defined_ = name;
   }
   uint64_t Bound(const std::string& scope) {
     const std::string t = Next();
@@ -208,14 +238,17 @@ class Parser {
     }
     --pos_;
     const std::string name = ScopedName();
-    if (const uint64_t* value = Resolve(constants_, scope, name)) return *value;
+    if (const auto* constant = Resolve(constants_, scope, name)) {
+      uses_.insert(constant->first);
+      return constant->second;
+    }
     Fail("bound '" + name + "' is not a known integer constant");
   }
   /// `name` as IDL scoping finds it from `scope`: in that module, then in each enclosing one.
   template <class Map>
-  static const typename Map::mapped_type* Resolve(const Map& map, std::string scope, const std::string& name) {
+  static const typename Map::value_type* Resolve(const Map& map, std::string scope, const std::string& name) {
     for (;; scope = Outer(scope)) {
-      if (auto it = map.find(scope + name); it != map.end()) return &it->second;
+      if (auto it = map.find(scope + name); it != map.end()) return &*it;
       if (scope.empty()) return nullptr;
     }
   }
@@ -295,7 +328,10 @@ class Parser {
     }
     --pos_;
     const std::string name = ScopedName();
-    if (const auto* type = Resolve(types_, scope, name)) return *type;
+    if (const auto* type = Resolve(types_, scope, name)) {
+      uses_.insert(type->first);
+      return type->second;
+    }
     Fail("unknown type '" + name + "'");
   }
 
@@ -304,6 +340,9 @@ class Parser {
   std::map<std::string, std::shared_ptr<Type>>& types_;
   std::vector<std::string>& order_;
   std::map<std::string, uint64_t> constants_;
+  std::vector<DefinitionText>* definitions_;
+  std::string defined_;        ///< the name the definition being parsed defines
+  std::set<std::string> uses_;  ///< the names it uses
 };
 
 /// Reads classic CDR (omgidl.h) from one sample.
@@ -450,6 +489,40 @@ nlohmann::ordered_json IdlTypes::Decode(const std::string& name, std::string_vie
   nlohmann::ordered_json out = reader.Value(*it->second, path);
   // Fast DDS pads a sample to a multiple of 4; more left over means the schema does not fit.
   if (reader.left() > 3) throw IdlError(name + ": " + std::to_string(reader.left()) + " bytes left after the last member");
+  return out;
+}
+
+std::string IdlTextFor(const std::string& idl_text, const std::string& type_name) {
+  std::map<std::string, std::shared_ptr<Type>> types;
+  std::vector<std::string> order;
+  std::vector<DefinitionText> definitions;
+  Parser parser(idl_text, types, order, &definitions);
+  parser.Definitions("");
+  const std::string root = Unrooted(type_name);
+  std::set<std::string> needed;
+  std::function<void(const std::string&)> need = [&](const std::string& name) {
+    if (!needed.insert(name).second) return;
+    for (const auto& d : definitions)
+      if (d.name == name)
+        for (const auto& u : d.uses) need(u);
+  };
+  need(root);
+  if (types.find(root) == types.end() || types.at(root)->kind != Kind::kStruct) throw IdlError("no struct '" + type_name + "' in the IDL text");
+  // In source order (a definition follows what it uses), each run of one scope inside its modules.
+  std::string out, open_scope;
+  auto close = [&] {
+    for (size_t p = 0; (p = open_scope.find("::", p)) != std::string::npos; p += 2) out += "};\n";
+  };
+  for (const auto& d : definitions) {
+    if (!needed.count(d.name)) continue;
+    if (d.scope != open_scope) {
+      close();
+      open_scope = d.scope;
+      for (size_t p = 0, q; (q = d.scope.find("::", p)) != std::string::npos; p = q + 2) out += "module " + d.scope.substr(p, q - p) + " {\n";
+    }
+    out += d.text;
+  }
+  close();
   return out;
 }
 

@@ -1,4 +1,5 @@
 #include "footfall/logs/recorder.h"
+#include "footfall/logs/omgidl.h"
 
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -212,7 +213,8 @@ void Recorder::Write(const Queued& q) {
   auto channel = channels_.find(q.topic);
   if (channel == channels_.end()) {
     auto schema = schemas_.find(topic.type_name);
-    if (schema == schemas_.end()) schema = schemas_.emplace(topic.type_name, file_->AddSchema(topic.type_name, "omgidl", FootfallIdlText())).first;
+    if (schema == schemas_.end())
+      schema = schemas_.emplace(topic.type_name, file_->AddSchema(topic.type_name, "omgidl", IdlTextFor(FootfallIdlText(), topic.type_name))).first;
     std::map<std::string, std::string> metadata;
     {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -247,6 +247,29 @@ TEST(OmgIdl, DecodesSamplesAsTheGeneratedTypesWroteThem) {
   EXPECT_EQ(EnumeratorWord("SOLVE_MAX_ITER"), "max_iter");
 }
 
+// The schema the recorder stores per type: only what the type needs, and it decodes as the whole file.
+TEST(OmgIdl, EachTypesOwnDefinitionsDecodeAsTheWholeFile) {
+  const IdlTypes whole(FootfallIdlText());
+  size_t largest = 0;
+  for (const auto& name : whole.StructNames()) {
+    const std::string text = IdlTextFor(FootfallIdlText(), name);
+    EXPECT_EQ(text.find("//"), std::string::npos) << text;
+    const IdlTypes alone(text);
+    EXPECT_TRUE(alone.HasStruct(name)) << text;
+    largest = std::max(largest, text.size());
+  }
+  EXPECT_LT(largest * 4, FootfallIdlText().size());
+  const std::string job_idl = IdlTextFor(FootfallIdlText(), "footfall::msg::Job");
+  EXPECT_EQ(job_idl.rfind("module footfall {\nmodule msg {\nconst unsigned long MAX_ID_BYTES = 64;\ntypedef string<MAX_ID_BYTES> Id;\n", 0), 0u)
+      << job_idl;
+  EXPECT_NE(job_idl.find("@key Id job_id;\n"), std::string::npos) << job_idl;
+  EXPECT_EQ(job_idl.find("struct JobResult"), std::string::npos) << job_idl;
+  EXPECT_EQ(job_idl.substr(job_idl.size() - 6), "};\n};\n");
+  const std::string bytes = Cdr<msg::JobPubSubType>(SomeJob("r-1/3"));
+  EXPECT_EQ(IdlTypes(job_idl).Decode("footfall::msg::Job", bytes), whole.Decode("footfall::msg::Job", bytes));
+  EXPECT_THROW(IdlTextFor(FootfallIdlText(), "footfall::msg::Strategy"), IdlError);  // an enum, not a struct
+}
+
 TEST(OmgIdl, CutOrCraftedSamplesAndSchemasGiveErrorsNamingTheMember) {
   const IdlTypes types(FootfallIdlText());
   const std::string job = Cdr<msg::JobPubSubType>(SomeJob("r-1/3"));

@@ -21,6 +21,7 @@
 #include "footfall/cito/plan/plan.h"
 #include "footfall/logs/log_view.h"
 #include "footfall/logs/mcap.h"
+#include "footfall/logs/omgidl.h"
 #include "footfall/logs/raw_topic.h"
 #include "footfall/services/topics.h"
 #include "process.h"
@@ -160,7 +161,7 @@ TEST_F(Logs, RecordedPipelineRunReadsReplaysAndResolves) {
   for (const auto& [id, c] : reader.channels()) {
     EXPECT_EQ(c.message_encoding, "cdr");
     EXPECT_EQ(reader.SchemaOf(c)->encoding, "omgidl");
-    EXPECT_EQ(reader.SchemaOf(c)->data, logs::FootfallIdlText());
+    EXPECT_EQ(reader.SchemaOf(c)->data, logs::IdlTextFor(logs::FootfallIdlText(), reader.SchemaOf(c)->name));
     EXPECT_EQ(c.metadata.at("qos.source"), "discovered writer") << c.topic;
   }
   const auto& best_channel = *std::find_if(reader.channels().begin(), reader.channels().end(),

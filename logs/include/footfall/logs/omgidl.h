@@ -59,6 +59,14 @@ class IdlTypes {
   std::vector<std::string> struct_order_;
 };
 
+/// The IDL text that defines struct `type_name` alone: its definition and every one it uses
+/// (constants, typedefs, enums, structs), in their source order, inside their modules, without
+/// comments. The recorder stores this as each channel's schema: Foxglove parses a schema per channel,
+/// and the whole of footfall.idl (16 kB, mostly comments) in each of 12 schemas, twice (data section
+/// and summary), made a short log four times its size.
+/// @throws IdlError as IdlTypes, or if `type_name` is not a struct of the text.
+std::string IdlTextFor(const std::string& idl_text, const std::string& type_name);
+
 /// "SOLVE_SOLVED" -> "solved", "STRATEGY_RELAX" -> "relax": an enumerator's name without the prefix of
 /// its enum, lower case (footfall.idl's enumerators are named PREFIX_WORD; the core's words are WORD).
 std::string EnumeratorWord(const std::string& enumerator);

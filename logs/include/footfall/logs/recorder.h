@@ -11,8 +11,8 @@
 /// queue the sample; one writer thread writes the file (chunks, split files, chunks closed after
 /// `chunk_interval_s` so a kill -9 loses at most that much).
 ///
-/// A channel per topic: schema "footfall::msg::<Type>" (encoding "omgidl", the text of
-/// idl/footfall.idl), message encoding "cdr", log time = reception time, publish time = the writer's
+/// A channel per topic: schema "footfall::msg::<Type>" (encoding "omgidl": the definitions of
+/// idl/footfall.idl that the type needs, omgidl.h IdlTextFor), message encoding "cdr", log time = reception time, publish time = the writer's
 /// source timestamp (ns since the Unix epoch), metadata: the topic's DDS type, the discovered writer's
 /// reliability, durability, liveliness (kind and lease), ownership, and the topic table's history
 /// depth (not carried by discovery).
