@@ -33,3 +33,13 @@ target_compile_definitions(footfall_multistart_bench PRIVATE FOOTFALL_EXAMPLES="
 add_executable(footfall_mpcc_collection_bench mpcc_collection_bench.cc ${PROJECT_SOURCE_DIR}/tests/mpcc_collection/mpcc_collection.cc)
 target_include_directories(footfall_mpcc_collection_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(footfall_mpcc_collection_bench PRIVATE footfall_cito)
+
+# Topic logs (issue 15): recorder throughput and size, replay timing, a recorder alongside the pipeline.
+add_executable(footfall_logs_bench logs_bench.cc)
+target_include_directories(footfall_logs_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(footfall_logs_bench PRIVATE footfall_logs)
+target_compile_definitions(footfall_logs_bench PRIVATE
+  FOOTFALL_RECORD="$<TARGET_FILE:footfall-record>" FOOTFALL_REPLAY="$<TARGET_FILE:footfall-replay>"
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(footfall_logs_bench footfall-record footfall-replay footfall-gateway footfall-planner footfall)

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libmujoco-dev
+  libzstd-dev
   openssl cyclonedds-dev cyclonedds-tools
 )
 
