@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "footfall/services/conversions.h"
 
 namespace footfall::gateway {
@@ -15,7 +17,10 @@ WarmStartClient::WarmStartClient(services::Participant& participant, ReplyHandle
 }
 
 bool WarmStartClient::Ask(const std::string& request_id, const std::string& problem_yaml, uint32_t max_candidates) {
-  const int32_t present = query_writer_->matched_readers();
+  // A warm-start service reads queries and writes replies: a participant that only reads queries (a
+  // footfall-record, docs/logs.md) answers none, and waiting --warmstart-window for it delayed every
+  // request by 0.3 s.
+  const int32_t present = std::min(query_writer_->matched_readers(), reply_reader_->matched_writers());
   if (present != services_seen_) {
     spdlog::info("{} warm-start service(s) listening", present);
     services_seen_ = present;

@@ -145,6 +145,8 @@ TEST_F(Logs, RecordedPipelineRunReadsReplaysAndResolves) {
             0) << ReadText(dir_ / "client.log");
   std::this_thread::sleep_for(300ms);  // the last samples (request done, statuses) reach the recorder
   EXPECT_EQ(recorder.Stop(SIGINT), 0) << recorder.Log();
+  // The recorder reads warm-start queries but is no warm-start service: the gateway must not wait for it.
+  EXPECT_EQ(gateway.Log().find("warm-start service(s) listening"), std::string::npos) << gateway.Log();
   planner.Stop(SIGTERM);
   gateway.Stop(SIGTERM);
 
