@@ -241,12 +241,18 @@ TEST_F(Logs, RecordedPipelineRunReadsReplaysAndResolves) {
     const auto got = statuses.samples();
     ASSERT_EQ(got.size(), recorded_status.size());
     for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].second, recorded_status[i]->data) << i;
-    // Timing: each gap within 100 ms of the recorded one (the heartbeats come every 0.2 s).
+    // Timing: the gaps as recorded (the heartbeats come every 0.2 s): the median error within 10 ms,
+    // each within 150 ms (a loaded 2-core CI machine; BENCHMARKS.md has the idle numbers).
+    std::vector<double> errors;
     for (size_t i = 1; i < got.size(); ++i) {
       const double recorded_gap = (recorded_status[i]->log_time - recorded_status[i - 1]->log_time) * 1e-9;
       const double replayed_gap = std::chrono::duration<double>(got[i].first - got[i - 1].first).count();
-      EXPECT_NEAR(replayed_gap, recorded_gap, 0.1) << i;
+      EXPECT_NEAR(replayed_gap, recorded_gap, 0.15) << i;
+      errors.push_back(std::abs(replayed_gap - recorded_gap));
     }
+    ASSERT_FALSE(errors.empty());
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    EXPECT_LT(errors[errors.size() / 2], 0.01);
     std::vector<std::string> recorded_best;
     for (const auto& m : reader.messages())
       if (reader.channels().at(m.channel_id).topic == "footfall/best_plan") recorded_best.push_back(m.data);
