@@ -32,7 +32,8 @@ target_compile_definitions(logs_record_replay_test PRIVATE
 add_dependencies(logs_record_replay_test footfall-record footfall-replay footfall-log footfall-gateway footfall-planner footfall)
 # One ctest each (not gtest_discover_tests: its PROPERTIES cannot carry the two fixtures' list).
 foreach(name RecordedPipelineRunReadsReplaysAndResolves KilledRecorderLeavesAReadableFile
-             ReplayedTransientLocalTopicsServeLateJoiners ToolsNameTheFileAndTheOffsetOfBadInput)
+             ReplayedTransientLocalTopicsServeLateJoiners ReplayWindowRateAndLoop SplitFilesEachReadOnTheirOwn
+             ToolsNameTheFileAndTheOffsetOfBadInput)
   add_test(NAME Logs.${name} COMMAND logs_record_replay_test --gtest_filter=Logs.${name})
   set_tests_properties(Logs.${name} PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED "footfall_shm;logs_node")
 endforeach()

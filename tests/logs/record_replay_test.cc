@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -43,7 +44,7 @@ class Logs : public ProcessTest {
   void TearDown() override {
     processes_.clear();
     CleanUp();
-    testing_support::RemoveDomainPortFiles(second_domain_);
+    if (second_domain_ != 0) testing_support::RemoveDomainPortFiles(second_domain_);
   }
   Process& Start(const std::string& name, std::vector<std::string> args) {
     processes_.push_back(std::make_unique<Process>(std::move(args), dir_ / (name + ".log")));
@@ -362,6 +363,97 @@ TEST_F(Logs, ReplayedTransientLocalTopicsServeLateJoiners) {
   std::lock_guard<std::mutex> lock(m);
   EXPECT_FALSE(got_v.has_value()) << "a VOLATILE replay served a late joiner";
   (void)volatile_replay;
+}
+
+namespace {
+
+/// Worker statuses w0, w1, ... with log times `gap_ms` apart, in `path` (TRANSIENT_LOCAL as recorded).
+void WriteStatuses(const fs::path& path, int n, int gap_ms) {
+  logs::McapWriter w(path.string());
+  const uint16_t schema = w.AddSchema("footfall::msg::WorkerStatus", "omgidl", logs::IdlTextFor(logs::FootfallIdlText(), "footfall::msg::WorkerStatus"));
+  const uint16_t channel = w.AddChannel(schema, "footfall/worker_status", "cdr",
+                                        {{"qos.reliability", "RELIABLE"}, {"qos.durability", "TRANSIENT_LOCAL"}});
+  msg::WorkerStatusPubSubType type;
+  for (int i = 0; i < n; ++i) {
+    msg::WorkerStatus s;
+    s.worker_id(fmt::format("w{}", i));
+    s.heartbeat_seq(i);
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&s)());
+    type.serialize(&s, &payload);
+    w.Write(channel, 1000000000ull + i * gap_ms * 1000000ull, 0, std::string(reinterpret_cast<const char*>(payload.data), payload.length));
+  }
+  w.Close();
+}
+
+}  // namespace
+
+// --start, --duration and --rate pick and pace a window of the log; --loop starts over until SIGINT.
+TEST_F(Logs, ReplayWindowRateAndLoop) {
+  domain_ = 177;
+  const fs::path log = dir_ / "statuses.mcap";
+  WriteStatuses(log, 10, 100);  // at 0, 0.1, ..., 0.9 s
+  services::Participant participant(OnDomain(domain_));
+  RawCollector statuses(participant, *logs::FindTopic("footfall/worker_status"));
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string out;
+  ASSERT_EQ(Run("window", {FOOTFALL_REPLAY, log.string(), "--domain", Domain(), "--start", "0.35", "--duration", "0.3",
+                           "--rate", "2", "--delay", "0.5"},
+                &out),
+            0) << out;
+  ASSERT_TRUE(statuses.WaitFor(3, 5s));
+  std::this_thread::sleep_for(200ms);
+  auto got = statuses.samples();
+  ASSERT_EQ(got.size(), 3u) << out;  // 0.4, 0.5 and 0.6 s
+  const logs::McapReader reader(log.string());
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(got[i].second, reader.messages()[4 + i].data) << i;
+  // At rate 2 the 0.1 s gaps take 0.05 s.
+  EXPECT_NEAR(std::chrono::duration<double>(got[2].first - got[0].first).count(), 0.1, 0.04);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+
+  Process& looping = Start("loop", {FOOTFALL_REPLAY, log.string(), "--domain", Domain(), "--duration", "0.25", "--rate", "4",
+                                    "--loop", "--delay", "0.3"});
+  ASSERT_TRUE(statuses.WaitFor(3 + 9, 10s)) << looping.Log();  // three passes of w0, w1, w2
+  EXPECT_EQ(looping.Stop(SIGINT), 0) << looping.Log();
+  got = statuses.samples();
+  for (size_t i = 3; i < 12; ++i) EXPECT_EQ(got[i].second, reader.messages()[(i - 3) % 3].data) << i;
+  EXPECT_NE(looping.Log().find("pass(es)"), std::string::npos) << looping.Log();
+}
+
+// --split-size and --split-duration: numbered files, each a whole MCAP file with its own schema and
+// channel; together they hold every message once.
+TEST_F(Logs, SplitFilesEachReadOnTheirOwn) {
+  domain_ = 178;
+  Process& by_size = Start("by_size", Recorder(dir_ / "size.mcap", {"--split-size", "3000", "--chunk-size", "1024"}));
+  Process& by_time = Start("by_time", Recorder(dir_ / "time.mcap", {"--split-duration", "0.25"}));
+  ASSERT_TRUE(by_size.WaitForLog("recording", 10s) && by_time.WaitForLog("recording", 10s));
+  services::Participant participant(OnDomain(domain_));
+  auto writer = services::MakeWriter<msg::WorkerStatus>(participant);
+  ASSERT_TRUE(writer->WaitForMatch(10s, 2));
+  constexpr int kSamples = 40;
+  for (int i = 0; i < kSamples; ++i) {
+    msg::WorkerStatus s;
+    s.worker_id(fmt::format("split-{}", i));  // one instance each (TRANSIENT_LOCAL keeps all for a late match)
+    s.host(std::string(60, 'h'));
+    ASSERT_TRUE(writer->Write(s));
+    std::this_thread::sleep_for(25ms);
+  }
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(by_size.Stop(SIGINT), 0);
+  EXPECT_EQ(by_time.Stop(SIGINT), 0);
+  for (const std::string stem : {"size", "time"}) {
+    size_t total = 0, files = 0;
+    for (int i = 0; fs::exists(dir_ / (stem + "_" + std::to_string(i) + ".mcap")); ++i, ++files) {
+      const logs::McapReader r((dir_ / (stem + "_" + std::to_string(i) + ".mcap")).string());
+      EXPECT_TRUE(r.summary().has_footer) << stem << i;
+      ASSERT_EQ(r.channels().size(), 1u) << stem << i;
+      EXPECT_EQ(r.SchemaOf(r.channels().begin()->second)->name, "footfall::msg::WorkerStatus");
+      EXPECT_FALSE(r.messages().empty()) << stem << i;
+      total += r.messages().size();
+    }
+    EXPECT_GE(files, 3u) << stem;
+    EXPECT_EQ(total, static_cast<size_t>(kSamples)) << stem;
+    EXPECT_FALSE(fs::exists(dir_ / (stem + ".mcap"))) << stem;
+  }
 }
 
 // Bad files through the tools: one line naming the file and where, exit code 1, no crash.
