@@ -142,8 +142,20 @@ std::string Recorder::FileName(const RecorderOptions& options, int index) {
 Recorder::Recorder(services::Participant& participant, RecorderOptions options)
     : participant_(participant), options_(std::move(options)), listeners_(std::make_unique<Listeners>(*this)) {
   options_.filter.Check();
+  if (topics().empty()) throw std::invalid_argument("no Footfall topic passes the --topics / --exclude filter");
   OpenFile();  // fails before any DDS entity exists if the file cannot be created
   participant_.get()->set_listener(listeners_.get(), dds::StatusMask::none());
+  try {
+    CreateReaders();
+  } catch (...) {  // no DDS entity may keep pointing at this half-built recorder
+    for (dds::DataReader* r : listeners_->entities) participant_.subscriber()->delete_datareader(r);
+    participant_.get()->set_listener(nullptr);
+    throw;
+  }
+  writer_thread_ = std::thread([this] { WriterLoop(); });
+}
+
+void Recorder::CreateReaders() {
   const auto& topics = FootfallTopics();
   for (size_t i = 0; i < topics.size(); ++i) {
     if (!options_.filter.Keeps(topics[i].name)) continue;
@@ -162,8 +174,6 @@ Recorder::Recorder(services::Participant& participant, RecorderOptions options)
     listeners_->readers.push_back(std::move(listener));
     listeners_->entities.push_back(reader);
   }
-  if (listeners_->entities.empty()) throw std::runtime_error("no Footfall topic passes the --topics / --exclude filter");
-  writer_thread_ = std::thread([this] { WriterLoop(); });
 }
 
 Recorder::~Recorder() {

@@ -466,6 +466,11 @@ TEST_F(Logs, ToolsNameTheFileAndTheOffsetOfBadInput) {
   EXPECT_NE(out.find("footfall-log: error: " + bad.string() + " (byte 0): not an MCAP file"), std::string::npos) << out;
   EXPECT_EQ(Run("info_missing", {FOOTFALL_LOG, "cat", (dir_ / "none.mcap").string()}, &out), 1);
   EXPECT_NE(out.find("none.mcap: no such file"), std::string::npos) << out;
+  EXPECT_EQ(Run("record_none", {FOOTFALL_RECORD, "--domain", Domain(), "--out", (dir_ / "none.mcap").string(), "--topics", "nothing"}, &out), 2);
+  EXPECT_NE(out.find("footfall-record: error: no Footfall topic passes the --topics / --exclude filter"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "none.mcap"));
+  EXPECT_EQ(Run("record_regex", {FOOTFALL_RECORD, "--domain", Domain(), "--out", (dir_ / "r.mcap").string(), "--exclude", "("}, &out), 2);
+  EXPECT_NE(out.find("regular expression '('"), std::string::npos) << out;
   EXPECT_EQ(Run("replay_bad", {FOOTFALL_REPLAY, bad.string(), "--domain", Domain()}, &out), 2);
   EXPECT_NE(out.find("(byte 0): not an MCAP file"), std::string::npos) << out;
 }

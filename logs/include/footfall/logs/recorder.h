@@ -91,6 +91,7 @@ class Recorder {
   class Listeners;  ///< (recorder.cc) the reader and participant listeners
 
  private:
+  void CreateReaders();
   void WriterLoop();
   void Write(const Queued& q);
   void OpenFile();
