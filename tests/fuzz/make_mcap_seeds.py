@@ -3,7 +3,7 @@
 in the layout of the MCAP specification (https://mcap.dev/spec) with an OMG IDL schema and CDR messages,
 closed, zstd-compressed (the zstd command), cut short, and with a chunk whose declared size lies.
 Run from the repository root: python3 tests/fuzz/make_mcap_seeds.py"""
-import struct, subprocess, zlib, os
+import struct, subprocess, tempfile, zlib, os
 
 OUT = "tests/fuzz/corpus/mcap_reader"
 MAGIC = b"\x89MCAP0\r\n"
@@ -38,9 +38,10 @@ def log(compression):
     records = messages()
     data = records
     if compression == b"zstd":
-        with open("/tmp/footfall_mcap_seed.bin", "wb") as f: f.write(records)
-        data = subprocess.run(["zstd", "-q", "-c", "/tmp/footfall_mcap_seed.bin"], check=True, capture_output=True).stdout
-        os.remove("/tmp/footfall_mcap_seed.bin")
+        with tempfile.NamedTemporaryFile(suffix=".bin") as f:  # a file: zstd then records the content size
+            f.write(records)
+            f.flush()
+            data = subprocess.run(["zstd", "-q", "-c", f.name], check=True, capture_output=True).stdout
     chunk = struct.pack("<QQQI", 1000, 1002, len(records), zlib.crc32(records)) + s(compression) + struct.pack("<Q", len(data)) + data
     body = head + rec(0x06, chunk)
     body += rec(0x0F, struct.pack("<I", zlib.crc32(body)))

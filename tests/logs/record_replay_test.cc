@@ -1,5 +1,5 @@
 // footfall-record, footfall-replay and footfall-log as a user runs them: real processes over real Fast
-// DDS, each test on its own domain (170-199), files under /tmp/footfall_mcap_*.
+// DDS, each test on its own domain (170-199), files in the temporary directory's footfall_mcap_<test>.
 #include <gtest/gtest.h>
 #include <signal.h>
 
