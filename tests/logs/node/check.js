@@ -1,7 +1,9 @@
 // Independent check of an MCAP log written by Footfall (docs/logs.md): read it with @mcap/core (the
 // MCAP project's TypeScript reader), decode every message against the schema stored in the file with
 // Foxglove's own OMG IDL parser and CDR deserializer (@foxglove/omgidl-parser, -serialization), and,
-// given `footfall-log cat` output of the same file, compare every decoded message member by member.
+// given `footfall-log cat` output of the same file, compare every decoded message member by member;
+// JSON messages of a foxglove.* schema (footfall-log export --scene) must conform to Foxglove's own
+// JSON Schema of that type (@foxglove/schemas).
 //
 //   node check.js FILE.mcap [CAT.jsonl]
 // Prints one JSON summary line; exit code 0 if every check passed, 1 otherwise (the reason on stderr).
@@ -11,6 +13,7 @@ const { McapStreamReader, McapIndexedReader } = require("@mcap/core");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 const zstd = require("@foxglove/wasm-zstd");
+const foxgloveSchemas = require("@foxglove/schemas/jsonschema");
 
 function fail(why) {
   process.stderr.write(`check.js: ${why}\n`);
@@ -25,6 +28,29 @@ function enumerators(defs) {
       if (c.isConstant && c.type === "uint32" && d.aggregatedKind === "module" && /^[A-Z0-9_]+$/.test(c.name))
         out.set(c.name, c.value);
   return out;
+}
+
+// A JSON message against Foxglove's own JSON Schema of its type (@foxglove/schemas): every member the
+// schema names is there with its JSON type, no other member, enums among their constants, bounds kept.
+function conforms(value, schema, path) {
+  if (schema.oneOf) {
+    if (!schema.oneOf.some((o) => o.const === value)) fail(`${path}: ${JSON.stringify(value)} is none of ${schema.title}`);
+    return;
+  }
+  const type = Array.isArray(value) ? "array" : value === null ? "null" : typeof value;
+  const want = schema.type;
+  const ok = want === type || (want === "integer" && Number.isInteger(value)) || (want === "number" && type === "number");
+  if (!ok) fail(`${path}: a ${type}, the schema wants ${want}`);
+  if (schema.minimum !== undefined && value < schema.minimum) fail(`${path}: ${value} < ${schema.minimum}`);
+  if (schema.maximum !== undefined && value > schema.maximum) fail(`${path}: ${value} > ${schema.maximum}`);
+  if (want === "array") value.forEach((v, i) => conforms(v, schema.items, `${path}[${i}]`));
+  if (want === "object") {
+    for (const k of Object.keys(schema.properties)) {
+      if (!(k in value)) fail(`${path}: no member ${k}`);
+      conforms(value[k], schema.properties[k], `${path}.${k}`);
+    }
+    for (const k of Object.keys(value)) if (!(k in schema.properties)) fail(`${path}: member ${k} is not in ${schema.title}`);
+  }
 }
 
 // Node's value (numbers, bigints, enum values) against footfall-log cat's JSON value.
@@ -101,6 +127,9 @@ async function main() {
       value = readers.get(schema.id).readMessage(m.data);
     } else if (channel.messageEncoding === "json") {
       value = JSON.parse(new TextDecoder().decode(m.data));
+      const official = schema && schema.name.startsWith("foxglove.") && foxgloveSchemas[schema.name.slice(9)];
+      if (schema && schema.name.startsWith("foxglove.") && !official) fail(`${channel.topic}: no Foxglove schema ${schema.name}`);
+      if (official) conforms(value, official, `${channel.topic}#${m.sequence}`);
     } else {
       fail(`channel ${channel.topic}: message encoding ${channel.messageEncoding}`);
     }
