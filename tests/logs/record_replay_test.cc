@@ -190,6 +190,26 @@ TEST_F(Logs, RecordedPipelineRunReadsReplaysAndResolves) {
   ASSERT_EQ(Run("cat", {"/bin/sh", "-c", std::string(FOOTFALL_LOG) + " cat " + log.string() + " > " + cat.string()}, &cat_output), 0)
       << cat_output;
 
+  // cat's filters: the request's messages only, long strings cut.
+  std::string filtered;
+  ASSERT_EQ(Run("cat_filtered", {FOOTFALL_LOG, "cat", log.string(), "--request", request_id, "--topics", "job_result|best_plan",
+                                 "--max-string", "40"},
+                &filtered),
+            0) << filtered;
+  std::istringstream lines(filtered);
+  size_t n_filtered = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_TRUE(j["topic"] == "footfall/job_result" || j["topic"] == "footfall/best_plan") << line.substr(0, 200);
+    EXPECT_EQ(j["message"]["request_id"], request_id);
+    EXPECT_LE(j["message"]["plan_json"].get<std::string>().size(), 40u + 20u);
+    ++n_filtered;
+  }
+  EXPECT_EQ(n_filtered, counts["footfall/job_result"] + counts["footfall/best_plan"]);
+  std::string none;
+  ASSERT_EQ(Run("cat_none", {FOOTFALL_LOG, "cat", log.string(), "--request", "no-such-request"}, &none), 0);
+  EXPECT_TRUE(none.empty()) << none.substr(0, 200);
+
   // Re-solve: the same status, cost and iteration count as recorded.
   std::string resolved;
   EXPECT_EQ(Run("resolve", {FOOTFALL_REPLAY, "--resolve", request_id, log.string()}, &resolved), 0) << resolved;
