@@ -95,6 +95,10 @@ ReplayStats Replay(services::Participant& participant, const McapReader& log, co
       if (services::ShutdownRequested()) break;
       const auto due = t0 + std::chrono::duration_cast<Clock::duration>(
                                 std::chrono::duration<double>(static_cast<double>(m->log_time - base) * 1e-9 / options.rate));
+      // Long gaps wait on the shutdown flag (Ctrl-C ends a replay at once), the last 20 ms sleep to the point.
+      if (due - Clock::now() > std::chrono::milliseconds(50) &&
+          services::WaitForShutdown(std::chrono::duration_cast<std::chrono::milliseconds>(due - Clock::now()) - std::chrono::milliseconds(20)))
+        break;
       std::this_thread::sleep_until(due);
       sample.bytes = m->data;
       if (!writers[m->channel_id]->write(&sample))

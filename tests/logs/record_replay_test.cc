@@ -437,6 +437,16 @@ TEST_F(Logs, ReplayWindowRateAndLoop) {
   got = statuses.samples();
   for (size_t i = 3; i < 12; ++i) EXPECT_EQ(got[i].second, reader.messages()[(i - 3) % 3].data) << i;
   EXPECT_NE(looping.Log().find("pass(es)"), std::string::npos) << looping.Log();
+
+  // Ctrl-C in a long gap of the log ends the replay at once.
+  const fs::path gap = dir_ / "gap.mcap";
+  WriteStatuses(gap, 2, 30000);  // 30 s apart
+  Process& waiting = Start("gap", {FOOTFALL_REPLAY, gap.string(), "--domain", Domain(), "--delay", "0"});
+  ASSERT_TRUE(statuses.WaitFor(13, 5s)) << waiting.Log();
+  const auto interrupted = std::chrono::steady_clock::now();
+  waiting.Signal(SIGINT);
+  ASSERT_TRUE(waiting.Wait(std::chrono::milliseconds(2000))) << "still waiting out the 30 s gap";
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - interrupted).count(), 2.0);
 }
 
 // --split-size and --split-duration: numbered files, each a whole MCAP file with its own schema and
