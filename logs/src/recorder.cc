@@ -1,5 +1,6 @@
 #include "footfall/logs/recorder.h"
 #include "footfall/logs/omgidl.h"
+#include "footfall/services/signals.h"
 
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -276,6 +277,7 @@ void Recorder::WriterLoop() {
   } catch (...) {
     writer_error_ = std::current_exception();
     spdlog::error("recorder: writing {} failed; recording stops", file_->path());
+    services::RequestShutdown();  // footfall-record's main then stops, and Stop() reports the error
   }
 }
 

@@ -431,18 +431,23 @@ TEST_F(Logs, ReplayWindowRateAndLoop) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 
   Process& looping = Start("loop", {FOOTFALL_REPLAY, log.string(), "--domain", Domain(), "--duration", "0.25", "--rate", "4",
-                                    "--loop", "--delay", "0.3"});
-  ASSERT_TRUE(statuses.WaitFor(3 + 9, 10s)) << looping.Log();  // three passes of w0, w1, w2
+                                    "--loop", "--delay", "1"});
+  ASSERT_TRUE(statuses.WaitFor(3 + 12, 10s)) << looping.Log();  // passes of w0, w1, w2
   EXPECT_EQ(looping.Stop(SIGINT), 0) << looping.Log();
   got = statuses.samples();
-  for (size_t i = 3; i < 12; ++i) EXPECT_EQ(got[i].second, reader.messages()[(i - 3) % 3].data) << i;
+  // From the first w0 on (under load the first pass may come before the match): w0, w1, w2, w0, ...
+  size_t first = 3;
+  while (first < got.size() && got[first].second != reader.messages()[0].data) ++first;
+  ASSERT_LE(first + 6, got.size());
+  for (size_t i = first; i < first + 6; ++i) EXPECT_EQ(got[i].second, reader.messages()[(i - first) % 3].data) << i;
   EXPECT_NE(looping.Log().find("pass(es)"), std::string::npos) << looping.Log();
 
   // Ctrl-C in a long gap of the log ends the replay at once.
   const fs::path gap = dir_ / "gap.mcap";
   WriteStatuses(gap, 2, 30000);  // 30 s apart
   Process& waiting = Start("gap", {FOOTFALL_REPLAY, gap.string(), "--domain", Domain(), "--delay", "0"});
-  ASSERT_TRUE(statuses.WaitFor(13, 5s)) << waiting.Log();
+  const size_t before_gap = statuses.samples().size();
+  ASSERT_TRUE(statuses.WaitFor(before_gap + 1, 5s)) << waiting.Log();
   const auto interrupted = std::chrono::steady_clock::now();
   waiting.Signal(SIGINT);
   ASSERT_TRUE(waiting.Wait(std::chrono::milliseconds(2000))) << "still waiting out the 30 s gap";
