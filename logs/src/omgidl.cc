@@ -237,12 +237,18 @@ class Parser {
       }
     }
     --pos_;
+    return Referenced(constants_, scope, "bound '", "' is not a known integer constant");
+  }
+  /// The scoped name at the current token, looked up in `map` from `scope` and noted as used by the
+  /// definition being parsed; fails with prefix + name + suffix if it is not there.
+  template <class Map>
+  const typename Map::mapped_type& Referenced(const Map& map, const std::string& scope, const char* prefix,
+                                              const char* suffix) {
     const std::string name = ScopedName();
-    if (const auto* constant = Resolve(constants_, scope, name)) {
-      uses_.insert(constant->first);
-      return constant->second;
-    }
-    Fail("bound '" + name + "' is not a known integer constant");
+    const auto* entry = Resolve(map, scope, name);
+    if (entry == nullptr) Fail(prefix + name + suffix);
+    uses_.insert(entry->first);
+    return entry->second;
   }
   /// `name` as IDL scoping finds it from `scope`: in that module, then in each enclosing one.
   template <class Map>
@@ -327,12 +333,7 @@ class Parser {
       return s;
     }
     --pos_;
-    const std::string name = ScopedName();
-    if (const auto* type = Resolve(types_, scope, name)) {
-      uses_.insert(type->first);
-      return type->second;
-    }
-    Fail("unknown type '" + name + "'");
+    return Referenced(types_, scope, "unknown type '", "'");
   }
 
   std::vector<Token> tokens_;
