@@ -28,12 +28,12 @@ target_compile_definitions(logs_record_replay_test PRIVATE
   FOOTFALL_LOG="$<TARGET_FILE:footfall-log>" FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>"
   FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>" FOOTFALL_CLIENT="$<TARGET_FILE:footfall>"
   FOOTFALL_NODE="${FOOTFALL_NODE_EXECUTABLE}" FOOTFALL_MCAP_NODE_DIR="${FOOTFALL_MCAP_NODE_DIR}"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples" FOOTFALL_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/footfall.idl")
 add_dependencies(logs_record_replay_test footfall-record footfall-replay footfall-log footfall-gateway footfall-planner footfall)
 # One ctest each (not gtest_discover_tests: its PROPERTIES cannot carry the two fixtures' list).
 foreach(name RecordedPipelineRunReadsReplaysAndResolves KilledRecorderLeavesAReadableFile
              ReplayedTransientLocalTopicsServeLateJoiners ReplayWindowRateAndLoop SplitFilesEachReadOnTheirOwn
-             ToolsNameTheFileAndTheOffsetOfBadInput)
+             ReadsALogTheMcapProjectsWriterWrote ToolsNameTheFileAndTheOffsetOfBadInput)
   add_test(NAME Logs.${name} COMMAND logs_record_replay_test --gtest_filter=Logs.${name})
   set_tests_properties(Logs.${name} PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED "footfall_shm;logs_node")
 endforeach()

@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cstring>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
@@ -488,6 +489,48 @@ TEST_F(Logs, SplitFilesEachReadOnTheirOwn) {
     EXPECT_GE(files, 3u) << stem;
     EXPECT_EQ(total, static_cast<size_t>(kSamples)) << stem;
     EXPECT_FALSE(fs::exists(dir_ / (stem + ".mcap"))) << stem;
+  }
+}
+
+// The other direction: a log the MCAP project's own writer wrote (@mcap/core: zstd chunks, indexes,
+// summary offsets; messages CDR-encoded by Foxglove's serializer from the whole footfall.idl) reads
+// here, and its samples decode as the generated type decodes them.
+TEST_F(Logs, ReadsALogTheMcapProjectsWriterWrote) {
+  domain_ = 179;  // (no DDS traffic)
+  if (!NodeAvailable()) GTEST_SKIP() << "node/npm not installed: no @mcap/core writer to read a log of";
+  const fs::path file = dir_ / "from_node.mcap";
+  std::string expected;
+  ASSERT_EQ(Run("node_write", {FOOTFALL_NODE, (fs::path(FOOTFALL_MCAP_NODE_DIR) / "write.js").string(),
+                               std::string(FOOTFALL_IDL_FILE), file.string()},
+                &expected),
+            0) << expected;
+  const logs::McapReader reader(file.string());
+  EXPECT_EQ(reader.summary().header_library, "@mcap/core");
+  EXPECT_TRUE(reader.summary().has_footer && reader.summary().has_statistics);
+  EXPECT_GT(reader.summary().chunk_count, 2u);
+  EXPECT_EQ(reader.summary().compression_chunks.count("zstd"), 1u);
+  ASSERT_EQ(reader.messages().size(), 20u);
+  logs::LogView view(reader);
+  std::istringstream lines(expected);
+  msg::WorkerStatusPubSubType type;
+  for (const auto& m : reader.messages()) {
+    std::string line;
+    ASSERT_TRUE(std::getline(lines, line));
+    const auto want = nlohmann::json::parse(line);
+    msg::WorkerStatus generated;
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(m.data.size()));
+    std::memcpy(payload.data, m.data.data(), m.data.size());
+    payload.length = static_cast<uint32_t>(m.data.size());
+    ASSERT_TRUE(type.deserialize(&payload, &generated));
+    EXPECT_EQ(generated.worker_id(), want["worker_id"]);
+    EXPECT_EQ(std::to_string(generated.heartbeat_seq()), want["heartbeat_seq"]);
+    EXPECT_EQ(static_cast<int>(generated.state()), want["state"]);
+    EXPECT_EQ(generated.backends().size(), want["backends"].size());
+    EXPECT_EQ(generated.current_job_id(), want["current_job_id"]);
+    const auto decoded = view.Decode(m);
+    EXPECT_EQ(decoded["worker_id"], want["worker_id"]);
+    EXPECT_EQ(std::to_string(decoded["heartbeat_seq"].get<uint64_t>()), want["heartbeat_seq"]);
+    EXPECT_EQ(decoded["pid"], want["pid"]);
   }
 }
 
