@@ -211,7 +211,8 @@ TEST(OmgIdl, DecodesSamplesAsTheGeneratedTypesWroteThem) {
   EXPECT_TRUE(types.HasStruct("footfall::msg::WarmStartReply"));
   EXPECT_EQ(types.StructNames().size(), 15u);
   const auto job = types.Decode("footfall::msg::Job", Cdr<msg::JobPubSubType>(SomeJob("r-1/3")));
-  EXPECT_EQ(job.dump(), R"({"job_id":"r-1/3","schema_version":3,"request_id":"r-1","variant_index":3,"worker_id":"w1","attempt":1,)"
+  EXPECT_EQ(job.dump(), R"({"job_id":"r-1/3","schema_version":)" + std::to_string(msg::CURRENT_SCHEMA_VERSION) +
+                            R"(,"request_id":"r-1","variant_index":3,"worker_id":"w1","attempt":1,)"
                         R"("problem_yaml":"model: bouncing_ball\n","strategy":"STRATEGY_ALM","backend":"BACKEND_NLOPT",)"
                         R"("warm_start_json":"","seed":7,"time_budget_s":2.5,"assigned_unix_ns":1234567890123456789})");
   msg::WarmStartReply reply;
