@@ -27,6 +27,7 @@ if(FOOTFALL_FUZZ)
   add_link_options(-fsanitize=address)
 endif()
 
+include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -42,6 +43,7 @@ add_subdirectory(services)
 add_subdirectory(planners)
 add_subdirectory(warmstart)
 add_subdirectory(gateway)
+add_subdirectory(launch)
 
 if(FOOTFALL_BUILD_TESTS)
   enable_testing()
@@ -53,3 +55,6 @@ if(FOOTFALL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Install layout, systemd units and the Debian package (docs/deployment.md); after every program.
+add_subdirectory(deploy)

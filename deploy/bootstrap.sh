@@ -11,6 +11,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libmujoco-dev
   openssl cyclonedds-dev cyclonedds-tools
+  iproute2 dpkg-dev
 )
 
 missing=()

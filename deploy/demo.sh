@@ -1,33 +1,36 @@
 #!/usr/bin/env bash
-# The README's main command: install what the build needs, build, then run the
-# pipeline on this host — footfall-warmstart, footfall-gateway and two
-# footfall-planner processes over Fast DDS — and solve the demo request (the
-# hopper jumping onto a 0.5 m platform, exercise 59.X) with the `footfall plan`
-# client. The warm-start library persists in build/demo/library.ffl: the first
-# run solves cold and stores the plan, later runs start from it.
-# Writes build/demo/plan.json and build/demo/motion.svg; logs in build/demo/.
+# The README's main command: install what the build needs, build, then run the local deployment
+# (deploy/local.yaml) with footfall-launch — footfall-warmstart, footfall-gateway and a standby,
+# one footfall-planner per core, over Fast DDS — and solve the demo request (the hopper jumping
+# onto a 0.5 m platform, exercise 59.X) with the `footfall plan` client; then stop the deployment.
+# The warm-start library persists in build/demo/library.ffl: the first run solves cold and stores
+# the plan, later runs start from it.
+# Writes build/demo/plan.json and build/demo/motion.svg; logs in build/demo/logs/ (one per process)
+# and build/demo/launch.log (all of them, prefixed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)" --target footfall-gateway footfall-planner footfall footfall-warmstart
+cmake --build build -j"$(nproc)" --target footfall-launch footfall-gateway footfall-planner footfall footfall-warmstart
 out=build/demo
 mkdir -p "$out"
-domain=${FOOTFALL_DOMAIN:-42}
-pids=()
-cleanup() { kill "${pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true; }
-trap cleanup EXIT
+export FOOTFALL_DOMAIN=${FOOTFALL_DOMAIN:-42}
+export FOOTFALL_STATE="$out"
 # No plan passes the MuJoCo referee yet (semi-implicit Euler, docs/referee.md): without
 # --library-requires-referee off the library would not grow and the next run would not warm-start.
-build/warmstart/service/footfall-warmstart --domain "$domain" --library "$out/library.ffl" \
-  --library-requires-referee off >"$out/warmstart.log" 2>&1 &
-pids+=($!)
-build/gateway/footfall-gateway --domain "$domain" --state-dir "$out/gateway-state" >"$out/gateway.log" 2>&1 &
-pids+=($!)
-for i in 1 2; do
-  build/planners/worker/footfall-planner --domain "$domain" --id "planner-$i" >"$out/planner-$i.log" 2>&1 &
-  pids+=($!)
-done
-build/gateway/footfall plan --domain "$domain" --problem examples/hopper_platform.yaml \
+export FOOTFALL_LIBRARY_REQUIRES_REFEREE=off
+build/bin/footfall-launch deploy/local.yaml --log-dir "$out/logs" >"$out/launch.log" 2>&1 &
+launcher=$!
+stop() {  # SIGTERM: footfall-launch stops every process it started; its exit status says how
+  kill -TERM "$launcher" 2>/dev/null || return 0
+  local status=0
+  wait "$launcher" || status=$?
+  [ "$status" -eq 0 ] || echo "footfall-launch exited with status $status (docs/deployment.md): see $out/launch.log" >&2
+  return "$status"
+}
+trap stop EXIT
+build/gateway/footfall plan --problem examples/hopper_platform.yaml \
   --out "$out/plan.json" --svg "$out/motion.svg" "$@"
-echo "best plan: $out/plan.json   picture: $out/motion.svg   logs: $out/*.log"
+trap - EXIT
+stop
+echo "best plan: $out/plan.json   picture: $out/motion.svg   logs: $out/logs/ $out/launch.log"

@@ -147,3 +147,20 @@ else()
 endif()
 
 add_subdirectory(fuzz)
+
+# footfall-launch and the deployment files (issue 16): tests/launch_test.cc.
+footfall_test(launch_test footfall_launch)
+target_compile_definitions(launch_test PRIVATE FOOTFALL_LAUNCH="$<TARGET_FILE:footfall-launch>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_LOCAL_DEPLOYMENT="${PROJECT_SOURCE_DIR}/deploy/local.yaml")
+add_dependencies(launch_test footfall-launch footfall-gateway footfall-planner footfall footfall-warmstart)
+# Several hosts as network namespaces (root; skipped elsewhere): tests/netns_test.cc.
+footfall_test(netns_test footfall_services)
+target_compile_definitions(netns_test PRIVATE FOOTFALL_LAUNCH="$<TARGET_FILE:footfall-launch>"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
+add_dependencies(netns_test footfall-launch footfall-gateway footfall-planner footfall footfall-warmstart)
+# The Debian package (issue 16 item 3): tests/package_test.cmake.
+add_test(NAME package_deb_installs_and_runs
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600)

@@ -3,6 +3,7 @@
 #include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -21,14 +22,24 @@ class SpdlogConsumer final : public fdds::LogConsumer {
  public:
   explicit SpdlogConsumer(std::shared_ptr<spdlog::logger> logger) : logger_(std::move(logger)) {}
   void Consume(const fdds::Log::Entry& entry) override {
-    const spdlog::level::level_enum level = entry.kind == fdds::Log::Error     ? spdlog::level::err
-                                            : entry.kind == fdds::Log::Warning ? spdlog::level::warn
-                                                                               : spdlog::level::debug;
+    spdlog::level::level_enum level = entry.kind == fdds::Log::Error     ? spdlog::level::err
+                                      : entry.kind == fdds::Log::Warning ? spdlog::level::warn
+                                                                         : spdlog::level::debug;
+    // Fast DDS 2.9's shared-memory transport zeroes its new segment through one buffer as large as
+    // the segment, then frees it; the first send of the process recycles that buffer through the
+    // path that reclaims buffers from a full segment, which logs this warning whatever the segment
+    // size (measured: once per process from 512 KiB to 16 MiB, docs/deployment.md). The first one is
+    // that, not a full segment: debug. Any later one is a real overflow and stays a warning.
+    if (entry.message.rfind(kSharedMemoryInvalidated, 0) == 0 && !first_invalidation_seen_.exchange(true)) {
+      level = spdlog::level::debug;
+    }
     logger_->log(level, "[fastdds {}] {}", entry.context.category ? entry.context.category : "", entry.message);
   }
 
  private:
+  static constexpr const char* kSharedMemoryInvalidated = "Buffer is being invalidated";
   std::shared_ptr<spdlog::logger> logger_;  // kept alive for Fast DDS's logging thread
+  std::atomic<bool> first_invalidation_seen_{false};
 };
 
 }  // namespace

@@ -2,7 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+
 #include "footfall/services/logging.h"
+#include "footfall/services/profiles.h"
 #include "footfall/services/signals.h"
 
 namespace footfall::services {
@@ -14,6 +17,11 @@ ParticipantOptions CommonOptions::ToParticipantOptions(const std::string& partic
   participant.profile_file = profile_file;
   participant.profile_name = profile_name;
   participant.security_dir = security_dir;
+  if (const auto named = FindNamedProfile(profile_file)) {  // --profile local|lan|discovery-server|secure
+    participant.profile_file = named->file;
+    if (participant.profile_name.empty()) participant.profile_name = named->participant;
+    if (named->secure && participant.security_dir.empty()) participant.security_dir = DefaultSecurityDirectory();
+  }
   participant.role = role;
   return participant;
 }
@@ -23,8 +31,18 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
       ->envname(kDomainEnv)
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--profile", options.profile_file, "Fast DDS XML profiles file to load")
-      ->check(CLI::ExistingFile);
+  std::string names;
+  for (const auto& name : ProfileNames()) names += (names.empty() ? "" : "|") + name;
+  app.add_option("--profile", options.profile_file,
+                 "deployment profile " + names + " (deploy/profiles, docs/deployment.md), or a Fast DDS XML profiles "
+                 "file to load")
+      ->envname(kProfileEnv)
+      ->check([names](const std::string& value) {
+        if (FindNamedProfile(value)) return std::string();
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(value, ec)) return std::string();
+        return "'" + value + "' is neither a profile name (" + names + ") nor an existing file";
+      });
   app.add_option("--profile-name", options.profile_name,
                  "participant profile to use (default: Footfall's built-in participant QoS)");
   app.add_option("--security", options.security_dir,

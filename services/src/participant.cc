@@ -1,5 +1,7 @@
 #include "footfall/services/participant.h"
 
+#include "footfall/services/profiles.h"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -11,6 +13,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -127,13 +131,21 @@ dds::DomainParticipantQos DefaultParticipantQos(const ParticipantOptions& option
 }
 
 void LoadProfilesFile(const std::string& profile_file) {
+  static std::mutex loaded_mutex;
+  static std::set<std::string> loaded;  // Fast DDS refuses a profile name loaded twice from a string
+  std::lock_guard<std::mutex> lock(loaded_mutex);
+  if (loaded.count(profile_file) != 0) return;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(profile_file, ec))
     throw std::runtime_error("Fast DDS XML profiles file '" + profile_file + "' does not exist or is not a file");
-  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(profile_file) !=
+  std::ifstream in(profile_file);
+  const std::string xml =
+      SubstituteEnvironment({std::istreambuf_iterator<char>(in), {}}, "Fast DDS XML profiles file '" + profile_file + "'");
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(xml.c_str(), xml.size()) !=
       ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("Fast DDS XML profiles file '" + profile_file +
                              "' could not be loaded (not valid Fast DDS XML; Fast DDS logged the parse error)");
+  loaded.insert(profile_file);
 }
 
 dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_file, const std::string& profile_name) {
@@ -151,6 +163,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   dds::DomainParticipantQos qos;
   if (!options.profile_name.empty()) {
     qos = ParticipantQosFromProfile(options.profile_file, options.profile_name);
+    if (qos.name() == dds::PARTICIPANT_QOS_DEFAULT.name()) qos.name(options.name);  // the profile names none
   } else {
     if (!options.profile_file.empty()) LoadProfilesFile(options.profile_file);  // for writer/reader profiles
     qos = DefaultParticipantQos(options);

@@ -3,9 +3,11 @@
 /// @brief The command-line options every Footfall process shares.
 ///
 ///   --domain N          DDS domain (default 0; FOOTFALL_DOMAIN sets the default, the flag wins)
-///   --profile FILE      Fast DDS XML profiles file to load
+///   --profile NAME|FILE a deployment profile (local, lan, discovery-server, secure: profiles.h) or a
+///                       Fast DDS XML profiles file to load; FOOTFALL_PROFILE sets the default
 ///   --profile-name NAME participant profile to use (from FILE or FASTRTPS_DEFAULT_PROFILES_FILE);
-///                       without it Footfall's default participant QoS is used (participant.h)
+///                       without it a named profile's own, else Footfall's default participant QoS
+///                       (participant.h)
 ///   --log-level LEVEL   trace | debug | info | warn | error | critical | off (default info;
 ///                       FOOTFALL_LOG_LEVEL overrides it, see logging.h)
 ///   --heap-reserve MIB  heap touched at start-up and kept, 0-1024 (tuning.h; default 64 for the services,
@@ -28,7 +30,7 @@ inline constexpr const char* kDomainEnv = "FOOTFALL_DOMAIN";
 /// @brief Values of the common options after parsing.
 struct CommonOptions {
   int domain = 0;
-  std::string profile_file;
+  std::string profile_file;  ///< --profile: a profile name (profiles.h) or a file; empty: none
   std::string profile_name;
   std::string log_level = "info";
   int heap_reserve_mib = kDefaultHeapReserveMiB;

@@ -11,8 +11,9 @@
 /// - discovery: participant announcements every 0.5 s (TOOLCHAIN.md: matched in <= 82 ms in 16/16
 ///   runs, instead of sometimes waiting ~3 s for the next default announcement); participant lease 5 s.
 ///
-/// With a profile, the profile's participant QoS is used as written (only the domain id comes from
-/// ParticipantOptions): a deliberate XML file wins over these defaults.
+/// With a profile, the profile's participant QoS is used as written (only the domain id, and the name
+/// if the profile gives none, come from ParticipantOptions): a deliberate XML file wins over these
+/// defaults. Footfall's own profiles (deploy/profiles, profiles.h) spell these defaults per deployment.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -88,7 +89,7 @@ enum class Transport {
 /// @brief How to create the process's participant.
 struct ParticipantOptions {
   int domain_id = 0;          ///< DDS domain (0..232 with the default port mapping)
-  std::string name = "footfall";  ///< participant name seen by discovery tools (ignored with a profile)
+  std::string name = "footfall";  ///< participant name seen by discovery tools (a profile's own name wins)
   std::string profile_file;   ///< Fast DDS XML profiles file to load; empty: none
   /// Participant profile to use (from profile_file or from profiles Fast DDS already loaded, e.g.
   /// FASTRTPS_DEFAULT_PROFILES_FILE); empty: Footfall's defaults above.
@@ -123,8 +124,10 @@ inline constexpr const char* kSharedMemoryPortFilePrefix = "fastrtps_port";
 /// QoS leaves the id automatic (participant.cc says why).
 int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port);
 
-/// Loads a Fast DDS XML profiles file (idempotent for the same file).
-/// @throws std::runtime_error naming the file if it is missing or does not parse.
+/// Loads a Fast DDS XML profiles file (idempotent for the same file), its `${NAME}` / `${NAME:-default}`
+/// replaced from the environment first (SubstituteEnvironment, profiles.h).
+/// @throws std::runtime_error naming the file if it is missing or does not parse, and the variable if
+///         one it uses is unset.
 void LoadProfilesFile(const std::string& profile_file);
 
 /// @brief The process's DomainParticipant with one Publisher and one Subscriber.

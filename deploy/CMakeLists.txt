@@ -1,0 +1,57 @@
+# Deployment (docs/deployment.md): the programs in bin/, the profiles, the deployment files and the
+# systemd units in their FHS places (GNUInstallDirs), and a Debian package of it all (CPack DEB).
+#
+# The build tree gets the same layout for its programs: <build>/bin holds footfall-launch and a link
+# to every other program, so that footfall-launch finds them beside itself there as when installed.
+
+set(footfall_programs footfall-solve footfall-verify footfall-planner footfall-warmstart footfall-library
+    footfall-gateway footfall footfall-follow footfall-launch footfall-discovery)
+if(TARGET footfall-record)  # issue 15's recorder, where it is built
+  list(APPEND footfall_programs footfall-record)
+endif()
+if(TARGET footfall-replay)
+  list(APPEND footfall_programs footfall-replay)
+endif()
+
+set_target_properties(footfall-launch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+foreach(program IN LISTS footfall_programs)
+  if(NOT program STREQUAL "footfall-launch")
+    get_target_property(program_dir ${program} BINARY_DIR)
+    file(CREATE_LINK ${program_dir}/${program} ${PROJECT_BINARY_DIR}/bin/${program} SYMBOLIC)
+  endif()
+endforeach()
+
+install(TARGETS ${footfall_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES profiles/local.xml profiles/lan.xml profiles/discovery-server.xml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/profiles)
+install(FILES local.yaml hosts/gateway-host.yaml hosts/planner-host.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/deployments)
+install(FILES ../examples/hopper_platform.yaml ../examples/hopper_hop.yaml ../examples/ball_throw.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/examples)
+install(PROGRAMS security/make_test_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
+install(FILES security/governance.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
+
+# systemd units: the FHS paths of this prefix written into them.
+set(FOOTFALL_SYSTEMD_UNITS footfall-gateway.service footfall-warmstart.service footfall-planner@.service
+    footfall-launch.service footfall.target)
+foreach(unit IN LISTS FOOTFALL_SYSTEMD_UNITS)
+  configure_file(systemd/${unit}.in ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} DESTINATION lib/systemd/system)
+endforeach()
+install(FILES systemd/footfall.env DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/footfall)
+
+# `cpack -G DEB` in the build tree: footfall_<version>_<arch>.deb for Debian 12.
+set(CPACK_PACKAGE_NAME footfall)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "Footfall maintainers <footfall@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Contact-implicit trajectory optimization for legged robots, as DDS services")
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: the Debian libraries the programs link
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fastdds-tools")  # `fastdds discovery`, `fastdds shm clean`
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+include(CPack)

@@ -1,0 +1,71 @@
+#include "footfall/services/profiles.h"
+
+
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+namespace footfall::services {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& ProfileNames() {
+  static const std::vector<std::string> names = {"local", "lan", "discovery-server", "secure"};
+  return names;
+}
+
+std::string ProfilesDirectory() {
+  if (const char* dir = std::getenv(kProfilesDirEnv); dir != nullptr && *dir != '\0') return dir;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / FOOTFALL_INSTALL_DATADIR / "footfall" / "profiles";
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
+  return FOOTFALL_SOURCE_PROFILES_DIR;
+}
+
+std::optional<NamedProfile> FindNamedProfile(const std::string& name) {
+  bool known = false;
+  for (const auto& n : ProfileNames()) known = known || n == name;
+  if (!known) return std::nullopt;
+  NamedProfile profile;
+  profile.secure = name == "secure";
+  const std::string transport = profile.secure ? "local" : name;  // secure: local's transport plus security
+  profile.file = (fs::path(ProfilesDirectory()) / (transport + ".xml")).string();
+  profile.participant = "footfall-" + transport;
+  return profile;
+}
+
+std::string DefaultSecurityDirectory() { return (fs::path(FOOTFALL_INSTALL_FULL_SYSCONFDIR) / "footfall" / "security").string(); }
+
+std::string SubstituteEnvironment(const std::string& text, const std::string& where) {
+  std::string out;
+  out.reserve(text.size());
+  size_t at = 0;
+  while (true) {
+    const size_t open = text.find("${", at);
+    if (open == std::string::npos) break;
+    const size_t close = text.find('}', open);
+    if (close == std::string::npos)
+      throw std::runtime_error(where + ": '${' at offset " + std::to_string(open) + " is not closed by '}'");
+    out.append(text, at, open - at);
+    const std::string inside = text.substr(open + 2, close - open - 2);
+    const size_t dash = inside.find(":-");
+    const std::string name = inside.substr(0, dash);
+    const char* value = std::getenv(name.c_str());
+    if (value != nullptr && *value != '\0') {
+      out += value;
+    } else if (dash != std::string::npos) {
+      out += inside.substr(dash + 2);
+    } else {
+      throw std::runtime_error(where + " uses ${" + name + "}, but the environment variable " + name +
+                               " is not set (${" + name + ":-default} gives a default)");
+    }
+    at = close + 1;
+  }
+  out.append(text, at, std::string::npos);
+  return out;
+}
+
+}  // namespace footfall::services
