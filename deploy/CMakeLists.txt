@@ -32,14 +32,28 @@ install(FILES ../examples/hopper_platform.yaml ../examples/hopper_hop.yaml ../ex
 install(PROGRAMS security/make_test_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
 install(FILES security/governance.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
 
-# systemd units: the FHS paths of this prefix written into them.
-set(FOOTFALL_SYSTEMD_UNITS footfall-gateway.service footfall-warmstart.service footfall-planner@.service
-    footfall-launch.service footfall.target)
-foreach(unit IN LISTS FOOTFALL_SYSTEMD_UNITS)
-  configure_file(systemd/${unit}.in ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} @ONLY)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} DESTINATION lib/systemd/system)
-endforeach()
-install(FILES systemd/footfall.env DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/footfall)
+# systemd units and their environment file, written at install time for the prefix installed to
+# (cmake --install --prefix P, or CPack's /usr): programs in P/bin, data in P/share, configuration in
+# /etc for the prefix /usr (as GNUInstallDirs has it), else in P/etc.
+install(CODE "
+  set(prefix \"\${CMAKE_INSTALL_PREFIX}\")
+  set(CMAKE_INSTALL_FULL_BINDIR \"\${prefix}/${CMAKE_INSTALL_BINDIR}\")
+  set(CMAKE_INSTALL_FULL_DATADIR \"\${prefix}/${CMAKE_INSTALL_DATADIR}\")
+  if(prefix STREQUAL \"/usr\")
+    set(CMAKE_INSTALL_FULL_SYSCONFDIR /etc)
+  else()
+    set(CMAKE_INSTALL_FULL_SYSCONFDIR \"\${prefix}/etc\")
+  endif()
+  foreach(unit footfall-gateway.service footfall-warmstart.service footfall-planner@.service
+          footfall-launch.service footfall.target)
+    configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/systemd/\${unit}.in\"
+                   \"\$ENV{DESTDIR}\${prefix}/lib/systemd/system/\${unit}\" @ONLY)
+  endforeach()
+  file(INSTALL \"${CMAKE_CURRENT_SOURCE_DIR}/systemd/footfall.env\"
+       DESTINATION \"\${CMAKE_INSTALL_FULL_SYSCONFDIR}/footfall\")  # (file(INSTALL) adds DESTDIR itself)
+  message(STATUS \"Installing: systemd units in \$ENV{DESTDIR}\${prefix}/lib/systemd/system, \"
+                 \"footfall.env in \$ENV{DESTDIR}\${CMAKE_INSTALL_FULL_SYSCONFDIR}/footfall\")
+")
 
 # `cpack -G DEB` in the build tree: footfall_<version>_<arch>.deb for Debian 12.
 set(CPACK_PACKAGE_NAME footfall)
@@ -48,6 +62,8 @@ set(CPACK_PACKAGE_CONTACT "Footfall maintainers <footfall@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Contact-implicit trajectory optimization for legged robots, as DDS services")
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_INSTALL_PREFIX /usr)
+set(CPACK_SET_DESTDIR ON)  # installs to /usr under DESTDIR: /etc lands in the package, not on this machine
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: the Debian libraries the programs link

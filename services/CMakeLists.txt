@@ -19,9 +19,7 @@ add_library(footfall_services STATIC
   src/profiles.cc
   src/gateway_presence.cc)
 # Where profiles.cc finds the profile files (profiles.h): installed beside bin/, else the source tree's.
-target_compile_definitions(footfall_services PRIVATE FOOTFALL_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}"
-  FOOTFALL_INSTALL_FULL_SYSCONFDIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}"
-  FOOTFALL_SOURCE_PROFILES_DIR="${PROJECT_SOURCE_DIR}/deploy/profiles")
+target_compile_definitions(footfall_services PRIVATE FOOTFALL_SOURCE_PROFILES_DIR="${PROJECT_SOURCE_DIR}/deploy/profiles")
 target_include_directories(footfall_services PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Only the core's header-only footfall/cito/text.h (cutting text for messages): no link to the core.
 target_include_directories(footfall_services PRIVATE ${PROJECT_SOURCE_DIR}/planners/cito/include)

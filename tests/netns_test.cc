@@ -128,7 +128,7 @@ class SeveralHosts : public ProcessTest {
                                   "FOOTFALL_PLANNERS=1",
                                   "FOOTFALL_STATE=" + (dir_ / ("state-" + host)).string(),
                                   FOOTFALL_LAUNCH, std::string(FOOTFALL_DEPLOY_DIR) + "/hosts/" + deployment,
-                                  "--stop-timeout", "3"};
+                                  "--stop-timeout", "5"};
     launchers_[h] = std::make_unique<Process>(args, dir_ / ("host-" + host + ".log"));
     return *launchers_[h];
   }
@@ -234,12 +234,9 @@ TEST_F(SeveralHosts, PlannersOnOtherHostsLinkCutAndDiscoveryServerRestart) {
     std::this_thread::sleep_for(50ms);
   EXPECT_GT(CountOf(a.Log(), "worker fft16-c-planner-1 joined"), joined) << a.Log() << c.Log();
 
-  // a and b stop cleanly. c's planner, whose result was cut off with its link, has not always
-  // finished its SIGTERM shutdown within the 3 s stop timeout: footfall-launch then kills it (3).
-  EXPECT_EQ(launchers_[0]->Stop(SIGTERM), 0) << launchers_[0]->Log();
-  EXPECT_EQ(launchers_[1]->Stop(SIGTERM), 0) << launchers_[1]->Log();
-  const int c_status = launchers_[2]->Stop(SIGTERM);
-  EXPECT_TRUE(c_status == 0 || c_status == 3) << launchers_[2]->Log();
+  // Every host stops cleanly: c's planner waits up to 3 s for its last samples' acknowledgments
+  // (planners/worker/main.cc), within the 5 s stop timeout.
+  for (int h = 0; h < 3; ++h) EXPECT_EQ(launchers_[h]->Stop(SIGTERM), 0) << launchers_[h]->Log();
 }
 
 }  // namespace

@@ -14,14 +14,22 @@ const std::vector<std::string>& ProfileNames() {
   return names;
 }
 
+namespace {
+
+/// The prefix the running program is installed in (the directory above its bin/).
+fs::path InstallPrefix() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path().parent_path();
+}
+
+}  // namespace
+
 std::string ProfilesDirectory() {
   if (const char* dir = std::getenv(kProfilesDirEnv); dir != nullptr && *dir != '\0') return dir;
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / FOOTFALL_INSTALL_DATADIR / "footfall" / "profiles";
-    if (fs::is_directory(installed, ec)) return installed.string();
-  }
+  const fs::path installed = InstallPrefix() / "share" / "footfall" / "profiles";
+  if (fs::is_directory(installed, ec)) return installed.string();
   return FOOTFALL_SOURCE_PROFILES_DIR;
 }
 
@@ -37,7 +45,11 @@ std::optional<NamedProfile> FindNamedProfile(const std::string& name) {
   return profile;
 }
 
-std::string DefaultSecurityDirectory() { return (fs::path(FOOTFALL_INSTALL_FULL_SYSCONFDIR) / "footfall" / "security").string(); }
+std::string DefaultSecurityDirectory() {
+  // GNUInstallDirs' rule: the configuration of the prefix /usr is in /etc, of any other in P/etc.
+  const fs::path prefix = InstallPrefix();
+  return ((prefix == "/usr" ? fs::path("/etc") : prefix / "etc") / "footfall" / "security").string();
+}
 
 std::string SubstituteEnvironment(const std::string& text, const std::string& where) {
   std::string out;

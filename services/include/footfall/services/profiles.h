@@ -8,7 +8,7 @@
 ///   lan               shared memory on the host, UDPv4 with 4 MiB socket buffers to other hosts
 ///   discovery-server  UDPv4, discovery through a Fast DDS discovery server (`fastdds discovery`)
 ///   secure            `local` with the DDS Security plugins (security.h): credentials from --security /
-///                     FOOTFALL_SECURITY, else the installed configuration directory's footfall/security
+///                     FOOTFALL_SECURITY, else DefaultSecurityDirectory()
 ///
 /// A profile file may use `${NAME}` and `${NAME:-default}`: they are replaced by the environment
 /// variable NAME (or the default) when the file is loaded, e.g. the discovery server's address
@@ -36,7 +36,7 @@ struct NamedProfile {
 const std::vector<std::string>& ProfileNames();
 
 /// The directory of the profile files: $FOOTFALL_PROFILES_DIR; else share/footfall/profiles beside
-/// the running executable's bin/ (an installed Footfall); else the source tree's deploy/profiles (a
+/// the running program's bin/ (an installed Footfall); else the source tree's deploy/profiles (a
 /// build tree).
 std::string ProfilesDirectory();
 
@@ -44,7 +44,8 @@ std::string ProfilesDirectory();
 std::optional<NamedProfile> FindNamedProfile(const std::string& name);
 
 /// Where `--profile secure` looks for credentials when neither --security nor FOOTFALL_SECURITY
-/// gives a directory: <sysconfdir>/footfall/security.
+/// gives a directory: /etc/footfall/security for a program in /usr/bin, else P/etc/footfall/security
+/// for one in P/bin.
 std::string DefaultSecurityDirectory();
 
 /// `text` with every `${NAME}` / `${NAME:-default}` replaced by the environment variable NAME (the
