@@ -24,6 +24,9 @@ expect("${last_output}" "Package: footfall" "control")
 expect("${last_output}" "Depends:[^\n]*libfastrtps2\\.9" "control: the Fast DDS library")
 expect("${last_output}" "Depends:[^\n]*fastdds-tools" "control: the fastdds tool")
 
+run(dpkg-deb --info "${debs}" conffiles)
+expect("${last_output}" "/etc/footfall/footfall.env" "conffiles")
+
 run(dpkg-deb --contents "${debs}")
 foreach(path
     ./usr/bin/footfall-launch ./usr/bin/footfall-gateway ./usr/bin/footfall-planner ./usr/bin/footfall-warmstart
