@@ -28,7 +28,7 @@ footfall_test(mpcc_test)
 add_test(NAME install_package_builds_user_program
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install_package_test.cmake)
-set_tests_properties(install_package_builds_user_program PROPERTIES TIMEOUT 600)
+set_tests_properties(install_package_builds_user_program PROPERTIES TIMEOUT 600 RESOURCE_LOCK footfall_install)
 # The MPCC collection (tests/mpcc_collection): also built into bench/mpcc_collection_bench.
 footfall_test(mpcc_collection_test)
 target_sources(mpcc_collection_test PRIVATE mpcc_collection/mpcc_collection.cc)
@@ -163,4 +163,5 @@ add_dependencies(netns_test footfall-launch footfall-gateway footfall-planner fo
 # The Debian package (issue 16 item 3): tests/package_test.cmake.
 add_test(NAME package_deb_installs_and_runs
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
-set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600)
+# One install of the build tree at a time (this one's cpack and the test above's cmake --install).
+set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600 RESOURCE_LOCK footfall_install)

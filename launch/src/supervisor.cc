@@ -56,6 +56,7 @@ class Supervisor {
 
   int Run() {
     prctl(PR_SET_CHILD_SUBREAPER, 1);
+    signal(SIGPIPE, SIG_IGN);  // a closed output pipe must not end the supervision (children: default)
     sigset_t set;
     sigemptyset(&set);
     for (int sig : {SIGCHLD, SIGINT, SIGTERM, SIGHUP}) sigaddset(&set, sig);
@@ -141,6 +142,7 @@ class Supervisor {
       sigset_t none;
       sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
+      signal(SIGPIPE, SIG_DFL);  // an ignored signal would stay ignored across exec
       if (devnull >= 0) dup2(devnull, 0);
       dup2(fds[1], 1);
       dup2(fds[1], 2);
@@ -169,7 +171,10 @@ class Supervisor {
     c.started = Clock::now();
     c.waiting = false;
     std::string cpu_text;
-    for (int cpu : in.cpus) cpu_text += (cpu_text.empty() ? "" : ",") + std::to_string(cpu);
+    for (int cpu : in.cpus) {  // (appended, not "," + ...: GCC 12 warns falsely, -Wrestrict)
+      if (!cpu_text.empty()) cpu_text += ',';
+      cpu_text += std::to_string(cpu);
+    }
     Note("%s: started pid %d%s%s", in.name.c_str(), pid, cpu_text.empty() ? "" : ", cpus ", cpu_text.c_str());
     if (!options_.log_dir.empty()) {
       if (c.log == nullptr) {
