@@ -40,7 +40,6 @@ for h in $(seq 1 "$max"); do
   ip -n "$ns" addr add "198.18.17.$((h + 1))/24" dev fft16b
   ip -n "$ns" link set fft16b up
 done
-sleep 2  # fresh links settle first (tests/netns_test.cc says why)
 FOOTFALL_INTERFACE=198.18.17.1 FOOTFALL_STATE="$work/a" ip netns exec "$a" \
   build/bin/footfall-launch deploy/hosts/gateway-host.yaml >"$work/a.log" 2>&1 &
 pids+=($!)

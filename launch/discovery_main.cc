@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   dds::DomainParticipant* server = nullptr;
   try {
     const dds::DomainParticipantQos qos = ParticipantQosFromProfile(profile_file, profile_name);
+    CheckWhitelistedInterfacesUp(qos);  // else it would listen on nothing (participant.h)
     server = dds::DomainParticipantFactory::get_instance()->create_participant(0, qos);
     if (server == nullptr) throw std::runtime_error("Fast DDS could not create the server participant (it logged why)");
     std::string where;

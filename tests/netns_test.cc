@@ -102,10 +102,8 @@ class SeveralHosts : public ProcessTest {
       made_ = 3;
       ASSERT_EQ(Shell(command, &why), 0) << command << ": " << why;
     }
-    // Fresh links settle first: a discovery-server client whose first announcements are lost never
-    // joins (docs/deployment.md, "Several hosts"). Processes started together with the links failed
-    // to discover each other 2 times of 4 (1 of 4 once the links showed "state UP"); 2 s later, 4 of 4.
-    std::this_thread::sleep_for(2s);
+    // No settling wait: a process that starts before its link is up exits (its whitelisted address
+    // is on no running interface, services/participant.h) and footfall-launch restarts it.
   }
 
   void TearDown() override {

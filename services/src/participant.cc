@@ -5,7 +5,11 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
 #include <spdlog/spdlog.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -99,6 +103,30 @@ dds::DomainParticipant* CreateWithFreshPorts(int domain_id, dds::DomainParticipa
 
 }  // namespace
 
+void CheckWhitelistedInterfacesUp(const dds::DomainParticipantQos& qos) {
+  std::set<std::string> running;  // IPv4 addresses of interfaces that are up and running
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) == 0) {
+    for (const ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+      if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+      if ((i->ifa_flags & IFF_UP) == 0 || (i->ifa_flags & IFF_RUNNING) == 0) continue;
+      char text[INET_ADDRSTRLEN] = {};
+      inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+      running.insert(text);
+    }
+    freeifaddrs(list);
+  }
+  for (const auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<rtps::UDPv4TransportDescriptor>(transport);
+    if (!udp) continue;
+    for (const auto& address : udp->interfaceWhiteList)
+      if (running.count(address) == 0)
+        throw std::runtime_error("UDP interface " + address +
+                                 " (the profile's whitelist, e.g. FOOTFALL_INTERFACE) is not on an interface of this host "
+                                 "that is up: Fast DDS would drop it and hear nothing (docs/deployment.md)");
+  }
+}
+
 int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
   std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
   return FreshParticipantId(domain_id, port);
@@ -169,6 +197,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     qos = DefaultParticipantQos(options);
   }
   if (!options.security_dir.empty()) AddSecurityProperties(qos, options.security_dir, options.role);
+  CheckWhitelistedInterfacesUp(qos);
   participant_ = CreateWithFreshPorts(options.domain_id, qos, chosen_id_);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id) +

@@ -134,5 +134,22 @@ TEST(Profiles, LocalIsSharedMemoryWithTheDefaultSegmentAndDiscoveryServerPointsA
   EXPECT_EQ(udp->receiveBufferSize, 4u << 20);
 }
 
+TEST(Profiles, AWhitelistedAddressMustBeOnARunningInterface) {
+  ScopedEnv interface("FOOTFALL_INTERFACE", "198.18.16.99");  // on no interface of this host
+  ParticipantOptions options = Parse({"--profile", "discovery-server", "--domain", "220"})
+                                   .ToParticipantOptions("profiles-test", Role::kNone);
+  try {
+    Participant participant(options);
+    ADD_FAILURE() << "a participant whose UDP whitelist names no running interface was made";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("UDP interface 198.18.16.99 (the profile's whitelist"), std::string::npos)
+        << e.what();
+  }
+  auto qos = DefaultParticipantQos(ParticipantOptions{});
+  EXPECT_NO_THROW(CheckWhitelistedInterfacesUp(qos));  // no whitelist
+  Find<rtps::UDPv4TransportDescriptor>(qos)->interfaceWhiteList = {"127.0.0.1"};
+  EXPECT_NO_THROW(CheckWhitelistedInterfacesUp(qos));
+}
+
 }  // namespace
 }  // namespace footfall::services

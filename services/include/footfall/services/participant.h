@@ -124,6 +124,15 @@ inline constexpr const char* kSharedMemoryPortFilePrefix = "fastrtps_port";
 /// QoS leaves the id automatic (participant.cc says why).
 int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port);
 
+/// Checks that every address in the interface whitelists of `qos`'s UDPv4 transports is on an
+/// interface of this host that is up and running. Fast DDS 2.9 drops a whitelisted address whose
+/// interface is not, logs "All whitelist interfaces were filtered out" and keeps a transport that
+/// hears nothing for the participant's whole life (measured: a host started before its link came
+/// up never joined; docs/deployment.md). Participant calls it, so that such a process exits and its
+/// supervisor (footfall-launch, systemd) restarts it once the network is up.
+/// @throws std::runtime_error naming the address.
+void CheckWhitelistedInterfacesUp(const eprosima::fastdds::dds::DomainParticipantQos& qos);
+
 /// Loads a Fast DDS XML profiles file (idempotent for the same file), its `${NAME}` / `${NAME:-default}`
 /// replaced from the environment first (SubstituteEnvironment, profiles.h).
 /// @throws std::runtime_error naming the file if it is missing or does not parse, and the variable if
