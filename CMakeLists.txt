@@ -27,6 +27,7 @@ if(FOOTFALL_FUZZ)
   add_link_options(-fsanitize=address)
 endif()
 
+include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -43,6 +44,7 @@ add_subdirectory(planners)
 add_subdirectory(warmstart)
 add_subdirectory(gateway)
 add_subdirectory(logs)
+add_subdirectory(launch)
 
 if(FOOTFALL_BUILD_TESTS)
   enable_testing()
@@ -54,3 +56,6 @@ if(FOOTFALL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Install layout, systemd units and the Debian package (docs/deployment.md); after every program.
+add_subdirectory(deploy)

@@ -12,6 +12,7 @@ packages=(
   libmujoco-dev
   libzstd-dev
   openssl cyclonedds-dev cyclonedds-tools
+  iproute2 dpkg-dev
 )
 
 missing=()

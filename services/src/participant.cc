@@ -1,9 +1,15 @@
 #include "footfall/services/participant.h"
 
+#include "footfall/services/profiles.h"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
 #include <spdlog/spdlog.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -11,6 +17,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -95,6 +103,30 @@ dds::DomainParticipant* CreateWithFreshPorts(int domain_id, dds::DomainParticipa
 
 }  // namespace
 
+void CheckWhitelistedInterfacesUp(const dds::DomainParticipantQos& qos) {
+  std::set<std::string> running;  // IPv4 addresses of interfaces that are up and running
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) == 0) {
+    for (const ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+      if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+      if ((i->ifa_flags & IFF_UP) == 0 || (i->ifa_flags & IFF_RUNNING) == 0) continue;
+      char text[INET_ADDRSTRLEN] = {};
+      inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+      running.insert(text);
+    }
+    freeifaddrs(list);
+  }
+  for (const auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<rtps::UDPv4TransportDescriptor>(transport);
+    if (!udp) continue;
+    for (const auto& address : udp->interfaceWhiteList)
+      if (running.count(address) == 0)
+        throw std::runtime_error("UDP interface " + address +
+                                 " (the profile's whitelist, e.g. FOOTFALL_INTERFACE) is not on an interface of this host "
+                                 "that is up: Fast DDS would drop it and hear nothing (docs/deployment.md)");
+  }
+}
+
 int32_t ParticipantIdWithFreshPorts(int domain_id, const eprosima::fastrtps::rtps::PortParameters& port) {
   std::lock_guard<std::mutex> lock(g_chosen_ids_mutex);
   return FreshParticipantId(domain_id, port);
@@ -127,13 +159,21 @@ dds::DomainParticipantQos DefaultParticipantQos(const ParticipantOptions& option
 }
 
 void LoadProfilesFile(const std::string& profile_file) {
+  static std::mutex loaded_mutex;
+  static std::set<std::string> loaded;  // Fast DDS refuses a profile name loaded twice from a string
+  std::lock_guard<std::mutex> lock(loaded_mutex);
+  if (loaded.count(profile_file) != 0) return;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(profile_file, ec))
     throw std::runtime_error("Fast DDS XML profiles file '" + profile_file + "' does not exist or is not a file");
-  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(profile_file) !=
+  std::ifstream in(profile_file);
+  const std::string xml =
+      SubstituteEnvironment({std::istreambuf_iterator<char>(in), {}}, "Fast DDS XML profiles file '" + profile_file + "'");
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(xml.c_str(), xml.size()) !=
       ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("Fast DDS XML profiles file '" + profile_file +
                              "' could not be loaded (not valid Fast DDS XML; Fast DDS logged the parse error)");
+  loaded.insert(profile_file);
 }
 
 dds::DomainParticipantQos ParticipantQosFromProfile(const std::string& profile_file, const std::string& profile_name) {
@@ -151,11 +191,13 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   dds::DomainParticipantQos qos;
   if (!options.profile_name.empty()) {
     qos = ParticipantQosFromProfile(options.profile_file, options.profile_name);
+    if (qos.name() == dds::PARTICIPANT_QOS_DEFAULT.name()) qos.name(options.name);  // the profile names none
   } else {
     if (!options.profile_file.empty()) LoadProfilesFile(options.profile_file);  // for writer/reader profiles
     qos = DefaultParticipantQos(options);
   }
   if (!options.security_dir.empty()) AddSecurityProperties(qos, options.security_dir, options.role);
+  CheckWhitelistedInterfacesUp(qos);
   participant_ = CreateWithFreshPorts(options.domain_id, qos, chosen_id_);
   if (participant_ == nullptr)
     throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id) +
