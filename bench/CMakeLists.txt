@@ -15,6 +15,14 @@ if(TARGET footfall_dds_echo)  # with the tests: the bare DDS hop, measured in th
   add_dependencies(footfall_pipeline_bench footfall_dds_echo)
 endif()
 
+# One gateway fed by fake workers that answer at once (issue 16 item 6; BENCHMARKS.md, "Deployment").
+add_executable(footfall_gateway_capacity_bench gateway_capacity_bench.cc)
+target_include_directories(footfall_gateway_capacity_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(footfall_gateway_capacity_bench PRIVATE footfall_cito footfall_services CLI11::CLI11)
+target_compile_definitions(footfall_gateway_capacity_bench PRIVATE
+  FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+add_dependencies(footfall_gateway_capacity_bench footfall-gateway)
+
 # Jacobian and Hessian cost of the hopper's blocks (fast jet paths vs dense Eigen AD).
 add_executable(footfall_hessian_bench hessian_blocks.cc)
 target_link_libraries(footfall_hessian_bench PRIVATE footfall_cito benchmark::benchmark)
