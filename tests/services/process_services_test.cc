@@ -9,6 +9,7 @@
 
 #include "footfall/services/logging.h"
 #include "footfall/services/options.h"
+#include "options_test_util.h"
 #include "footfall/services/signals.h"
 
 namespace footfall::services {
@@ -16,29 +17,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-/// Sets (or unsets, for nullptr) an environment variable for one scope.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    value ? ::setenv(name, value, 1) : ::unsetenv(name);
-  }
-  ~ScopedEnv() { old_ ? ::setenv(name_, old_->c_str(), 1) : ::unsetenv(name_); }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
-
-CommonOptions Parse(std::vector<std::string> args) {
-  CLI::App app{"test"};
-  CommonOptions options;
-  AddCommonOptions(app, options);
-  std::vector<const char*> argv{"test"};
-  for (const auto& a : args) argv.push_back(a.c_str());
-  app.parse(static_cast<int>(argv.size()), argv.data());
-  return options;
-}
+using test_support::Parse;
+using test_support::ScopedEnv;
 
 // One test for the whole signal sequence: the flag is process-wide and a second signal would
 // terminate the test binary.

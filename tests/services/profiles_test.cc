@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "footfall/services/options.h"
+#include "options_test_util.h"
 #include "footfall/services/participant.h"
 #include "footfall/services/profiles.h"
 
@@ -22,28 +23,8 @@ namespace {
 
 namespace rtps = eprosima::fastdds::rtps;
 
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    value ? ::setenv(name, value, 1) : ::unsetenv(name);
-  }
-  ~ScopedEnv() { old_ ? ::setenv(name_, old_->c_str(), 1) : ::unsetenv(name_); }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
-
-CommonOptions Parse(std::vector<std::string> args) {
-  CLI::App app{"test"};
-  CommonOptions options;
-  AddCommonOptions(app, options);
-  std::vector<const char*> argv{"test"};
-  for (const auto& a : args) argv.push_back(a.c_str());
-  app.parse(static_cast<int>(argv.size()), argv.data());
-  return options;
-}
+using test_support::Parse;
+using test_support::ScopedEnv;
 
 template <class Descriptor>
 std::shared_ptr<Descriptor> Find(const eprosima::fastdds::dds::DomainParticipantQos& qos) {
