@@ -165,7 +165,23 @@ class Launch : public ProcessTest {
     }
     return false;
   }
-  static bool Alive(int pid) { return pid > 0 && kill(pid, 0) == 0; }
+  /// Running (a zombie is not: a killed grandchild stays one until whoever inherits it reaps it,
+  /// and PID 1 of a container may never do so).
+  static bool Alive(int pid) {
+    if (pid <= 0 || kill(pid, 0) != 0) return false;
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string text{std::istreambuf_iterator<char>(stat), {}};
+    const size_t close = text.rfind(')');
+    if (close == std::string::npos || close + 2 >= text.size()) return false;  // gone meanwhile
+    const char state = text[close + 2];
+    return state != 'Z' && state != 'X';
+  }
+  /// Not running within `timeout` (a SIGKILL is delivered asynchronously).
+  static bool GoneWithin(int pid, std::chrono::milliseconds timeout = std::chrono::milliseconds(2000)) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (Alive(pid) && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return !Alive(pid);
+  }
   static int ReadPid(const fs::path& file) {
     std::ifstream in(file);
     int pid = -1;
@@ -209,7 +225,7 @@ processes:
   int status = 0;
   ASSERT_TRUE(launch.Wait(10s, &status));
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launch.Log();
-  EXPECT_FALSE(Alive(sleeper));
+  EXPECT_TRUE(GoneWithin(sleeper));
   EXPECT_NE(launch.Log().find("pinned-1: killed by TERM"), std::string::npos) << launch.Log();
 }
 
@@ -223,7 +239,7 @@ TEST_F(Launch, KillsWhatIgnoresSigtermAndLeavesNoOrphans) {
   ASSERT_TRUE(launch.Wait(10s, &status));
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << launch.Log();  // needed SIGKILL
   EXPECT_NE(launch.Log().find("still running after the stop timeout: SIGKILL"), std::string::npos) << launch.Log();
-  EXPECT_FALSE(Alive(grandchild));
+  EXPECT_TRUE(GoneWithin(grandchild));
 }
 
 TEST_F(Launch, FailureWithoutRestartStopsTheRestAndSaysSo) {
@@ -295,8 +311,8 @@ TEST_F(Launch, LocalDeploymentSurvivesKilledPlannerAndGateway) {
   int status = 0;
   ASSERT_TRUE(launch.Wait(20s, &status));
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launch.Log();
-  EXPECT_FALSE(Alive(PidOf("gateway-standby")));
-  EXPECT_FALSE(Alive(PidOf("planner-1")));
+  EXPECT_TRUE(GoneWithin(PidOf("gateway-standby")));
+  EXPECT_TRUE(GoneWithin(PidOf("planner-1")));
   unsetenv("FOOTFALL_DOMAIN");
   unsetenv("FOOTFALL_STATE");
 }
