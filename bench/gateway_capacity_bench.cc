@@ -36,15 +36,9 @@
 using namespace footfall;
 using namespace std::chrono_literals;
 using footfall::testing_support::Process;
+using footfall::testing_support::ReadText;
 
 namespace {
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 services::ParticipantOptions On(int domain, const std::string& name) {
   services::ParticipantOptions po;

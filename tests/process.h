@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -106,5 +107,11 @@ class Process {
   int raw_status_ = 0;
   std::filesystem::path log_;
 };
+
+/// The whole text of a file ("" if it cannot be read).
+inline std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
 
 }  // namespace footfall::testing_support

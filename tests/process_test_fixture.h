@@ -9,6 +9,7 @@
 #include <iterator>
 #include <string>
 
+#include "process.h"  // ReadText
 #include "shm_cleanup.h"
 
 namespace footfall::testing_support {
@@ -35,11 +36,5 @@ class ProcessTest : public ::testing::Test {
  private:
   std::string prefix_;
 };
-
-/// The whole text of a file ("" if it cannot be read).
-inline std::string ReadText(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 }  // namespace footfall::testing_support
