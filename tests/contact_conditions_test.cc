@@ -112,6 +112,23 @@ TEST(ContactConditions, StandingGoalEndsOnTheGround) {
   EXPECT_NEAR(phi, 0.0, 1e-6);
   const TaskCheck task = CheckPlanMeetsTask(plan, *def.model, def.spec);
   EXPECT_TRUE(task.ok()) << (task.failures.empty() ? "" : task.failures.front());
+
+  // Standing is an equilibrium (FinalEquilibrium): the last two steps do not move, so the last
+  // step's impulse carries the weight, m g h on flat ground (the inputs are internal forces).
+  const int N = def.spec.steps;
+  const auto& tr = plan.trajectory;
+  EXPECT_LT((tr[N - 1].q - tr[N - 2].q).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_NEAR(tr[N - 1].lambda_n[0], def.model->total_mass() * 9.81 * def.spec.dt, 1e-3);
+
+  // A plan that arrives at the same last knot at the apex of a small hop (moving up one step
+  // before) touches the ground at zero velocity without standing: the task check refuses it.
+  Plan apex = plan;
+  apex.trajectory[N - 2].q[1] -= 0.01;
+  const TaskCheck apex_task = CheckPlanMeetsTask(apex, *def.model, def.spec);
+  ASSERT_FALSE(apex_task.ok());
+  EXPECT_NE(apex_task.failures.front().find("final.v[1] (z): standing, but the step before the last moves at 0.2"),
+            std::string::npos)
+      << apex_task.failures.front();
 }
 
 TEST(ContactConditions, ProblemFileErrorsNameTheField) {

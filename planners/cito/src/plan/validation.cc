@@ -153,6 +153,7 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
     }
   }
   const Knot &first = plan.trajectory.front(), &last = plan.trajectory.back();
+  const bool standing = std::find(spec.final_standing.begin(), spec.final_standing.end(), true) != spec.final_standing.end();
   for (int i = 0; i < nq; ++i) {
     if (!(std::abs(first.q[i] - spec.q_initial[i]) <= tolerance))
       fail(coordinate("initial.q", i) + ": the plan starts at " + num(first.q[i]) + ", the request at " + num(spec.q_initial[i]));
@@ -166,11 +167,21 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
       fail(coordinate("final.q", i) + ": the plan ends at " + num(last.q[i]) + ", the goal is " + num(spec.q_final[i]));
     // The variational knot velocity precedes the knot's impulse (a body resting on the ground
     // arrives with -g h/2): final.v is the last step's motion there, as the transcription has it.
-    const double v_end = spec.integrator == Integrator::kVariationalMidpoint && N >= 1
-                             ? (last.q[i] - plan.trajectory[static_cast<size_t>(N - 1)].q[i]) / spec.dt
-                             : last.v[i];
+    auto velocity_at = [&](int k) {
+      return spec.integrator == Integrator::kVariationalMidpoint && k >= 1
+                 ? (plan.trajectory[static_cast<size_t>(k)].q[i] - plan.trajectory[static_cast<size_t>(k - 1)].q[i]) /
+                       spec.dt
+                 : plan.trajectory[static_cast<size_t>(k)].v[i];
+    };
+    const double v_end = velocity_at(N);
     if (std::isfinite(spec.v_final[i]) && !(std::abs(v_end - spec.v_final[i]) <= goal_tol))
       fail(coordinate("final.v", i) + ": " + num(v_end) + ", the goal's " + num(spec.v_final[i]));
+    // Standing is an equilibrium: the goal velocity holds one step earlier too (the transcription's
+    // FinalEquilibrium), so the last knot is not the apex of a hop that grazes the ground.
+    if (standing && N >= 2 && std::isfinite(spec.v_final[i]) &&
+        !(std::abs(velocity_at(N - 1) - spec.v_final[i]) <= goal_tol))
+      fail(coordinate("final.v", i) + ": standing, but the step before the last moves at " + num(velocity_at(N - 1)) +
+           ", the goal's " + num(spec.v_final[i]));
   }
   for (size_t c = 0; c < spec.final_contact_x.size(); ++c) {
     double p[2];

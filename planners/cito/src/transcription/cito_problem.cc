@@ -370,11 +370,31 @@ void CitoTranscription::AddBoundaryConditions() {
       fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
     }
   }
+  bool standing = false;
   for (int c = 0; c < static_cast<int>(spec_.final_standing.size()) && c < nc_; ++c)
-    if (spec_.final_standing[c])
+    if (spec_.final_standing[c]) {
+      standing = true;
       p.AddConstraint(MakeAutoDiff("FinalStanding[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
                                    ContactDistance{model_.get(), &spec_.terrain, c}),
                       0.0, 0.0);
+    }
+  // Standing is an equilibrium, not a touch: the velocity goal holds over the step before the
+  // last as well, so the last knot's equations balance gravity by the contact and the inputs.
+  // With the last step alone, relax ended hopper_hop_towr at the apex of a small last hop
+  // (z rising 0.375 -> 0.55 m, no impulse in the last 5 steps), the foot grazing the ground
+  // at zero velocity; MuJoCo then let it fall (v_final.leg -3.6 m/s).
+  if (standing && N_ >= 2)
+    for (int i = 0; i < nq_; ++i) {
+      if (!std::isfinite(spec_.v_final[i])) continue;
+      const double lo = spec_.v_final[i] - spec_.final_tolerance, hi = spec_.v_final[i] + spec_.final_tolerance;
+      if (spec_.integrator == Integrator::kVariationalMidpoint)
+        p.AddConstraint(MakeAutoDiff("FinalEquilibrium[" + std::to_string(i) + "]", 1,
+                                     {q_index(N_ - 2) + i, q_index(N_ - 1) + i},
+                                     LinearForm{Eigen::Vector2d(-1.0 / spec_.dt, 1.0 / spec_.dt)}),
+                        lo, hi);
+      else
+        fix(v_index(N_ - 1) + i, spec_.v_final[i], spec_.final_tolerance);
+    }
   for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
     const auto [lo, hi] = spec_.final_contact_x[c];
     if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
