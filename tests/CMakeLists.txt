@@ -88,7 +88,8 @@ target_compile_definitions(warmstart_family_test PRIVATE FOOTFALL_EXAMPLES="${PR
 footfall_test(footfall_library_cli_test footfall_warmstart nlohmann_json::nlohmann_json)
 target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(footfall_library_cli_test footfall-library footfall-solve)
 footfall_test(terrain_test)
 target_compile_definitions(terrain_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"

@@ -57,10 +57,10 @@ std::string Write(const std::string& name, const std::string& text) {
 }
 
 // Balls thrown with the variational integrator: their relax plans pass the MuJoCo referee, which a
-// build requires by default (ball_throw.yaml's semi-implicit Euler throws end 8 cm short there).
+// build requires by default (semi-implicit Euler throws end 8 cm short there: fixtures/ball_throw_euler.yaml).
 std::string BallFamily(const std::string& name, const std::string& values,
-                       const std::string& base = "ball_throw_variational.yaml") {
-  return Write(name + ".yaml", "base: " + kExamples + "/" + base + "\nname: " + name +
+                       const std::string& base = kExamples + "/ball_throw.yaml") {
+  return Write(name + ".yaml", "base: " + base + "\nname: " + name +
                                    "\ngrid:\n  - {name: x, set: {\"final.q[0]\": 0}, values: [" + values + "]}\n");
 }
 
@@ -114,7 +114,7 @@ TEST(FootfallLibraryCli, BuildExtendStatsQuery) {
   EXPECT_NE(s.out.find("iterations"), std::string::npos) << s.out;
 
   // Query a problem between the entries; candidates written and usable by footfall-solve.
-  std::ifstream in(kExamples + "/ball_throw_variational.yaml");
+  std::ifstream in(kExamples + "/ball_throw.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string problem = text.str();
@@ -165,7 +165,7 @@ TEST(FootfallLibraryCli, AFailedSolveIsSkippedNotFatal) {
 TEST(FootfallLibraryCli, AValidPlanThatFailsTheRefereeIsNotAdded) {
   const std::string lib = (Dir() / "euler.ffl").string();
   fs::remove(lib);
-  const std::string family = BallFamily("euler", "2.0", "ball_throw.yaml");
+  const std::string family = BallFamily("euler", "2.0", FOOTFALL_FIXTURES "/ball_throw_euler.yaml");
   Result b = RunTool("build --family " + family + " --library " + lib);
   EXPECT_EQ(b.code, 1) << b.out;
   EXPECT_NE(b.out.find("-> skipped: fails the referee: "), std::string::npos) << b.out;

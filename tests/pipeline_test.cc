@@ -551,12 +551,12 @@ TEST_F(Pipeline, VerifyOffGivesNotRun) {
 
 // A deadline that passes while a valid result is being refereed waits for that run: the plan that
 // came in before the deadline is published (with its verdict), not lost to its own verification.
-// --referee-max-timestep 2e-6 makes the ball's replay 125 times longer than at the default
-// 0.25 ms (22 ms there, so about 2.7 s here) while the ball solves in 0.1-0.3 s: the 1 s deadline
-// falls inside the replay.
+// --referee-max-timestep 1e-6 makes the ball's replay 250 times longer than at the default
+// 0.25 ms (about 2 s here; the variational throw passes with one tracking run, 0.93 s at 2e-6)
+// while the ball solves in 0.05-0.3 s: the 1 s deadline falls inside the replay.
 TEST_F(Pipeline, DeadlineDuringARefereeRunWaitsForIt) {
   domain_ = 118;
-  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--referee-max-timestep", "2e-6"}));
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--referee-max-timestep", "1e-6"}));
   const fs::path out = dir_ / "plan.json";
   ASSERT_EQ(Plan(Example("ball_throw.yaml"), out, {"--strategies", "relax", "--deadline", "1s"}), 0)
       << gateway_->Log();

@@ -65,13 +65,13 @@ const BadFile kBadFiles[] = {
      "final.q[3] (hip)", "outside the model's limits"},
     {"huge_number", "ball_throw.yaml", "launch: 1.0", "launch: 1e308", "costs.launch", "must be within +-1e+06"},
     {"huge_dt", "ball_throw.yaml", "dt: 0.04", "dt: 1e300", "horizon.dt", "must be within +-1e+06"},
-    {"missing_steps", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{dt: 0.04}", "horizon.steps",
+    {"missing_steps", "ball_throw.yaml", "{steps: 30, dt: 0.04,", "{dt: 0.04,", "horizon.steps",
      "missing required field"},
-    {"missing_dt", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{steps: 30}", "horizon.dt", "missing required field"},
+    {"missing_dt", "ball_throw.yaml", "{steps: 30, dt: 0.04,", "{steps: 30,", "horizon.dt", "missing required field"},
     {"missing_initial_q", "ball_throw.yaml", "  q: [0.0, 1.0]\n", "", "initial.q", "missing required field"},
     {"duplicate_top_level_key", "ball_throw.yaml", "friction: {mu: 0.5, model: cone}",
      "friction: {mu: 0.5, model: cone}\nfriction: {mu: 0.9}", "friction", "duplicate key"},
-    {"duplicate_inner_key", "ball_throw.yaml", "{steps: 30, dt: 0.04}", "{steps: 30, dt: 0.04, steps: 3}",
+    {"duplicate_inner_key", "ball_throw.yaml", "{steps: 30, dt: 0.04,", "{steps: 30, dt: 0.04, steps: 3,",
      "horizon.steps", "duplicate key"},
     {"standing_of_two_contacts", "hopper_block_towr.yaml", "  standing: [true]\n", "  standing: [true, true]\n",
      "final.standing", "expected one true or false per contact (1)"},
@@ -97,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadProblemFile, ::testing::ValuesIn(kBadFiles),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(ProblemFile, EveryExampleStillParses) {
-  for (const char* name : {"ball_throw.yaml", "ball_throw_variational.yaml", "hopper_hop.yaml", "hopper_hop_towr.yaml",
+  for (const char* name : {"ball_throw.yaml", "hopper_hop.yaml", "hopper_hop_towr.yaml",
                            "hopper_platform.yaml", "hopper_block_towr.yaml"})
     EXPECT_NO_THROW(ParseProblem(ExampleText(name), name)) << name;
 }

@@ -712,12 +712,12 @@ TEST(referee, CliFailingPlanExitsOne) {
 
 TEST(referee, CliSolveWithVerifyPrintsTheVerdict) {
   const TempDir dir;
-  const CliRun r = RunCommand(std::string(FOOTFALL_SOLVE) + " --quiet --verify --problem " + std::string(FOOTFALL_EXAMPLES) +
-                           "/ball_throw.yaml --out " + (dir.path() / "plan.json").string(),
+  const CliRun r = RunCommand(std::string(FOOTFALL_SOLVE) + " --quiet --verify --problem " + std::string(FOOTFALL_FIXTURES) +
+                           "/ball_throw_euler.yaml --out " + (dir.path() / "plan.json").string(),
                        dir.path());
   EXPECT_TRUE(fs::exists(dir.path() / "plan.json"));
   EXPECT_NE((r.out + r.err).find("verdict: "), std::string::npos) << r.out << r.err;
-  // today's Euler ball throw is off by g dt^2 / 2 = 7.8 mm per flight step and lands late
+  // the Euler ball throw is off by g dt^2 / 2 = 7.8 mm per flight step and lands late
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
 }
 

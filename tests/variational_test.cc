@@ -78,7 +78,7 @@ TEST(VariationalIntegrator, BallAtRestCarriesItsWeightAsImpulses) {
 // and executed by MuJoCo within the referee's bounds (with semi-implicit Euler it ends 8 cm
 // short: BENCHMARKS.md, "Physics").
 TEST(VariationalIntegrator, ThrownBallPlanPassesTheReferee) {
-  const ProblemDefinition problem = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw_variational.yaml");
+  const ProblemDefinition problem = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw.yaml");
   ASSERT_EQ(problem.spec.integrator, Integrator::kVariationalMidpoint);
   const Plan plan = SolveCito(problem);
   ASSERT_EQ(plan.status, "solved") << plan.message;
@@ -107,7 +107,7 @@ TEST(VariationalIntegrator, ThrownBallPlanPassesTheReferee) {
 // variational integrator keeps it, semi-implicit Euler loses a joule on the throw and tens of
 // joules in the hopper's flight onto the platform (BENCHMARKS.md, "Physics").
 TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
-  ProblemDefinition ball = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw_variational.yaml");
+  ProblemDefinition ball = LoadProblemFile(FOOTFALL_EXAMPLES "/ball_throw.yaml");
   const Plan vi = SolveCito(ball);
   ASSERT_EQ(vi.flight_energy.size(), 1u);
   EXPECT_LT(std::abs(vi.flight_energy[0].error), 1e-3);

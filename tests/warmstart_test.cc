@@ -217,11 +217,14 @@ TEST(Adaptation, BoundaryConditionsExactAndDynamicsProjected) {
   EXPECT_EQ(c.plan.trajectory.front().q[0], 0.3);
   EXPECT_EQ(c.plan.trajectory.front().q[1], 1.2);
   EXPECT_EQ(c.plan.trajectory.back().q[0], 2.4);
-  EXPECT_EQ(c.plan.trajectory.back().v[0], 0.0);
-  EXPECT_EQ(c.plan.trajectory.back().v[1], 0.0);
   EXPECT_GT(c.projection.iterations, 0);
   EXPECT_LT(c.projection.residual_after, 1e-3 * c.projection.residual_before);
   EXPECT_LT(c.projection.residual_after, 1e-6);
+  // At rest at the end: with the variational integrator that is the last step's motion (its
+  // FinalVelocity rows, held by the projection), with semi-implicit Euler the knot velocity.
+  const auto& knots = c.plan.trajectory;
+  ASSERT_EQ(target.spec.integrator, cito::Integrator::kVariationalMidpoint);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR((knots[36].q[i] - knots[35].q[i]) / 0.035, 0.0, 1e-6) << i;
   for (const auto& k : c.plan.trajectory) EXPECT_GE(k.lambda_n.minCoeff(), 0.0);
 }
 

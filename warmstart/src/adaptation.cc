@@ -25,9 +25,14 @@ void RederiveVelocities(cito::Plan& plan, double dt) {
     plan.trajectory[k].v = (plan.trajectory[k].q - plan.trajectory[k - 1].q) / dt;
 }
 
+// The rows the projection holds: the time stepping, and the final velocity goal where it is a
+// row (the variational integrator's last-step motion, FinalVelocity and FinalEquilibrium) and
+// not a variable bound that adaptation sets exactly.
 bool IsDynamicsRow(const std::string& name) {
-  return name.rfind("TimeSteppingDynamics", 0) == 0 || name.rfind("SemiImplicitEuler", 0) == 0 ||
-         name.rfind("DiscreteEulerLagrange", 0) == 0;
+  for (const char* prefix : {"TimeSteppingDynamics", "SemiImplicitEuler", "DiscreteEulerLagrange", "FinalVelocity",
+                             "FinalEquilibrium"})
+    if (name.rfind(prefix, 0) == 0) return true;
+  return false;
 }
 
 }  // namespace
@@ -134,6 +139,7 @@ struct DynamicsProjection::Impl {
   const cito::Problem* nlp = nullptr;
   std::vector<const cito::LocalFunction*> blocks;
   std::vector<int> row_offset;  // per block, in the stacked residual
+  std::vector<double> target;   // per stacked row: the middle of its bounds (0 for the dynamics)
   int rows = 0;
   std::vector<int> free_column;  // global variable -> column of J, -1 if fixed or unused
   std::vector<int> column_variable;
@@ -177,7 +183,7 @@ struct DynamicsProjection::Impl {
           }
         }
       }
-      for (int i = 0; i < m; ++i) r[row_offset[b] + i] = local_y[i];
+      for (int i = 0; i < m; ++i) r[row_offset[b] + i] = local_y[i] - target[row_offset[b] + i];
     }
   }
 };
@@ -192,6 +198,8 @@ DynamicsProjection::DynamicsProjection(const cito::CitoTranscription& transcript
     if (!IsDynamicsRow(c.function->name())) continue;
     s.blocks.push_back(c.function.get());
     s.row_offset.push_back(s.rows);
+    for (int i = 0; i < c.function->rows(); ++i)
+      s.target.push_back(0.5 * (nlp.g_lower()[c.row_offset + i] + nlp.g_upper()[c.row_offset + i]));
     s.rows += c.function->rows();
     max_nnz += static_cast<size_t>(c.function->rows()) * c.function->cols();
     for (int v : c.function->vars())

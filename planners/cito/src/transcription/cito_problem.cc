@@ -154,7 +154,7 @@ void CitoTranscription::AddContacts() {
       // Variational integrator: the impulse of step k changes the momentum at its start (the
       // discrete Euler-Lagrange equation at q_k, 59.5), so it acts only where the contact is
       // closed at both ends of the step: phi(q_k) = 0 too. Without it the impulse acted in the
-      // air: ball_throw_variational's fb plan stopped the ball sideways 11 cm above the ground
+      // air: the variational ball_throw's fb plan stopped the ball sideways 11 cm above the ground
       // (knot 28) and MuJoCo, where it flew on 3.4 cm before landing, ended 3.2 cm off.
       if (variational) {
         in_contact.push_back(gap_at_start[c]);
