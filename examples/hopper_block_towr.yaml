@@ -2,10 +2,11 @@
 # it at x = 1 m after 2 s, with TOWR's contact assumptions (no slip in stance, landing no
 # faster than 1.5 m/s) and the variational integrator (59.5). No contact schedule is given
 # (TOWR's first schedule for this task, 0.6/0.4/0.5 s, ends in restoration failure). dt 0.02 s,
-# as hopper_hop_towr.yaml. final.standing: at rest means on the block (without it the relax plan
-# ended at the apex of a last jump, 17 cm above it). relax: solved in 13 s, one-step defects
-# within 0.33 cm in MuJoCo, but the last 0.06 s snap the hip to its goal and MuJoCo does not
-# follow (BENCHMARKS.md, "Physics, fourth session").
+# as hopper_hop_towr.yaml. final.standing and final.hold: at rest means standing on the block,
+# still for the last 0.1 s (without standing the relax plan ended at the apex of a last jump,
+# 17 cm above it; without the hold it reached its final pose by a 0.06 s hop landing 2 knots
+# before the end, which MuJoCo does not follow). relax passes the referee (BENCHMARKS.md,
+# "Physics, fifth session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 terrain:
@@ -21,6 +22,7 @@ final:
   q: [1.0, null, 0.0, 0.0, 0.55]
   v: [0, 0, 0, 0, 0]
   standing: [true]
+  hold: 0.1
   contact_x: [[0.8, 1.2]]
 costs:
   effort: [1.0e-2, 1.0e-4]

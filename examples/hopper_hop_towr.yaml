@@ -1,9 +1,11 @@
 # TOWR's monoped task with TOWR's contact assumptions: hop 1 m forward on flat ground in 2 s,
 # from rest to rest, the foot not sliding while it carries an impulse (TOWR's stance) and
 # landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
-# schedule is given. final.standing: at rest means on the ground. dt 0.02 s: MuJoCo follows each
-# step within half a centimetre (relax 0.31 cm; at 0.05 s: 8-23 cm), but does not yet track the
-# whole hop within 5 cm (relax 6.2 cm; BENCHMARKS.md, "Physics, fourth session").
+# schedule is given. final.standing and final.hold: at rest means standing on the ground, still
+# for the last 0.1 s (without the hold the plan could reach its final pose by a last small hop).
+# dt 0.02 s: MuJoCo follows each step within half a centimetre (at 0.05 s: 8-23 cm), but does
+# not yet track the whole hop within 5 cm (relax 7.4 cm, fb 6.1 cm; BENCHMARKS.md, "Physics,
+# fifth session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 friction: {mu: 0.8, model: cone}
@@ -15,6 +17,7 @@ final:
   q: [1.0, null, 0.0, 0.0, 0.55]
   v: [0, 0, 0, 0, 0]
   standing: [true]
+  hold: 0.1
 costs:
   effort: [1.0e-2, 1.0e-4]
   force_rate: 1.0e-2

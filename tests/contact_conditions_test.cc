@@ -126,7 +126,7 @@ TEST(ContactConditions, StandingGoalEndsOnTheGround) {
   apex.trajectory[N - 2].q[1] -= 0.01;
   const TaskCheck apex_task = CheckPlanMeetsTask(apex, *def.model, def.spec);
   ASSERT_FALSE(apex_task.ok());
-  EXPECT_NE(apex_task.failures.front().find("final.v[1] (z): standing, but the step before the last moves at 0.2"),
+  EXPECT_NE(apex_task.failures.front().find("final.v[1] (z): the plan must end still for 2 steps (final.standing, final.hold), but the step ending at knot 39 moves at 0.2"),
             std::string::npos)
       << apex_task.failures.front();
 }

@@ -77,6 +77,10 @@ const BadFile kBadFiles[] = {
      "final.standing", "expected one true or false per contact (1)"},
     {"standing_not_a_boolean", "hopper_block_towr.yaml", "  standing: [true]\n", "  standing: [maybe]\n",
      "final.standing[0]", "expected true or false"},
+    {"hold_longer_than_the_horizon", "hopper_block_towr.yaml", "  hold: 0.1\n", "  hold: 2.5\n", "final.hold",
+     "must be in [0, steps * dt] s, got 2.5"},
+    {"hold_without_a_final_velocity", "hopper_block_towr.yaml", "  v: [0, 0, 0, 0, 0]\n  standing:", "  standing:",
+     "final.hold", "needs final.v"},
 };
 
 class BadProblemFile : public ::testing::TestWithParam<BadFile> {};

@@ -188,7 +188,9 @@ TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
     EXPECT_EQ(m->nq, p.model->nq() + spins);
     EXPECT_EQ(m->nv, p.model->nq() + spins);
     EXPECT_EQ(m->njnt, p.model->nq() + spins);
-    if (spins > 0) EXPECT_GE(mj_name2id(m, mjOBJ_JOINT, "foot0_spin"), 0);
+    if (spins > 0) {
+      EXPECT_GE(mj_name2id(m, mjOBJ_JOINT, "foot0_spin"), 0);
+    }
     EXPECT_EQ(m->nu, p.model->nu());
     EXPECT_NEAR(mj_getTotalmass(m), p.model->total_mass(), 1e-12);
     EXPECT_LE(m->opt.timestep, 0.001);

@@ -153,7 +153,7 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
     }
   }
   const Knot &first = plan.trajectory.front(), &last = plan.trajectory.back();
-  const bool standing = std::find(spec.final_standing.begin(), spec.final_standing.end(), true) != spec.final_standing.end();
+  const int hold = N >= 1 ? FinalHoldSteps(spec) : 1;
   for (int i = 0; i < nq; ++i) {
     if (!(std::abs(first.q[i] - spec.q_initial[i]) <= tolerance))
       fail(coordinate("initial.q", i) + ": the plan starts at " + num(first.q[i]) + ", the request at " + num(spec.q_initial[i]));
@@ -176,12 +176,18 @@ TaskCheck CheckPlanMeetsTask(const Plan& plan, const ContactModel& model, const 
     const double v_end = velocity_at(N);
     if (std::isfinite(spec.v_final[i]) && !(std::abs(v_end - spec.v_final[i]) <= goal_tol))
       fail(coordinate("final.v", i) + ": " + num(v_end) + ", the goal's " + num(spec.v_final[i]));
-    // Standing is an equilibrium: the goal velocity holds one step earlier too (the transcription's
-    // FinalEquilibrium), so the last knot is not the apex of a hop that grazes the ground.
-    if (standing && N >= 2 && std::isfinite(spec.v_final[i]) &&
-        !(std::abs(velocity_at(N - 1) - spec.v_final[i]) <= goal_tol))
-      fail(coordinate("final.v", i) + ": standing, but the step before the last moves at " + num(velocity_at(N - 1)) +
-           ", the goal's " + num(spec.v_final[i]));
+    // Standing is an equilibrium, and final.hold a still end: the goal velocity holds over the
+    // last FinalHoldSteps steps (the transcription's FinalEquilibrium), so the last knot is not
+    // the apex of a hop that grazes the ground, nor a landing in the final pose.
+    for (int j = 2; j <= hold && std::isfinite(spec.v_final[i]); ++j) {
+      const double v = velocity_at(N - j + 1);
+      if (!(std::abs(v - spec.v_final[i]) <= goal_tol)) {
+        fail(coordinate("final.v", i) + ": the plan must end still for " + std::to_string(hold) +
+             " steps (final.standing, final.hold), but the step ending at knot " + std::to_string(N - j + 1) +
+             " moves at " + num(v) + ", the goal's " + num(spec.v_final[i]));
+        break;
+      }
+    }
   }
   for (size_t c = 0; c < spec.final_contact_x.size(); ++c) {
     double p[2];

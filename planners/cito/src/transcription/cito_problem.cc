@@ -1,5 +1,6 @@
 #include "footfall/cito/transcription/cito_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -68,6 +69,13 @@ void CitoTranscription::AddVariables() {
     p.x_lower().segment(u_index(k), nu_) = ul;
     p.x_upper().segment(u_index(k), nu_) = uu;
   }
+}
+
+int FinalHoldSteps(const CitoSpec& spec) {
+  int m = std::max(1, static_cast<int>(std::ceil(spec.final_hold / spec.dt - 1e-9)));
+  if (std::find(spec.final_standing.begin(), spec.final_standing.end(), true) != spec.final_standing.end())
+    m = std::max(m, 2);
+  return std::min(m, spec.steps);
 }
 
 const char* ToString(Integrator integrator) {
@@ -370,30 +378,29 @@ void CitoTranscription::AddBoundaryConditions() {
       fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
     }
   }
-  bool standing = false;
   for (int c = 0; c < static_cast<int>(spec_.final_standing.size()) && c < nc_; ++c)
     if (spec_.final_standing[c]) {
-      standing = true;
       p.AddConstraint(MakeAutoDiff("FinalStanding[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
                                    ContactDistance{model_.get(), &spec_.terrain, c}),
                       0.0, 0.0);
     }
-  // Standing is an equilibrium, not a touch: the velocity goal holds over the step before the
-  // last as well, so the last knot's equations balance gravity by the contact and the inputs.
-  // With the last step alone, relax ended hopper_hop_towr at the apex of a small last hop
-  // (z rising 0.375 -> 0.55 m, no impulse in the last 5 steps), the foot grazing the ground
-  // at zero velocity; MuJoCo then let it fall (v_final.leg -3.6 m/s).
-  if (standing && N_ >= 2)
+  // Standing is an equilibrium, not a touch, and final.hold asks for a still end: the velocity
+  // goal holds over the last FinalHoldSteps steps, so the last knots' equations balance gravity
+  // by the contact and the inputs. With the last step alone, relax ended hopper_hop_towr at the
+  // apex of a small last hop (z rising 0.375 -> 0.55 m, no impulse in the last 5 steps), the
+  // foot grazing the ground at zero velocity; MuJoCo then let it fall (v_final.leg -3.6 m/s).
+  const int hold = FinalHoldSteps(spec_);
+  for (int j = 2; j <= hold; ++j)  // the step ending at knot N - j + 1
     for (int i = 0; i < nq_; ++i) {
       if (!std::isfinite(spec_.v_final[i])) continue;
-      const double lo = spec_.v_final[i] - spec_.final_tolerance, hi = spec_.v_final[i] + spec_.final_tolerance;
+      const int k = N_ - j + 1;
       if (spec_.integrator == Integrator::kVariationalMidpoint)
-        p.AddConstraint(MakeAutoDiff("FinalEquilibrium[" + std::to_string(i) + "]", 1,
-                                     {q_index(N_ - 2) + i, q_index(N_ - 1) + i},
+        p.AddConstraint(MakeAutoDiff("FinalEquilibrium[" + std::to_string(k) + "][" + std::to_string(i) + "]", 1,
+                                     {q_index(k - 1) + i, q_index(k) + i},
                                      LinearForm{Eigen::Vector2d(-1.0 / spec_.dt, 1.0 / spec_.dt)}),
-                        lo, hi);
+                        spec_.v_final[i] - spec_.final_tolerance, spec_.v_final[i] + spec_.final_tolerance);
       else
-        fix(v_index(N_ - 1) + i, spec_.v_final[i], spec_.final_tolerance);
+        fix(v_index(k) + i, spec_.v_final[i], spec_.final_tolerance);
     }
   for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
     const auto [lo, hi] = spec_.final_contact_x[c];

@@ -359,7 +359,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     s.v_final = Eigen::VectorXd::Constant(nq, NAN);
     if (root.has("final")) {
       const Field fin = root["final"];
-      fin.expect_map({"q", "v", "tolerance", "contact_x", "standing"});
+      fin.expect_map({"q", "v", "tolerance", "contact_x", "standing", "hold"});
       if (fin.has("q")) s.q_final = fin["q"].vector(nq, true);
       if (fin.has("v")) s.v_final = fin["v"].vector(nq, true);
       s.final_tolerance = fin["tolerance"].number_or(0.0);
@@ -383,6 +383,12 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
           if (!YAML::convert<bool>::decode(st.node[c], on)) st.at(c).fail("expected true or false");
           s.final_standing.push_back(on);
         }
+      }
+      if (fin.has("hold")) {
+        s.final_hold = fin["hold"].number();
+        if (!(s.final_hold >= 0.0 && s.final_hold <= s.steps * s.dt))
+          fin["hold"].fail("must be in [0, steps * dt] s, got " + std::to_string(s.final_hold));
+        if (s.final_hold > 0.0 && !fin.has("v")) fin["hold"].fail("needs final.v: the velocity the plan ends still at");
       }
     }
 

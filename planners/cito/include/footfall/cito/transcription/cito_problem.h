@@ -38,6 +38,10 @@ enum class Integrator {
   kVariationalMidpoint  ///< midpoint variational integrator (59.5): DiscreteEulerLagrange start + end
 };
 const char* ToString(Integrator integrator);
+struct CitoSpec;
+/// Steps at the end over which the final velocity goal holds: 1, or ceil(final_hold / dt), at
+/// least 2 when a contact must end standing (an equilibrium the contact carries), at most steps.
+int FinalHoldSteps(const CitoSpec& spec);
 
 /// @brief Cost weights; each term is documented with its formula.
 struct CostWeights {
@@ -79,6 +83,11 @@ struct CitoSpec {
   /// is in contact: without it a plan met final.v = 0 at the apex of a last small jump
   /// (hopper_block_towr relax ended 17 cm above the block).
   std::vector<bool> final_standing;
+  /// Seconds the plan ends still: final.v holds over the last ceil(hold / dt) steps
+  /// (FinalEquilibrium), at least two with final_standing (FinalHoldSteps). A plan that reaches
+  /// its final pose at the last knot by a small hop (hopper_block_towr relax: hip -0.21 -> 0 in
+  /// a 0.06 s flight landing on knot 98 of 100) meets every goal and is not at rest.
+  double final_hold = 0.0;
   CostWeights weights;
   /// Configurations inside each step (linear in q) where contacts and collision points must
   /// stay out of the terrain (SweptDistance); 0 checks the knots only. Off by default for
