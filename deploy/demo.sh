@@ -2,9 +2,10 @@
 # The README's main command: install what the build needs, build, then run the local deployment
 # (deploy/local.yaml) with footfall-launch — footfall-warmstart, footfall-gateway and a standby,
 # one footfall-planner per core, over Fast DDS — and solve the demo request (the hopper jumping
-# onto a 0.5 m platform, exercise 59.X) with the `footfall plan` client; then stop the deployment.
+# onto a 0.5 m block, TOWR's task, examples/hopper_block_towr.yaml; relax, one cold start, a plan
+# that passes the MuJoCo referee) with the `footfall plan` client; then stop the deployment.
 # The warm-start library persists in build/demo/library.ffl: the first run solves cold and stores
-# the plan, later runs start from it.
+# the plan (it passes the referee), later runs also start from it.
 # Writes build/demo/plan.json and build/demo/motion.svg; logs in build/demo/logs/ (one per process)
 # and build/demo/launch.log (all of them, prefixed).
 # --record: also builds footfall-record, which the deployment then runs (its recorder entry is
@@ -26,9 +27,6 @@ cmake --build build -j"$(nproc)" --target "${targets[@]}"
 mkdir -p "$out"
 export FOOTFALL_DOMAIN=${FOOTFALL_DOMAIN:-42}
 export FOOTFALL_STATE="$out"
-# No plan passes the MuJoCo referee yet (semi-implicit Euler, docs/referee.md): without
-# --library-requires-referee off the library would not grow and the next run would not warm-start.
-export FOOTFALL_LIBRARY_REQUIRES_REFEREE=off
 build/bin/footfall-launch deploy/local.yaml --log-dir "$out/logs" >"$out/launch.log" 2>&1 &
 launcher=$!
 stop() {  # SIGTERM: footfall-launch stops every process it started; its exit status says how
@@ -39,7 +37,7 @@ stop() {  # SIGTERM: footfall-launch stops every process it started; its exit st
   return "$status"
 }
 trap stop EXIT
-build/gateway/footfall plan --problem examples/hopper_platform.yaml \
+build/gateway/footfall plan --problem examples/hopper_block_towr.yaml --strategies relax --seeds 1 \
   --out "$out/plan.json" --svg "$out/motion.svg" "${plan_args[@]}"
 trap - EXIT
 [ -n "$record" ] && sleep 0.5  # the request's last samples (request done, final statuses) reach the recorder

@@ -46,11 +46,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   referee::RefereeOptions& ro = config.referee;
-  ro.controller = referee::TrackingController::kPd;
   app.add_option("--referee-controller", ro.controller,
-                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's default). pd here: with auto's "
-                 "LQR fallbacks a hopper_hop request took 2.3 times as long (2-8 s per failing plan) and no verdict "
-                 "changed (docs/referee.md)")
+                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's: PD, and where it fails the "
+                 "LQRs; one verdict everywhere, docs/referee.md). pd is faster (1-3 s less per failing hopper plan)")
       ->transform(CLI::CheckedTransformer(referee::TrackingControllerNames(), CLI::ignore_case))
       ->capture_default_str();
   app.add_option("--referee-max-defect", ro.max_position_defect, "m, bound on the one-step position defect")

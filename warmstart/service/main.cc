@@ -35,10 +35,9 @@ int main(int argc, char** argv) {
                  "add a best plan only if it passes the MuJoCo referee, re-run here (docs/referee.md)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  config.referee.controller = referee::TrackingController::kPd;
   app.add_option("--referee-controller", config.referee.controller,
-                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's default). pd here: the LQR "
-                 "fallbacks cost 1-3 s per failing plan (docs/referee.md)")
+                 "feedback while tracking: pd | lqr | pd+lqr | auto (footfall-verify's and the gateway's default; "
+                 "docs/referee.md). pd is faster (1-3 s less per failing hopper plan)")
       ->transform(CLI::CheckedTransformer(referee::TrackingControllerNames(), CLI::ignore_case))
       ->capture_default_str();
   app.add_option("--referee-max-defect", config.referee.max_position_defect, "m, bound on the one-step position defect")

@@ -24,8 +24,8 @@ int main(int argc, char** argv) {
                     "add a valid plan only if it passes the MuJoCo referee, run in the solve's process (docs/referee.md)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  b.referee.controller = footfall::referee::TrackingController::kPd;  // as footfall-warmstart's default
-  build->add_option("--referee-controller", b.referee.controller, "feedback while tracking: pd | lqr | pd+lqr | auto")
+  build->add_option("--referee-controller", b.referee.controller,
+                    "feedback while tracking: pd | lqr | pd+lqr | auto (as footfall-verify, the gateway and footfall-warmstart)")
       ->transform(CLI::CheckedTransformer(footfall::referee::TrackingControllerNames(), CLI::ignore_case))
       ->capture_default_str();
   StatsArgs s;
