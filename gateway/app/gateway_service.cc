@@ -258,6 +258,21 @@ GatewayService::GatewayService(services::Participant& participant, GatewayConfig
 }
 
 GatewayService::~GatewayService() {
+  // The readers go first, while everything their callbacks touch is alive: each reset waits for
+  // its running callback, and Handle drops what arrives meanwhile. Left to the members'
+  // destruction order, a status callback ran while the store, the presence and the referee
+  // queue's mutex were already gone, and a stopping gateway hung until SIGKILL (CI,
+  // Launch.LocalDeploymentSurvivesKilledPlannerAndGateway). Not under the state lock: a
+  // callback may be waiting for it.
+  stopping_.store(true);
+  follow_done_.reset();
+  follow_best_.reset();
+  presence_.reset();
+  warm_.reset();
+  status_reader_.reset();
+  result_reader_.reset();
+  cancel_reader_.reset();
+  request_reader_.reset();
   {
     std::lock_guard<std::mutex> lock(referee_queue_mutex_);
     referee_stop_ = true;
@@ -371,12 +386,14 @@ void GatewayService::RunEvent(const std::function<void()>& event) {
 }
 
 void GatewayService::Handle(const std::function<void()>& event) {
+  if (stopping_) return;
   if (!ready_) {
     // Still constructing (callbacks may fire before the last member exists): the loop runs it.
     Post(event);
     return;
   }
   std::lock_guard<std::mutex> state(state_mutex_);
+  if (stopping_) return;
   std::vector<std::function<void()>> earlier;  // posted before the service was ready: keep the order
   {
     std::lock_guard<std::mutex> lock(events_mutex_);

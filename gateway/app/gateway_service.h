@@ -134,6 +134,7 @@ class GatewayService {
   /// event holds a copy (the sample does not outlive the callback).
   template <class Sample, class On>
   void HandleSample(const Sample& sample, On on) {
+    if (stopping_) return;
     if (!ready_) return Post([on, sample] { on(sample); });
     Handle([&] { on(sample); });
   }
@@ -235,6 +236,7 @@ class GatewayService {
   std::mutex referee_mutex_;        ///< one referee run at a time (taken without state_mutex_)
   Clock::time_point wake_at_;       ///< when the loop wakes next (state_mutex_)
   std::atomic<bool> ready_{false};  ///< constructed: callbacks may handle samples themselves
+  std::atomic<bool> stopping_{false};  ///< destructing: callbacks drop their samples
 
   std::mutex events_mutex_;
   std::condition_variable events_cv_;
