@@ -206,4 +206,40 @@ TEST(Terrain, ProblemFileRejectsBadBoxes) {
             std::string::npos);
   EXPECT_NE(error_of("terrain: {edge_width: 0.01}").find("unknown field"), std::string::npos);
   EXPECT_EQ(error_of("terrain: {boxes: [{x_min: 0, x_max: 1, height: 0.2}]}"), "accepted");
+  // Without the ground: a box is needed, and its top may be at or below z = 0.
+  EXPECT_EQ(error_of("terrain: {ground: false}"), "terrain.ground: false needs at least one box: there is nothing to stand on");
+  EXPECT_EQ(error_of("terrain: {ground: sometimes, boxes: [{x_min: 0, x_max: 1, height: 0.2}]}"),
+            "terrain.ground: expected true or false");
+  EXPECT_EQ(error_of("terrain: {ground: false, boxes: [{x_min: 0, x_max: 1, height: -0.2}]}"), "accepted");
+}
+
+// Stepping stones (ground: false): the gaps between the boxes have no floor. Above a gap the
+// distance is to the closer stone's rounded edge; deep in it, to the closer wall; the picture's
+// and the features' height reads kGapDepth below the lowest top there.
+TEST(Terrain, SteppingStonesHaveNoFloorBetweenThem) {
+  const double r = 0.01;
+  const Terrain stones({TerrainBox{-1.0, 0.4, 0.0}, TerrainBox{0.6, 2.0, 0.1}}, r, false);
+  EXPECT_FALSE(stones.has_ground());
+  double nx = 0, nz = 0;
+  int feature = 0;
+  // Above the gap, nearer the left stone's edge (inner corner at (0.39, -0.01)).
+  double d = stones.Distance(0.45, 0.05, &nx, &nz, &feature);
+  EXPECT_NEAR(d, std::hypot(0.06, 0.06) - r, 1e-12);
+  EXPECT_EQ(feature, 0);
+  EXPECT_NEAR(nx, std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(nz, std::sqrt(0.5), 1e-12);
+  // Half a metre down in the gap: the right stone's wall is closer (0.6 - 0.52), not a floor.
+  d = stones.Distance(0.52, -0.5, &nx, &nz, &feature);
+  EXPECT_NEAR(d, 0.08, 1e-12);
+  EXPECT_EQ(feature, 1);
+  EXPECT_EQ(nx, -1.0);
+  EXPECT_EQ(nz, 0.0);
+  // Far below everything there is still no floor: the distance is to the walls.
+  EXPECT_NEAR(stones.Distance(0.5, -100.0), 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(stones.Height(0.5), 0.0 - Terrain::kGapDepth);
+  EXPECT_DOUBLE_EQ(stones.Height(1.0), 0.1);
+  EXPECT_DOUBLE_EQ(stones.Height(-0.5), 0.0);
+  // With the ground the same point in the gap is 0.5 m inside it.
+  const Terrain grounded({TerrainBox{-1.0, 0.4, 0.1}, TerrainBox{0.6, 2.0, 0.1}}, r);
+  EXPECT_NEAR(grounded.Distance(0.52, -0.5), -0.5, 1e-12);
 }

@@ -12,6 +12,7 @@
 #include "footfall/cito/transcription/cito_blocks.h"
 #include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/referee/referee.h"
+#include "process.h"  // ReadText
 
 using namespace footfall::cito;
 
@@ -125,6 +126,38 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
   // Semi-implicit Euler lost 6-51 J per flight here; the midpoint rule at this coarse dt (0.05 s)
   // is off by about a joule (1.16 J on the one-step flight of one local optimum).
   for (const FlightEnergy& f : hop.flight_energy) EXPECT_LT(std::abs(f.error), 2.0) << f.t_start << "-" << f.t_end;
+}
+
+// A stepping stone with no ground around it (terrain.ground: false): the thrown ball can only
+// come to rest on the stone. Whenever it is in contact its point is on the stone, and MuJoCo,
+// whose twin then has no ground plane, executes the plan. With alm: relax from the cold start
+// ends infeasible here (and with a 2 m stone), fb stops at once (ipopt status -10); with the
+// ground (or a stone under the whole throw) relax solves it as ball_throw.yaml.
+TEST(VariationalIntegrator, ThrownBallComesToRestOnASteppingStone) {
+  std::string text = footfall::testing_support::ReadText(FOOTFALL_EXAMPLES "/ball_throw.yaml");
+  text += "terrain: {ground: false, boxes: [{x_min: 1.7, x_max: 2.3, height: 0.0}]}\n";
+  text.replace(text.find("  v: [0.0, 0.0]\n"), 15, "  v: [0.0, 0.0]\n  standing: [true]\n");
+  const ProblemDefinition problem = ParseProblem(text);
+  ASSERT_FALSE(problem.spec.terrain.has_ground());
+  ProblemDefinition alm = problem;
+  alm.settings.strategy = ComplementarityMethod::kAugmentedLagrangian;
+  const Plan plan = SolveCito(alm);
+  ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
+  EXPECT_TRUE(plan.check.valid);
+  const double touching = 1e-3 * problem.model->total_mass() * 9.81 * problem.spec.dt;
+  int contacts = 0;
+  for (size_t k = 0; k + 1 < plan.trajectory.size(); ++k) {
+    if (plan.trajectory[k].lambda_n[0] <= touching) continue;
+    ++contacts;
+    const double x = plan.trajectory[k + 1].q[0];
+    EXPECT_GE(x, 1.7) << "knot " << k + 1;
+    EXPECT_LE(x, 2.3) << "knot " << k + 1;
+  }
+  EXPECT_GT(contacts, 0);
+  footfall::referee::RefereePlan judged;
+  judged.plan = plan;
+  const footfall::referee::RefereeReport report = footfall::referee::RunReferee(problem, judged);
+  EXPECT_TRUE(report.pass) << footfall::referee::ReportSummary(report);
 }
 
 // With inputs linear between knots the plan says so, the independent check closes on the

@@ -118,11 +118,12 @@ std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spe
   x << " </default>\n";
   x << " <worldbody>\n";
   // Terrain: the rounded terrain minus a disc of radius r.
-  x << "  <geom name=\"ground\" type=\"plane\" pos=\"0 0 " << Num(-r)
-    << "\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\"/>\n";
+  if (spec.terrain.has_ground())
+    x << "  <geom name=\"ground\" type=\"plane\" pos=\"0 0 " << Num(-r)
+      << "\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\"/>\n";
   for (size_t i = 0; i < spec.terrain.boxes().size(); ++i) {
     const cito::TerrainBox& b = spec.terrain.boxes()[i];
-    const double x0 = b.x_min + r, x1 = b.x_max - r, top = b.height - r, bottom = -1.0 - r;
+    const double x0 = b.x_min + r, x1 = b.x_max - r, top = b.height - r, bottom = std::min(-1.0, b.height - 1.0) - r;
     if (!(x1 > x0) || !(top > bottom))
       throw std::invalid_argument("referee: terrain box " + std::to_string(i) + " is narrower than its rounding");
     x << "  <geom name=\"box" << i << "\" type=\"box\" pos=\"" << Vec3((x0 + x1) / 2, 0.0, (top + bottom) / 2)

@@ -299,7 +299,10 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     if (root.has("terrain")) {
       const Field t = root["terrain"];
-      t.expect_map({"edge_radius", "boxes"});
+      t.expect_map({"edge_radius", "boxes", "ground"});
+      // ground: false leaves only the boxes (stepping stones; the gaps between them have no floor).
+      bool ground = true;
+      if (t.has("ground") && !YAML::convert<bool>::decode(t["ground"].node, ground)) t["ground"].fail("expected true or false");
       // Radius of the boxes' rounded top edges: the terrain's distance is exact and C^1 outside
       // a box for any r > 0 (terrain.h); below 1 mm the curvature 1/r makes the NLP stiff.
       const double w = t["edge_radius"].number_or(0.01);
@@ -318,11 +321,13 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
           if (!(box.x_max - box.x_min >= 2.0 * w))
             e["x_max"].fail("the box must be at least 2 edge_radius wide (x_max - x_min >= " + Number(2.0 * w) +
                             " m), got x_min " + Number(box.x_min) + ", x_max " + Number(box.x_max));
-          if (!(box.height > 0.0)) e["height"].fail("must be positive (a box stands on the ground), got " + Number(box.height));
+          if (ground && !(box.height > 0.0))
+            e["height"].fail("must be positive (a box stands on the ground), got " + Number(box.height));
           boxes.push_back(box);
         }
       }
-      s.terrain = Terrain(boxes, w);
+      if (!ground && boxes.empty()) t["ground"].fail("false needs at least one box: there is nothing to stand on");
+      s.terrain = Terrain(boxes, w, ground);
     }
 
     if (root.has("contact")) {

@@ -2,7 +2,8 @@
 /// @file terrain.h
 /// @brief Terrain as an exact signed distance: flat ground (the half-plane z <= 0) plus
 /// boxes, each the solid [x_min, x_max] x (-inf, height] whose two top edges are rounded
-/// with radius r (the terrain's edge radius).
+/// with radius r (the terrain's edge radius). Without the ground (`ground: false`) the boxes
+/// are all there is: stepping stones, and gaps between them that have no floor.
 ///
 /// phi is the distance (Posa 2014, 59.4: phi(q) is "the signed distance to the closest
 /// surface"), not a vertical gap: a foot 5 cm in front of a wall has phi = 5 cm. The
@@ -38,7 +39,7 @@ struct TerrainBox {
   double height = 0.0;
 };
 
-/// @brief Flat ground plus rounded boxes; exact signed distance and normal.
+/// @brief Flat ground (or none) plus rounded boxes; exact signed distance and normal.
 class Terrain {
  public:
   /// Index of the closest feature: the ground, or box i >= 0.
@@ -46,7 +47,9 @@ class Terrain {
 
   Terrain() = default;
   /// Boxes must be at least 2 r wide (problem files check it; see ParseProblem).
-  Terrain(std::vector<TerrainBox> boxes, double edge_radius) : boxes_(std::move(boxes)), radius_(edge_radius) {}
+  /// Without the ground there must be a box (problem files check it).
+  Terrain(std::vector<TerrainBox> boxes, double edge_radius, bool ground = true)
+      : boxes_(std::move(boxes)), radius_(edge_radius), ground_(ground || boxes_.empty()) {}
 
   const std::vector<TerrainBox>& boxes() const { return boxes_; }
   /// r: radius of the boxes' rounded top edges (m).
@@ -106,10 +109,15 @@ class Terrain {
     tz = -nx;
   }
 
+  /// Depth at which pictures and problem features draw a gap without a floor, below the lowest
+  /// box top (for the distance a gap is bottomless).
+  static constexpr double kGapDepth = 1.0;
+
   /// Height of the top surface at abscissa x (ground 0, a box's face or its rounded edge; the
-  /// walls are vertical at x_min and x_max). For pictures and problem features.
+  /// walls are vertical at x_min and x_max; in a gap, kGapDepth below the lowest top). For
+  /// pictures and problem features.
   double Height(double x) const {
-    double h = ground_ ? 0.0 : -std::numeric_limits<double>::infinity();
+    double h = ground_ ? 0.0 : LowestTop() - kGapDepth;
     for (const auto& b : boxes_) {
       if (x < b.x_min || x > b.x_max) continue;
       const double inner = std::clamp(x, b.x_min + radius_, b.x_max - radius_);
@@ -142,6 +150,12 @@ class Terrain {
   }
 
  private:
+  double LowestTop() const {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& b : boxes_) lowest = std::min(lowest, b.height);
+    return std::isfinite(lowest) ? lowest : 0.0;
+  }
+
   // Distance to one rounded box: dist(p, inner box) - r, inner box = [x_min + r, x_max - r]
   // x (-inf, height - r]; (n0, n1) is the unit direction from the inner box's closest point.
   template <class T>
