@@ -392,7 +392,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       if (fin.has("hold")) {
         s.final_hold = fin["hold"].number();
         if (!(s.final_hold >= 0.0 && s.final_hold <= s.steps * s.dt))
-          fin["hold"].fail("must be in [0, steps * dt] s, got " + std::to_string(s.final_hold));
+          fin["hold"].fail("must be in [0, steps * dt] s, got " + Number(s.final_hold));
         if (s.final_hold > 0.0 && !fin.has("v")) fin["hold"].fail("needs final.v: the velocity the plan ends still at");
       }
     }
