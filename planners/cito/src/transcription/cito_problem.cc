@@ -365,43 +365,36 @@ void CitoTranscription::AddBoundaryConditions() {
     else
       fix(v_index(0) + i, 0.0, spec_.v_initial_bound[i]);
     if (std::isfinite(spec_.q_final[i])) fix(q_index(N_) + i, spec_.q_final[i], spec_.final_tolerance);
-    if (!std::isfinite(spec_.v_final[i])) continue;
-    if (spec_.integrator == Integrator::kVariationalMidpoint) {
-      // The variational knot velocity is the one before the knot's impulse: a body resting on
-      // the ground arrives at each knot with -g h/2 that the impulse takes away. At rest means
-      // the last step does not move: (q_N - q_{N-1}) / h = v_final.
-      p.AddConstraint(MakeAutoDiff("FinalVelocity[" + std::to_string(i) + "]", 1,
-                                   {q_index(N_ - 1) + i, q_index(N_) + i},
+  }
+  // final.v, held by the step ending at knot k. The variational knot velocity is the one before
+  // the knot's impulse (a body resting on the ground arrives at each knot with -g h/2 that the
+  // impulse takes away), so there the goal is the step's motion: (q_k - q_{k-1}) / h = v_final.
+  auto final_velocity = [&](int k, int i, const std::string& name) {
+    if (spec_.integrator == Integrator::kVariationalMidpoint)
+      p.AddConstraint(MakeAutoDiff(name, 1, {q_index(k - 1) + i, q_index(k) + i},
                                    LinearForm{Eigen::Vector2d(-1.0 / spec_.dt, 1.0 / spec_.dt)}),
                       spec_.v_final[i] - spec_.final_tolerance, spec_.v_final[i] + spec_.final_tolerance);
-    } else {
-      fix(v_index(N_) + i, spec_.v_final[i], spec_.final_tolerance);
-    }
-  }
-  for (int c = 0; c < static_cast<int>(spec_.final_standing.size()) && c < nc_; ++c)
-    if (spec_.final_standing[c]) {
-      p.AddConstraint(MakeAutoDiff("FinalStanding[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
-                                   ContactDistance{model_.get(), &spec_.terrain, c}),
-                      0.0, 0.0);
-    }
+    else
+      fix(v_index(k) + i, spec_.v_final[i], spec_.final_tolerance);
+  };
   // Standing is an equilibrium, not a touch, and final.hold asks for a still end: the velocity
   // goal holds over the last FinalHoldSteps steps, so the last knots' equations balance gravity
   // by the contact and the inputs. With the last step alone, relax ended hopper_hop_towr at the
   // apex of a small last hop (z rising 0.375 -> 0.55 m, no impulse in the last 5 steps), the
   // foot grazing the ground at zero velocity; MuJoCo then let it fall (v_final.leg -3.6 m/s).
+  // (Rows in this order: the last step's, the standing contacts', then the earlier steps'.)
+  for (int i = 0; i < nq_; ++i)
+    if (std::isfinite(spec_.v_final[i])) final_velocity(N_, i, "FinalVelocity[" + std::to_string(i) + "]");
+  for (int c = 0; c < static_cast<int>(spec_.final_standing.size()) && c < nc_; ++c)
+    if (spec_.final_standing[c])
+      p.AddConstraint(MakeAutoDiff("FinalStanding[" + std::to_string(c) + "]", 1, Range(q_index(N_), nq_),
+                                   ContactDistance{model_.get(), &spec_.terrain, c}),
+                      0.0, 0.0);
   const int hold = FinalHoldSteps(spec_);
-  for (int j = 2; j <= hold; ++j)  // the step ending at knot N - j + 1
-    for (int i = 0; i < nq_; ++i) {
-      if (!std::isfinite(spec_.v_final[i])) continue;
-      const int k = N_ - j + 1;
-      if (spec_.integrator == Integrator::kVariationalMidpoint)
-        p.AddConstraint(MakeAutoDiff("FinalEquilibrium[" + std::to_string(k) + "][" + std::to_string(i) + "]", 1,
-                                     {q_index(k - 1) + i, q_index(k) + i},
-                                     LinearForm{Eigen::Vector2d(-1.0 / spec_.dt, 1.0 / spec_.dt)}),
-                        spec_.v_final[i] - spec_.final_tolerance, spec_.v_final[i] + spec_.final_tolerance);
-      else
-        fix(v_index(k) + i, spec_.v_final[i], spec_.final_tolerance);
-    }
+  for (int k = N_ - 1; k > N_ - hold; --k)
+    for (int i = 0; i < nq_; ++i)
+      if (std::isfinite(spec_.v_final[i]))
+        final_velocity(k, i, "FinalEquilibrium[" + std::to_string(k) + "][" + std::to_string(i) + "]");
   for (int c = 0; c < static_cast<int>(spec_.final_contact_x.size()) && c < nc_; ++c) {
     const auto [lo, hi] = spec_.final_contact_x[c];
     if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
