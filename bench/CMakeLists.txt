@@ -1,6 +1,6 @@
 add_executable(footfall_solve_bench solve_bench.cc)
 target_link_libraries(footfall_solve_bench PRIVATE footfall_cito benchmark::benchmark)
-target_compile_definitions(footfall_solve_bench PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+target_compile_definitions(footfall_solve_bench PRIVATE FOOTFALL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(footfall_pipeline_bench pipeline_bench.cc)
 target_include_directories(footfall_pipeline_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -35,7 +35,7 @@ target_link_libraries(footfall_warmstart_bench PRIVATE footfall_warmstart footfa
 # The KKT solvers (LDL^T, MUMPS) over multistart seeds: failures and iterations (docs/linear_solver.md).
 add_executable(footfall_multistart_bench multistart_bench.cc)
 target_link_libraries(footfall_multistart_bench PRIVATE footfall_cito)
-target_compile_definitions(footfall_multistart_bench PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+target_compile_definitions(footfall_multistart_bench PRIVATE FOOTFALL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The MPCC collection (tests/mpcc_collection): optimal / local / wrong / failed per strategy x backend.
 add_executable(footfall_mpcc_collection_bench mpcc_collection_bench.cc ${PROJECT_SOURCE_DIR}/tests/mpcc_collection/mpcc_collection.cc)

@@ -11,7 +11,7 @@ source bench/deploy_requests.sh
 max=${1:-$(nproc)}
 requests=${2:-6}
 concurrent=${3:-3}
-problem=${4:-examples/hopper_hop.yaml}
+problem=${4:-tests/fixtures/hopper_hop_euler.yaml}
 work=$(mktemp -d /tmp/footfall_deploy_scaling.XXXXXX)
 export FOOTFALL_DOMAIN=${FOOTFALL_DOMAIN:-208}
 launcher=""

@@ -15,14 +15,15 @@ int main(int argc, char** argv) {
   const unsigned seeds = argc > 1 ? static_cast<unsigned>(std::atoi(argv[1])) : 8u;
   std::printf("%-22s %-6s %-6s %10s %8s %11s %10s\n", "example", "strat.", "KKT", "iterations", "invalid",
               "not solved", "solve (s)");
-  for (const char* example : {"ball_throw.yaml", "hopper_hop.yaml", "hopper_platform.yaml"})
+  for (const char* example : {"examples/ball_throw.yaml", "tests/fixtures/hopper_hop_euler.yaml",
+                              "tests/fixtures/hopper_platform_euler.yaml"})
     for (auto strategy : {ComplementarityMethod::kRelaxation, ComplementarityMethod::kAugmentedLagrangian,
                           ComplementarityMethod::kFischerBurmeister})
       for (const char* linear_solver : {"ldl", "mumps"}) {
         int iterations = 0, invalid = 0, not_solved = 0;
         double seconds = 0.0;
         for (unsigned seed = 0; seed < seeds; ++seed) {
-          ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
+          ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_SOURCE_DIR) + "/" + example);
           def.settings.strategy = strategy;
           def.settings.nlp.linear_solver = linear_solver;
           CitoSolveOptions options;

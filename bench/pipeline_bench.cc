@@ -4,7 +4,7 @@
 //  2. throughput: an example (default the ball) solved N times with 1 planner and with 2.
 // Run from the repository root after building:
 //   build/bench/footfall_pipeline_bench [requests] [throughput requests] [--breakdown] [--warmup=N]
-//       [--throughput-example=hopper_platform.yaml] [--heap-reserve=MiB] [--pin]
+//       [--throughput-example=hopper_block_towr.yaml] [--heap-reserve=MiB] [--pin]
 // The processes run with FOOTFALL_TRACE=1: they keep their trace points (services::TracePoint, wall
 // clock) in memory and write them at exit. --breakdown prints the median time of each stage of the
 // overhead requests from them. --heap-reserve (default: the services' default, services/tuning.h) is given to

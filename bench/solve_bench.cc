@@ -18,7 +18,7 @@ namespace {
 
 void Solve(benchmark::State& state, const std::string& example, ComplementarityMethod strategy,
            const std::string& backend, bool exact_hessian = true, const std::string& linear_solver = "") {  // "": the default
-  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
+  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_SOURCE_DIR) + "/" + example);  // a path from the repository root
   def.settings.strategy = strategy;
   def.settings.backend = backend;
   def.settings.nlp.exact_hessian = exact_hessian;
@@ -39,9 +39,9 @@ const bool registered = [] {
     const char* name;
     std::vector<std::string> backends;
   };
-  const Entry entries[] = {{"ball_throw.yaml", "ball", {"ipopt", "nlopt"}},
-                           {"hopper_hop.yaml", "hopper_hop", {"ipopt"}},
-                           {"hopper_platform.yaml", "hopper_platform", {"ipopt"}}};
+  const Entry entries[] = {{"examples/ball_throw.yaml", "ball", {"ipopt", "nlopt"}},
+                           {"tests/fixtures/hopper_hop_euler.yaml", "hopper_hop", {"ipopt"}},
+                           {"tests/fixtures/hopper_platform_euler.yaml", "hopper_platform", {"ipopt"}}};
   for (const auto& e : entries)
     for (auto m : {ComplementarityMethod::kRelaxation, ComplementarityMethod::kFischerBurmeister,
                    ComplementarityMethod::kAugmentedLagrangian})

@@ -27,8 +27,7 @@ install(FILES profiles/local.xml profiles/lan.xml profiles/discovery-server.xml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/profiles)
 install(FILES local.yaml hosts/gateway-host.yaml hosts/planner-host.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/deployments)
-install(FILES ../examples/hopper_platform.yaml ../examples/hopper_hop.yaml ../examples/ball_throw.yaml
-              ../examples/hopper_hop_towr.yaml ../examples/hopper_block_towr.yaml
+install(FILES ../examples/ball_throw.yaml ../examples/hopper_hop_towr.yaml ../examples/hopper_block_towr.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/examples)
 install(PROGRAMS security/make_test_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
 install(FILES security/governance.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)

@@ -1,5 +1,5 @@
 # The whole pipeline on one host: `footfall-launch deploy/local.yaml` (docs/deployment.md), then,
-# from the same host and with no flags, `footfall plan --problem examples/hopper_platform.yaml`.
+# from the same host and with no flags, `footfall plan --problem examples/hopper_block_towr.yaml`.
 # The domain is Footfall's default (FOOTFALL_DOMAIN, else 0) and so is the transport: the client
 # finds the pipeline as it is. Relative paths are relative to the directory footfall-launch runs in;
 # FOOTFALL_STATE (default footfall-state) holds the warm-start library and the gateways' state.

@@ -6,6 +6,9 @@ function(footfall_test name)
   cmake_parse_arguments(ARG "" "ALONE" "" ${ARGN})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE footfall_cito GTest::gtest_main ${ARG_UNPARSED_ARGUMENTS})
+  # test_files.h: the shipped examples and the test fixtures.
+  target_compile_definitions(${name} PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+    FOOTFALL_FIXTURES="${PROJECT_SOURCE_DIR}/tests/fixtures")
   if(ARG_ALONE)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_ALONE}"
       PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED footfall_shm)
@@ -39,19 +42,13 @@ footfall_test(plan_test)
 footfall_test(svg_test)
 
 footfall_test(footfall_solve_cli_test)
-target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+target_compile_definitions(footfall_solve_cli_test PRIVATE FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>")
 add_dependencies(footfall_solve_cli_test footfall-solve)
 
 footfall_test(problem_file_test)
-target_compile_definitions(problem_file_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(task_check_test)
-target_compile_definitions(task_check_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(cito_test)
-target_compile_definitions(cito_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(gateway_core_test footfall_gateway_core)
-target_compile_definitions(gateway_core_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
-  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_subdirectory(services)
 
 # Real processes over real Fast DDS.
@@ -62,49 +59,39 @@ footfall_test(pipeline_test footfall_services nlohmann_json::nlohmann_json ALONE
 target_compile_definitions(pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_FOLLOW="$<TARGET_FILE:footfall-follow>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>")
 add_dependencies(pipeline_test footfall-gateway footfall-planner footfall footfall-follow footfall-solve footfall-verify)
 # Restarts (kill -9 at each stage of a request) and a hot-standby gateway (issue 13 items 5, 6).
 footfall_test(failover_test footfall_services)
 target_compile_definitions(failover_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>")
 add_dependencies(failover_test footfall-gateway footfall-planner footfall)
 footfall_test(hessian_blocks_test)
 footfall_test(ldl_kkt_solver_test)
 footfall_test(warmstart_test footfall_warmstart)
-target_compile_definitions(warmstart_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(warmstart_pipeline_test footfall_warmstart footfall_services)
 target_compile_definitions(warmstart_pipeline_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>")
 add_dependencies(warmstart_pipeline_test footfall-gateway footfall-planner footfall footfall-warmstart)
 
 # Problem families and the footfall-library tool (issue 4).
 footfall_test(warmstart_family_test footfall_warmstart)
-target_compile_definitions(warmstart_family_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(footfall_library_cli_test footfall_warmstart nlohmann_json::nlohmann_json)
 target_include_directories(footfall_library_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(footfall_library_cli_test PRIVATE FOOTFALL_LIBRARY="$<TARGET_FILE:footfall-library>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
-  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>")
 add_dependencies(footfall_library_cli_test footfall-library footfall-solve)
 footfall_test(terrain_test)
-target_compile_definitions(terrain_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
-  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 # The MuJoCo referee (docs/referee.md): its twin, its judgements and footfall-verify.
 footfall_test(referee_test footfall_referee)
 target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:footfall-verify>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
-  FOOTFALL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>")
 add_dependencies(referee_test footfall-verify footfall-solve)
 footfall_test(variational_test footfall_referee)
-target_compile_definitions(variational_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 footfall_test(contact_conditions_test)
-target_compile_definitions(contact_conditions_test PRIVATE FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 
 # A hostile peer against the real pipeline (issue 13): over-long ids, poison problems, forged results
 # and answers, a request that kills planners.
@@ -112,7 +99,7 @@ footfall_test(hostile_test footfall_services)
 target_compile_definitions(hostile_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
-  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>")
 add_dependencies(hostile_test footfall-gateway footfall-planner footfall footfall-warmstart footfall-solve)
 
 # The DDS Security profile (issue 13 item 2): a test PKI made at test time, the pipeline with
@@ -121,7 +108,6 @@ footfall_test(security_test footfall_services)
 target_compile_definitions(security_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_WARMSTART="$<TARGET_FILE:footfall-warmstart>"
-  FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
   FOOTFALL_MAKE_TEST_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make_test_pki.sh")
 add_dependencies(security_test footfall-gateway footfall-planner footfall footfall-warmstart)
 
@@ -130,7 +116,7 @@ add_dependencies(security_test footfall-gateway footfall-planner footfall footfa
 footfall_test(interop_test footfall_services)
 target_compile_definitions(interop_test PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>")
 add_dependencies(interop_test footfall-gateway footfall-planner footfall)
 find_package(CycloneDDS QUIET)
 find_program(CYCLONEDDS_IDLC idlc)  # cyclonedds-tools; the -dev package alone has no compiler
@@ -153,13 +139,13 @@ add_subdirectory(logs)
 # footfall-launch and the deployment files (issue 16): tests/launch_test.cc.
 footfall_test(launch_test footfall_launch)
 target_compile_definitions(launch_test PRIVATE FOOTFALL_LAUNCH="$<TARGET_FILE:footfall-launch>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>"
   FOOTFALL_LOCAL_DEPLOYMENT="${PROJECT_SOURCE_DIR}/deploy/local.yaml")
 add_dependencies(launch_test footfall-launch footfall-gateway footfall-planner footfall footfall-warmstart)
 # Several hosts as network namespaces (root; skipped elsewhere): tests/netns_test.cc.
 footfall_test(netns_test footfall_services)
 target_compile_definitions(netns_test PRIVATE FOOTFALL_LAUNCH="$<TARGET_FILE:footfall-launch>"
-  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+  FOOTFALL_CLIENT="$<TARGET_FILE:footfall>"
   FOOTFALL_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
 add_dependencies(netns_test footfall-launch footfall-gateway footfall-planner footfall footfall-warmstart)
 # The Debian package (issue 16 item 3): tests/package_test.cmake.

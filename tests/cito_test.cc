@@ -3,6 +3,7 @@
 // (validation.h) and by physical facts of each task.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 #include <thread>
 #include <utility>
@@ -22,12 +23,12 @@ struct Case {
 };
 
 std::string Name(const Case& c) {
-  std::string e = c.example.substr(0, c.example.find('.'));
+  const std::string e = std::filesystem::path(c.example).stem().string();
   return e + "_" + ToString(c.strategy) + (c.friction == FrictionModel::kCone ? "_cone" : "_pyramid");
 }
 
 Plan SolveExample(const Case& c, ProblemDefinition& def) {
-  def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + c.example);
+  def = LoadProblemFile(c.example);
   def.settings.strategy = c.strategy;
   def.spec.friction = c.friction;
   return SolveCito(def);
@@ -100,11 +101,11 @@ TEST_P(BallTest, ThrowLandsAndStopsWithCoulombFriction) {
 // (Before: cost 28.2, restoration failed at sigma = 1e-3.) See docs/strategies.md.
 INSTANTIATE_TEST_SUITE_P(
     AllStrategies, BallTest,
-    ::testing::Values(Case{"ball_throw.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{"ball_throw.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
-                      Case{"ball_throw.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
-                      Case{"ball_throw.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kPyramid},
-                      Case{"ball_throw.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kPyramid}),
+    ::testing::Values(Case{FOOTFALL_EXAMPLES "/ball_throw.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
+                      Case{FOOTFALL_EXAMPLES "/ball_throw.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{FOOTFALL_EXAMPLES "/ball_throw.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
+                      Case{FOOTFALL_EXAMPLES "/ball_throw.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kPyramid},
+                      Case{FOOTFALL_EXAMPLES "/ball_throw.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kPyramid}),
     [](const auto& info) { return Name(info.param); });
 
 TEST_P(HopperTest, DiscoversFlightAndLands) {
@@ -127,7 +128,7 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
   double foot[2];
   def.model->ContactPoint(last.q.data(), 0, foot);
   EXPECT_NEAR(last.phi[0], 0.0, 1e-4);
-  if (GetParam().example == "hopper_platform.yaml") {
+  if (!def.spec.terrain.boxes().empty()) {  // the platform
     EXPECT_GE(foot[0], 0.8 - 1e-6);  // on the platform, away from its edge
     EXPECT_LE(foot[0], 1.2 + 1e-6);
     EXPECT_NEAR(foot[1], 0.5, 1e-4);
@@ -139,12 +140,12 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllStrategies, HopperTest,
-    ::testing::Values(Case{"hopper_hop.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{"hopper_hop.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
-                      Case{"hopper_hop.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
-                      Case{"hopper_platform.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{"hopper_platform.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
-                      Case{"hopper_platform.yaml", ComplementarityMethod::kAugmentedLagrangian,
+    ::testing::Values(Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kAugmentedLagrangian,
                            FrictionModel::kCone}),
     [](const auto& info) { return Name(info.param); });
 
@@ -153,7 +154,7 @@ INSTANTIATE_TEST_SUITE_P(
 // derivatives with respect to the contact's x are exactly 0 there; the pattern must still
 // hold them, or Ipopt silently works with a wrong Jacobian near the edge (59.2.3).
 TEST(SparsityPattern, HoldsTerrainEdgeDerivatives) {
-  const ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml");
+  const ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler.yaml");
   const CitoTranscription t(def.model, def.spec);
   Problem p = t.mpcc().nlp();
   p.Finalize();
@@ -204,17 +205,17 @@ TEST(SparsityPattern, HoldsTerrainEdgeDerivatives) {
 // on two threads at once give exactly the plans of the same solves one after
 // the other.
 TEST(LdlKktSolver, ConcurrentSolvesOnTwoThreadsMatchSequentialOnes) {
-  auto solve = [](const std::string& example) {
-    ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + example);
+  auto solve = [](const std::string& path) {
+    ProblemDefinition def = LoadProblemFile(path);
     def.settings.nlp.linear_solver = "ldl";
     return SolveCito(def);
   };
-  const Plan ball = solve("ball_throw.yaml"), hop = solve("hopper_hop.yaml");
+  const Plan ball = solve(FOOTFALL_EXAMPLES "/ball_throw.yaml"), hop = solve(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml");
   ASSERT_EQ(ball.status, "solved");
   ASSERT_EQ(hop.status, "solved");
   Plan ball2, hop2;
-  std::thread a([&] { ball2 = solve("ball_throw.yaml"); });
-  std::thread b([&] { hop2 = solve("hopper_hop.yaml"); });
+  std::thread a([&] { ball2 = solve(FOOTFALL_EXAMPLES "/ball_throw.yaml"); });
+  std::thread b([&] { hop2 = solve(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml"); });
   a.join();
   b.join();
   EXPECT_EQ(ball2.iterations, ball.iterations);
@@ -227,7 +228,7 @@ TEST(LdlKktSolver, ConcurrentSolvesOnTwoThreadsMatchSequentialOnes) {
 // hop stops at max |min(phi, lambda_n)| = 1.5e-6 (above the 1e-6 validity tolerance); the
 // tightened NLP from there puts every contact pair on its branch.
 TEST(Endgame, HopperPlanIsExactlyComplementary) {
-  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml");
+  ProblemDefinition def = LoadProblemFile(std::string(FOOTFALL_FIXTURES) + "/hopper_hop_euler.yaml");
   def.settings.strategy = ComplementarityMethod::kRelaxation;
   const Plan on = SolveCito(def);
   EXPECT_EQ(on.status, "solved") << on.message;

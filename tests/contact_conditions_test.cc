@@ -26,7 +26,7 @@ std::string ReadText(const std::string& path) {
 
 // The hop with extra contact conditions.
 ProblemDefinition Hop(const std::string& contact) {
-  std::string text = ReadText(FOOTFALL_EXAMPLES "/hopper_hop.yaml");
+  std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml");
   text += "contact: {" + contact + "}\n";
   return ParseProblem(text);
 }

@@ -19,6 +19,7 @@
 #include "footfall/services/topics.h"
 #include "process.h"
 #include "process_test_fixture.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using namespace footfall;
@@ -29,12 +30,10 @@ using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
 using Prefix = eprosima::fastrtps::rtps::GuidPrefix_t;
 
-std::string Example(const std::string& name) { return std::string(FOOTFALL_EXAMPLES) + "/" + name; }
-
-std::string ExampleText(const std::string& name) {
-  std::ifstream in(Example(name));
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::Example;
+using footfall::testing_support::ExampleText;
+using footfall::testing_support::Fixture;
+using footfall::testing_support::FixtureText;
 
 int CountOf(const std::string& text, const std::string& what) {
   int n = 0;
@@ -78,7 +77,7 @@ class Failover : public ProcessTest {
   }
   /// `footfall plan` in the background.
   void StartClient(const std::string& problem, const std::vector<std::string>& extra) {
-    std::vector<std::string> args{FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", Example(problem), "--out",
+    std::vector<std::string> args{FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", problem, "--out",
                                   (dir_ / "plan.json").string(), "--timeout", "60"};
     args.insert(args.end(), extra.begin(), extra.end());
     client_ = std::make_unique<Process>(args, dir_ / "client.log");
@@ -170,7 +169,7 @@ TEST_F(Failover, RequestAcceptedBeforeDispatchIsResumedAfterAKill) {
   domain_ = 151;
   Process& first = StartGateway("gw", "state");
   ASSERT_TRUE(first.WaitForLog("gateway ready", 10s)) << first.Log();
-  StartClient("ball_throw.yaml", {"--strategies", "relax"});
+  StartClient(Example("ball_throw.yaml"), {"--strategies", "relax"});
   ASSERT_TRUE(first.WaitForLog("variants", 15s)) << first.Log();
   ASSERT_TRUE(WaitFor([&] { return RequestFileExists("state"); }, 5s)) << first.Log();
   first.Stop(SIGKILL);
@@ -190,7 +189,7 @@ TEST_F(Failover, RequestWhoseJobsRunIsAnsweredAfterAKill) {
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w2"));
   ASSERT_TRUE(first.WaitForLog("worker w2 joined", 10s)) << first.Log();
-  StartClient("hopper_hop.yaml", {"--strategies", "relax", "alm"});
+  StartClient(Fixture("hopper_hop_euler.yaml"), {"--strategies", "relax", "alm"});
   ASSERT_TRUE(planners_["w1"]->WaitForLog("received", 15s)) << first.Log();
   first.Stop(SIGKILL);
   Process& second = StartGateway("gw", "state");
@@ -208,7 +207,7 @@ TEST_F(Failover, RequestWithANonFinalBestPlanIsFinishedAfterAKill) {
   ASSERT_TRUE(first.WaitForLog("gateway ready", 10s)) << first.Log();
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   // Six variants one after the other on one planner: a best plan is out long before the last.
-  StartClient("ball_throw.yaml", {"--strategies", "relax", "--seeds", "6"});
+  StartClient(Example("ball_throw.yaml"), {"--strategies", "relax", "--seeds", "6"});
   ASSERT_TRUE(WaitFirstBest(answers)) << first.Log();
   first.Stop(SIGKILL);
   {
@@ -272,7 +271,7 @@ TEST_F(Failover, StandbyTakesOverWithinASecondAndTheClientFollowsIt) {
   ASSERT_TRUE(b.WaitForLog("gateway standby", 1s)) << b.Log();
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
   ASSERT_TRUE(a.WaitForLog("worker w1 joined", 10s)) << a.Log();
-  StartClient("ball_throw.yaml", {"--strategies", "relax", "--seeds", "6"});
+  StartClient(Example("ball_throw.yaml"), {"--strategies", "relax", "--seeds", "6"});
   ASSERT_TRUE(WaitFirstBest(answers)) << a.Log();
   const auto killed = std::chrono::steady_clock::now();
   a.Stop(SIGKILL);

@@ -26,6 +26,7 @@ namespace {
 const std::string kTool = FOOTFALL_LIBRARY;
 const std::string kSolve = FOOTFALL_SOLVE;
 const std::string kExamples = FOOTFALL_EXAMPLES;
+const std::string kFixtures = FOOTFALL_FIXTURES;
 
 fs::path Dir() {
   const fs::path d = fs::temp_directory_path() / ("footfall_library_cli_test_" + std::to_string(::getpid()));
@@ -217,7 +218,7 @@ TEST(FootfallLibraryCli, InterruptStopsTheSolvesAndKeepsTheFinishedPlans) {
   // signal comes half a second in.
   std::string heights;
   for (int i = 0; i < 40; ++i) heights += (i ? ", " : "") + std::to_string(0.40 + 0.01 * i);
-  const std::string family = Write("hop.yaml", "base: " + kExamples + "/hopper_platform.yaml\nname: hop\ngrid:\n"
+  const std::string family = Write("hop.yaml", "base: " + kFixtures + "/hopper_platform_euler.yaml\nname: hop\ngrid:\n"
                                                "  - {name: h, set: {\"terrain.boxes[0].height\": 0}, values: [" +
                                                    heights + "]}\n");
   const fs::path tmp = Dir() / "tmp";

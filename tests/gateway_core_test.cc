@@ -238,7 +238,7 @@ TEST(RefereeVerdict, ExactFreeFallPassesEulerFreeFallFailsOnTheDefect) {
 }
 
 TEST(RefereeVerdict, PlatformFixtureFailsWithItsReasonsTrackingFirst) {
-  const auto p = footfall::cito::LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml");
+  const auto p = footfall::cito::LoadProblemFile(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler.yaml");
   const auto plan = footfall::cito::ReadPlanFile(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
   const RefereeVerdict v = JudgeWithReferee(p, plan, "", {});
   EXPECT_EQ(v.kind, kFail);

@@ -22,6 +22,7 @@
 #include "footfall/services/topics.h"
 #include "process.h"
 #include "process_test_fixture.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using namespace footfall;
@@ -31,10 +32,10 @@ namespace {
 using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
 
-std::string ExampleText(const std::string& name) {
-  std::ifstream in(std::string(FOOTFALL_EXAMPLES) + "/" + name);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::Example;
+using footfall::testing_support::ExampleText;
+using footfall::testing_support::Fixture;
+using footfall::testing_support::FixtureText;
 
 bool Running(Process& p) { return !p.Wait(0ms); }
 
@@ -334,7 +335,7 @@ TEST_F(Hostile, PoisonProblemIsRefusedNamingTheFieldAndPlannersLive) {
   RawPeer peer(Raw());
   ASSERT_TRUE(peer.Matched()) << gateway_->Log();
   auto& [raw, answers, listener, requests] = peer;
-  const std::string hopper = ExampleText("hopper_hop.yaml");
+  const std::string hopper = FixtureText("hopper_hop_euler.yaml");
   const std::map<std::string, std::string> poisons{
       {"parameters.thigh_mass", "parameters: {thigh_mass: -1}\n"},
       {"parameters.body_inertia", "parameters: {body_inertia: -0.4}\n"},
@@ -372,7 +373,7 @@ TEST_F(Hostile, RequestThatKilledTwoPlannersIsQuarantined) {
   RawPeer peer(Raw());
   ASSERT_TRUE(peer.Matched()) << gateway_->Log();
   auto& [raw, answers, listener, requests] = peer;
-  const std::string killer = ExampleText("hopper_platform.yaml");
+  const std::string killer = FixtureText("hopper_platform_euler.yaml");
   auto r = Request("killer", killer);
   for (int i = 0; i < 10; ++i) {  // resent, as the client does, until the gateway has it
     ASSERT_TRUE(requests->Write(r));
@@ -526,7 +527,7 @@ TEST_F(Hostile, ClientIgnoresAnswersFromAnotherParticipantThanItsGateway) {
   const fs::path out = dir_ / "plan.json";
   // A hopper solve (about 0.5 s): the forged answers, written as soon as the job is out, come first.
   Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem",
-                  std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml", "--out", out.string(), "--timeout", "60",
+                  std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler.yaml", "--out", out.string(), "--timeout", "60",
                   "--strategies", "relax"},
                  dir_ / "client.log");
   ASSERT_EQ(client.Wait(), 0) << client.Log() << gateway_->Log();

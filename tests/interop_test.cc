@@ -22,6 +22,7 @@
 #include "footfall/services/topics.h"
 #include "process.h"
 #include "process_test_fixture.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using namespace footfall;
@@ -32,7 +33,10 @@ using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
 using footfall::testing_support::ReadText;
 
-std::string Example(const std::string& name) { return (fs::path(FOOTFALL_EXAMPLES) / name).string(); }
+using footfall::testing_support::Example;
+using footfall::testing_support::ExampleText;
+using footfall::testing_support::Fixture;
+using footfall::testing_support::FixtureText;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -110,7 +114,7 @@ TEST_F(Interop, InterruptedClientCancelsItsJobs) {
   domain_ = 163;
   ASSERT_NO_FATAL_FAILURE(StartGateway());
   ASSERT_NO_FATAL_FAILURE(StartPlanner());
-  Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", Example("hopper_platform.yaml"),
+  Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", Fixture("hopper_platform_euler.yaml"),
                   "--strategies", "fb", "--out", (dir_ / "plan.json").string(), "--timeout", "120", "--quiet"},
                  dir_ / "client.log");
   ASSERT_TRUE(planner_->WaitForLog("received", 20s)) << planner_->Log() << gateway_->Log();

@@ -135,13 +135,13 @@ class SeveralHosts : public ProcessTest {
     return *launchers_[h];
   }
 
-  /// `footfall plan` on host a; its exit status (-1: no answer within the timeout).
+  /// `footfall plan` of the problem file at `problem` on host a; its exit status (-1: no answer within the timeout).
   std::unique_ptr<Process> Client(const std::string& problem, const std::string& out) {
     return std::make_unique<Process>(
         std::vector<std::string>{"/usr/bin/env", "ip", "netns", "exec", ns_[0], "env", "FOOTFALL_DOMAIN=" + Domain(),
                                  "FOOTFALL_PROFILE=discovery-server", "FOOTFALL_INTERFACE=" + Address(0),
                                  "FOOTFALL_DISCOVERY_SERVER=" + Address(0), FOOTFALL_CLIENT, "plan", "--problem",
-                                 std::string(FOOTFALL_EXAMPLES) + "/" + problem, "--out", (dir_ / out).string(),
+                                 problem, "--out", (dir_ / out).string(),
                                  "--timeout", "60", "--quiet"},
         dir_ / (out + ".log"));
   }
@@ -175,7 +175,7 @@ TEST_F(SeveralHosts, PlannersOnOtherHostsLinkCutAndDiscoveryServerRestart) {
   ASSERT_TRUE(a.WaitForLog("worker fft16-c-planner-1 joined", 20s)) << a.Log() << c.Log();
 
   // A request submitted on a is solved on b and c (a has no planner).
-  auto first = Client("ball_throw.yaml", "first.json");
+  auto first = Client(FOOTFALL_EXAMPLES "/ball_throw.yaml", "first.json");
   ASSERT_EQ(ExitOf(*first, 60s), 0) << first->Log() << a.Log();
   EXPECT_TRUE(fs::exists(dir_ / "first.json"));
   const std::string after_first = a.Log();
@@ -202,7 +202,7 @@ TEST_F(SeveralHosts, PlannersOnOtherHostsLinkCutAndDiscoveryServerRestart) {
 
   // c's link is cut while it solves a job of the second request: the job is requeued, b answers.
   const int assigned_to_c = CountOf(a.Log(), "-> fft16-c-planner-1 ");
-  auto second = Client("hopper_hop.yaml", "second.json");
+  auto second = Client(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", "second.json");
   const auto until = std::chrono::steady_clock::now() + 30s;
   while (CountOf(a.Log(), "-> fft16-c-planner-1 ") == assigned_to_c && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(20ms);
@@ -225,7 +225,7 @@ TEST_F(SeveralHosts, PlannersOnOtherHostsLinkCutAndDiscoveryServerRestart) {
   while (CountOf(a.Log(), "discovery-server: started pid") < 2 && std::chrono::steady_clock::now() < restarted_by)
     std::this_thread::sleep_for(20ms);
   ASSERT_EQ(CountOf(a.Log(), "discovery-server: started pid"), 2) << a.Log();
-  auto third = Client("ball_throw.yaml", "third.json");
+  auto third = Client(FOOTFALL_EXAMPLES "/ball_throw.yaml", "third.json");
   ASSERT_EQ(ExitOf(*third, 30s), 0) << third->Log() << a.Log();
   std::printf("[ measured ] a new client answered %.1f s after the discovery server was killed\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count());

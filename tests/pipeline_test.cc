@@ -21,6 +21,7 @@
 #include "footfall/services/topics.h"
 #include "process.h"
 #include "process_test_fixture.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using namespace footfall;
@@ -94,12 +95,10 @@ class Pipeline : public ProcessTest {
   int gateway_starts_ = 0;
 };
 
-std::string Example(const std::string& name) { return std::string(FOOTFALL_EXAMPLES) + "/" + name; }
-
-std::string ExampleText(const std::string& name) {
-  std::ifstream in(Example(name));
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::Example;
+using footfall::testing_support::ExampleText;
+using footfall::testing_support::Fixture;
+using footfall::testing_support::FixtureText;
 
 std::string ReadTextFile(const std::string& path) {
   std::ifstream in(path);
@@ -140,7 +139,7 @@ TEST_F(Pipeline, KilledPlannerJobRerunsElsewhere) {
   ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
   // fb (about 1.8 s here) and alm (0.55 s): both still running 300 ms in; relax (0.25 s) might not be.
-  std::thread client([&] { EXPECT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "fb", "alm"}), 0); });
+  std::thread client([&] { EXPECT_EQ(Plan(Fixture("hopper_hop_euler.yaml"), out, {"--strategies", "fb", "alm"}), 0); });
   // Kill whichever planner got a job first, mid-solve.
   ASSERT_TRUE(gateway_->WaitForLog("-> w", 20s)) << gateway_->Log();
   std::this_thread::sleep_for(300ms);
@@ -163,7 +162,7 @@ TEST_F(Pipeline, DeadlinePublishesTheBestSoFarAndCancelsTheRest) {
   domain_ = 113;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(2));
   const fs::path out = dir_ / "plan.json";
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "2s"}), 0)
+  ASSERT_EQ(Plan(Fixture("hopper_hop_euler.yaml"), out, {"--strategies", "relax", "fb", "--deadline", "2s"}), 0)
       << gateway_->Log();
   const cito::Plan plan = cito::ReadPlanFile(out);
   EXPECT_TRUE(plan.check.valid);
@@ -468,7 +467,7 @@ TEST_F(Pipeline, LongJobIsConfirmedBeforeTheStartTimeoutBetweenHeartbeats) {
   StartPlanner("w1", "1");
   ASSERT_TRUE(gateway_->WaitForLog("worker w1 joined", 10s)) << gateway_->Log();
   const fs::path out = dir_ / "plan.json";
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "fb"}), 0) << gateway_->Log();
+  ASSERT_EQ(Plan(Fixture("hopper_hop_euler.yaml"), out, {"--strategies", "fb"}), 0) << gateway_->Log();
   EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
   const std::string log = gateway_->Log();
   EXPECT_EQ(CountOf(log, "not confirmed by w1"), 0) << "the long job's start was not confirmed in time\n" << log;
@@ -484,7 +483,7 @@ TEST_F(Pipeline, BestPlanCarriesTheRefereeVerdictOfFootfallVerify) {
   domain_ = 115;
   ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
   const fs::path out = dir_ / "plan.json";
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  ASSERT_EQ(Plan(Fixture("hopper_hop_euler.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
   const nlohmann::json plan = nlohmann::json::parse(std::ifstream(out));
   ASSERT_TRUE(plan.contains("referee")) << plan.dump().substr(0, 2000);
   const nlohmann::json& referee = plan["referee"];
@@ -494,7 +493,7 @@ TEST_F(Pipeline, BestPlanCarriesTheRefereeVerdictOfFootfallVerify) {
 
   // The independent tool on the very file the client wrote.
   const fs::path report_path = dir_ / "report.json";
-  Process verify({FOOTFALL_VERIFY, "--problem", Example("hopper_hop.yaml"), "--plan", out.string(), "--json",
+  Process verify({FOOTFALL_VERIFY, "--problem", Fixture("hopper_hop_euler.yaml"), "--plan", out.string(), "--json",
                   report_path.string()},
                  dir_ / "verify.log");
   const int verify_code = verify.Wait();
@@ -581,7 +580,7 @@ TEST_F(Pipeline, LivePlannersStayJoinedWhileTheRefereeRunsLong) {
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w1", "0.1"));
   ASSERT_NO_FATAL_FAILURE(StartPlanner("w2", "0.1"));
   ASSERT_TRUE(WaitWorkersJoined(2)) << gateway_->Log();
-  ASSERT_EQ(Plan(Example("hopper_hop.yaml"), dir_ / "plan.json", {"--strategies", "relax", "alm"}), 0)
+  ASSERT_EQ(Plan(Fixture("hopper_hop_euler.yaml"), dir_ / "plan.json", {"--strategies", "relax", "alm"}), 0)
       << ReadTextFile((dir_ / "plan.json").string() + ".log");
   const std::string log = gateway_->Log();
   // The test means something only if a replay outlasted the heartbeat timeout.

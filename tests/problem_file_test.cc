@@ -35,33 +35,33 @@ struct BadFile {
 };
 
 const BadFile kBadFiles[] = {
-    {"negative_thigh_mass", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"negative_thigh_mass", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {thigh_mass: -1}\n", "parameters.thigh_mass", "must be positive, got -1"},
-    {"negative_inertia", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"negative_inertia", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {body_inertia: -0.4}\n", "parameters.body_inertia", "must be positive"},
-    {"zero_foot_inertia", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"zero_foot_inertia", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {foot_inertia: 0}\n", "parameters.foot_inertia", "must be positive"},
-    {"zero_torque_limit", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"zero_torque_limit", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {hip_torque_max: 0}\n", "parameters.hip_torque_max", "must be positive"},
-    {"pitch_min_over_max", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"pitch_min_over_max", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {pitch_min: 1, pitch_max: -1}\n", "parameters.pitch_min",
      "need pitch_min < pitch_max, got 1 and -1"},
-    {"leg_min_over_max", "hopper_hop.yaml", "model: planar_hopper\n",
+    {"leg_min_over_max", "hopper_hop_towr.yaml", "model: planar_hopper\n",
      "model: planar_hopper\nparameters: {leg_min: 0.8}\n", "parameters.leg_min", "need leg_min < leg_max"},
     {"negative_gravity", "ball_throw.yaml", "{mass: 1.0, radius: 0.1}", "{mass: 1.0, radius: 0.1, gravity: -9.81}",
      "parameters.gravity", "must be >= 0"},
     {"negative_ball_mass", "ball_throw.yaml", "mass: 1.0", "mass: -2", "parameters.mass", "must be positive"},
-    {"start_below_ground", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]", "q: [0.0, -0.5, 0.0, 0.0, 0.55]",
+    {"start_below_ground", "hopper_hop_towr.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]", "q: [0.0, -0.5, 0.0, 0.0, 0.55]",
      "initial.q", "inside the terrain"},
     {"ball_start_below_ground", "ball_throw.yaml", "q: [0.0, 1.0]", "q: [0.0, 0.05]", "initial.q",
      "inside the terrain"},
-    {"start_outside_pitch_limits", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
+    {"start_outside_pitch_limits", "hopper_hop_towr.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
      "q: [0.0, 0.55, 1.5, 0.0, 0.55]", "initial.q[2] (pitch)", "outside the model's limits [-1, 1]"},
-    {"start_leg_outside_limits", "hopper_hop.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
+    {"start_leg_outside_limits", "hopper_hop_towr.yaml", "q: [0.0, 0.55, 0.0, 0.0, 0.55]",
      "q: [0.0, 1.55, 0.0, 0.0, -1.0]", "initial.q[4] (leg)", "outside the model's limits"},
-    {"goal_inside_platform", "hopper_platform.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]",
+    {"goal_inside_platform", "hopper_block_towr.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]",
      "q: [1.0, 0.3, 0.0, 0.0, 0.55]", "final.q", "inside the terrain"},
-    {"goal_outside_limits", "hopper_hop.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]", "q: [1.0, null, 0.0, 2.0, 0.55]",
+    {"goal_outside_limits", "hopper_hop_towr.yaml", "q: [1.0, null, 0.0, 0.0, 0.55]", "q: [1.0, null, 0.0, 2.0, 0.55]",
      "final.q[3] (hip)", "outside the model's limits"},
     {"huge_number", "ball_throw.yaml", "launch: 1.0", "launch: 1e308", "costs.launch", "must be within +-1e+06"},
     {"huge_dt", "ball_throw.yaml", "dt: 0.04", "dt: 1e300", "horizon.dt", "must be within +-1e+06"},
@@ -101,8 +101,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadProblemFile, ::testing::ValuesIn(kBadFiles),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(ProblemFile, EveryExampleStillParses) {
-  for (const char* name : {"ball_throw.yaml", "hopper_hop.yaml", "hopper_hop_towr.yaml",
-                           "hopper_platform.yaml", "hopper_block_towr.yaml"})
+  for (const char* name : {"ball_throw.yaml", "hopper_hop_towr.yaml", "hopper_block_towr.yaml"})
     EXPECT_NO_THROW(ParseProblem(ExampleText(name), name)) << name;
 }
 

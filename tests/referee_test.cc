@@ -29,6 +29,9 @@ constexpr double kG = 9.81;
 cito::ProblemDefinition Example(const std::string& name) {
   return cito::LoadProblemFile(std::string(FOOTFALL_EXAMPLES) + "/" + name + ".yaml");
 }
+cito::ProblemDefinition Fixture(const std::string& name) {
+  return cito::LoadProblemFile(std::string(FOOTFALL_FIXTURES) + "/" + name + ".yaml");
+}
 
 // A ball far above the ground with nothing asked of its end: free fall only.
 const char* kFallingBall = R"(model: bouncing_ball
@@ -178,7 +181,7 @@ class TempDir {
 // The twin: masses, joints, actuators, q <-> qpos, mass matrix and bias forces.
 
 TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
-  for (const char* name : {"ball_throw", "hopper_hop", "hopper_platform"}) {
+  for (const char* name : {"ball_throw", "hopper_hop_towr", "hopper_block_towr"}) {
     SCOPED_TRACE(name);
     const cito::ProblemDefinition p = Example(name);
     const MujocoTwin twin(*p.model, p.spec);
@@ -222,7 +225,7 @@ TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
 
 TEST(referee, TwinFootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
   std::mt19937 rng(7);
-  for (const char* name : {"ball_throw", "hopper_platform"}) {
+  for (const char* name : {"ball_throw", "hopper_block_towr"}) {
     SCOPED_TRACE(name);
     const cito::ProblemDefinition p = Example(name);
     const MujocoTwin twin(*p.model, p.spec);
@@ -287,7 +290,7 @@ Eigen::VectorXd FootAt(double x, double z) {
 }  // namespace
 
 TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
-  const cito::ProblemDefinition p = Example("hopper_hop");
+  const cito::ProblemDefinition p = Example("hopper_hop_towr");
   referee::MjcfOptions o;
   o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
@@ -300,7 +303,7 @@ TEST(referee, TwinFootDistanceOnFlatGroundIsPhi) {
 }
 
 TEST(referee, TwinFootDistanceToPlatformFaceIsPhi) {
-  const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5]
+  const cito::ProblemDefinition p = Example("hopper_block_towr");  // box [0.6, 3.0] x (-inf, 0.5]
   referee::MjcfOptions o;
   o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
@@ -313,7 +316,7 @@ TEST(referee, TwinFootDistanceToPlatformFaceIsPhi) {
 }
 
 TEST(referee, TwinFootDistanceToPlatformEdgeAndWallIsPhi) {
-  const cito::ProblemDefinition p = Example("hopper_platform");  // box [0.6, 3.0] x (-inf, 0.5], r 0.01
+  const cito::ProblemDefinition p = Example("hopper_block_towr");  // box [0.6, 3.0] x (-inf, 0.5], r 0.01
   referee::MjcfOptions o;
   o.detection_distance = 0.3;
   const MujocoTwin twin(*p.model, p.spec, o);
@@ -382,7 +385,7 @@ TEST(referee, TwinTouchdownIsInelasticAndStiff) {
 // more than 0.15 rad. A sphere of radius r fixed to the leg would roll r per radian (1.5 mm
 // here); the twin's free-turning foot sphere with rolling friction keeps the foot within 0.1 mm.
 TEST(referee, TwinPointFootPivotsWithoutRolling) {
-  const cito::ProblemDefinition p = Example("hopper_hop");
+  const cito::ProblemDefinition p = Example("hopper_hop_towr");
   const MujocoTwin twin(*p.model, p.spec);
   ASSERT_GT(twin.edge_radius(), 0.005);
   const double leg = 0.55, speed = 0.4;
@@ -609,7 +612,7 @@ TEST(referee, DefectTowrHopShrinksWithTheStepToAboutACentimetre) {
 // foothold and the base ends far from the plan.
 
 TEST(referee, VerdictEulerPlatformFixtureFailsByTrackingAndFoothold) {
-  const cito::ProblemDefinition p = Example("hopper_platform");
+  const cito::ProblemDefinition p = Fixture("hopper_platform_euler");
   const referee::RefereePlan plan =
       referee::ReadRefereePlan(std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
   referee::CheckPlanFitsProblem(plan, p);
@@ -652,7 +655,7 @@ TEST(referee, CliPlanOfAnotherModelIsNamed) {
   const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
   const std::string plan = dir.Write("ball.json", cito::PlanToJson(FreeFall(ball, true)));
-  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_hop.yaml --plan " + plan);
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_FIXTURES) + "/hopper_hop_euler.yaml --plan " + plan);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("ball.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("model"), std::string::npos) << r.err;
@@ -706,7 +709,7 @@ TEST(referee, CliPassingPlanExitsZeroAndWritesTheReport) {
 
 TEST(referee, CliFailingPlanExitsOne) {
   const TempDir dir;
-  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_EXAMPLES) + "/hopper_platform.yaml --plan " +
+  const CliRun r = dir.Verify("--problem " + std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler.yaml --plan " +
                           std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler_relax_2026-12.json");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("verdict: FAIL"), std::string::npos) << r.out;

@@ -7,15 +7,16 @@
 
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/cito_solver.h"
+#include "test_files.h"
 
 using namespace footfall::cito;
 
 namespace {
 
-std::string ExampleText(const std::string& name) {
-  std::ifstream in(std::string(FOOTFALL_EXAMPLES) + "/" + name);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using footfall::testing_support::Example;
+using footfall::testing_support::ExampleText;
+using footfall::testing_support::Fixture;
+using footfall::testing_support::FixtureText;
 
 class TaskCheckTest : public ::testing::Test {
  protected:
@@ -111,7 +112,7 @@ TEST_F(TaskCheckTest, WrongStartLimitsModelAndHorizonAreRefused) {
 }
 
 TEST(TaskCheck, ActuatorLimitsAreChecked) {
-  const ProblemDefinition hop = ParseProblem(ExampleText("hopper_hop.yaml"), "hop");
+  const ProblemDefinition hop = ParseProblem(FixtureText("hopper_hop_euler.yaml"), "hop");
   Plan p;
   p.model = "planar_hopper";
   p.dt = hop.spec.dt;

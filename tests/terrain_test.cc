@@ -138,7 +138,7 @@ TEST(Terrain, BallGapIsCentreDistanceMinusRadius) {
 // at q_{k+1}, so the previous model's edge step (ground normal at q_k while the foot ends in
 // the wall) no longer satisfies the dynamics.
 TEST(Terrain, EdgeStepOfThePreviousModelIsRejected) {
-  const ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_platform.yaml");
+  const ProblemDefinition def = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_platform_euler.yaml");
   const Plan old_plan = ReadPlanFile(FOOTFALL_FIXTURES "/hopper_platform_euler_relax_2026-12.json");
   // The step: an upward impulse (old frame at q_k, on the ground) while the foot ends in the wall.
   int edge_step = -1;

@@ -118,7 +118,7 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
   ASSERT_FALSE(euler.flight_energy.empty());
   EXPECT_GT(std::abs(euler.flight_energy[0].error), 0.5);
 
-  ProblemDefinition platform = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_platform.yaml");
+  ProblemDefinition platform = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_platform_euler.yaml");
   platform.spec.integrator = Integrator::kVariationalMidpoint;
   const Plan hop = SolveCito(platform);
   ASSERT_EQ(hop.status, "solved") << hop.message;

@@ -17,6 +17,7 @@ using namespace footfall::warmstart;
 namespace {
 
 const std::string kExamples = FOOTFALL_EXAMPLES;
+const std::string kFixtures = FOOTFALL_FIXTURES;
 
 fs::path Dir() {
   const fs::path d = fs::temp_directory_path() / ("footfall_family_test_" + std::to_string(::getpid()));
@@ -30,7 +31,7 @@ std::string Write(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-const std::string kHopperGrid = "base: " + kExamples + R"(/hopper_platform.yaml
+const std::string kHopperGrid = "base: " + kFixtures + R"(/hopper_platform_euler.yaml
 name: hop
 grid:
   - name: height

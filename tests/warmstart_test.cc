@@ -291,6 +291,6 @@ TEST(WarmStartGenerator, WarmStartSolvesInFewerIterations) {
   // An empty library and an incompatible problem say why there is nothing.
   TrajectoryLibrary empty;
   EXPECT_NE(GenerateWarmStarts(empty, target).message.find("empty"), std::string::npos);
-  const cito::ProblemDefinition hopper = cito::LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop.yaml");
+  const cito::ProblemDefinition hopper = cito::LoadProblemFile(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml");
   EXPECT_NE(GenerateWarmStarts(lib, hopper).message.find("signature"), std::string::npos);
 }

@@ -1,6 +1,6 @@
 # Base of the hopper-platform families (examples/families/*.yaml, docs/warmstart_family.md):
-# a copy of examples/hopper_platform.yaml, so that the families do not change when the
-# example does. The families set the platform height and the forward distance.
+# the semi-implicit Euler platform task at dt 0.05 (as tests/fixtures/hopper_platform_euler.yaml),
+# kept here so that the families do not change when the fixture does. The families set the platform height and the forward distance.
 model: planar_hopper
 horizon: {steps: 30, dt: 0.05}
 terrain:

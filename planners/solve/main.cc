@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"footfall-solve: contact-implicit trajectory optimization of one problem file"};
   std::string problem_path, out_path, svg_path, warm_path, strategy, solver;
   bool progress_flag = false, quiet = false, stationarity = false, verify = false;
-  app.add_option("--problem", problem_path, "problem file (YAML), e.g. examples/hopper_platform.yaml")->required();
+  app.add_option("--problem", problem_path, "problem file (YAML), e.g. examples/hopper_block_towr.yaml")->required();
   app.add_option("--out", out_path, "where to write the plan (JSON)")->required();
   app.add_option("--strategy", strategy, "complementarity strategy: relax | fb | alm (default: the file's)");
   app.add_option("--solver", solver, "NLP backend: ipopt | nlopt (default: the file's)");

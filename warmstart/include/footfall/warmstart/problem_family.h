@@ -5,7 +5,7 @@
 /// parameter values. What the trajectory library is built from and benchmarked on
 /// (format: docs/warmstart_family.md).
 ///
-///   base: ../hopper_platform.yaml          # relative to the family file
+///   base: hopper_platform_base.yaml        # relative to the family file
 ///   name: hopper_platform_library
 ///   grid:                                   # or  sample: {count: 12, seed: 3}
 ///     - name: height
