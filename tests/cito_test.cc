@@ -54,6 +54,9 @@ std::vector<bool> InContact(const Plan& plan) {
 }
 
 class BallTest : public ::testing::TestWithParam<Case> {};
+// The hopper tasks of the tests (tests/fixtures): a 0.5 m hop and a step onto a 0.2 m box, with
+// the variational integrator at dt 0.02 s. (The semi-implicit Euler platform at dt 0.05 s solves
+// in a fraction of a second, but its plans cut the platform's corner between knots: not valid.)
 class HopperTest : public ::testing::TestWithParam<Case> {};
 
 }  // namespace
@@ -128,24 +131,24 @@ TEST_P(HopperTest, DiscoversFlightAndLands) {
   double foot[2];
   def.model->ContactPoint(last.q.data(), 0, foot);
   EXPECT_NEAR(last.phi[0], 0.0, 1e-4);
-  if (!def.spec.terrain.boxes().empty()) {  // the platform
-    EXPECT_GE(foot[0], 0.8 - 1e-6);  // on the platform, away from its edge
-    EXPECT_LE(foot[0], 1.2 + 1e-6);
-    EXPECT_NEAR(foot[1], 0.5, 1e-4);
+  if (!def.spec.terrain.boxes().empty()) {  // the step: on the box, away from its edge
+    EXPECT_GE(foot[0], def.spec.final_contact_x[0].first - 1e-6);
+    EXPECT_LE(foot[0], def.spec.final_contact_x[0].second + 1e-6);
+    EXPECT_NEAR(foot[1], def.spec.terrain.boxes()[0].height, 1e-4);
   } else {
-    EXPECT_NEAR(last.q[0], 1.0, 1e-6);
+    EXPECT_NEAR(last.q[0], def.spec.q_final[0], 1e-6);
     EXPECT_NEAR(foot[1], 0.0, 1e-4);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     AllStrategies, HopperTest,
-    ::testing::Values(Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
-                      Case{FOOTFALL_FIXTURES "/hopper_hop_euler.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
-                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
-                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
-                      Case{FOOTFALL_FIXTURES "/hopper_platform_euler.yaml", ComplementarityMethod::kAugmentedLagrangian,
+    ::testing::Values(Case{FOOTFALL_FIXTURES "/hopper_short_hop.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_short_hop.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_short_hop.yaml", ComplementarityMethod::kAugmentedLagrangian, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_step.yaml", ComplementarityMethod::kRelaxation, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_step.yaml", ComplementarityMethod::kFischerBurmeister, FrictionModel::kCone},
+                      Case{FOOTFALL_FIXTURES "/hopper_step.yaml", ComplementarityMethod::kAugmentedLagrangian,
                            FrictionModel::kCone}),
     [](const auto& info) { return Name(info.param); });
 

@@ -84,8 +84,10 @@ TEST(ContactConditions, TouchdownSpeedIsLimited) {
 // (It bounded phi(q_k), which is then 0: no limit at all.)
 TEST(ContactConditions, TouchdownSpeedIsLimitedWithTheVariationalIntegrator) {
   const double v_max = 1.0;
-  ProblemDefinition def = Hop("slip: none, max_touchdown_speed: 1.0");
-  def.spec.integrator = Integrator::kVariationalMidpoint;
+  std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");  // variational, dt 0.02
+  text += "contact: {slip: none, max_touchdown_speed: 1.0}\n";
+  const ProblemDefinition def = ParseProblem(text);
+  ASSERT_EQ(def.spec.integrator, Integrator::kVariationalMidpoint);
   const Plan plan = SolveCito(def);
   ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
   EXPECT_TRUE(plan.check.valid);

@@ -526,8 +526,8 @@ TEST_F(Hostile, ClientIgnoresAnswersFromAnotherParticipantThanItsGateway) {
                                                  }});
   const fs::path out = dir_ / "plan.json";
   // A hopper solve (about 0.5 s): the forged answers, written as soon as the job is out, come first.
-  Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem",
-                  std::string(FOOTFALL_FIXTURES) + "/hopper_platform_euler.yaml", "--out", out.string(), "--timeout", "60",
+  Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--problem", Fixture("hopper_hop_euler.yaml"), "--out",
+                  out.string(), "--timeout", "60",
                   "--strategies", "relax"},
                  dir_ / "client.log");
   ASSERT_EQ(client.Wait(), 0) << client.Log() << gateway_->Log();

@@ -12,6 +12,7 @@
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/terrain/contact_geometry.h"
 #include "footfall/cito/transcription/cito_blocks.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/problem_file.h"
 
 using namespace footfall::cito;
@@ -242,4 +243,81 @@ TEST(Terrain, SteppingStonesHaveNoFloorBetweenThem) {
   // With the ground the same point in the gap is 0.5 m inside it.
   const Terrain grounded({TerrainBox{-1.0, 0.4, 0.1}, TerrainBox{0.6, 2.0, 0.1}}, r);
   EXPECT_NEAR(grounded.Distance(0.52, -0.5), -0.5, 1e-12);
+}
+
+// No tunnelling (validation.cc, SweptPenetration): the swept check sees a foot or a leg pass
+// through the terrain between knots, and not a standing foot that the robot turns about.
+namespace {
+
+// A plan of one step, inputs zero, impulse lambda_n over the step.
+Plan OneStep(const ContactModel& m, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double h, double lambda_n) {
+  Plan plan;
+  plan.model = m.name();
+  plan.dt = h;
+  plan.integrator = ToString(Integrator::kSemiImplicitEuler);
+  plan.trajectory.resize(2);
+  plan.trajectory[0].q = qa;
+  plan.trajectory[1].q = qb;
+  plan.trajectory[1].t = h;
+  for (Knot& k : plan.trajectory) {
+    k.v = (qb - qa) / h;
+    k.u = Eigen::VectorXd::Zero(m.nu());
+    k.lambda_n = Eigen::VectorXd::Constant(m.num_contacts(), lambda_n);
+    k.lambda_t = Eigen::VectorXd::Zero(m.num_contacts());
+  }
+  return plan;
+}
+
+// The hopper standing on its foot at (foot_x, 0) with the leg turned by `lean` from vertical.
+Eigen::VectorXd Standing(const ContactModel& m, double foot_x, double lean) {
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.0, 0.0, lean, 0.55;
+  double p[2];
+  m.ContactPoint(q.data(), 0, p);
+  q[0] = foot_x - p[0];
+  q[1] = -p[1];
+  return q;
+}
+
+}  // namespace
+
+TEST(Terrain, SweptCheckTurnsAStandingFootAboutItsPoint) {
+  ProblemDefinition hop = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml");
+  hop.spec.steps = 1;
+  const ContactModel& m = *hop.model;
+  const double h = 0.05, weight = m.total_mass() * 9.81 * h;
+  const Eigen::VectorXd a = Standing(m, 0.0, -0.25), b = Standing(m, 0.0, 0.25);
+  ASSERT_NEAR(EvaluateContact(m, hop.spec.terrain, a.data(), 0).phi, 0.0, 1e-12);
+  ASSERT_NEAR(EvaluateContact(m, hop.spec.terrain, b.data(), 0).phi, 0.0, 1e-12);
+  // Linear in q the foot would dip by L (1 - cos(0.25)) = 1.7 cm at mid-step; the standing foot
+  // is turned about instead, and nothing dips.
+  EXPECT_LT(CheckPlan(OneStep(m, a, b, h, weight), m, hop.spec).swept_penetration, 1e-9);
+  // A foot that is not on the ground at both knots is swept linearly in q: the same turn, ending
+  // 1 mm up, dips.
+  Eigen::VectorXd up = b;
+  up[1] += 1e-3;
+  EXPECT_NEAR(CheckPlan(OneStep(m, a, up, h, 0.0), m, hop.spec).swept_penetration, 0.55 * (1 - std::cos(0.25)), 2e-3);
+}
+
+TEST(Terrain, SweptCheckSeesAFootSlideOverACornerAndALegCutIt) {
+  // The ball, on the ground at x = 0.4 at one knot and on the platform's top at x = 0.8 at the
+  // next, pushed all the way: its chord passes 0.6 m, 0.3 m, 3 cm inside the platform's wall.
+  const BouncingBall ball(BouncingBall::Parameters{});
+  const double r = ball.contact_radius(0);
+  CitoSpec spec;
+  spec.steps = 1;
+  spec.dt = 0.05;
+  spec.terrain = Platform();
+  const Plan slide = OneStep(ball, Eigen::Vector2d(0.4, r), Eigen::Vector2d(0.8, 0.5 + r), 0.05, 1.0);
+  const double swept = CheckPlan(slide, ball, spec).swept_penetration;
+  EXPECT_GT(swept, 0.05);
+  EXPECT_FALSE(CheckPlan(slide, ball, spec).valid);
+  // The Euler platform task's plan: its leg cuts the platform's corner between knots (4 cm).
+  ProblemDefinition platform = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_platform_euler.yaml");
+  const Plan plan = SolveCito(platform);
+  EXPECT_LE(plan.check.dynamics_residual, 1e-6);
+  EXPECT_LE(plan.check.penetration, 1e-6);
+  EXPECT_GT(plan.check.swept_penetration, 0.01);
+  EXPECT_FALSE(plan.check.valid);
+  EXPECT_EQ(plan.status, "infeasible");
 }

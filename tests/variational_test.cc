@@ -118,13 +118,12 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
   ASSERT_FALSE(euler.flight_energy.empty());
   EXPECT_GT(std::abs(euler.flight_energy[0].error), 0.5);
 
-  ProblemDefinition platform = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_platform_euler.yaml");
-  platform.spec.integrator = Integrator::kVariationalMidpoint;
-  const Plan hop = SolveCito(platform);
+  // The hopper's step onto a box (the variational integrator at dt 0.02 s). Semi-implicit Euler at
+  // dt 0.05 s lost 6-51 J per flight onto the 0.5 m platform; the midpoint rule there was off by
+  // about a joule (1.16 J on the one-step flight of one local optimum).
+  const Plan hop = SolveCito(LoadProblemFile(FOOTFALL_FIXTURES "/hopper_step.yaml"));
   ASSERT_EQ(hop.status, "solved") << hop.message;
   ASSERT_FALSE(hop.flight_energy.empty());
-  // Semi-implicit Euler lost 6-51 J per flight here; the midpoint rule at this coarse dt (0.05 s)
-  // is off by about a joule (1.16 J on the one-step flight of one local optimum).
   for (const FlightEnergy& f : hop.flight_energy) EXPECT_LT(std::abs(f.error), 2.0) << f.t_start << "-" << f.t_end;
 }
 
@@ -163,9 +162,7 @@ TEST(VariationalIntegrator, ThrownBallComesToRestOnASteppingStone) {
 // With inputs linear between knots the plan says so, the independent check closes on the
 // same equations, and the referee replays the inputs linearly.
 TEST(VariationalIntegrator, LinearInputsAreWrittenAndChecked) {
-  ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
-  hop.spec.steps = 40;  // the example's 2 s at 0.05 s: the plumbing, quickly
-  hop.spec.dt = 0.05;
+  ProblemDefinition hop = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");  // the plumbing, quickly
   hop.spec.linear_inputs = true;
   const Plan plan = SolveCito(hop);
   // The plumbing is under test, not the optimum: Ipopt's acceptable level will do, if valid.

@@ -228,25 +228,25 @@ TEST(Adaptation, BoundaryConditionsExactAndDynamicsProjected) {
   for (const auto& k : c.plan.trajectory) EXPECT_GE(k.lambda_n.minCoeff(), 0.0);
 }
 
-// The hopper jumps onto a platform; the target's platform is 0.05 m lower and the goal 0.1 m
-// further. The standing foot must not move during the initial stance, the final stance moves
+// The hopper steps onto a box (tests/fixtures/hopper_step.yaml); the target's box is 0.05 m lower
+// and the goal 0.1 m further. The standing foot must not move during the initial stance, the final stance moves
 // by the goal change, the projection converges, and the warm relax solve starts at eps 1e-5
 // although the guess satisfies no stage. (A platform 0.1 m higher leaves the shifted stance
 // feet inside it: the projection holds the dynamics only, and inside a box the closest face,
 // with it the impulse's normal, changes from knot to knot, so it stalls at max |r| ~ 1 N s.)
 TEST(Adaptation, HopperShiftKeepsTheStanceAndWarmSolveStartsLate) {
-  const std::string text = ReadText(FOOTFALL_EXAMPLES "/families/hopper_platform_base.yaml");
+  const std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_step.yaml");
   const cito::ProblemDefinition source = cito::ParseProblem(text);
   const cito::Plan plan = cito::SolveCito(source);
   ASSERT_EQ(plan.status, "solved");
-  std::string other = Replace(text, "height: 0.5}", "height: 0.45}");
-  other = Replace(other, "q: [1.0, null,", "q: [1.1, null,");
-  other = Replace(other, "contact_x: [[0.8, 1.2]]", "contact_x: [[0.9, 1.3]]");
+  std::string other = Replace(text, "height: 0.2}", "height: 0.15}");
+  other = Replace(other, "q: [0.5, null,", "q: [0.6, null,");
+  other = Replace(other, "contact_x: [[0.4, 0.7]]", "contact_x: [[0.5, 0.8]]");
   const cito::ProblemDefinition target = cito::ParseProblem(other);
   const cito::Plan shifted = ShiftTowards(plan, source, target);
   const int N = static_cast<int>(plan.trajectory.size()) - 1;
-  int stance = 0;  // impulse k acts on knot k + 1: knots 0..stance stand on the ground
-  while (stance < N && plan.trajectory[stance].lambda_n.maxCoeff() > 1e-6) ++stance;
+  int stance = 0;  // knots 0..stance stand on the ground (the foot within 1 cm)
+  while (stance < N && plan.trajectory[stance + 1].phi.minCoeff() <= 0.01) ++stance;
   ASSERT_GT(stance, 2);
   for (int k = 0; k <= stance; ++k)
     EXPECT_LT((shifted.trajectory[k].q - plan.trajectory[k].q).norm(), 1e-12) << "knot " << k;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "footfall/cito/terrain/contact_geometry.h"
+
 namespace footfall::warmstart {
 
 namespace {
@@ -112,13 +114,23 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
     if (standing > 0) dN[1] = sum / standing;
   }
   // The change is applied while the robot is airborne: a foot that stands at the start (or the
-  // end) must not move while its impulses are non-zero. The weight ramps from the last knot of
-  // the initial stance to the first of the final stance (impulse k acts on knot k + 1), and is
-  // linear over the whole horizon when the plan never leaves the ground.
-  auto touching = [&](int k) { return out.trajectory[k].lambda_n.size() > 0 && out.trajectory[k].lambda_n.maxCoeff() > 1e-6; };
+  // end) must not move. The weight ramps from the last knot of the initial stance to the first of
+  // the final stance, and is linear over the whole horizon when the plan never leaves the ground.
+  // A knot stands when a contact is within kStandingGap of the terrain or its impulse pushes
+  // (impulse k acts on knot k + 1): by the gap alone, a variational plan that lifts its foot 1 mm
+  // in its first step (before any impulse) would have no initial stance.
+  constexpr double kStandingGap = 0.01;  // m
+  const cito::ContactModel& fm = *from.model;
+  auto stands = [&](int k) {
+    for (int c = 0; c < fm.num_contacts(); ++c)
+      if (cito::EvaluateContact(fm, from.spec.terrain, out.trajectory[k].q.data(), c).phi <= kStandingGap) return true;
+    return k > 0 && out.trajectory[k - 1].lambda_n.size() > 0 && out.trajectory[k - 1].lambda_n.maxCoeff() > 1e-6;
+  };
   int lift = 0, land = N;
-  while (lift < N && touching(lift)) ++lift;        // q_lift is the last knot on the ground
-  while (land > 0 && touching(land - 1)) --land;   // q_land is the first knot of the final stance
+  if (stands(0))
+    while (lift < N && stands(lift + 1)) ++lift;  // q_lift is the last knot on the ground
+  if (stands(N))
+    while (land > 0 && stands(land - 1)) --land;  // q_land is the first knot of the final stance
   if (land <= lift) lift = 0, land = N;
   for (int k = 0; k <= N; ++k) {
     const double sk = std::clamp(static_cast<double>(k - lift) / (land - lift), 0.0, 1.0);

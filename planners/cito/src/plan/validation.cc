@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 #include <stdexcept>
+#include <vector>
 
 #include "footfall/cito/terrain/contact_geometry.h"
 #include "footfall/cito/transcription/cito_blocks.h"
@@ -16,27 +17,68 @@ namespace {
 
 constexpr int kSweptSubsteps = 10;     // configurations per step, knots included
 constexpr int kPointsPerSegment = 16;  // samples along a link
+constexpr double kClosedGap = 1e-4;      // m: a contact this close at both ends of a step stands
+constexpr double kStanceImpulse = 1e-3;  // share of m g h: an impulse that holds a standing contact
 
 // Deepest penetration of the contacts and the collision segments over the motion, linear in
 // q between knots (as q_{k+1} = q_k + h v_{k+1} moves), against the exact terrain. For a
 // variational plan the contacts are also followed along the motion the step stands for: the
 // constant-acceleration path from q_k at the post-impulse velocity to q_{k+1} (a lift-off foot
 // moving down at a knot dips into the ground within the step).
+//
+// A contact closed at both ends of a step (phi <= kClosedGap at q_k and q_{k+1}) is in stance
+// over it: the contact, not the joint interpolation, holds its point. Linear in q, a foot
+// pivoting about its point dips under the ground by about L dtheta^2 / 8 (0.9 mm for the hopper's
+// leg turning 0.11 rad in a 0.02 s step), and so does the leg near it: no tunnelling. So in such a
+// step the base (a planar floating base's x, z) is shifted at each sample to keep the stance
+// contacts' centres on the chord between their two positions (the mean shift, for several): the
+// robot turns about its standing foot. A foot that slides over a corner (from the ground onto a
+// box top) still cuts through the box along its chord, and a leg that sweeps through a corner
+// about a standing foot is still seen. The constant-acceleration path is skipped for a standing
+// contact only where the step's impulse holds it (lambda_n > kStanceImpulse m g h): without one a
+// contact moving into the ground at a knot does dip within the step.
 double SweptPenetration(const Plan& plan, const ContactModel& model, const Terrain& terrain) {
   const int N = static_cast<int>(plan.trajectory.size()) - 1;
   const int nc = model.num_contacts();
   const bool variational = plan.integrator == ToString(Integrator::kVariationalMidpoint);
+  const auto names = model.coordinate_names();
+  const bool floating_base = model.nq() >= 2 && names[0] == "x" && names[1] == "z";
+  const double stance_impulse = kStanceImpulse * model.total_mass() * 9.81 * plan.dt;
   double deepest = 0.0;
   Eigen::VectorXd q;
+  std::vector<Eigen::Vector2d> from(nc), to(nc);
+  std::vector<bool> stance(nc), held(nc);
   for (int k = 0; k < N; ++k) {
     const Knot &ka = plan.trajectory[k], &kb = plan.trajectory[k + 1];
     const Eigen::VectorXd& a = ka.q;
     const Eigen::VectorXd& b = kb.q;
     const Eigen::VectorXd hw = variational ? Eigen::VectorXd(plan.dt * VelocityAfterImpulse(ka, kb.q, model, terrain))
                                            : Eigen::VectorXd();
+    int standing = 0;
+    for (int c = 0; c < nc; ++c) {
+      const ContactGeometry ga = EvaluateContact(model, terrain, a.data(), c);
+      const ContactGeometry gb = EvaluateContact(model, terrain, b.data(), c);
+      from[c] = ga.centre;
+      to[c] = gb.centre;
+      stance[c] = floating_base && ga.phi <= kClosedGap && gb.phi <= kClosedGap;
+      held[c] = stance[c] && ka.lambda_n.size() == nc && ka.lambda_n[c] > stance_impulse;
+      standing += stance[c];
+    }
     for (int j = 0; j < kSweptSubsteps; ++j) {
       const double s = static_cast<double>(j) / kSweptSubsteps;
       q = a + s * (b - a);
+      if (standing > 0) {
+        Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+        double p[2];
+        for (int c = 0; c < nc; ++c)
+          if (stance[c]) {
+            model.ContactPoint(q.data(), c, p);
+            shift += from[c] + s * (to[c] - from[c]) - Eigen::Vector2d(p[0], p[1]);
+          }
+        shift /= standing;
+        q[0] += shift.x();
+        q[1] += shift.y();
+      }
       for (int c = 0; c < nc; ++c) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
       for (const Segment& seg : model.CollisionSegments(q.data()))
         for (int i = 0; i <= kPointsPerSegment; ++i) {
@@ -45,7 +87,8 @@ double SweptPenetration(const Plan& plan, const ContactModel& model, const Terra
         }
       if (!variational) continue;
       q = a + s * hw + s * s * (b - a - hw);
-      for (int c = 0; c < nc; ++c) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
+      for (int c = 0; c < nc; ++c)
+        if (!held[c]) deepest = std::max(deepest, -EvaluateContact(model, terrain, q.data(), c).phi);
     }
   }
   return std::isfinite(deepest) ? deepest : INFINITY;
@@ -300,9 +343,7 @@ PlanCheck CheckPlan(const Plan& plan, const ContactModel& model, const CitoSpec&
   out.swept_penetration = SweptPenetration(plan, model, spec.terrain);
   out.valid = out.dynamics_residual <= tol.dynamics && out.complementarity_residual <= tol.complementarity &&
               out.penetration <= tol.penetration && out.friction_violation <= tol.friction &&
-              out.negative_normal_impulse <= tol.penetration;
-  // out.swept_penetration is reported, not yet part of `valid`: the transcription does not yet
-  // keep the links out of the terrain between knots (CitoSpec::swept_samples).
+              out.negative_normal_impulse <= tol.penetration && out.swept_penetration <= tol.swept;
   return out;
 }
 

@@ -50,9 +50,9 @@ struct PlanTolerances {
   double complementarity = 1e-6;
   double penetration = 1e-6;
   double friction = 1e-6;
-  /// For swept_penetration (not yet enforced): between knots the motion is an interpolation,
-  /// not a constraint at every instant; a millimetre is about what a stiff simulated contact
-  /// penetrates.
+  /// For swept_penetration (no tunnelling between knots, docs/design.md): between knots the
+  /// motion is an interpolation, not a constraint at every instant; a millimetre is about what
+  /// a stiff simulated contact penetrates.
   double swept = 1e-3;
 };
 
