@@ -24,9 +24,16 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// The hop with extra contact conditions.
-ProblemDefinition Hop(const std::string& contact) {
-  std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_hop_euler.yaml");
+// The short hop (tests/fixtures/hopper_short_hop.yaml: 0.5 m in 0.8 s, dt 0.02 s) with extra
+// contact conditions, by semi-implicit Euler unless the variational integrator is asked for.
+// (The Euler hop at dt 0.05 s solves as fast, but whether its plan tunnels between knots depends
+// on the local optimum: with slip: none one optimum swept 7 mm under the ground.)
+ProblemDefinition Hop(const std::string& contact, bool variational = false) {
+  std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");
+  if (!variational) {
+    const std::string vi = "integrator: variational_midpoint";
+    text.replace(text.find(vi), vi.size(), "integrator: semi_implicit_euler");
+  }
   text += "contact: {" + contact + "}\n";
   return ParseProblem(text);
 }
@@ -84,9 +91,7 @@ TEST(ContactConditions, TouchdownSpeedIsLimited) {
 // (It bounded phi(q_k), which is then 0: no limit at all.)
 TEST(ContactConditions, TouchdownSpeedIsLimitedWithTheVariationalIntegrator) {
   const double v_max = 1.0;
-  std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");  // variational, dt 0.02
-  text += "contact: {slip: none, max_touchdown_speed: 1.0}\n";
-  const ProblemDefinition def = ParseProblem(text);
+  const ProblemDefinition def = Hop("slip: none, max_touchdown_speed: 1.0", true);
   ASSERT_EQ(def.spec.integrator, Integrator::kVariationalMidpoint);
   const Plan plan = SolveCito(def);
   ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
@@ -104,9 +109,8 @@ TEST(ContactConditions, TouchdownSpeedIsLimitedWithTheVariationalIntegrator) {
 // final.standing: the hop ends with its foot on the ground (FinalStanding), and the independent
 // task check agrees.
 TEST(ContactConditions, StandingGoalEndsOnTheGround) {
-  ProblemDefinition def = Hop("slip: none");
-  def.spec.integrator = Integrator::kVariationalMidpoint;
-  def.spec.final_standing = {true};
+  const ProblemDefinition def = Hop("slip: none", true);
+  ASSERT_EQ(def.spec.final_standing, std::vector<bool>{true});
   const Plan plan = SolveCito(def);
   ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
   EXPECT_TRUE(plan.check.valid);
@@ -128,7 +132,7 @@ TEST(ContactConditions, StandingGoalEndsOnTheGround) {
   apex.trajectory[N - 2].q[1] -= 0.01;
   const TaskCheck apex_task = CheckPlanMeetsTask(apex, *def.model, def.spec);
   ASSERT_FALSE(apex_task.ok());
-  EXPECT_NE(apex_task.failures.front().find("final.v[1] (z): the plan must end still for 2 steps (final.standing, final.hold), but the step ending at knot 39 moves at 0.2"),
+  EXPECT_NE(apex_task.failures.front().find("final.v[1] (z): the plan must end still for 5 steps (final.standing, final.hold), but the step ending at knot 39 moves at 0.5"),
             std::string::npos)
       << apex_task.failures.front();
 }

@@ -100,6 +100,39 @@ TEST(LdlKktSolver, WithoutBlockSizesAZeroPivotIsSingular) {
   EXPECT_FALSE(f.Factor(k.val.data(), &negative));
 }
 
+// Two equal equality rows (a rank-deficient Jacobian): the second row's pivot vanishes, which is
+// reported as singular, as MA27 does. Ipopt then puts -delta_c on the constraint block, and that
+// matrix factors with one negative eigenvalue per constraint and solves.
+TEST(LdlKktSolver, DependentConstraintIsSingularUntilIpoptPerturbsIt) {
+  const KktBlockSizes blocks{3, 2, 0};
+  for (double delta_c : {0.0, 1e-8}) {
+    Kkt k;
+    k.n = 5;
+    k.dense = Eigen::MatrixXd::Zero(5, 5);
+    for (int i = 0; i < 3; ++i) k.Add(i, i, 1.0);
+    for (int r = 3; r < 5; ++r) {
+      k.Add(r, r, -delta_c);
+      k.Add(r, 0, 1.0);
+      k.Add(r, 1, 1.0);
+    }
+    LdlKktFactorization f;
+    ASSERT_TRUE(f.Analyze(k.n, static_cast<int>(k.val.size()), k.irn.data(), k.icn.data(), blocks));
+    int negative = -1;
+    if (delta_c == 0.0) {
+      EXPECT_FALSE(f.Factor(k.val.data(), &negative));
+      continue;
+    }
+    ASSERT_TRUE(f.Factor(k.val.data(), &negative));
+    EXPECT_EQ(negative, 2);
+    EXPECT_EQ(negative, DenseNegative(k.dense));
+    Eigen::VectorXd b(5);
+    b << 1, 2, 3, 1, 1;  // consistent: both rows ask x0 + x1 = 1
+    Eigen::VectorXd x = b;
+    f.Solve(x.data());
+    EXPECT_LT((k.dense * x - b).lpNorm<Eigen::Infinity>(), 1e-9);
+  }
+}
+
 TEST(LdlKktSolver, RejectsIndicesOutOfRange) {
   const int irn[] = {1, 3}, icn[] = {1, 1};
   LdlKktFactorization f;

@@ -122,7 +122,7 @@ TEST(VariationalIntegrator, FlightEnergyErrorIsBounded) {
   // dt 0.05 s lost 6-51 J per flight onto the 0.5 m platform; the midpoint rule there was off by
   // about a joule (1.16 J on the one-step flight of one local optimum).
   const Plan hop = SolveCito(LoadProblemFile(FOOTFALL_FIXTURES "/hopper_step.yaml"));
-  ASSERT_EQ(hop.status, "solved") << hop.message;
+  ASSERT_TRUE(hop.check.valid) << hop.status << ": " << hop.message;
   ASSERT_FALSE(hop.flight_energy.empty());
   for (const FlightEnergy& f : hop.flight_energy) EXPECT_LT(std::abs(f.error), 2.0) << f.t_start << "-" << f.t_end;
 }

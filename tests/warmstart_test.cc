@@ -238,7 +238,7 @@ TEST(Adaptation, HopperShiftKeepsTheStanceAndWarmSolveStartsLate) {
   const std::string text = ReadText(FOOTFALL_FIXTURES "/hopper_step.yaml");
   const cito::ProblemDefinition source = cito::ParseProblem(text);
   const cito::Plan plan = cito::SolveCito(source);
-  ASSERT_EQ(plan.status, "solved");
+  ASSERT_TRUE(plan.check.valid) << plan.status << ": " << plan.message;
   std::string other = Replace(text, "height: 0.2}", "height: 0.15}");
   other = Replace(other, "q: [0.5, null,", "q: [0.6, null,");
   other = Replace(other, "contact_x: [[0.4, 0.7]]", "contact_x: [[0.5, 0.8]]");

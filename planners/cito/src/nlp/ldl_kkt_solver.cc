@@ -14,13 +14,18 @@
 // So each constraint row is eliminated together with a partner variable as one
 // 2x2 pivot (the "static 2x2 pivots" of Duff and Pralet 2005, here with a
 // structural matching): an inequality with its slack, an equality with a
-// variable of its row. A pivot that is still negligible (a partner coefficient
-// that vanished, a variable without curvature) is replaced by +rho or -rho with
-// the sign its row must have, and the solve refines against the true matrix:
-// the dynamic regularization of quasi-definite solvers (Altman and Gondzio
-// 1999). Without the block sizes (a matrix that does not match the hint) there
-// are no pairs and a negligible pivot is reported as singular, so that Ipopt
-// perturbs the constraint block itself.
+// variable of its row. A variable's pivot that is still negligible (a variable
+// without curvature) is replaced by +rho, and the solve refines against the
+// true matrix: the dynamic regularization of quasi-definite solvers (Altman and
+// Gondzio 1999). A constraint's negligible pivot (its row dependent on those
+// before it, or a pair whose partner coefficient vanished) is reported as
+// singular, as MA27 does, so that Ipopt perturbs the constraint block (delta_c)
+// and factors again. Regularizing it with -rho too left Ipopt a step with
+// 1/rho-sized components along the dependent direction, which it cut in the
+// line search while raising the Hessian perturbation (to 1e18 on
+// hopper_hop_towr, 8.6 factorizations per iteration; docs/linear_solver.md).
+// Without the block sizes (a matrix that does not match the hint) there are no
+// pairs and every negligible pivot is reported as singular.
 #include "footfall/cito/nlp/ldl_kkt_solver.h"
 
 #include <HSLLoader.h>
@@ -271,13 +276,14 @@ bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues
       li_[end] = k;
       ++lnz_[i];
     }
-    // Pivot: regularize what is negligible, count negative eigenvalues.
+    // Pivot: regularize a negligible variable pivot (a constraint's is singular), count
+    // negative eigenvalues.
     const int r0 = block_rows_[2 * k], r1 = block_rows_[2 * k + 1];
     double* di = &dinv_[4 * k];
     if (r1 < 0) {
       const double scale = row_scale_[r0] > 0 ? row_scale_[r0] : 1.0;
       if (!(std::abs(d[0]) > kNegligible * scale)) {
-        if (sign_[r0] == 0 || !std::isfinite(d[0])) return false;
+        if (sign_[r0] <= 0 || !std::isfinite(d[0])) return false;  // unknown, or a constraint's
         d[0] = sign_[r0] * kRegularization * scale;
         ++regularized_;
       }
@@ -291,7 +297,8 @@ bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues
       // negligible against that row) and the determinant has not cancelled.
       // (Not against h: a slack's h can be 1e13 near its bound, and then the
       // Schur pivot c - b^2/h = -1e-13 is real, not to be regularized.)
-      // Otherwise each negligible diagonal is regularized on its own.
+      // Otherwise a negligible variable diagonal is regularized on its own, and a negligible
+      // constraint diagonal of an unanchored pair is singular.
       const double b = 0.5 * (d[1] + d[2]);
       const double s0 = row_scale_[r0] > 0 ? row_scale_[r0] : 1.0, s1 = row_scale_[r1] > 0 ? row_scale_[r1] : 1.0;
       double det = d[0] * d[3] - b * b;
@@ -299,7 +306,7 @@ bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues
       if (!std::isfinite(det)) return false;
       if (!(anchored && std::abs(det) > kCancellation * (std::abs(d[0] * d[3]) + b * b))) {
         if (!(std::abs(d[0]) > kNegligible * s0)) d[0] = sign_[r0] * kRegularization * s0;
-        if (!anchored && !(std::abs(d[3]) > kNegligible * s1)) d[3] = sign_[r1] * kRegularization * s1;
+        if (!anchored && !(std::abs(d[3]) > kNegligible * s1)) return false;  // the constraint's: singular
         det = d[0] * d[3] - b * b;
         if (!(std::abs(det) > kCancellation * (std::abs(d[0] * d[3]) + b * b))) {
           d[0] += sign_[r0] * kRegularization * s0;
