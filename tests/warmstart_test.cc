@@ -252,6 +252,10 @@ TEST(Adaptation, HopperShiftKeepsTheStanceAndWarmSolveStartsLate) {
     EXPECT_LT((shifted.trajectory[k].q - plan.trajectory[k].q).norm(), 1e-12) << "knot " << k;
   EXPECT_NEAR(shifted.trajectory[N].q[0] - plan.trajectory[N].q[0], 0.1, 1e-12);
   EXPECT_NEAR(shifted.trajectory[N].q[1] - plan.trajectory[N].q[1], -0.05, 1e-9);  // follows the platform
+  // A plan whose knot has the wrong state size (a crafted library entry) is refused, not read.
+  cito::Plan short_knot = plan;
+  short_knot.trajectory[N / 2].q.conservativeResize(2);
+  EXPECT_THROW(ShiftTowards(short_knot, source, target), std::invalid_argument);
 
   const cito::CitoTranscription tr(target.model, target.spec);
   const DynamicsProjection projection(tr);

@@ -86,7 +86,9 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
   const int N = static_cast<int>(out.trajectory.size()) - 1;
   const cito::CitoSpec& s = to.spec;
   const Eigen::Index nq = s.q_initial.size();
-  if (N < 1 || out.trajectory[0].q.size() != nq) throw std::invalid_argument("ShiftTowards: state size differs");
+  if (N < 1) throw std::invalid_argument("ShiftTowards: state size differs");
+  for (const cito::Knot& kn : out.trajectory)  // every knot: the stance test reads each q
+    if (kn.q.size() != nq) throw std::invalid_argument("ShiftTowards: state size differs");
   Eigen::VectorXd d0 = Eigen::VectorXd::Zero(nq), dN = Eigen::VectorXd::Zero(nq);
   const Eigen::VectorXd& q0 = out.trajectory[0].q;
   const Eigen::VectorXd& qN = out.trajectory[N].q;
