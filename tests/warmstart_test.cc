@@ -273,6 +273,24 @@ TEST(Adaptation, HopperShiftKeepsTheStanceAndWarmSolveStartsLate) {
   EXPECT_LT(warm_plan.iterations, cito::SolveCito(target).iterations);
 }
 
+// A variational plan adapted to its own problem (the same request again) is the plan: its knot
+// velocities precede the knots' impulses, and re-derived as chords they started 2.9 N s off the
+// dynamics of hopper_block_towr's plan, which the projection left at 1.1.
+TEST(Adaptation, VariationalPlanAdaptedToItsOwnProblemIsKept) {
+  const cito::ProblemDefinition hop = cito::LoadProblemFile(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");
+  ASSERT_EQ(hop.spec.integrator, cito::Integrator::kVariationalMidpoint);
+  const cito::Plan plan = cito::SolveCito(hop);
+  ASSERT_TRUE(plan.check.valid) << plan.status << ": " << plan.message;
+  const cito::CitoTranscription tr(hop.model, hop.spec);
+  const DynamicsProjection projection(tr);
+  const Candidate c = AdaptNeighbour({"hop", 0.0, &plan, &hop}, hop, tr, projection);
+  EXPECT_LT(c.projection.residual_before, 1e-5);
+  for (size_t k = 0; k < plan.trajectory.size(); ++k) {
+    EXPECT_LT((c.plan.trajectory[k].q - plan.trajectory[k].q).cwiseAbs().maxCoeff(), 1e-6) << "knot " << k;
+    EXPECT_LT((c.plan.trajectory[k].v - plan.trajectory[k].v).cwiseAbs().maxCoeff(), 1e-4) << "knot " << k;
+  }
+}
+
 TEST(WarmStartGenerator, WarmStartSolvesInFewerIterations) {
   const std::string text = ReadText(kBall);
   const cito::Plan plan = cito::SolveCito(cito::ParseProblem(text));

@@ -44,6 +44,13 @@ cito::Plan Resample(const cito::Plan& plan, int steps, double dt) {
   if (steps <= 0 || !(dt > 0)) throw std::invalid_argument("Resample: steps and dt must be positive");
   const int n_old = static_cast<int>(plan.trajectory.size()) - 1;
   const double dt_old = plan.dt > 0 ? plan.dt : (plan.trajectory.back().t - plan.trajectory.front().t) / n_old;
+  // The same grid: the plan as it is. (Re-derived as chords, a variational plan's knot velocities,
+  // which precede the knot's impulse, would no longer close its own dynamics.)
+  if (steps == n_old && std::abs(dt - dt_old) <= 1e-12 * dt) {
+    cito::Plan same = plan;
+    same.dt = dt;
+    return same;
+  }
   const double time_scale = (n_old * dt_old) / (steps * dt);  // T_old / T_new
   std::vector<const Eigen::VectorXd*> q, u, ln, lt;
   for (int k = 0; k <= n_old; ++k) q.push_back(&plan.trajectory[k].q);
@@ -54,6 +61,8 @@ cito::Plan Resample(const cito::Plan& plan, int steps, double dt) {
   }
   cito::Plan out;
   out.model = plan.model;
+  out.integrator = plan.integrator;
+  out.input_interpolation = plan.input_interpolation;
   out.dt = dt;
   out.trajectory.resize(steps + 1);
   // Impulses are force x dt (59.2.2): interpolate the force, multiply by the new dt.
@@ -134,6 +143,13 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
   if (stands(N))
     while (land > 0 && stands(land - 1)) --land;  // q_land is the first knot of the final stance
   if (land <= lift) lift = 0, land = N;
+  // No change (the same boundary conditions): the plan as it is. Re-derived as chords, a
+  // variational plan's knot velocities (before the knot's impulse) no longer close its dynamics:
+  // a library plan adapted to its own problem started 2.9 N s off, the projection left 1.1, and
+  // the warm solve ended with a plan that tunnels. (Shifted by the blend's rate instead of
+  // re-derived, the shifted step of HopperShiftKeepsTheStanceAndWarmSolveStartsLate took 3208
+  // warm iterations against 412 cold, so a real shift keeps the chords.)
+  if (d0.isZero() && dN.isZero()) return out;
   for (int k = 0; k <= N; ++k) {
     const double sk = std::clamp(static_cast<double>(k - lift) / (land - lift), 0.0, 1.0);
     out.trajectory[k].q += (1.0 - sk) * d0 + sk * dN;
