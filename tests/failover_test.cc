@@ -33,7 +33,6 @@ using Prefix = eprosima::fastrtps::rtps::GuidPrefix_t;
 using footfall::testing_support::Example;
 using footfall::testing_support::ExampleText;
 using footfall::testing_support::Fixture;
-using footfall::testing_support::FixtureText;
 
 int CountOf(const std::string& text, const std::string& what) {
   int n = 0;

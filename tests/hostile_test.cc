@@ -32,7 +32,6 @@ namespace {
 using footfall::testing_support::Process;
 using footfall::testing_support::ProcessTest;
 
-using footfall::testing_support::Example;
 using footfall::testing_support::ExampleText;
 using footfall::testing_support::Fixture;
 using footfall::testing_support::FixtureText;

@@ -34,9 +34,7 @@ using footfall::testing_support::ProcessTest;
 using footfall::testing_support::ReadText;
 
 using footfall::testing_support::Example;
-using footfall::testing_support::ExampleText;
 using footfall::testing_support::Fixture;
-using footfall::testing_support::FixtureText;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -98,7 +98,6 @@ class Pipeline : public ProcessTest {
 using footfall::testing_support::Example;
 using footfall::testing_support::ExampleText;
 using footfall::testing_support::Fixture;
-using footfall::testing_support::FixtureText;
 
 std::string ReadTextFile(const std::string& path) {
   std::ifstream in(path);

@@ -13,9 +13,7 @@ using namespace footfall::cito;
 
 namespace {
 
-using footfall::testing_support::Example;
 using footfall::testing_support::ExampleText;
-using footfall::testing_support::Fixture;
 using footfall::testing_support::FixtureText;
 
 class TaskCheckTest : public ::testing::Test {
