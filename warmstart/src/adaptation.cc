@@ -95,7 +95,7 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
   const int N = static_cast<int>(out.trajectory.size()) - 1;
   const cito::CitoSpec& s = to.spec;
   const Eigen::Index nq = s.q_initial.size();
-  if (N < 1) throw std::invalid_argument("ShiftTowards: state size differs");
+  if (N < 1) throw std::invalid_argument("ShiftTowards: the plan has fewer than 2 knots");
   for (const cito::Knot& kn : out.trajectory)  // every knot: the stance test reads each q
     if (kn.q.size() != nq) throw std::invalid_argument("ShiftTowards: state size differs");
   Eigen::VectorXd d0 = Eigen::VectorXd::Zero(nq), dN = Eigen::VectorXd::Zero(nq);
@@ -124,6 +124,13 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
     }
     if (standing > 0) dN[1] = sum / standing;
   }
+  // No change (the same boundary conditions): the plan as it is. Re-derived as chords, a
+  // variational plan's knot velocities (before the knot's impulse) no longer close its dynamics:
+  // a library plan adapted to its own problem started 2.9 N s off, the projection left 1.1, and
+  // the warm solve ended with a plan that tunnels. (Shifted by the blend's rate instead of
+  // re-derived, the shifted step of HopperShiftKeepsTheStanceAndWarmSolveStartsLate took 3208
+  // warm iterations against 412 cold, so a real shift keeps the chords.)
+  if (d0.isZero() && dN.isZero()) return out;
   // The change is applied while the robot is airborne: a foot that stands at the start (or the
   // end) must not move. The weight ramps from the last knot of the initial stance to the first of
   // the final stance, and is linear over the whole horizon when the plan never leaves the ground.
@@ -143,13 +150,6 @@ cito::Plan ShiftTowards(const cito::Plan& plan, const cito::ProblemDefinition& f
   if (stands(N))
     while (land > 0 && stands(land - 1)) --land;  // q_land is the first knot of the final stance
   if (land <= lift) lift = 0, land = N;
-  // No change (the same boundary conditions): the plan as it is. Re-derived as chords, a
-  // variational plan's knot velocities (before the knot's impulse) no longer close its dynamics:
-  // a library plan adapted to its own problem started 2.9 N s off, the projection left 1.1, and
-  // the warm solve ended with a plan that tunnels. (Shifted by the blend's rate instead of
-  // re-derived, the shifted step of HopperShiftKeepsTheStanceAndWarmSolveStartsLate took 3208
-  // warm iterations against 412 cold, so a real shift keeps the chords.)
-  if (d0.isZero() && dN.isZero()) return out;
   for (int k = 0; k <= N; ++k) {
     const double sk = std::clamp(static_cast<double>(k - lift) / (land - lift), 0.0, 1.0);
     out.trajectory[k].q += (1.0 - sk) * d0 + sk * dN;
