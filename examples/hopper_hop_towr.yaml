@@ -3,9 +3,10 @@
 # landing no faster than 1.5 m/s; the variational integrator (59.5). Unlike TOWR no contact
 # schedule is given. final.standing and final.hold: at rest means standing on the ground, still
 # for the last 0.1 s (without the hold the plan could reach its final pose by a last small hop).
-# dt 0.02 s: MuJoCo follows each step within half a centimetre (at 0.05 s: 8-23 cm), but does
-# not yet track the whole hop within 5 cm (relax 7.4 cm, fb 6.1 cm; BENCHMARKS.md, "Physics,
-# fifth session").
+# dt 0.02 s: MuJoCo follows each step within half a centimetre (at 0.05 s: 8-23 cm). The cold
+# start is one 0.4 s flight (docs/problem_file.md, "Cold starts"): relax solves in 558
+# iterations instead of 1712 from the straight line, and its plan passes the referee; fb and alm
+# do not yet (BENCHMARKS.md, "Physics, seventh session").
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 friction: {mu: 0.8, model: cone}
@@ -21,4 +22,4 @@ final:
 costs:
   effort: [1.0e-2, 1.0e-4]
   force_rate: 1.0e-2
-solver: {strategy: relax, backend: ipopt}
+solver: {strategy: relax, backend: ipopt, initial_guess: flight, flight_time: 0.4}

@@ -246,3 +246,40 @@ TEST(Endgame, HopperPlanIsExactlyComplementary) {
   EXPECT_GT(off.solver_complementarity, on.solver_complementarity);
   EXPECT_NEAR(off.cost, on.cost, 1e-3 * (1.0 + std::abs(on.cost)));
 }
+
+// The flight cold start (solver.initial_guess: flight): the start's pose until the flight, the
+// goal's after it, a ballistic arc in between, and the contact carries the weight only where
+// the guess stands. Then a solve from it still discovers its own contact modes and is valid.
+TEST(InitialGuess, FlightStandsStillFliesAndStands) {
+  ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
+  def.spec.initial_guess = InitialGuessShape::kFlight;
+  def.spec.guess_flight_time = 0.4;
+  const CitoTranscription tr(def.model, def.spec);
+  const Plan guess = tr.ExtractPlan(tr.InitialGuess());
+  const int N = def.spec.steps, k1 = (N - 20) / 2, k2 = k1 + 20;  // 0.4 s of 0.02 s steps
+  const auto foot = [&](int k) {
+    Eigen::Vector2d p;
+    def.model->ContactPoint(guess.trajectory[k].q.data(), 0, p.data());
+    return p;
+  };
+  for (int k = 0; k <= k1; ++k) EXPECT_LT((foot(k) - foot(0)).norm(), 1e-12) << "stance foot moves at knot " << k;
+  for (int k = k2; k <= N; ++k) EXPECT_LT((foot(k) - foot(N)).norm(), 1e-12) << "stance foot moves at knot " << k;
+  EXPECT_NEAR(foot(N)[0] - foot(0)[0], 1.0, 1e-9);
+  // The apex: z0 + g T^2 / 8 in the middle of the flight.
+  const double z0 = guess.trajectory[0].q[1];
+  EXPECT_NEAR(guess.trajectory[(k1 + k2) / 2].q[1] - z0, 9.81 * 0.4 * 0.4 / 8, 1e-9);
+  for (int k = k1 + 2; k + 2 < k2; ++k) EXPECT_EQ(guess.trajectory[k].lambda_n[0], 0.0) << "knot " << k;
+  EXPECT_GT(guess.trajectory[0].lambda_n[0], 0.0);
+  EXPECT_GT(guess.trajectory[N - 1].lambda_n[0], 0.0);
+}
+
+TEST(InitialGuess, SolveFromAFlightIsValidAndHops) {
+  ProblemDefinition def = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");
+  def.spec.initial_guess = InitialGuessShape::kFlight;
+  const Plan plan = SolveCito(def);
+  ExpectValid(plan);
+  EXPECT_EQ(plan.status, "solved") << plan.message;
+  int airborne = 0;
+  for (const auto& k : plan.trajectory) airborne += k.phi[0] > 0.02;
+  EXPECT_GT(airborne, 3);
+}

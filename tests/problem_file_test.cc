@@ -81,6 +81,12 @@ const BadFile kBadFiles[] = {
      "must be in [0, steps * dt] s, got 2.5"},
     {"hold_without_a_final_velocity", "hopper_block_towr.yaml", "  v: [0, 0, 0, 0, 0]\n  standing:", "  standing:",
      "final.hold", "needs final.v"},
+    {"flight_guess_of_a_ball", "ball_throw.yaml", "solver: {", "solver: {initial_guess: flight, ",
+     "solver.initial_guess", "flight needs a floating base (x, z) with actuators"},
+    {"flight_time_without_flight", "hopper_block_towr.yaml", "solver: {", "solver: {flight_time: 0.3, ",
+     "solver.flight_time", "only with initial_guess: flight"},
+    {"flight_longer_than_the_horizon", "hopper_block_towr.yaml", "solver: {",
+     "solver: {initial_guess: flight, flight_time: 2.0, ", "solver.flight_time", "must be in [dt, (steps - 2) dt]"},
 };
 
 class BadProblemFile : public ::testing::TestWithParam<BadFile> {};

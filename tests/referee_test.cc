@@ -599,6 +599,8 @@ TEST(referee, DefectTowrHopShrinksWithTheStepToAboutACentimetre) {
   EXPECT_LE(r.max_defect_position, 0.015) << referee::ReportSummary(r);
   p.spec.steps = 40;
   p.spec.dt = 0.05;
+  // The straight-line start: from the example's flight guess the coarse plan tunnels (not valid).
+  p.spec.initial_guess = cito::InitialGuessShape::kStraightLine;
   const cito::Plan coarse = cito::SolveCito(p);
   ASSERT_TRUE(coarse.check.valid) << coarse.message;
   const referee::RefereeReport c = referee::RunReferee(p, Wrap(coarse));

@@ -185,6 +185,8 @@ TEST(VariationalIntegrator, NoSlipFootStaysPutWhileItPushes) {
   ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
   hop.spec.steps = 40;
   hop.spec.dt = 0.05;
+  // The straight-line start: from the example's flight guess the coarse plan tunnels (not valid).
+  hop.spec.initial_guess = InitialGuessShape::kStraightLine;
   const Plan plan = SolveCito(hop);
   ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
   ASSERT_TRUE(plan.check.valid);

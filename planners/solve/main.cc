@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--endgame", endgame, "on | off: the TNLP endgame after the homotopy (docs/mpcc.md)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--time-limit", time_limit, "wall-time limit of the whole solve in s (overrides the file's)");
+  std::string initial_guess;
+  app.add_option("--initial-guess", initial_guess, "cold start: straight_line | flight (default: the file's)")
+      ->check(CLI::IsMember({"straight_line", "flight"}));
   app.add_flag("--verify", verify, "then replay the plan in MuJoCo (footfall-verify's defaults); exit 1 if it fails");
   try {
     app.parse(argc, argv);
@@ -56,6 +59,13 @@ int main(int argc, char** argv) {
       if (solver != "ipopt" && solver != "nlopt")
         throw ProblemError("--solver", "expected ipopt or nlopt, got '" + solver + "'");
       problem.settings.backend = solver;
+    }
+    if (!initial_guess.empty()) {
+      const InitialGuessShape shape =
+          initial_guess == "flight" ? InitialGuessShape::kFlight : InitialGuessShape::kStraightLine;
+      const std::string why = InitialGuessShapeError(*problem.model, shape);
+      if (!why.empty()) throw ProblemError("--initial-guess", why);
+      problem.spec.initial_guess = shape;
     }
     problem.settings.continuation.endgame = endgame == "on";
     if (time_limit > 0) {

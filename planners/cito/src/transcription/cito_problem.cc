@@ -82,6 +82,10 @@ const char* ToString(Integrator integrator) {
   return integrator == Integrator::kVariationalMidpoint ? "variational_midpoint" : "semi_implicit_euler";
 }
 
+const char* ToString(InitialGuessShape shape) {
+  return shape == InitialGuessShape::kFlight ? "flight" : "straight_line";
+}
+
 void CitoTranscription::AddDynamics() {
   Problem& p = mpcc_.nlp();
   const Eigen::MatrixXd B = model_->InputMatrix();
@@ -463,6 +467,7 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
     x.segment(q_index(k), nq_) = (1.0 - s) * q0 + s * q1;
   }
   LiftAboveTerrain(x, kContactGuessDistance);
+  if (spec_.initial_guess == InitialGuessShape::kFlight) ShapeAsFlight(x);
   for (int k = 1; k <= N_; ++k)
     x.segment(v_index(k), nq_) = (x.segment(q_index(k), nq_) - x.segment(q_index(k - 1), nq_)) / spec_.dt;
   for (int i = 0; i < nq_; ++i)
@@ -499,6 +504,27 @@ void CitoTranscription::LiftAboveTerrain(Eigen::VectorXd& x, double clearance) c
     for (int c = 0; c < nc_; ++c)
       lowest = std::min(lowest, EvaluateContact(*model_, spec_.terrain, x.data() + q_index(k), c).phi);
     if (lowest < 0.0) x[z] = std::min(p.x_upper()[z], x[z] - lowest + clearance);
+  }
+}
+
+void CitoTranscription::ShapeAsFlight(Eigen::VectorXd& x) const {
+  // A stance foot that does not move while the base stands still, then one flight: the contact
+  // modes of a hop, for the optimizer to move, split or drop (no schedule is imposed). The
+  // parser admits kFlight only for a floating base (x, z) with actuators.
+  const int flight = std::clamp(static_cast<int>(std::lround(spec_.guess_flight_time / spec_.dt)), 1, N_ - 2);
+  const int k1 = (N_ - flight) / 2, k2 = k1 + flight;
+  const Eigen::VectorXd qa = x.segment(q_index(0), nq_), qb = x.segment(q_index(N_), nq_);
+  const double T = flight * spec_.dt;
+  for (int k = 1; k < N_; ++k) {
+    if (k <= k1) {
+      x.segment(q_index(k), nq_) = qa;
+    } else if (k >= k2) {
+      x.segment(q_index(k), nq_) = qb;
+    } else {
+      const double s = static_cast<double>(k - k1) / flight, t = s * T;
+      x.segment(q_index(k), nq_) = (1.0 - s) * qa + s * qb;
+      x[q_index(k) + 1] += 0.5 * kGravity * t * (T - t);
+    }
   }
 }
 

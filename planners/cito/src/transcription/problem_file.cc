@@ -414,7 +414,22 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     SolveSettings& st = def.settings;
     if (root.has("solver")) {
       const Field sv = root["solver"];
-      sv.expect_map({"strategy", "backend", "linear_solver", "max_iterations", "hessian", "time_limit", "tolerance"});
+      sv.expect_map({"strategy", "backend", "linear_solver", "max_iterations", "hessian", "time_limit", "tolerance",
+                     "initial_guess", "flight_time"});
+      if (sv.has("initial_guess")) {
+        s.initial_guess = sv["initial_guess"].choice({"straight_line", "flight"}) == 1 ? InitialGuessShape::kFlight
+                                                                                     : InitialGuessShape::kStraightLine;
+        const std::string why = InitialGuessShapeError(*def.model, s.initial_guess);
+        if (!why.empty()) sv["initial_guess"].fail(why);
+      }
+      if (sv.has("flight_time")) {
+        if (s.initial_guess != InitialGuessShape::kFlight) sv["flight_time"].fail("only with initial_guess: flight");
+        s.guess_flight_time = sv["flight_time"].number();
+        const double longest = (s.steps - 2) * s.dt;
+        if (!(s.guess_flight_time >= s.dt && s.guess_flight_time <= longest))
+          sv["flight_time"].fail("must be in [dt, (steps - 2) dt] = [" + std::to_string(s.dt) + ", " +
+                                 std::to_string(longest) + "] s");
+      }
       if (sv.has("strategy")) {
         try {
           st.strategy = ParseComplementarityMethod(sv["strategy"].text());
@@ -463,6 +478,13 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
   } catch (const YAML::Exception& e) {
     throw ProblemError(source, std::string("malformed YAML: ") + e.what());
   }
+}
+
+std::string InitialGuessShapeError(const ContactModel& model, InitialGuessShape shape) {
+  if (shape != InitialGuessShape::kFlight) return {};
+  const auto names = model.coordinate_names();
+  if (model.nu() > 0 && model.num_contacts() > 0 && names.size() >= 2 && names[0] == "x" && names[1] == "z") return {};
+  return "flight needs a floating base (x, z) with actuators and contacts; model '" + model.name() + "' has not";
 }
 
 ProblemDefinition LoadProblemFile(const std::string& path) {

@@ -56,6 +56,14 @@ struct CostWeights {
 };
 
 /// @brief Everything that defines one CITO instance besides the model.
+/// The shape of a cold start (CitoTranscription::InitialGuess).
+enum class InitialGuessShape {
+  kStraightLine,  ///< every coordinate linear from start to goal, the base lifted off the terrain
+  kFlight,        ///< stand, one ballistic flight of flight_time, stand (a floating base with actuators)
+};
+/// "straight_line", "flight".
+const char* ToString(InitialGuessShape shape);
+
 struct CitoSpec {
   std::string model;
   Terrain terrain;
@@ -100,6 +108,11 @@ struct CitoSpec {
   /// variables off. A lift-off foot on the ground with no impulse and moving down dipped into
   /// the ground between the knots, and MuJoCo stopped it: one-step defects of 1.1-1.3 cm.
   int post_impulse_samples = 3;
+  /// The cold start. A straight line slides a stance foot along the ground all the way (with
+  /// slip: none, against the rows), and the first relaxed NLP of hopper_hop_towr spent 1000 of
+  /// its 1573 iterations reaching feasibility; a flight of 0.4 s took it to 442 (BENCHMARKS.md).
+  InitialGuessShape initial_guess = InitialGuessShape::kStraightLine;
+  double guess_flight_time = 0.4;  ///< s, kFlight only: the ballistic phase, centred in the horizon
 };
 
 /// @brief Builds the Mpcc of a CitoSpec and maps between its vector and a Plan.
@@ -123,6 +136,9 @@ class CitoTranscription {
   /// Raises the base (q[1] of a planar floating base, where its bound is free) at every knot
   /// where a contact is inside the terrain, until all clear it by `clearance` (m).
   void LiftAboveTerrain(Eigen::VectorXd& x, double clearance) const;
+  /// InitialGuessShape::kFlight on the knots' q: the start's pose until the flight, the goal's
+  /// after it, and in between the chord plus the ballistic rise g t (T - t) / 2 of the base.
+  void ShapeAsFlight(Eigen::VectorXd& x) const;
   /// Trajectory of a solution vector (status, costs and checks are filled by the caller).
   Plan ExtractPlan(const Eigen::VectorXd& x) const;
 

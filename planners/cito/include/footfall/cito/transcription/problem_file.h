@@ -58,6 +58,10 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 /// Reads and parses a file; a missing or unreadable file is a ProblemError naming it.
 ProblemDefinition LoadProblemFile(const std::string& path);
 
+/// Empty if `model` admits the cold-start shape, else why not (InitialGuessShape::kFlight needs
+/// a floating base x, z with actuators); the parser and footfall-solve --initial-guess say it.
+std::string InitialGuessShapeError(const ContactModel& model, InitialGuessShape shape);
+
 /// Builds a model by name ("bouncing_ball", "planar_hopper") with parameter overrides
 /// given as YAML text of a mapping (may be empty). Throws ProblemError.
 std::shared_ptr<const ContactModel> MakeModel(const std::string& name, const std::string& parameters_yaml = "");
