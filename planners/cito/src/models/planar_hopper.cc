@@ -4,7 +4,10 @@
 
 namespace footfall::cito {
 
-PlanarHopper::PlanarHopper(Parameters p) : p_(p), rbd_(p.body_mass, {0.0, 0.0}, p.body_inertia, p.gravity) {
+PlanarHopper::PlanarHopper(Parameters p) : PlanarTreeModel(Tree(p)), p_(p) {}
+
+PlanarRigidBodyModel PlanarHopper::Tree(const Parameters& p) {
+  PlanarRigidBodyModel tree(p.body_mass, {0.0, 0.0}, p.body_inertia, p.gravity);
   PlanarBody thigh;
   thigh.name = "thigh";
   thigh.parent = -1;
@@ -12,15 +15,16 @@ PlanarHopper::PlanarHopper(Parameters p) : p_(p), rbd_(p.body_mass, {0.0, 0.0}, 
   thigh.mass = p.thigh_mass;
   thigh.com = {0.0, -p.thigh_com};
   thigh.inertia = p.thigh_inertia;
-  thigh_ = rbd_.AddBody(thigh);
+  const int t = tree.AddBody(thigh);
   PlanarBody foot;
   foot.name = "foot";
-  foot.parent = thigh_;
+  foot.parent = t;
   foot.joint = PlanarJoint::kPrismatic;
   foot.prismatic_axis = {0.0, -1.0};
   foot.mass = p.foot_mass;
   foot.inertia = p.foot_inertia;
-  foot_ = rbd_.AddBody(foot);
+  tree.AddBody(foot);
+  return tree;
 }
 
 Eigen::MatrixXd PlanarHopper::InputMatrix() const {

@@ -11,12 +11,12 @@
 #include <string>
 
 #include "footfall/cito/models/contact_model.h"
-#include "footfall/cito/models/planar_rigid_body.h"
+#include "footfall/cito/models/planar_tree_model.h"
 
 namespace footfall::cito {
 
 /// @brief One-legged hopper on the planar rigid-body module.
-class PlanarHopper final : public ContactModelBase<PlanarHopper> {
+class PlanarHopper final : public PlanarTreeModel<PlanarHopper> {
  public:
   struct Parameters {
     double body_mass = 10.0;      ///< kg
@@ -49,40 +49,9 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   Eigen::VectorXd q_upper() const override;
   Eigen::VectorXd u_lower() const override;
   Eigen::VectorXd u_upper() const override;
-  double total_mass() const override { return rbd_.total_mass(); }
   std::vector<Segment> Draw(const double* q) const override;
   const Parameters& parameters() const { return p_; }
-  const PlanarRigidBodyModel& rigid_body_model() const { return rbd_; }
 
-  // The terms, for any scalar type (double, AD1, AD2 and the jets of autodiff.h).
-  template <class T>
-  void MassMatrixT(const T* q, MatX<T>& M) const {
-    rbd_.MassMatrix<T>(Eigen::Map<const VecX<T>>(q, kNq), M);
-  }
-  template <class T>
-  void BiasT(const T* q, const T* v, VecX<T>& h) const {
-    rbd_.Bias<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq), h);
-  }
-  /// Point 0 is the foot (the contact); 1..kNcol are collision points (num_collision_points).
-  template <class T>
-  void ContactPointT(const T* q, int c, T* p) const {
-    const Eigen::Matrix<T, 2, 1> f = rbd_.PointPosition<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c));
-    p[0] = f[0];
-    p[1] = f[1];
-  }
-  template <class T>
-  void ContactJacobianT(const T* q, int c, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
-    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c), J);
-  }
-  // Beyond ContactModelBase, for the structured derivatives of cito_blocks.h.
-  /// ContactPointT and ContactJacobianT in one pass over the kinematic chain.
-  template <class T>
-  void ContactPointAndJacobianT(const T* q, int c, T* p, Eigen::Matrix<T, 2, Eigen::Dynamic>& J) const {
-    Eigen::Matrix<T, 2, 1> f;
-    rbd_.PointJacobian<T>(Eigen::Map<const VecX<T>>(q, kNq), body_of(c), local(c), J, &f);
-    p[0] = f[0];
-    p[1] = f[1];
-  }
   /// Collision points: two on the leg above the foot (always below the hip, leg >= leg_min),
   /// the hip, and the body's two bottom corners.
   static constexpr int kNcol = 5;
@@ -90,41 +59,24 @@ class PlanarHopper final : public ContactModelBase<PlanarHopper> {
   std::vector<Segment> CollisionSegments(const double* q) const override;
   /// Half extents of the body box (m), as drawn and collision-checked.
   static constexpr double kBodyHalfWidth = 0.18, kBodyHalfHeight = 0.07;
-  /// Kinetic and potential energy (J), for the variational integrator and energy reports.
-  template <class T>
-  T KineticEnergyT(const T* q, const T* v) const {
-    return rbd_.KineticEnergy<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq));
-  }
-  template <class T>
-  T PotentialEnergyT(const T* q) const {
-    return rbd_.PotentialEnergy<T>(Eigen::Map<const VecX<T>>(q, kNq));
-  }
-  double Energy(const double* q, const double* v) const override {
-    return KineticEnergyT<double>(q, v) + PotentialEnergyT<double>(q);
-  }
-  /// tau = M(q) a + h(q, v) in one RNEA pass.
-  template <class T>
-  void InverseDynamicsT(const T* q, const T* v, const T* a, VecX<T>& tau) const {
-    rbd_.InverseDynamics<T>(Eigen::Map<const VecX<T>>(q, kNq), Eigen::Map<const VecX<T>>(v, kNq),
-                            Eigen::Map<const VecX<T>>(a, kNq), tau);
-  }
 
  private:
-  Parameters p_;
-  PlanarRigidBodyModel rbd_;
-  int thigh_ = -1, foot_ = -1;
-  // Body and body-frame point of contact / collision point c.
-  int body_of(int c) const { return c <= 2 ? foot_ : -1; }
-  Eigen::Vector2d local(int c) const {
+  friend class PlanarTreeModel<PlanarHopper>;
+  static PlanarRigidBodyModel Tree(const Parameters& p);
+  /// Point 0 is the foot (the contact); 1..kNcol are collision points (num_collision_points).
+  Site site(int c) const {
+    constexpr int kFoot = 1;  // thigh 0, foot 1: the order Tree adds them
     switch (c) {
-      case 0: return {0.0, 0.0};
-      case 1: return {0.0, 0.4 * p_.leg_min};
-      case 2: return {0.0, 0.8 * p_.leg_min};
-      case 3: return {0.0, 0.0};
-      case 4: return {-kBodyHalfWidth, -kBodyHalfHeight};
-      default: return {kBodyHalfWidth, -kBodyHalfHeight};
+      case 0: return {kFoot, {0.0, 0.0}};
+      case 1: return {kFoot, {0.0, 0.4 * p_.leg_min}};
+      case 2: return {kFoot, {0.0, 0.8 * p_.leg_min}};
+      case 3: return {-1, {0.0, 0.0}};
+      case 4: return {-1, {-kBodyHalfWidth, -kBodyHalfHeight}};
+      default: return {-1, {kBodyHalfWidth, -kBodyHalfHeight}};
     }
   }
+
+  Parameters p_;
 };
 
 }  // namespace footfall::cito
