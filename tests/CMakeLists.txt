@@ -91,6 +91,8 @@ target_compile_definitions(referee_test PRIVATE FOOTFALL_VERIFY="$<TARGET_FILE:f
   FOOTFALL_SOLVE="$<TARGET_FILE:footfall-solve>")
 add_dependencies(referee_test footfall-verify footfall-solve)
 footfall_test(variational_test footfall_referee)
+# The five-link biped (issue 14): its model, and one step solved and executed in MuJoCo.
+footfall_test(planar_biped_test footfall_referee)
 footfall_test(contact_conditions_test)
 
 # A hostile peer against the real pipeline (issue 13): over-long ids, poison problems, forged results

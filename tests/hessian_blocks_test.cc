@@ -31,6 +31,7 @@
 #include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/nlp/local_function.h"
 #include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
 
 namespace footfall::cito {
@@ -159,6 +160,29 @@ CitoSpec HopperSpec(FrictionModel friction) {
   return s;
 }
 
+/// Three knots of the biped stepping towards a rounded step, two contacts and four collision
+/// points, with the variational integrator, swept rows, no slip and a touchdown-speed limit.
+CitoSpec BipedSpec() {
+  CitoSpec s;
+  s.model = "planar_biped";
+  s.steps = 3;
+  s.dt = 0.05;
+  s.mu = 0.8;
+  s.terrain = Terrain({{0.2, 2.0, 0.05}}, 0.03);  // the front foot of the guess crosses the edge
+  s.integrator = Integrator::kVariationalMidpoint;
+  s.swept_samples = 1;
+  s.no_slip = true;
+  s.max_touchdown_speed = 1.0;
+  s.q_initial = (VectorXd(7) << 0.0, 0.8, 0.0, -0.5368, 0.6736, -0.1368, 0.6736).finished();
+  s.v_initial = VectorXd::Zero(7);
+  s.q_final = (VectorXd(7) << 0.2, 0.85, 0.05, -0.1368, 0.6736, -0.5368, 0.6736).finished();
+  s.v_final = VectorXd::Zero(7);
+  s.final_tolerance = 1e-2;
+  s.weights.effort = Eigen::Vector4d(1e-3, 1e-3, 1e-3, 1e-3);
+  s.weights.force_rate = 1e-2;
+  return s;
+}
+
 /// The thrown ball: no inputs, free initial velocity (launch cost), flat ground.
 CitoSpec BallSpec() {
   CitoSpec s;
@@ -212,6 +236,16 @@ TEST(HessianBlocks, HopperNoSlipAndTouchdownBlocksMatchFiniteDifferences) {
           << "no " << k << " block checked";
     EXPECT_FALSE(kinds.count("MaximumDissipation+"));
   }
+}
+
+// The biped runs on the jet paths (VisitJetModel) like the hopper: every block of its
+// transcription against finite differences of its own Jacobian.
+TEST(HessianBlocks, BipedBlocksMatchFiniteDifferences) {
+  const CitoTranscription tr(std::make_shared<PlanarBiped>(PlanarBiped::Parameters{}), BipedSpec());
+  const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 9);
+  for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "phi", "PostImpulseVelocity",
+                        "PostImpulsePath", "TouchdownSpeed", "ContactConditions", "Effort", "ForceRateSmoothing"})
+    EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
 }
 
 TEST(HessianBlocks, BallVariationalBlocksMatchFiniteDifferences) {

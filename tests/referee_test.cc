@@ -32,6 +32,10 @@ cito::ProblemDefinition Example(const std::string& name) {
 cito::ProblemDefinition Fixture(const std::string& name) {
   return cito::LoadProblemFile(std::string(FOOTFALL_FIXTURES) + "/" + name + ".yaml");
 }
+/// "fixtures/<name>" is a test fixture, any other name an example.
+cito::ProblemDefinition ExampleOrFixture(const std::string& name) {
+  return name.rfind("fixtures/", 0) == 0 ? Fixture(name.substr(9)) : Example(name);
+}
 
 // A ball far above the ground with nothing asked of its end: free fall only.
 const char* kFallingBall = R"(model: bouncing_ball
@@ -181,13 +185,13 @@ class TempDir {
 // The twin: masses, joints, actuators, q <-> qpos, mass matrix and bias forces.
 
 TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
-  for (const char* name : {"ball_throw", "hopper_hop_towr", "hopper_block_towr"}) {
+  for (const char* name : {"ball_throw", "hopper_hop_towr", "hopper_block_towr", "fixtures/biped_step"}) {
     SCOPED_TRACE(name);
-    const cito::ProblemDefinition p = Example(name);
+    const cito::ProblemDefinition p = ExampleOrFixture(name);
     const MujocoTwin twin(*p.model, p.spec);
     const mjModel* m = twin.model();
     // Footfall's coordinates, and a free-turning sphere per point foot (docs/referee.md).
-    const int spins = p.model->name() == "planar_hopper" ? 1 : 0;
+    const int spins = p.model->name() == "bouncing_ball" ? 0 : p.model->num_contacts();
     EXPECT_EQ(m->nq, p.model->nq() + spins);
     EXPECT_EQ(m->nv, p.model->nq() + spins);
     EXPECT_EQ(m->njnt, p.model->nq() + spins);
@@ -225,9 +229,9 @@ TEST(referee, TwinExamplesLoadWithFootfallsMassesJointsAndActuators) {
 
 TEST(referee, TwinFootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
   std::mt19937 rng(7);
-  for (const char* name : {"ball_throw", "hopper_block_towr"}) {
+  for (const char* name : {"ball_throw", "hopper_block_towr", "fixtures/biped_step"}) {
     SCOPED_TRACE(name);
-    const cito::ProblemDefinition p = Example(name);
+    const cito::ProblemDefinition p = ExampleOrFixture(name);
     const MujocoTwin twin(*p.model, p.spec);
     const mjModel* m = twin.model();
     mjData* d = twin.data();
@@ -242,13 +246,15 @@ TEST(referee, TwinFootPositionMassMatrixAndBiasMatchFootfallAtRandomStates) {
       }
       twin.SetState(q, v);
       mj_forward(m, d);
-      double foot[2];
-      p.model->ContactPoint(q.data(), 0, foot);
-      const int g = twin.contact_geom(0);
-      EXPECT_NEAR(d->geom_xpos[3 * g + 0], foot[0], 1e-12);
-      EXPECT_NEAR(d->geom_xpos[3 * g + 2], foot[1], 1e-12);
-      EXPECT_NEAR(twin.model()->geom_size[3 * g], p.model->contact_radius(0) + twin.edge_radius(), 1e-15);
-      EXPECT_NEAR(d->geom_xpos[3 * g + 1], 0.0, 1e-15);
+      for (int c = 0; c < p.model->num_contacts(); ++c) {
+        double foot[2];
+        p.model->ContactPoint(q.data(), c, foot);
+        const int g = twin.contact_geom(c);
+        EXPECT_NEAR(d->geom_xpos[3 * g + 0], foot[0], 1e-12);
+        EXPECT_NEAR(d->geom_xpos[3 * g + 2], foot[1], 1e-12);
+        EXPECT_NEAR(twin.model()->geom_size[3 * g], p.model->contact_radius(c) + twin.edge_radius(), 1e-15);
+        EXPECT_NEAR(d->geom_xpos[3 * g + 1], 0.0, 1e-15);
+      }
       // M(q) and h(q, v) in Footfall's coordinate order.
       std::vector<mjtNum> dense(m->nv * m->nv);
       mj_fullM(m, dense.data(), d->qM);

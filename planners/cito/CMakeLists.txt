@@ -12,6 +12,7 @@ add_library(footfall_cito
   src/mpcc/stationarity.cc
   src/models/bouncing_ball.cc
   src/models/complementarity_exercise.cc
+  src/models/planar_biped.cc
   src/models/planar_hopper.cc
   src/transcription/cito_problem.cc
   src/transcription/cito_solver.cc

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
 
 namespace footfall::referee {
@@ -92,6 +93,35 @@ RobotDescription DescribeRobot(const cito::ContactModel& model, double r) {
     box.half = {kHopperBodyHalfWidth - r, kHopperBodyHalfHeight - r};
     box.name = "body";
     d.shapes = {upper, lower, box};
+    return d;
+  }
+  if (const auto* biped = dynamic_cast<const cito::PlanarBiped*>(&model)) {
+    const auto& p = biped->parameters();
+    d.tree = &biped->rigid_body_model();
+    d.gravity = d.tree->gravity();
+    if (!(p.shin_length > 2 * r)) throw std::invalid_argument("referee: shin_length must exceed twice the edge radius");
+    // Each leg as two capsules of radius r, hip to knee and knee to 2r short of the foot, so
+    // that the foot sphere is the only shape touching the ground when the foot stands (as the
+    // hopper's leg). The torso stays above the hips and gets no shape.
+    const int shins[2] = {cito::PlanarBiped::kShinLeft, cito::PlanarBiped::kShinRight};
+    const int thighs[2] = {cito::PlanarBiped::kThighLeft, cito::PlanarBiped::kThighRight};
+    const char* sides[2] = {"left", "right"};
+    for (int leg = 0; leg < 2; ++leg)
+      d.contacts.push_back(ContactSite{shins[leg], {0.0, -p.shin_length}, biped->contact_radius(leg)});
+    for (int leg = 0; leg < 2; ++leg) {
+      LinkShape thigh;
+      thigh.body = thighs[leg];
+      thigh.from = {0.0, 0.0};
+      thigh.to = {0.0, -p.thigh_length};
+      thigh.name = std::string("thigh_") + sides[leg];
+      LinkShape shin;
+      shin.body = shins[leg];
+      shin.from = {0.0, 0.0};
+      shin.to = {0.0, -(p.shin_length - 2 * r)};
+      shin.name = std::string("shin_") + sides[leg];
+      d.shapes.push_back(thigh);
+      d.shapes.push_back(shin);
+    }
     return d;
   }
   throw std::invalid_argument("referee: no MuJoCo twin for model '" + model.name() + "'");

@@ -8,22 +8,18 @@ PlanarHopper::PlanarHopper(Parameters p) : PlanarTreeModel(Tree(p)), p_(p) {}
 
 PlanarRigidBodyModel PlanarHopper::Tree(const Parameters& p) {
   PlanarRigidBodyModel tree(p.body_mass, {0.0, 0.0}, p.body_inertia, p.gravity);
-  PlanarBody thigh;
-  thigh.name = "thigh";
-  thigh.parent = -1;
-  thigh.joint = PlanarJoint::kRevolute;
-  thigh.mass = p.thigh_mass;
-  thigh.com = {0.0, -p.thigh_com};
-  thigh.inertia = p.thigh_inertia;
-  const int t = tree.AddBody(thigh);
-  PlanarBody foot;
-  foot.name = "foot";
-  foot.parent = t;
-  foot.joint = PlanarJoint::kPrismatic;
-  foot.prismatic_axis = {0.0, -1.0};
-  foot.mass = p.foot_mass;
-  foot.inertia = p.foot_inertia;
-  tree.AddBody(foot);
+  const int thigh = tree.AddBody({.name = "thigh",
+                                  .parent = -1,
+                                  .joint = PlanarJoint::kRevolute,
+                                  .mass = p.thigh_mass,
+                                  .com = {0.0, -p.thigh_com},
+                                  .inertia = p.thigh_inertia});
+  tree.AddBody({.name = "foot",
+                .parent = thigh,
+                .joint = PlanarJoint::kPrismatic,
+                .prismatic_axis = {0.0, -1.0},
+                .mass = p.foot_mass,
+                .inertia = p.foot_inertia});
   return tree;
 }
 

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/text.h"
 
@@ -179,7 +180,48 @@ std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Fi
     RequireOrdered(parameters, "pitch_min", p.pitch_min, "pitch_max", p.pitch_max);
     return std::make_shared<PlanarHopper>(p);
   }
-  throw ProblemError("model", "unknown model '" + Excerpt(name) + "' (expected bouncing_ball or planar_hopper)");
+  if (name == "planar_biped") {
+    PlanarBiped::Parameters p;
+    ApplyParameters(parameters, {{"torso_mass", &p.torso_mass},
+                                 {"torso_inertia", &p.torso_inertia},
+                                 {"torso_com", &p.torso_com},
+                                 {"torso_length", &p.torso_length},
+                                 {"thigh_mass", &p.thigh_mass},
+                                 {"thigh_inertia", &p.thigh_inertia},
+                                 {"thigh_com", &p.thigh_com},
+                                 {"thigh_length", &p.thigh_length},
+                                 {"shin_mass", &p.shin_mass},
+                                 {"shin_inertia", &p.shin_inertia},
+                                 {"shin_com", &p.shin_com},
+                                 {"shin_length", &p.shin_length},
+                                 {"hip_min", &p.hip_min},
+                                 {"hip_max", &p.hip_max},
+                                 {"knee_min", &p.knee_min},
+                                 {"knee_max", &p.knee_max},
+                                 {"pitch_min", &p.pitch_min},
+                                 {"pitch_max", &p.pitch_max},
+                                 {"hip_torque_max", &p.hip_torque_max},
+                                 {"knee_torque_max", &p.knee_torque_max},
+                                 {"gravity", &p.gravity}});
+    RequirePositive(parameters, {{"torso_mass", p.torso_mass},
+                                 {"torso_inertia", p.torso_inertia},
+                                 {"torso_length", p.torso_length},
+                                 {"thigh_mass", p.thigh_mass},
+                                 {"thigh_inertia", p.thigh_inertia},
+                                 {"thigh_length", p.thigh_length},
+                                 {"shin_mass", p.shin_mass},
+                                 {"shin_inertia", p.shin_inertia},
+                                 {"shin_length", p.shin_length},
+                                 {"hip_torque_max", p.hip_torque_max},
+                                 {"knee_torque_max", p.knee_torque_max}});
+    if (!(p.gravity >= 0)) parameters["gravity"].fail("must be >= 0, got " + Number(p.gravity));
+    RequireOrdered(parameters, "hip_min", p.hip_min, "hip_max", p.hip_max);
+    RequireOrdered(parameters, "knee_min", p.knee_min, "knee_max", p.knee_max);
+    RequireOrdered(parameters, "pitch_min", p.pitch_min, "pitch_max", p.pitch_max);
+    return std::make_shared<PlanarBiped>(p);
+  }
+  throw ProblemError("model", "unknown model '" + Excerpt(name) +
+                                  "' (expected bouncing_ball, planar_hopper or planar_biped)");
 }
 
 YAML::Node LoadYaml(const std::string& text, const std::string& source) {

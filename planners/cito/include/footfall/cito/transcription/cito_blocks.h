@@ -26,6 +26,7 @@
 #include "footfall/cito/nlp/autodiff.h"
 #include "footfall/cito/models/contact_model.h"
 #include "footfall/cito/models/bouncing_ball.h"
+#include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/terrain/terrain.h"
 
@@ -47,6 +48,10 @@ bool VisitJetModel(const ContactModel* model, Fn&& fn) {
   // The models are final: a type comparison is exact and cheaper than dynamic_cast.
   if (typeid(*model) == typeid(PlanarHopper)) {
     fn(static_cast<const PlanarHopper&>(*model));
+    return true;
+  }
+  if (typeid(*model) == typeid(PlanarBiped)) {
+    fn(static_cast<const PlanarBiped&>(*model));
     return true;
   }
   if (typeid(*model) == typeid(BouncingBall)) {
