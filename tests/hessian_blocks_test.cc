@@ -82,11 +82,12 @@ std::vector<double> WeightedGradient(const LocalFunction& f, const std::vector<d
 }
 
 /// Hessian of w^T f by central differences of the Jacobian.
-std::vector<double> FdHessian(const LocalFunction& f, std::vector<double> x, const std::vector<double>& w) {
+std::vector<double> FdHessian(const LocalFunction& f, std::vector<double> x, const std::vector<double>& w,
+                              double step = 1e-5) {
   const int n = f.cols();
   std::vector<double> H(static_cast<size_t>(n) * n);
   for (int c = 0; c < n; ++c) {
-    const double x0 = x[c], h = 1e-5 * std::max(1.0, std::abs(x0));
+    const double x0 = x[c], h = step * std::max(1.0, std::abs(x0));
     x[c] = x0 + h;
     const std::vector<double> gp = WeightedGradient(f, x, w);
     x[c] = x0 - h;
@@ -99,7 +100,8 @@ std::vector<double> FdHessian(const LocalFunction& f, std::vector<double> x, con
 
 /// Checks one block at x (local values): value consistency, Jacobian and Hessian vs finite
 /// differences, Hessian symmetry.
-void CheckAgainstFiniteDifferences(const LocalFunction& f, const std::vector<double>& x, std::mt19937& rng) {
+void CheckAgainstFiniteDifferences(const LocalFunction& f, const std::vector<double>& x, std::mt19937& rng,
+                                   double hessian_step = 1e-5) {
   const int m = f.rows(), n = f.cols();
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> y(m), y_eval(m), J(static_cast<size_t>(m) * n), H(static_cast<size_t>(n) * n), w(m);
@@ -113,12 +115,15 @@ void CheckAgainstFiniteDifferences(const LocalFunction& f, const std::vector<dou
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) Ht[i + j * n] = H[j + i * n];
   EXPECT_LT(RelativeError(H, Ht), 1e-14) << f.name() << ": Hessian not symmetric";
-  EXPECT_LT(RelativeError(H, FdHessian(f, x, w)), kFdTolerance) << f.name() << ": Hessian vs finite differences";
+  EXPECT_LT(RelativeError(H, FdHessian(f, x, w, hessian_step)), kFdTolerance)
+      << f.name() << ": Hessian vs finite differences";
 }
 
 /// Every constraint and cost of `problem` at kPoints random points near x0; returns the
 /// block kinds seen (names up to the first '[' or '.').
-std::set<std::string> CheckProblem(const Problem& problem, const VectorXd& x0, unsigned seed) {
+/// hessian_step: the relative step of the Hessian's central differences.
+std::set<std::string> CheckProblem(const Problem& problem, const VectorXd& x0, unsigned seed,
+                                   double hessian_step = 1e-5) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::set<std::string> kinds;
@@ -127,7 +132,7 @@ std::set<std::string> CheckProblem(const Problem& problem, const VectorXd& x0, u
     for (int p = 0; p < kPoints; ++p) {
       std::vector<double> x(f.cols());
       for (int i = 0; i < f.cols(); ++i) x[i] = x0[f.vars()[i]] + 0.1 * u(rng);
-      CheckAgainstFiniteDifferences(f, x, rng);
+      CheckAgainstFiniteDifferences(f, x, rng, hessian_step);
     }
   };
   for (const auto& c : problem.constraints()) check(*c.function);
@@ -173,6 +178,7 @@ CitoSpec BipedSpec() {
   s.swept_samples = 1;
   s.no_slip = true;
   s.max_touchdown_speed = 1.0;
+  s.swing_clearance = 0.03;
   s.q_initial = (VectorXd(7) << 0.0, 0.8, 0.0, -0.5368, 0.6736, -0.1368, 0.6736).finished();
   s.v_initial = VectorXd::Zero(7);
   s.q_final = (VectorXd(7) << 0.2, 0.85, 0.05, -0.1368, 0.6736, -0.5368, 0.6736).finished();
@@ -242,9 +248,13 @@ TEST(HessianBlocks, HopperNoSlipAndTouchdownBlocksMatchFiniteDifferences) {
 // transcription against finite differences of its own Jacobian.
 TEST(HessianBlocks, BipedBlocksMatchFiniteDifferences) {
   const CitoTranscription tr(std::make_shared<PlanarBiped>(PlanarBiped::Parameters{}), BipedSpec());
-  const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 9);
+  // SwingClearance's d^2 / (d^2 + delta^2) with delta = 0.5 m/s * 0.05 s = 2.5 cm curves enough that
+  // the default 1e-5 central difference of its Hessian is off by 6e-6 relative; the error falls
+  // as the step squared (5.3e-5 at 3e-5), so the exact Hessian is checked at 3e-6.
+  const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 9, 3e-6);
   for (const char* k : {"DiscreteEulerLagrange", "SweptDistance", "CollisionDistance", "phi", "PostImpulseVelocity",
-                        "PostImpulsePath", "TouchdownSpeed", "ContactConditions", "Effort", "ForceRateSmoothing"})
+                        "PostImpulsePath", "TouchdownSpeed", "ContactConditions", "SwingClearance", "Effort",
+                        "ForceRateSmoothing"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
 }
 

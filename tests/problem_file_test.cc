@@ -81,6 +81,8 @@ const BadFile kBadFiles[] = {
      "must be in [0, steps * dt] s, got 2.5"},
     {"hold_without_a_final_velocity", "hopper_block_towr.yaml", "  v: [0, 0, 0, 0, 0]\n  standing:", "  standing:",
      "final.hold", "needs final.v"},
+    {"negative_swing_clearance", "hopper_hop_towr.yaml", "max_touchdown_speed: 1.5}",
+     "max_touchdown_speed: 1.5, swing_clearance: -0.01}", "contact.swing_clearance", "must be in [0, 0.5] m"},
     {"flight_guess_of_a_ball", "ball_throw.yaml", "solver: {", "solver: {initial_guess: flight, ",
      "solver.initial_guess", "flight needs a floating base (x, z) with actuators"},
     {"flight_time_without_flight", "hopper_block_towr.yaml", "solver: {", "solver: {flight_time: 0.3, ",
@@ -107,7 +109,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadProblemFile, ::testing::ValuesIn(kBadFiles),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(ProblemFile, EveryExampleStillParses) {
-  for (const char* name : {"ball_throw.yaml", "hopper_hop_towr.yaml", "hopper_block_towr.yaml"})
+  for (const char* name : {"ball_throw.yaml", "hopper_hop_towr.yaml", "hopper_block_towr.yaml", "biped_walk.yaml"})
     EXPECT_NO_THROW(ParseProblem(ExampleText(name), name)) << name;
 }
 

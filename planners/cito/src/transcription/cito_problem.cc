@@ -185,6 +185,10 @@ void CitoTranscription::AddContacts() {
                         -kInf, spec_.dt * spec_.max_touchdown_speed);
         in_contact.push_back(excess);
       }
+      if (spec_.swing_clearance > 0)
+        p.AddConstraint(MakeAutoDiff("SwingClearance" + tag, 1, Concat({q1, q0}),
+                                     SwingClearance{model_.get(), &spec_.terrain, c, spec_.swing_clearance, spec_.dt}),
+                        0.0, kInf);
       if (in_contact.size() == 1) {
         mpcc_.AddComplementarity("NonPenetration" + tag, phi, ln);
       } else {

@@ -374,7 +374,12 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     if (root.has("contact")) {
       const Field c = root["contact"];
-      c.expect_map({"slip", "max_touchdown_speed"});
+      c.expect_map({"slip", "max_touchdown_speed", "swing_clearance"});
+      if (c.has("swing_clearance")) {
+        s.swing_clearance = c["swing_clearance"].number();
+        if (!(s.swing_clearance >= 0.0 && s.swing_clearance <= 0.5))
+          c["swing_clearance"].fail("must be in [0, 0.5] m, got " + Number(s.swing_clearance));
+      }
       if (c.has("slip")) {
         s.no_slip = c["slip"].choice({"free", "none"}) == 1;
       }

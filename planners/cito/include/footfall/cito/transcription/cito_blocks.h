@@ -107,21 +107,42 @@ void ContactDirections(const Model& m, const Terrain& terrain, const T* q, int c
   }
 }
 
-/// Hooks for a functor whose output depends on q (nq locals) only: y = f.Eval(m, q), the
-/// Jacobian by Jet<nq, 1> and the Hessian by Jet<nq, 2> on the concrete model.
+/// Hooks for a scalar functor of `Configurations` configurations (nq locals each) and `Extra`
+/// further scalars: y = f.Eval(m, x), the Jacobian by Jet<n, 1> and the Hessian by Jet<n, 2>
+/// over all n = Configurations nq + Extra locals, on the concrete model.
+template <int Configurations, int Extra, class F>
+bool LocalJetJacobian(const F& f, const double* x, double* y, double* J) {
+  return VisitJetModel(f.model, [&](const auto& m) {
+    constexpr int n = Configurations * std::remove_cvref_t<decltype(m)>::kNq + Extra;
+    JetJacobian<n>([&](const auto* xj, auto* yj) { f.Eval(m, xj, yj); }, n, 1, x, y, J);
+  });
+}
+template <int Configurations, int Extra, class F>
+bool LocalJetHessian(const F& f, const double* x, const double* w, double* H) {
+  return VisitJetModel(f.model, [&](const auto& m) {
+    constexpr int n = Configurations * std::remove_cvref_t<decltype(m)>::kNq + Extra;
+    JetHessian<n>([&](const auto* xj, auto* yj) { f.Eval(m, xj, yj); }, n, 1, x, w, H);
+  });
+}
+/// A functor of q alone (nq locals).
 template <class F>
 bool ConfigurationJacobian(const F& f, const double* q, double* y, double* J) {
-  return VisitJetModel(f.model, [&](const auto& m) {
-    constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
-    JetJacobian<nq>([&](const auto* qj, auto* yj) { f.Eval(m, qj, yj); }, nq, 1, q, y, J);
-  });
+  return LocalJetJacobian<1, 0>(f, q, y, J);
 }
 template <class F>
 bool ConfigurationHessian(const F& f, const double* q, const double* w, double* H) {
-  return VisitJetModel(f.model, [&](const auto& m) {
-    constexpr int nq = std::remove_cvref_t<decltype(m)>::kNq;
-    JetHessian<nq>([&](const auto* qj, auto* yj) { f.Eval(m, qj, yj); }, nq, 1, q, w, H);
-  });
+  return LocalJetHessian<1, 0>(f, q, w, H);
+}
+
+/// How far contact c moved along the terrain over a step, x = (q_{k+1}, q_k):
+/// t(p_c(q_{k+1})) . (p_c(q_{k+1}) - p_c(q_k)), with p1 = p_c(q_{k+1}).
+template <class Model, class T>
+T TangentialDisplacement(const Model& m, const Terrain& terrain, const T* x, int c, T* p1) {
+  T p0[2], n[2], t[2];
+  ContactPoint(m, x, c, p1);
+  ContactPoint(m, x + m.nq(), c, p0);
+  terrain.Frame(p1[0], p1[1], n[0], n[1], t[0], t[1]);
+  return t[0] * (p1[0] - p0[0]) + t[1] * (p1[1] - p0[1]);
 }
 
 /// jets[i] = independent variable i at x[i], for i < count.
@@ -917,28 +938,54 @@ struct SlipDisplacement {
 
   template <class Model, class T>
   void Eval(const Model& m, const T* x, T* y) const {
-    const int nq = m.nq();
-    T p1[2], p0[2], n[2], t[2];
-    cito_blocks_detail::ContactPoint(m, x, contact, p1);
-    cito_blocks_detail::ContactPoint(m, x + nq, contact, p0);
-    terrain->Frame(p1[0], p1[1], n[0], n[1], t[0], t[1]);
-    y[0] = x[2 * nq] + sign * (t[0] * (p1[0] - p0[0]) + t[1] * (p1[1] - p0[1])) / dt;
+    T p1[2];
+    y[0] = x[2 * m.nq()] + sign * cito_blocks_detail::TangentialDisplacement(m, *terrain, x, contact, p1) / dt;
   }
   template <ContactModelScalar T>
   void operator()(const T* x, T* y) const {
     Eval(*model, x, y);
   }
   bool Jacobian(const double* x, double* y, double* J) const {
-    return VisitJetModel(model, [&](const auto& m) {
-      constexpr int n = 2 * std::remove_cvref_t<decltype(m)>::kNq + 1;
-      JetJacobian<n>([&](const auto* xj, auto* yj) { Eval(m, xj, yj); }, n, 1, x, y, J);
-    });
+    return cito_blocks_detail::LocalJetJacobian<2, 1>(*this, x, y, J);
   }
   bool Hessian(const double* x, const double* w, double* H) const {
-    return VisitJetModel(model, [&](const auto& m) {
-      constexpr int n = 2 * std::remove_cvref_t<decltype(m)>::kNq + 1;
-      JetHessian<n>([&](const auto* xj, auto* yj) { Eval(m, xj, yj); }, n, 1, x, w, H);
-    });
+    return cito_blocks_detail::LocalJetHessian<2, 1>(*this, x, w, H);
+  }
+};
+
+/// @brief Swing clearance of contact c over step k (contact.swing_clearance): a foot that moves
+/// along the terrain is above it,
+///   phi_c(q_{k+1}) - c d^2 / (d^2 + delta^2) >= 0,  d = t(p_c(q_{k+1})) . (p_c(q_{k+1}) - p_c(q_k)),
+/// c the clearance and delta = kSwingClearanceSpeed h. A foot that stays put (d = 0) need only be
+/// out of the terrain; one moving along it at 0.5 m/s is at least c/2 above it, at 1 m/s 0.8 c;
+/// so a foot lands moving straight down. It is a state constraint, not a schedule: which foot
+/// swings and when stays free. Without it the biped's walk (examples/biped_walk.yaml) swung its
+/// feet 1-3 mm above the ground, and MuJoCo's feet, a millimetre off the plan, scuffed it.
+/// Local variables: q_{k+1} (nq), q_k (nq). One row.
+struct SwingClearance {
+  static constexpr double kSwingClearanceSpeed = 0.5;  ///< m/s: delta = this * h
+  const ContactModel* model;
+  const Terrain* terrain;
+  int contact;
+  double clearance;
+  double dt;
+
+  template <class Model, class T>
+  void Eval(const Model& m, const T* x, T* y) const {
+    T p1[2];
+    const T d = cito_blocks_detail::TangentialDisplacement(m, *terrain, x, contact, p1);
+    const double delta = kSwingClearanceSpeed * dt;
+    y[0] = terrain->Distance(p1[0], p1[1]) - m.contact_radius(contact) - clearance * d * d / (d * d + delta * delta);
+  }
+  template <ContactModelScalar T>
+  void operator()(const T* x, T* y) const {
+    Eval(*model, x, y);
+  }
+  bool Jacobian(const double* x, double* y, double* J) const {
+    return cito_blocks_detail::LocalJetJacobian<2, 0>(*this, x, y, J);
+  }
+  bool Hessian(const double* x, const double* w, double* H) const {
+    return cito_blocks_detail::LocalJetHessian<2, 0>(*this, x, w, H);
   }
 };
 

@@ -81,6 +81,8 @@ struct CitoSpec {
   /// Largest normal speed (m/s) at which a contact may arrive: an impulse lambda_k > 0 needs
   /// phi(q_k) <= h * this (the gap closed within the step). Infinite: no limit.
   double max_touchdown_speed = std::numeric_limits<double>::infinity();
+  /// m: a contact moving along the terrain stays this far above it (SwingClearance); 0: off.
+  double swing_clearance = 0.0;
   Eigen::VectorXd q_initial, v_initial;  ///< nq each; NaN = free
   Eigen::VectorXd v_initial_bound;       ///< |v_0,i| <= bound where v_0,i is free (nq; default 10)
   Eigen::VectorXd q_final, v_final;      ///< nq each; NaN = free
