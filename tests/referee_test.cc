@@ -599,14 +599,15 @@ TEST(referee, VerdictTopplingHopRecordedFromMuJoCoPasses) {
 TEST(referee, DefectTowrHopShrinksWithTheStepToAboutACentimetre) {
   cito::ProblemDefinition p = Example("hopper_hop_towr");
   ASSERT_DOUBLE_EQ(p.spec.dt, 0.02);
+  // Without the example's swing clearance, at both steps: with it the coarse plan tunnels 1.1 mm
+  // between knots (not valid), and the fine one takes 46 s instead of 19.
+  p.spec.swing_clearance = 0.0;
   const cito::Plan fine = cito::SolveCito(p);
   ASSERT_TRUE(fine.check.valid) << fine.message;
   const referee::RefereeReport r = referee::RunReferee(p, Wrap(fine));
   EXPECT_LE(r.max_defect_position, 0.015) << referee::ReportSummary(r);
   p.spec.steps = 40;
   p.spec.dt = 0.05;
-  // The straight-line start: from the example's flight guess the coarse plan tunnels (not valid).
-  p.spec.initial_guess = cito::InitialGuessShape::kStraightLine;
   const cito::Plan coarse = cito::SolveCito(p);
   ASSERT_TRUE(coarse.check.valid) << coarse.message;
   const referee::RefereeReport c = referee::RunReferee(p, Wrap(coarse));

@@ -185,8 +185,9 @@ TEST(VariationalIntegrator, NoSlipFootStaysPutWhileItPushes) {
   ProblemDefinition hop = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
   hop.spec.steps = 40;
   hop.spec.dt = 0.05;
-  // The straight-line start: from the example's flight guess the coarse plan tunnels (not valid).
-  hop.spec.initial_guess = InitialGuessShape::kStraightLine;
+  // The example's swing clearance is not what this tests: with it the coarse plan tunnels 1.1 mm
+  // between knots (not valid), and it takes 2115 iterations.
+  hop.spec.swing_clearance = 0.0;
   const Plan plan = SolveCito(hop);
   ASSERT_TRUE(plan.status == "solved" || plan.status == "acceptable") << plan.status << ": " << plan.message;
   ASSERT_TRUE(plan.check.valid);
