@@ -23,6 +23,4 @@ final:
 costs:
   effort: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]
   force_rate: 1.0e-2
-# The first relaxed NLP takes 50-70 s here, at the edge of the default 60 s per NLP: under load
-# it stopped there and the plan ended one foot short of standing. time_limit lifts the bound.
-solver: {strategy: relax, backend: ipopt, time_limit: 600}
+solver: {strategy: relax, backend: ipopt}

@@ -41,7 +41,10 @@ struct SolverOptions {
   int max_iterations = 3000;
   double tolerance = 1e-8;           ///< Ipopt tol / NLopt xtol_rel
   double constraint_tolerance = 1e-8;
-  double max_cpu_seconds = 60.0;      ///< per solve; wall time with Ipopt (docs/linear_solver.md)
+  /// Per solve; wall time with Ipopt (docs/linear_solver.md). A safety net only: max_iterations
+  /// bounds a solve, so its result does not depend on the machine's load. At 60 s the biped's walk
+  /// (its first NLP 50-115 s) gave three different plans in three runs.
+  double max_cpu_seconds = 600.0;
   bool exact_hessian = true;          ///< false: limited-memory BFGS
   bool warm_start_duals = false;      ///< use PrimalDual duals (Ipopt warm_start_init_point)
   double warm_start_bound_push = 1e-6;
