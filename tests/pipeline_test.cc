@@ -528,6 +528,24 @@ TEST_F(Pipeline, BestPlanCarriesTheRefereeVerdictOfFootfallVerify) {
   }
 }
 
+// A legged robot through the pipeline (issue 14): the biped's step (7 coordinates, 2 feet, no
+// schedule) crosses the topics, comes back valid, and the referee passes it there as it does
+// alone (PlanarBiped.OneStepIsValidAndMujocoExecutesIt).
+TEST_F(Pipeline, BipedStepComesBackValidAndPassesTheReferee) {
+  domain_ = 108;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Fixture("biped_step.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  const cito::Plan plan = cito::ReadPlanFile(out);
+  EXPECT_EQ(plan.model, "planar_biped");
+  EXPECT_TRUE(plan.check.valid);
+  ASSERT_EQ(plan.trajectory.size(), 41u);
+  EXPECT_EQ(plan.trajectory[0].q.size(), 7);
+  EXPECT_EQ(plan.trajectory[0].lambda_n.size(), 2);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["referee"]["verdict"], "pass") << j["referee"].dump();
+}
+
 // --verify off: no MuJoCo run, the verdict is "not_run" and says why, and no best plan is
 // flagged for failing.
 TEST_F(Pipeline, VerifyOffGivesNotRun) {
