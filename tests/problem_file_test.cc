@@ -83,6 +83,8 @@ const BadFile kBadFiles[] = {
      "final.hold", "needs final.v"},
     {"negative_swing_clearance", "hopper_hop_towr.yaml", "swing_clearance: 0.03}", "swing_clearance: -0.01}",
      "contact.swing_clearance", "must be in [0, 0.5] m"},
+    {"standing_pose_that_cannot_stand", "biped_walk.yaml", "q: [1.0, null, 0.0, -0.5368078184",
+     "q: [1.0, null, 0.0, -0.537", "final.q", "this pose needs the base at z ="},
     {"flight_guess_of_a_ball", "ball_throw.yaml", "solver: {", "solver: {initial_guess: flight, ",
      "solver.initial_guess", "flight needs a floating base (x, z) with actuators"},
     {"flight_time_without_flight", "hopper_block_towr.yaml", "solver: {", "solver: {flight_time: 0.3, ",

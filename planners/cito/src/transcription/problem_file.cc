@@ -278,6 +278,33 @@ void CheckConsistency(const ProblemDefinition& def, const Field& init, const Fie
     if (!std::isnan(gx) && !std::isnan(gz) && s.terrain.SignedDistance(gx, gz) < 0)
       fin["q"].fail("the goal's (x, z) = (" + Number(gx) + ", " + Number(gz) + ") is inside the terrain");
   }
+  // Standing on two or more contacts with every coordinate but z given over-determines the
+  // pose: each standing contact fixes z (by its gap on the face under it), and unless they agree
+  // the goal cannot hold. A biped's joint angles rounded to four digits left its feet 1e-5 m
+  // apart in height, and the solve ran a minute to end infeasible.
+  if (z != names.end() && !s.final_standing.empty()) {
+    const int zi = static_cast<int>(z - names.begin());
+    Eigen::VectorXd q = s.q_final;
+    bool all_given = true;
+    for (int i = 0; i < model.nq(); ++i) all_given = all_given && (i == zi || !std::isnan(q[i]));
+    q[zi] = std::isnan(q[zi]) ? 0.0 : q[zi];
+    std::vector<std::pair<int, double>> heights;  // (contact, the base z that puts it on the terrain)
+    for (int c = 0; all_given && c < model.num_contacts() && c < static_cast<int>(s.final_standing.size()); ++c) {
+      if (!s.final_standing[c]) continue;
+      double p[2], nx = 0.0, nz = 0.0;
+      model.ContactPoint(q.data(), c, p);
+      const double gap = s.terrain.Distance(p[0], p[1], &nx, &nz) - model.contact_radius(c);
+      if (std::abs(nz - 1.0) < 1e-9) heights.emplace_back(c, q[zi] - gap);  // on a face: the gap moves with z
+    }
+    for (size_t j = 1; j < heights.size(); ++j) {
+      const double apart = std::abs(heights[j].second - heights[0].second);
+      if (apart > 1e-6 + s.final_tolerance)
+        fin["q"].fail("final.standing puts contacts " + std::to_string(heights[0].first) + " and " +
+                      std::to_string(heights[j].first) + " on the terrain, but this pose needs the base at z = " +
+                      Number(heights[0].second) + " and " + Number(heights[j].second) + " m for them (" +
+                      Number(apart) + " m apart): give the joint angles to full precision, or leave one free");
+    }
+  }
   if (s.q_final.array().isNaN().any()) return;
   for (int c = 0; c < points; ++c) {
     double p[2];
