@@ -83,9 +83,7 @@ std::shared_ptr<LocalFunction> OnPair(const std::string& name, const Complementa
 
 }  // namespace
 
-std::string DefaultLinearSolver(ComplementarityMethod strategy) {
-  return strategy == ComplementarityMethod::kFischerBurmeister ? "mumps" : "ldl";
-}
+std::string DefaultLinearSolver(ComplementarityMethod /*strategy*/) { return "ldl"; }
 
 namespace {
 

@@ -31,9 +31,10 @@ ComplementarityMethod ParseComplementarityMethod(const std::string& s);
 
 /// Ipopt's KKT solver for a strategy when the options name none (SolverOptions::linear_solver
 /// empty), the same for every caller (SolveCito and a plain Mpcc user): "ldl"
-/// (ldl_kkt_solver.h) for relaxation and the augmented Lagrangian, "mumps" for
-/// Fischer-Burmeister, whose smoothed rows at sigma -> 0 ended "acceptable" or took thousands
-/// of iterations on the hoppers with the LDL^T solver (BENCHMARKS.md).
+/// (ldl_kkt_solver.h) for every strategy. Fischer-Burmeister used MUMPS until the LDL^T solver
+/// reported a constraint's negligible pivot as singular (docs/linear_solver.md); since then fb
+/// with the LDL^T solves and passes the referee on both hoppers (hop 31 s, block 7.6 s), where
+/// with MUMPS it failed (BENCHMARKS.md, "Physics, seventh session").
 std::string DefaultLinearSolver(ComplementarityMethod strategy);
 
 /// @brief Continuation schedules; every default is the one the tests and benchmarks use.
