@@ -273,6 +273,15 @@ TEST(InitialGuess, FlightStandsStillFliesAndStands) {
   EXPECT_GT(guess.trajectory[N - 1].lambda_n[0], 0.0);
 }
 
+// Two steps leave no room for stance, flight and stance: the guess stays the straight line.
+TEST(InitialGuess, FlightOnTwoStepsIsTheStraightLine) {
+  ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_towr.yaml");
+  def.spec.steps = 2;
+  const Eigen::VectorXd line = CitoTranscription(def.model, def.spec).InitialGuess();
+  def.spec.initial_guess = InitialGuessShape::kFlight;
+  EXPECT_EQ(CitoTranscription(def.model, def.spec).InitialGuess(), line);
+}
+
 TEST(InitialGuess, SolveFromAFlightIsValidAndHops) {
   ProblemDefinition def = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");
   def.spec.initial_guess = InitialGuessShape::kFlight;

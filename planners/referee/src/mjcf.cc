@@ -106,9 +106,8 @@ RobotDescription DescribeRobot(const cito::ContactModel& model, double r) {
     const int shins[2] = {cito::PlanarBiped::kShinLeft, cito::PlanarBiped::kShinRight};
     const int thighs[2] = {cito::PlanarBiped::kThighLeft, cito::PlanarBiped::kThighRight};
     const char* sides[2] = {"left", "right"};
-    for (int leg = 0; leg < 2; ++leg)
+    for (int leg = 0; leg < 2; ++leg) {  // contact `leg` is that leg's foot
       d.contacts.push_back(ContactSite{shins[leg], {0.0, -p.shin_length}, biped->contact_radius(leg)});
-    for (int leg = 0; leg < 2; ++leg) {
       LinkShape thigh;
       thigh.body = thighs[leg];
       thigh.from = {0.0, 0.0};

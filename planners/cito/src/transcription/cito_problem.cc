@@ -82,10 +82,6 @@ const char* ToString(Integrator integrator) {
   return integrator == Integrator::kVariationalMidpoint ? "variational_midpoint" : "semi_implicit_euler";
 }
 
-const char* ToString(InitialGuessShape shape) {
-  return shape == InitialGuessShape::kFlight ? "flight" : "straight_line";
-}
-
 void CitoTranscription::AddDynamics() {
   Problem& p = mpcc_.nlp();
   const Eigen::MatrixXd B = model_->InputMatrix();
@@ -514,7 +510,9 @@ void CitoTranscription::LiftAboveTerrain(Eigen::VectorXd& x, double clearance) c
 void CitoTranscription::ShapeAsFlight(Eigen::VectorXd& x) const {
   // A stance foot that does not move while the base stands still, then one flight: the contact
   // modes of a hop, for the optimizer to move, split or drop (no schedule is imposed). The
-  // parser admits kFlight only for a floating base (x, z) with actuators.
+  // parser admits kFlight only for a floating base (x, z) with actuators. A horizon of fewer
+  // than 3 steps has no room for stance, flight and stance: the straight line stays.
+  if (N_ < 3) return;
   const int flight = std::clamp(static_cast<int>(std::lround(spec_.guess_flight_time / spec_.dt)), 1, N_ - 2);
   const int k1 = (N_ - flight) / 2, k2 = k1 + flight;
   const Eigen::VectorXd qa = x.segment(q_index(0), nq_), qb = x.segment(q_index(N_), nq_);

@@ -61,8 +61,6 @@ enum class InitialGuessShape {
   kStraightLine,  ///< every coordinate linear from start to goal, the base lifted off the terrain
   kFlight,        ///< stand, one ballistic flight of flight_time, stand (a floating base with actuators)
 };
-/// "straight_line", "flight".
-const char* ToString(InitialGuessShape shape);
 
 struct CitoSpec {
   std::string model;
