@@ -5,8 +5,8 @@
 # as hopper_hop_towr.yaml. final.standing and final.hold: at rest means standing on the block,
 # still for the last 0.1 s (without standing the relax plan ended at the apex of a last jump,
 # 17 cm above it; without the hold it reached its final pose by a 0.06 s hop landing 2 knots
-# before the end, which MuJoCo does not follow). relax passes the referee (BENCHMARKS.md,
-# "Physics, fifth session").
+# before the end, which MuJoCo does not follow). relax, fb and alm pass the referee (test
+# referee/EveryExampleAndStrategy; BENCHMARKS.md).
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 terrain:

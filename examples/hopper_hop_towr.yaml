@@ -6,8 +6,8 @@
 # A foot moving along the ground keeps 3 cm above it (swing_clearance): without it the plans
 # tapped the ground for a step in mid-flight or bounced after landing, and MuJoCo's hopper, a
 # few millimetres off the plan, missed the tap or bounced differently (fb, alm: tracking 6-9 cm).
-# dt 0.02 s: MuJoCo follows each step within half a centimetre (at 0.05 s: 8-23 cm). relax and
-# alm pass the referee, fb does not yet (BENCHMARKS.md, "Physics, seventh session").
+# dt 0.02 s: MuJoCo follows each step within half a centimetre (at 0.05 s: 8-23 cm). relax, fb
+# and alm pass the referee (test referee/EveryExampleAndStrategy; BENCHMARKS.md).
 model: planar_hopper
 horizon: {steps: 100, dt: 0.02, integrator: variational_midpoint}
 friction: {mu: 0.8, model: cone}

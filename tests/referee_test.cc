@@ -615,6 +615,47 @@ TEST(referee, DefectTowrHopShrinksWithTheStepToAboutACentimetre) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Every example of the physics issue with every strategy, as a user runs it (`footfall-solve
+// --problem examples/E.yaml --strategy S` then `footfall-verify`): the independent check calls
+// the plan valid, and MuJoCo executes it (task success, base error <= 5 cm, one-step defect
+// <= 1 cm). The plan goes through its JSON text as footfall-verify reads it. The biped walk
+// (issue 14) is left to the pipeline test of the biped step: its three solves take 8 minutes.
+
+struct ExampleStrategy {
+  const char* example;
+  const char* strategy;
+};
+void PrintTo(const ExampleStrategy& c, std::ostream* os) { *os << c.example << " with " << c.strategy; }
+
+class EveryExampleAndStrategy : public ::testing::TestWithParam<ExampleStrategy> {};
+
+TEST_P(EveryExampleAndStrategy, PlanIsValidAndPassesTheReferee) {
+  cito::ProblemDefinition p = Example(GetParam().example);
+  p.settings.strategy = cito::ParseComplementarityMethod(GetParam().strategy);
+  const cito::Plan plan = cito::SolveCito(p);
+  ASSERT_TRUE(plan.check.valid) << plan.status << ": " << plan.message;
+  const referee::RefereePlan read = referee::RefereePlanFromJson(cito::PlanToJson(plan), "plan.json");
+  referee::CheckPlanFitsProblem(read, p);
+  const referee::RefereeReport r = referee::RunReferee(p, read);
+  const std::string summary = referee::ReportSummary(r);
+  EXPECT_TRUE(r.task_success) << summary;
+  EXPECT_LE(r.max_base_error, 0.05) << summary;
+  EXPECT_LE(r.max_defect_position, 0.01) << summary;
+  EXPECT_TRUE(r.pass) << summary;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    referee, EveryExampleAndStrategy,
+    ::testing::Values(ExampleStrategy{"ball_throw", "relax"}, ExampleStrategy{"ball_throw", "fb"},
+                      ExampleStrategy{"ball_throw", "alm"}, ExampleStrategy{"hopper_hop_towr", "relax"},
+                      ExampleStrategy{"hopper_hop_towr", "fb"}, ExampleStrategy{"hopper_hop_towr", "alm"},
+                      ExampleStrategy{"hopper_block_towr", "relax"}, ExampleStrategy{"hopper_block_towr", "fb"},
+                      ExampleStrategy{"hopper_block_towr", "alm"}),
+    [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
+      return std::string(info.param.example) + "_" + info.param.strategy;
+    });
+
+// ---------------------------------------------------------------------------------------------
 // The 2026-12 Euler plan of the platform jump fails for its known reasons: at knot 17 its foot is
 // 1.3 cm inside the platform's wall, where the tanh height field it was solved on gave phi = 0
 // and a backward "normal"; the impulse there acts in that frame. The foot lands short of the
