@@ -292,3 +292,82 @@ TEST(InitialGuess, SolveFromAFlightIsValidAndHops) {
   for (const auto& k : plan.trajectory) airborne += k.phi[0] > 0.02;
   EXPECT_GT(airborne, 3);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The phase-based variant (59.9): a given contact schedule instead of complementarity.
+
+TEST(PhaseBased, PhasesMapToStepsByTheirMidpointsAndBack) {
+  // dt 0.02, 10 steps: stance [0, 0.1] -> steps 0-4, swing (0.1, 0.14] -> 5-6, stance -> 7-9.
+  const auto s = ScheduleFromPhases({{0.1, 0.04, 0.06}, {0.0, 0.1, 0.1}}, 10, 0.02);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0], (std::vector<bool>{1, 1, 1, 1, 1, 0, 0, 1, 1, 1}));
+  EXPECT_EQ(s[1], (std::vector<bool>{0, 0, 0, 0, 0, 1, 1, 1, 1, 1}));  // a leading 0 starts in swing
+  const auto p = PhasesOfSchedule(s, 0.02);
+  ASSERT_EQ(p[0].size(), 3u);
+  EXPECT_NEAR(p[0][0], 0.1, 1e-12);
+  EXPECT_NEAR(p[0][1], 0.04, 1e-12);
+  EXPECT_NEAR(p[0][2], 0.06, 1e-12);
+  ASSERT_EQ(p[1].size(), 3u);
+  EXPECT_EQ(p[1][0], 0.0);
+  EXPECT_EQ(ScheduleFromPhases(p, 10, 0.02), s);
+}
+
+TEST(PhaseBased, PhasesThatDoNotFillTheHorizonOrAreNegativeAreRefused) {
+  const auto says = [](const std::vector<std::vector<double>>& phases, const std::string& what) {
+    try {
+      ScheduleFromPhases(phases, 10, 0.02);
+      ADD_FAILURE() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  says({{0.1, 0.04}}, "contact 0: the phases add up to 0.14");
+  says({{0.1, 0.1}, {0.3, -0.1}}, "contact 1: a phase duration must be >= 0");
+  says({{0.1, NAN, 0.1}}, "contact 0");
+  says({{}}, "contact 0");
+}
+
+// With no slip every pair is decided by the schedule: one smooth NLP, no complementarity. The
+// plan keeps the schedule exactly: no impulse in swing, the gap closed in stance.
+TEST(PhaseBased, HopWithAGivenGaitHasNoPairsAndKeepsIt) {
+  const ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_phases.yaml");
+  ASSERT_TRUE(def.spec.no_slip);
+  EXPECT_EQ(def.spec.contact_schedule, ScheduleFromPhases({{0.8, 0.4, 0.8}}, def.spec.steps, def.spec.dt));
+  EXPECT_TRUE(CitoTranscription(def.model, def.spec).mpcc().pairs().empty());
+  const Plan plan = SolveCito(def);
+  ExpectValid(plan);
+  ASSERT_EQ(plan.stages.size(), 1u) << "one NLP, no homotopy";
+  EXPECT_EQ(plan.endgame, "off");
+  ASSERT_EQ(plan.contact_phases.size(), 1u);
+  EXPECT_NEAR(plan.contact_phases[0][1], 0.4, 1e-12);
+  for (int k = 0; k < def.spec.steps; ++k) {
+    const bool stance = def.spec.contact_schedule[0][k];
+    if (stance) EXPECT_LE(std::abs(plan.trajectory[k + 1].phi[0]), 1e-6) << "stance step " << k;
+    else EXPECT_EQ(plan.trajectory[k].lambda_n[0], 0.0) << "swing step " << k;
+  }
+  EXPECT_GT(plan.trajectory[50].phi[0], 0.05) << "airborne in the middle of the flight";
+  // plan.json says which schedule it was given.
+  EXPECT_EQ(PlanFromJson(PlanToJson(plan)).contact_phases, plan.contact_phases);
+}
+
+// A discovered gait seeds a phase-based refinement: the contact timeline of the contact-implicit
+// plan, given as the schedule, from the plan itself, comes back valid with the same timeline and
+// no higher cost. With slip: free (this fixture) the stance steps keep their friction pairs.
+TEST(PhaseBased, RefinementOfADiscoveredGaitKeepsItsTimeline) {
+  ProblemDefinition def = LoadProblemFile(FOOTFALL_FIXTURES "/hopper_short_hop.yaml");
+  const Plan found = SolveCito(def);
+  ExpectValid(found);
+  def.spec.contact_schedule = ScheduleFromPlan(found, DiscoveredContactImpulse(*def.model, def.spec));
+  const CitoTranscription phased(def.model, def.spec);
+  EXPECT_FALSE(phased.mpcc().pairs().empty());
+  for (const auto& p : phased.mpcc().pairs()) EXPECT_EQ(p.name.find("NonPenetration"), std::string::npos) << p.name;
+  CitoSolveOptions options;
+  options.warm_start = &found;
+  const Plan refined = SolveCito(def, options);
+  ExpectValid(refined);
+  EXPECT_LE(refined.cost, found.cost + 1e-3 * std::abs(found.cost));
+  EXPECT_EQ(ScheduleFromPlan(refined, 0.0) == def.spec.contact_schedule ||
+                PhasesOfSchedule(ScheduleFromPlan(refined, DiscoveredContactImpulse(*def.model, def.spec)),
+                                 def.spec.dt) == PhasesOfSchedule(def.spec.contact_schedule, def.spec.dt),
+            true);
+}

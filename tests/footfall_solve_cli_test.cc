@@ -167,3 +167,38 @@ TEST_F(SolveCli, WarmStartOfTheWrongSizeIsExitTwoNamingTheKnot) {
   EXPECT_NE(r.err.find("--warm-start: knot 0 has 5 q, the model has 2 coordinates"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(Out()));
 }
+
+// The phase-based refinement of a discovered gait: the ball's own plan gives the schedule, and
+// the plan written says so (contact_phases) and is valid.
+TEST_F(SolveCli, PhasesFromItsOwnPlanRefineTheGait) {
+  const std::string path = std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml";
+  ASSERT_EQ(Solve("--problem " + path + " --out " + Out() + " --quiet").exit_code, 0);
+  const auto found = footfall::cito::ReadPlanFile(Out());
+  EXPECT_TRUE(found.contact_phases.empty());
+  const std::string refined_out = (dir_ / "refined.json").string();
+  const CliRun r =
+      Solve("--problem " + path + " --out " + refined_out + " --quiet --phases-from " + Out() + " --warm-start " + Out());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto refined = footfall::cito::ReadPlanFile(refined_out);
+  EXPECT_TRUE(refined.check.valid);
+  ASSERT_EQ(refined.contact_phases.size(), 1u);
+  EXPECT_GE(refined.contact_phases[0].size(), 2u) << "flight, then the ball on the ground";
+  EXPECT_LE(refined.cost, found.cost + 1e-4 * std::abs(found.cost));
+}
+
+TEST_F(SolveCli, PhasesFromAPlanWithoutImpulsesOrOfAnotherHorizonAreExitTwo) {
+  const std::string path = Write("problem.yaml", kBall);
+  ASSERT_EQ(Solve("--problem " + path + " --out " + Out() + " --quiet").exit_code, 0);
+  footfall::cito::Plan plan = footfall::cito::ReadPlanFile(Out());
+  fs::remove(Out());
+  footfall::cito::Plan bare = plan;
+  for (auto& k : bare.trajectory) k.lambda_n.resize(0);
+  CliRun r = Solve("--problem " + path + " --out " + Out() + " --phases-from " + Write("bare.json", PlanToJson(bare, -1)));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--phases-from: knot 0 has no lambda_n"), std::string::npos) << r.err;
+  plan.trajectory.pop_back();
+  r = Solve("--problem " + path + " --out " + Out() + " --phases-from " + Write("short.json", PlanToJson(plan, -1)));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--phases-from: the plan has 20 knots"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out()));
+}

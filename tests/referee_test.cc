@@ -650,7 +650,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"ball_throw", "alm"}, ExampleStrategy{"hopper_hop_towr", "relax"},
                       ExampleStrategy{"hopper_hop_towr", "fb"}, ExampleStrategy{"hopper_hop_towr", "alm"},
                       ExampleStrategy{"hopper_block_towr", "relax"}, ExampleStrategy{"hopper_block_towr", "fb"},
-                      ExampleStrategy{"hopper_block_towr", "alm"}),
+                      ExampleStrategy{"hopper_block_towr", "alm"}, ExampleStrategy{"hopper_hop_phases", "relax"},
+                      ExampleStrategy{"hopper_hop_phases", "fb"}, ExampleStrategy{"hopper_hop_phases", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "footfall/cito/transcription/cito_problem.h"
 #include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/pictures/svg.h"
 #include "footfall/referee/referee.h"
@@ -35,6 +36,11 @@ int main(int argc, char** argv) {
   std::string initial_guess;
   app.add_option("--initial-guess", initial_guess, "cold start: straight_line | flight (default: the file's)")
       ->check(CLI::IsMember({"straight_line", "flight"}));
+  std::string phases_from;
+  app.add_option("--phases-from", phases_from,
+                 "phase-based refinement (59.9): solve with the contact schedule of this plan (same model and "
+                 "horizon; stance where it carries an impulse) instead of discovering one; add --warm-start with "
+                 "the same file to start from it");
   app.add_flag("--verify", verify, "then replay the plan in MuJoCo (footfall-verify's defaults); exit 1 if it fails");
   try {
     app.parse(argc, argv);
@@ -71,6 +77,20 @@ int main(int argc, char** argv) {
     if (time_limit > 0) {
       problem.settings.continuation.time_limit_s = time_limit;
       problem.settings.nlp.max_cpu_seconds = time_limit;
+    }
+    if (!phases_from.empty()) {
+      Plan seed;
+      try {
+        seed = ReadPlanFile(phases_from);
+      } catch (const std::exception& e) {
+        throw ProblemError("--phases-from", e.what());
+      }
+      CheckWarmStart(seed, problem, "--phases-from");
+      for (size_t k = 0; k + 1 < seed.trajectory.size(); ++k)
+        if (seed.trajectory[k].lambda_n.size() != problem.model->num_contacts())
+          throw ProblemError("--phases-from", "knot " + std::to_string(k) +
+                                                  " has no lambda_n: the schedule is read from the contact impulses");
+      problem.spec.contact_schedule = ScheduleFromPlan(seed, DiscoveredContactImpulse(*problem.model, problem.spec));
     }
     if (!warm_path.empty()) {
       try {

@@ -138,6 +138,10 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
   problem.Finalize();
 
   std::vector<double> schedule = Schedule();
+  // Without pairs (a phase-based NLP, 59.9: the schedule decided every one) the homotopy has
+  // nothing to tighten: one NLP at the final tolerance.
+  const bool no_pairs = mpcc.pairs().empty();
+  if (no_pairs) schedule.resize(1);
   PrimalDual current = start_in;
   if (current.x.size() == mpcc.num_user_variables() && current.x.size() != problem.num_variables()) {
     current = PrimalDual{};  // duals of a shorter vector cannot be placed
@@ -172,7 +176,8 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     set_parameter(problem, schedule[k]);
     SolverOptions opt = nlp_options;
     opt.max_cpu_seconds = std::min(opt.max_cpu_seconds, time_left());
-    const bool last = k + 1 == schedule.size() && method() != ComplementarityMethod::kAugmentedLagrangian;
+    const bool last =
+        k + 1 == schedule.size() && (no_pairs || method() != ComplementarityMethod::kAugmentedLagrangian);
     if (!last) opt.tolerance = std::max(opt.tolerance, IntermediateTolerance());
     if (k == 0 && !warm) {
       opt.bound_push = options_.cold_bound_push;
@@ -213,7 +218,7 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     // A failed intermediate stage still hands its point on: the next, tighter
     // stage often recovers (59.3.1), and only the last stage decides.
     if (r.solution.x.allFinite()) current = r.solution;
-    if (!AfterStage(mpcc, current.x, schedule)) break;
+    if (no_pairs || !AfterStage(mpcc, current.x, schedule)) break;
   }
   if (out_of_time) {
     out.status = SolveStatus::kMaxIter;

@@ -2,7 +2,7 @@
 /// @brief plan.json: writing and reading a solved contact plan (plan.h).
 ///
 /// Layout (one object, keys in this order):
-///   model, status, message, strategy, solver, cost, dt, integrator, input_interpolation, iterations,
+///   model, status, message, strategy, solver, contact_phases (only when given), cost, dt, integrator, input_interpolation, iterations,
 ///   solve_time_s,
 ///   solver_complementarity, solver_complementarity_product, endgame, endgame_time_s,
 ///   complementarity_residual, complementarity_violation, dynamics_residual, penetration, friction_violation,
@@ -214,6 +214,12 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["message"] = plan.message;
   j["strategy"] = plan.strategy;
   j["solver"] = plan.solver;
+  if (!plan.contact_phases.empty()) {
+    OJson phases = OJson::array();
+    for (const auto& c : plan.contact_phases)
+      phases.push_back(Numbers(Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size()))));
+    j["contact_phases"] = phases;
+  }
   j["cost"] = Number(plan.cost);
   j["dt"] = Number(plan.dt);
   j["integrator"] = plan.integrator;
@@ -288,6 +294,14 @@ Plan PlanFromJson(const std::string& text) {
   ReadString(j, "", "message", false, p.message);
   ReadString(j, "", "strategy", false, p.strategy);
   ReadString(j, "", "solver", false, p.solver);
+  if (const auto phases = Field(j, "", "contact_phases", false)) {
+    size_t i = 0;
+    for (Element e : ExpectArray(*phases, "contact_phases")) {
+      const std::string path = "contact_phases[" + std::to_string(i++) + "]";
+      const Eigen::VectorXd d = ToVector(e, Where{path, ""});
+      p.contact_phases.emplace_back(d.data(), d.data() + d.size());
+    }
+  }
   ReadDouble(j, "", "cost", false, p.cost);
   ReadDouble(j, "", "dt", true, p.dt);
   ReadString(j, "", "integrator", false, p.integrator);

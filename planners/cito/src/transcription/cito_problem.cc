@@ -42,6 +42,15 @@ CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, 
       spec_.v_final.size() != nq_)
     throw std::invalid_argument("boundary conditions must have nq entries");
   if (spec_.v_initial_bound.size() != nq_) spec_.v_initial_bound = Eigen::VectorXd::Constant(nq_, 10.0);
+  if (!spec_.contact_schedule.empty()) {
+    if (static_cast<int>(spec_.contact_schedule.size()) != nc_)
+      throw std::invalid_argument("contact schedule has " + std::to_string(spec_.contact_schedule.size()) +
+                                  " contacts; the model has " + std::to_string(nc_));
+    for (const auto& row : spec_.contact_schedule)
+      if (static_cast<int>(row.size()) != N_)
+        throw std::invalid_argument("contact schedule has " + std::to_string(row.size()) + " steps; the horizon has " +
+                                    std::to_string(N_));
+  }
   AddVariables();
   AddDynamics();
   AddContacts();
@@ -185,15 +194,23 @@ void CitoTranscription::AddContacts() {
         p.AddConstraint(MakeAutoDiff("SwingClearance" + tag, 1, Concat({q1, q0}),
                                      SwingClearance{model_.get(), &spec_.terrain, c, spec_.swing_clearance, spec_.dt}),
                         0.0, kInf);
-      if (in_contact.size() == 1) {
-        mpcc_.AddComplementarity("NonPenetration" + tag, phi, ln);
-      } else {
-        const int sum = mpcc_.AddLiftedSlack(
-            "ContactConditions" + tag,
-            MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
-                         LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
-        mpcc_.AddComplementarity("NonPenetration" + tag, sum, ln);
-      }
+      const int conditions =
+          in_contact.size() == 1
+              ? phi
+              : mpcc_.AddLiftedSlack(
+                    "ContactConditions" + tag,
+                    MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
+                                 LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
+      // A schedule decides the pair (59.9): in stance the conditions hold (each term 0), in
+      // swing there is no impulse. Each side is a variable >= 0, so a bound of 0 states it.
+      const bool scheduled = !spec_.contact_schedule.empty();
+      const bool stance = scheduled && spec_.contact_schedule[c][k];
+      if (!scheduled) mpcc_.AddComplementarity("NonPenetration" + tag, conditions, ln);
+      else if (stance) p.x_upper()[conditions] = 0.0;
+      else p.x_upper()[ln] = 0.0;
+      // In swing lambda_n = 0 and the cone leave lambda_t = 0, and every friction pair holds
+      // whatever the slip: none is stated.
+      const bool friction_pairs = !scheduled || stance;
       // The slip over the step: t . J(q_{k+1}) v_{k+1} (semi-implicit Euler, whose v_{k+1} is
       // the chord), the points' displacement for the variational integrator (SlipDisplacement).
       auto sliding = [&](int zeta, double sign, const std::string& name) {
@@ -239,7 +256,7 @@ void CitoTranscription::AddContacts() {
           const int face = mpcc_.AddLiftedSlack(
               "FrictionCone" + s + tag, MakeAutoDiff("FrictionCone" + s + tag, 1, {ln, lt}, LinearForm{coef}));
           const int slide = sliding(gamma, sign, "MaximumDissipation" + s + tag);
-          mpcc_.AddComplementarity("MaximumDissipation" + s + tag, face, slide);
+          if (friction_pairs) mpcc_.AddComplementarity("MaximumDissipation" + s + tag, face, slide);
         }
       } else {
         // Stewart–Trinkle polyhedral cone, d = 2 directions ±t (59.2.4):
@@ -249,12 +266,15 @@ void CitoTranscription::AddContacts() {
         p.AddConstraint(MakeAutoDiff("PolyhedralFriction" + tag, 1, {lt, bp, bm},
                                      LinearForm{Eigen::Vector3d(1.0, -1.0, 1.0)}),
                         0.0, 0.0);
-        mpcc_.AddComplementarity("MaximumDissipation+" + tag, bp, sliding(zeta, 1.0, "Sliding+" + tag));
-        mpcc_.AddComplementarity("MaximumDissipation-" + tag, bm, sliding(zeta, -1.0, "Sliding-" + tag));
+        const int slide_p = sliding(zeta, 1.0, "Sliding+" + tag), slide_m = sliding(zeta, -1.0, "Sliding-" + tag);
         const int slack = mpcc_.AddLiftedSlack(
             "FrictionCone" + tag,
             MakeAutoDiff("FrictionCone" + tag, 1, {ln, bp, bm}, LinearForm{Eigen::Vector3d(mu, -1.0, -1.0)}));
-        mpcc_.AddComplementarity("FrictionCone" + tag, zeta, slack);
+        if (friction_pairs) {
+          mpcc_.AddComplementarity("MaximumDissipation+" + tag, bp, slide_p);
+          mpcc_.AddComplementarity("MaximumDissipation-" + tag, bm, slide_m);
+          mpcc_.AddComplementarity("FrictionCone" + tag, zeta, slack);
+        }
       }
     }
   }
@@ -475,12 +495,20 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
   if (nc_ > 0) {
     // Gravity-compensation prior (59 troubleshooting table): contacts that the
     // guess puts on the ground carry the weight; airborne ones carry nothing.
-    const double weight_impulse = model_->total_mass() * kGravity * spec_.dt / nc_;
-    for (int k = 0; k < N_; ++k)
+    // With a schedule the contacts in stance share it (TOWR's heuristic: m g / n each).
+    const double weight = model_->total_mass() * kGravity * spec_.dt;
+    for (int k = 0; k < N_; ++k) {
+      int standing = 0;
+      for (int c = 0; c < nc_ && !spec_.contact_schedule.empty(); ++c) standing += spec_.contact_schedule[c][k];
       for (int c = 0; c < nc_; ++c) {
+        if (!spec_.contact_schedule.empty()) {
+          x[lambda_n_index(k) + c] = spec_.contact_schedule[c][k] ? weight / standing : 0.0;
+          continue;
+        }
         const double phi = EvaluateContact(*model_, spec_.terrain, x.data() + q_index(k + 1), c).phi;
-        x[lambda_n_index(k) + c] = phi < kContactGuessDistance ? weight_impulse : 0.0;
+        x[lambda_n_index(k) + c] = phi < kContactGuessDistance ? weight / nc_ : 0.0;
       }
+    }
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   FillPostImpulseVelocity(x);
@@ -596,6 +624,62 @@ Plan CitoTranscription::ExtractPlan(const Eigen::VectorXd& x) const {
   }
   RecomputeContactFields(plan, *model_, spec_.terrain);
   return plan;
+}
+
+std::vector<std::vector<bool>> ScheduleFromPhases(const std::vector<std::vector<double>>& phases, int steps,
+                                                   double dt) {
+  std::vector<std::vector<bool>> schedule;
+  for (size_t c = 0; c < phases.size(); ++c) {
+    const std::string which = "contact " + std::to_string(c);
+    double total = 0.0;
+    for (double d : phases[c]) {
+      if (!std::isfinite(d) || d < 0.0) throw std::invalid_argument(which + ": a phase duration must be >= 0 s");
+      total += d;
+    }
+    if (phases[c].empty() || std::abs(total - steps * dt) > 0.5 * dt)
+      throw std::invalid_argument(which + ": the phases add up to " + std::to_string(total) + " s; the horizon is " +
+                                  std::to_string(steps * dt) + " s");
+    std::vector<bool> row(steps);
+    size_t phase = 0;
+    double end = phases[c][0];
+    for (int k = 0; k < steps; ++k) {
+      const double t = (k + 0.5) * dt;
+      while (t > end && phase + 1 < phases[c].size()) end += phases[c][++phase];
+      row[k] = phase % 2 == 0;  // even phases are stance
+    }
+    schedule.push_back(std::move(row));
+  }
+  return schedule;
+}
+
+std::vector<std::vector<bool>> ScheduleFromPlan(const Plan& plan, double threshold) {
+  const int steps = static_cast<int>(plan.trajectory.size()) - 1;
+  const int nc = steps > 0 ? static_cast<int>(plan.trajectory[0].lambda_n.size()) : 0;
+  std::vector<std::vector<bool>> schedule(nc, std::vector<bool>(std::max(steps, 0)));
+  for (int k = 0; k < steps; ++k)
+    for (int c = 0; c < nc; ++c) schedule[c][k] = plan.trajectory[k].lambda_n[c] > threshold;
+  return schedule;
+}
+
+double DiscoveredContactImpulse(const ContactModel& model, const CitoSpec& spec) {
+  return 1e-3 * model.total_mass() * kGravity * spec.dt;
+}
+
+std::vector<std::vector<double>> PhasesOfSchedule(const std::vector<std::vector<bool>>& schedule, double dt) {
+  std::vector<std::vector<double>> phases;
+  for (const auto& row : schedule) {
+    std::vector<double> p{0.0};
+    bool stance = true;
+    for (bool s : row) {
+      if (s != stance) {
+        p.push_back(0.0);
+        stance = s;
+      }
+      p.back() += dt;
+    }
+    phases.push_back(std::move(p));
+  }
+  return phases;
 }
 
 }  // namespace footfall::cito

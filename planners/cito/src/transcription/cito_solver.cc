@@ -77,6 +77,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
   plan.model = problem.model->name();
   plan.strategy = ToString(st.strategy);
   plan.solver = st.backend;
+  plan.contact_phases = PhasesOfSchedule(problem.spec.contact_schedule, problem.spec.dt);
   plan.dt = problem.spec.dt;
   try {
     CitoTranscription transcription(problem.model, problem.spec);
@@ -114,6 +115,7 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     Plan extracted = transcription.ExtractPlan(r.solution.x);
     extracted.strategy = plan.strategy;
     extracted.solver = plan.solver;
+    extracted.contact_phases = plan.contact_phases;
     plan = std::move(extracted);
     plan.status = ToString(r.status);
     plan.message = r.message;

@@ -401,7 +401,27 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 
     if (root.has("contact")) {
       const Field c = root["contact"];
-      c.expect_map({"slip", "max_touchdown_speed", "swing_clearance"});
+      c.expect_map({"slip", "max_touchdown_speed", "swing_clearance", "phases"});
+      if (c.has("phases")) {
+        // The phase-based variant (59.9): per contact, durations alternating stance, swing, ...
+        const Field ph = c["phases"];
+        if (!ph.node.IsSequence() || static_cast<int>(ph.node.size()) != nc)
+          ph.fail("expected one list of phase durations per contact (" + std::to_string(nc) + ")");
+        for (int i = 0; i < nc; ++i) {
+          const Field row = ph.at(i);
+          if (!row.node.IsSequence() || row.node.size() == 0 || static_cast<int>(row.node.size()) > s.steps)
+            row.fail("expected a list of 1 to steps (" + std::to_string(s.steps) +
+                     ") durations in s, alternating stance, swing, stance, ... from t = 0");
+          const Eigen::VectorXd d = row.vector(static_cast<int>(row.node.size()), false);
+          try {
+            s.contact_schedule.push_back(
+                ScheduleFromPhases({std::vector<double>(d.data(), d.data() + d.size())}, s.steps, s.dt)[0]);
+          } catch (const std::invalid_argument& e) {
+            const std::string what = e.what();
+            row.fail(what.substr(what.find(": ") + 2));
+          }
+        }
+      }
       if (c.has("swing_clearance")) {
         s.swing_clearance = c["swing_clearance"].number();
         if (!(s.swing_clearance >= 0.0 && s.swing_clearance <= 0.5))
@@ -471,6 +491,10 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       }
     }
 
+    for (int c = 0; c < static_cast<int>(s.contact_schedule.size()) && c < static_cast<int>(s.final_standing.size()); ++c)
+      if (s.final_standing[c] && !s.contact_schedule[c].back())
+        root["contact"]["phases"].at(c).fail("final.standing puts contact " + std::to_string(c) +
+                                             " on the terrain at the end, but its last phase is a swing");
     if (root.has("costs")) {
       const Field c = root["costs"];
       c.expect_map({"effort", "goal", "q_goal", "force_rate", "launch", "friction_multiplier"});

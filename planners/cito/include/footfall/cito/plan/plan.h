@@ -81,6 +81,10 @@ struct Plan {
   std::string message;
   std::string strategy;
   std::string solver;
+  /// The phase-based variant's given schedule (59.9), per contact phase durations in s
+  /// alternating stance, swing, ... from t = 0 (PhasesOfSchedule); empty: contact-implicit,
+  /// the contact modes were discovered.
+  std::vector<std::vector<double>> contact_phases;
   double cost = 0.0;
   double dt = 0.0;
   /// semi_implicit_euler | variational_midpoint (CitoSpec::integrator); inputs are held

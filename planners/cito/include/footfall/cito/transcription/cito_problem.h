@@ -113,7 +113,29 @@ struct CitoSpec {
   /// its 1573 iterations reaching feasibility; a flight of 0.4 s took it to 442 (BENCHMARKS.md).
   InitialGuessShape initial_guess = InitialGuessShape::kStraightLine;
   double guess_flight_time = 0.4;  ///< s, kFlight only: the ballistic phase, centred in the horizon
+  /// The phase-based variant in TOWR's manner (59.9): contact_schedule[c][k] says whether
+  /// contact c is in stance over step k (it may carry an impulse: the contact conditions hold
+  /// as equalities, the gap closed and, with no_slip, the foot still) or in swing (no impulse,
+  /// the gap free). The schedule replaces the complementarity pairs it decides, so with no_slip
+  /// none are left and one smooth NLP is solved. Empty: contact-implicit, the optimizer finds
+  /// the modes. Per contact N entries (ScheduleFromPhases, ScheduleFromPlan).
+  std::vector<std::vector<bool>> contact_schedule;
 };
+
+/// The schedule of phase durations: per contact, durations in s alternating stance, swing,
+/// stance, ... from t = 0 (a leading 0 starts in swing). Step k is in stance when its midpoint
+/// (k + 1/2) dt falls in a stance phase. Throws std::invalid_argument naming the contact when a
+/// duration is negative or not finite, or the durations do not add up to steps * dt (within dt / 2).
+std::vector<std::vector<bool>> ScheduleFromPhases(const std::vector<std::vector<double>>& phases, int steps,
+                                                   double dt);
+/// The contact timeline of a plan (a discovered gait): stance where lambda_n > threshold. The
+/// seed of a phase-based refinement (59.9: a discovered gait seeds TOWR's formulation).
+std::vector<std::vector<bool>> ScheduleFromPlan(const Plan& plan, double threshold);
+/// The impulse above which a plan's contact counts as in stance: 1e-3 of the weight's impulse
+/// over a step, m g dt / 1000 (the referee's planned-contact threshold).
+double DiscoveredContactImpulse(const ContactModel& model, const CitoSpec& spec);
+/// Phase durations of a schedule (the inverse of ScheduleFromPhases), for files and reports.
+std::vector<std::vector<double>> PhasesOfSchedule(const std::vector<std::vector<bool>>& schedule, double dt);
 
 /// @brief Builds the Mpcc of a CitoSpec and maps between its vector and a Plan.
 class CitoTranscription {
