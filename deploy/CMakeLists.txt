@@ -28,6 +28,7 @@ install(FILES profiles/local.xml profiles/lan.xml profiles/discovery-server.xml
 install(FILES local.yaml hosts/gateway-host.yaml hosts/planner-host.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/deployments)
 install(FILES ../examples/ball_throw.yaml ../examples/hopper_hop_towr.yaml ../examples/hopper_block_towr.yaml
+              ../examples/hopper_hop_phases.yaml ../examples/biped_walk.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/examples)
 install(PROGRAMS security/make_test_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
 install(FILES security/governance.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
