@@ -17,11 +17,13 @@ processes:
            --library-requires-referee, "${FOOTFALL_LIBRARY_REQUIRES_REFEREE:-on}"]
   - name: gateway
     command: footfall-gateway
-    args: [--state-dir, "${FOOTFALL_STATE:-footfall-state}/gateway"]
+    # --weigh-gaits on: a discovered gait is refined phase-based (59.9), a given one weighed
+    # against a discovered one (docs/deployment.md).
+    args: [--state-dir, "${FOOTFALL_STATE:-footfall-state}/gateway", --weigh-gaits, "on"]
   # A hot standby: answers within 0.65 s of the active gateway's death (docs/topics.md).
   - name: gateway-standby
     command: footfall-gateway
-    args: [--state-dir, "${FOOTFALL_STATE:-footfall-state}/gateway-standby"]
+    args: [--state-dir, "${FOOTFALL_STATE:-footfall-state}/gateway-standby", --weigh-gaits, "on"]
   # One planner per CPU, each pinned to its own.
   - name: planner
     command: footfall-planner

@@ -34,6 +34,24 @@ TEST(Portfolio, ColdOnlyCoversEveryStrategyAndSeed) {
   EXPECT_EQ(ids.size(), v.size());
 }
 
+// A request with a gait (contact.phases) is also solved once without it, so the gateway weighs a
+// fixed-schedule plan against a discovered one (59.9); --weigh-gaits off leaves the portfolio as is.
+TEST(Portfolio, AGivenGaitIsWeighedAgainstOneDiscoveredGait) {
+  PortfolioConfig c;  // relax, alm, fb
+  EXPECT_FALSE(c.weigh_gaits) << "off by default: one more job per request";
+  c.weigh_gaits = true;
+  auto v = ExpandPortfolio("r", c, 0, 64, true);
+  ASSERT_EQ(v.size(), 4u);
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(v[i].discover_gait);
+  EXPECT_TRUE(v[3].discover_gait);
+  EXPECT_EQ(v[3].strategy, "relax");
+  EXPECT_EQ(v[3].warm_candidate, -1);
+  EXPECT_EQ(v[3].job_id, "r/3");
+  EXPECT_EQ(ExpandPortfolio("r", c, 0, 64, false).size(), 3u);
+  c.weigh_gaits = false;
+  EXPECT_EQ(ExpandPortfolio("r", c, 0, 64, true).size(), 3u);
+}
+
 TEST(Portfolio, WarmCandidatesComeFirstAndAreNotReseeded) {
   PortfolioConfig c;
   c.strategies = {"relax"};

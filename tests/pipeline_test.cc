@@ -11,12 +11,14 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <regex>
 #include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/topics.h"
 #include "process.h"
@@ -544,6 +546,42 @@ TEST_F(Pipeline, BipedStepComesBackValidAndPassesTheReferee) {
   EXPECT_EQ(plan.trajectory[0].lambda_n.size(), 2);
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
   EXPECT_EQ(j["referee"]["verdict"], "pass") << j["referee"].dump();
+}
+
+// --weigh-gaits on (59.9): the first valid discovered gait of a request without one comes back
+// as one more job, phase-based (its contact timeline as contact.phases) and warm-started from the
+// plan; the request ends after it, and its plan is judged as any other.
+TEST_F(Pipeline, DiscoveredGaitIsRefinedPhaseBased) {
+  domain_ = 107;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--weigh-gaits", "on"}));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Fixture("hopper_short_hop.yaml"), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "refines the gait of job"), 1) << log;
+  EXPECT_EQ(CountOf(log, "-> w1"), 2) << log;  // the variant and its refinement
+  EXPECT_EQ(CountOf(log, "-> w1 (attempt 0, warm, phase-based refinement of"), 1) << log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("job \\S+/1 from w1: (\\S+) cost \\S+ \\((valid|not valid)")))
+      << log;
+  EXPECT_EQ(m[2], "valid") << log;
+  const cito::Plan plan = cito::ReadPlanFile(out);
+  EXPECT_TRUE(plan.check.valid);
+}
+
+// A request that gives a gait also gets one contact-implicit variant, the gait dropped, so the
+// best plan is chosen between the given and a discovered gait; a given gait is not refined.
+TEST_F(Pipeline, GivenGaitIsWeighedAgainstADiscoveredOne) {
+  domain_ = 109;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--weigh-gaits", "on"}));
+  const fs::path problem = dir_ / "short_hop_phases.yaml";
+  std::ofstream(problem) << cito::WithContactPhases(ReadTextFile(Fixture("hopper_short_hop.yaml")), {{0.3, 0.2, 0.3}});
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(problem.string(), out, {"--strategies", "relax"}), 0) << gateway_->Log();
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "-> w1"), 2) << log;
+  EXPECT_EQ(CountOf(log, "-> w1 (attempt 0, cold, the request's gait dropped: discovered)"), 1) << log;
+  EXPECT_EQ(CountOf(log, "refines the gait of job"), 0) << log;
+  EXPECT_TRUE(cito::ReadPlanFile(out).check.valid);
 }
 
 // --verify off: no MuJoCo run, the verdict is "not_run" and says why, and no best plan is

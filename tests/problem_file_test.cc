@@ -137,3 +137,31 @@ TEST(ProblemFile, TenMegabyteModelNameIsCutInTheMessage) {
 }
 
 }  // namespace
+
+// The gateway's derived variants: a gait set on a contact-implicit problem, or dropped from a
+// phase-based one, changes only the schedule.
+TEST(ContactPhases, SetAndDroppedInTheTextChangeOnlyTheSchedule) {
+  const std::string towr = ExampleText("hopper_hop_towr.yaml"), phased = ExampleText("hopper_hop_phases.yaml");
+  EXPECT_FALSE(HasContactPhases(towr));
+  EXPECT_TRUE(HasContactPhases(phased));
+  EXPECT_FALSE(HasContactPhases("model: [unclosed"));
+  const ProblemDefinition a = ParseProblem(WithContactPhases(towr, {{0.8, 0.4, 0.8}}));
+  const ProblemDefinition b = ParseProblem(phased);
+  EXPECT_EQ(a.spec.contact_schedule, b.spec.contact_schedule);
+  const ProblemDefinition c = ParseProblem(WithContactPhases(phased, {}));
+  EXPECT_TRUE(c.spec.contact_schedule.empty());
+  const ProblemDefinition d = ParseProblem(towr);
+  for (const ProblemDefinition* p : {&a, &c}) {
+    EXPECT_EQ(p->spec.steps, d.spec.steps);
+    EXPECT_EQ(p->spec.dt, d.spec.dt);
+    EXPECT_EQ(p->spec.no_slip, d.spec.no_slip);
+    EXPECT_EQ(p->spec.swing_clearance, d.spec.swing_clearance);
+    EXPECT_EQ(p->spec.max_touchdown_speed, d.spec.max_touchdown_speed);
+    EXPECT_EQ(p->spec.final_standing, d.spec.final_standing);
+    for (int i = 0; i < d.spec.q_final.size(); ++i)
+      EXPECT_TRUE(p->spec.q_final[i] == d.spec.q_final[i] || (std::isnan(p->spec.q_final[i]) && std::isnan(d.spec.q_final[i])))
+          << "final.q[" << i << "]";
+    EXPECT_EQ(p->spec.final_hold, d.spec.final_hold);
+  }
+  EXPECT_THROW(WithContactPhases("- a list", {{1.0}}), ProblemError);
+}

@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "footfall/cito/plan/validation.h"
+#include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/transcription/problem_file.h"
 #include "footfall/cito/text.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/ids.h"
@@ -644,8 +646,8 @@ void GatewayService::Withdraw(RequestState& st) {
 void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm) {
   st.warm_until.reset();
   const msg::PlanRequest& r = st.request;
-  const auto variants =
-      ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()), services::kMaxIdBytes);
+  const auto variants = ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()),
+                                        services::kMaxIdBytes, cito::HasContactPhases(r.problem_yaml()));
   for (size_t i = 0; i < variants.size(); ++i) {
     const Variant& v = variants[i];
     msg::Job job;
@@ -653,7 +655,7 @@ void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmS
     job.schema_version(msg::CURRENT_SCHEMA_VERSION);
     job.request_id(r.request_id());
     job.variant_index(static_cast<uint32_t>(i));
-    job.problem_yaml(r.problem_yaml());
+    job.problem_yaml(v.discover_gait ? cito::WithContactPhases(r.problem_yaml(), {}) : r.problem_yaml());
     job.strategy(services::ToStrategy(v.strategy));
     job.backend(services::ToBackend(v.backend));
     std::string start = "cold";
@@ -665,6 +667,7 @@ void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmS
         start += (s ? ", " : " from ") + c.source_ids()[s] +
                  (s < c.distances().size() ? fmt::format(" (d {:.3g})", c.distances()[s]) : "");
     }
+    if (v.discover_gait) start += ", the request's gait dropped: discovered";
     job.seed(v.seed);
     JobState& js = st.jobs[v.job_id];
     js.job = std::move(job);
@@ -961,6 +964,7 @@ void GatewayService::OnRefereed(PendingReferee p) {
 }
 
 void GatewayService::Conclude(RequestState& st, Candidate c) {
+  if (!st.done && !st.deadline_passed && !st.deadline_waits_for_referee) MaybeRefineGait(st, c);
   const bool improved = st.selector.Offer(std::move(c));
   if (st.done || st.deadline_waits_for_referee) return;
   if (st.finished.size() == st.jobs.size() && st.refereeing.empty()) {
@@ -970,6 +974,50 @@ void GatewayService::Conclude(RequestState& st, Candidate c) {
   } else if (improved) {
     PublishBest(st, false);
   }
+}
+
+void GatewayService::MaybeRefineGait(RequestState& st, const Candidate& c) {
+  if (!st.portfolio.weigh_gaits || st.gait_refined || st.problem.model == nullptr) return;
+  if (!st.problem.spec.contact_schedule.empty()) return;  // the request gives its gait
+  auto origin = st.jobs.find(c.job_id);
+  // Only a plan of one of this gateway's contact-implicit jobs (decided by the job, not by what
+  // the result says of itself) that is valid here. One the referee fails is refined too: the
+  // refinement is another trajectory with the same gait, judged on its own.
+  if (origin == st.jobs.end() || cito::HasContactPhases(origin->second.job.problem_yaml())) return;
+  if (!c.plan.check.valid) return;
+  const cito::CitoSpec& spec = st.problem.spec;
+  const auto phases = cito::PhasesOfSchedule(
+      cito::ScheduleFromPlan(c.plan, cito::DiscoveredContactImpulse(*st.problem.model, spec)), spec.dt);
+  std::string yaml;
+  try {
+    yaml = cito::WithContactPhases(st.request.problem_yaml(), phases);
+    (void)cito::ParseProblem(yaml, "refinement");  // e.g. a standing contact whose last step carries nothing
+  } catch (const std::exception& e) {
+    spdlog::info("request {}: the gait of job {} gives no phase-based refinement: {}", st.request.request_id(),
+                 c.job_id, e.what());
+    return;
+  }
+  st.gait_refined = true;
+  const msg::Job& from = origin->second.job;
+  const uint32_t index = static_cast<uint32_t>(st.jobs.size());
+  msg::Job job;
+  job.job_id(cito::DerivedText(st.request.request_id(), "/" + std::to_string(index), services::kMaxIdBytes));
+  job.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  job.request_id(st.request.request_id());
+  job.variant_index(index);
+  job.problem_yaml(std::move(yaml));
+  job.strategy(from.strategy());
+  job.backend(from.backend());
+  job.warm_start_json(c.plan_json.empty() ? cito::PlanToJson(c.plan, -1) : c.plan_json);
+  const std::string job_id = job.job_id();
+  JobState& js = st.jobs[job_id];
+  js.job = std::move(job);
+  js.start = "warm, phase-based refinement of " + c.job_id + "'s gait";
+  st.pending.push_back(job_id);
+  job_request_[job_id] = st.request.request_id();
+  spdlog::info("request {}: job {} refines the gait of job {} ({} contact phases)", st.request.request_id(), job_id,
+               c.job_id, phases.empty() ? 0 : phases[0].size());
+  Dispatch();
 }
 
 void GatewayService::OnCancel(const msg::CancelRequest& c, const Writer& from) {

@@ -109,6 +109,7 @@ class GatewayService {
     // The participant that wrote the request first: the only one whose CancelRequest counts.
     std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> submitter;
     int seeded = 0;  // valid best plans from before a restart or takeover offered to `selector`
+    bool gait_refined = false;  // its phase-based refinement job exists (MaybeRefineGait)
   };
   /// A valid result on its way to the referee (off the state lock), then to the selector.
   struct PendingReferee {
@@ -178,6 +179,10 @@ class GatewayService {
   void OnRefereed(PendingReferee pending);
   /// Offers a judged candidate and ends the request when it was its last result.
   void Conclude(RequestState& st, Candidate c);
+  /// The first valid discovered gait of a request without one seeds a phase-based refinement
+  /// (59.9): one more job with contact.phases from the plan's contact timeline, warm-started from
+  /// the plan (PortfolioConfig::weigh_gaits).
+  void MaybeRefineGait(RequestState& st, const Candidate& c);
   /// A client's CancelRequest: ends the open request (DONE_CANCELLED; its workers cancel its jobs)
   /// if it comes from the participant that submitted it, with its client_id.
   void OnCancel(const msg::CancelRequest& c, const Writer& from);

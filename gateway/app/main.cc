@@ -39,6 +39,13 @@ int main(int argc, char** argv) {
   app.add_option("--election-wait", election_wait_s,
                  "seconds a starting gateway looks for an active one before it answers (else it is a hot standby)")
       ->check(CLI::Range(0.1, 60.0))->capture_default_str();
+  std::string weigh_gaits = config.portfolio.weigh_gaits ? "on" : "off";
+  app.add_option("--weigh-gaits", weigh_gaits,
+                 "weigh given against discovered gaits (59.9): a request with contact.phases also runs one "
+                 "contact-implicit variant, one without them a phase-based refinement of its first valid discovered gait "
+                 "(each one more job)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   std::string verify = "on";
   app.add_option("--verify", verify,
                  "replay every valid result in MuJoCo (footfall_referee, docs/referee.md); the best plan prefers a "
@@ -67,6 +74,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-7, 1e-3))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   config.verify = verify == "on";
+  config.portfolio.weigh_gaits = weigh_gaits == "on";
   config.warmstart_window = std::chrono::milliseconds(static_cast<int>(warmstart_window_s * 1000));
   if (!services::StartProcess("footfall-gateway", common)) return 2;
   config.portfolio.strategies = strategies;

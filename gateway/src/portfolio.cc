@@ -7,7 +7,7 @@
 namespace footfall::gateway {
 
 std::vector<Variant> ExpandPortfolio(const std::string& request_id, const PortfolioConfig& config,
-                                     int num_warm_candidates, size_t max_job_id_bytes) {
+                                     int num_warm_candidates, size_t max_job_id_bytes, bool gait_given) {
   std::vector<Variant> out;
   auto add = [&](const std::string& strategy, const std::string& backend, int start, int seed) {
     Variant v;
@@ -25,6 +25,10 @@ std::vector<Variant> ExpandPortfolio(const std::string& request_id, const Portfo
     for (int seed = 0; seed < std::max(1, config.seeds); ++seed)
       for (const auto& strategy : config.strategies)
         for (const auto& backend : config.backends) add(strategy, backend, -1, seed);
+  if (gait_given && config.weigh_gaits && !config.strategies.empty() && !config.backends.empty()) {
+    add(config.strategies.front(), config.backends.front(), -1, 0);
+    out.back().discover_gait = true;
+  }
   return out;
 }
 

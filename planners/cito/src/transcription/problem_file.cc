@@ -318,6 +318,42 @@ void CheckConsistency(const ProblemDefinition& def, const Field& init, const Fie
 
 }  // namespace
 
+std::string WithContactPhases(const std::string& yaml_text, const std::vector<std::vector<double>>& phases) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ProblemError("problem", std::string("not valid YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw ProblemError("problem", "expected a mapping at the top level");
+  if (phases.empty()) {
+    if (root["contact"] && root["contact"].IsMap()) root["contact"].remove("phases");
+  } else {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const auto& c : phases) {
+      YAML::Node row(YAML::NodeType::Sequence);
+      for (double d : c) row.push_back(d);
+      row.SetStyle(YAML::EmitterStyle::Flow);
+      list.push_back(row);
+    }
+    list.SetStyle(YAML::EmitterStyle::Flow);
+    root["contact"]["phases"] = list;
+  }
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+bool HasContactPhases(const std::string& yaml_text) {
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    return root.IsMap() && root["contact"] && root["contact"].IsMap() && root["contact"]["phases"];
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
 std::shared_ptr<const ContactModel> MakeModel(const std::string& name, const std::string& parameters_yaml) {
   return BuildModel(name, Field{parameters_yaml.empty() ? YAML::Node() : LoadYaml(parameters_yaml, "parameters"),
                                 "parameters"});

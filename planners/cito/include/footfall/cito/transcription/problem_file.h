@@ -58,6 +58,14 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 /// Reads and parses a file; a missing or unreadable file is a ProblemError naming it.
 ProblemDefinition LoadProblemFile(const std::string& path);
 
+/// The problem text with `contact.phases` set to `phases` (the phase-based variant, 59.9), or
+/// removed when `phases` is empty (contact-implicit): how the gateway derives a fixed-schedule
+/// variant of a request from a discovered gait, and a discovering one from a given gait. Comments
+/// are not kept. Throws ProblemError("problem", ...) if the text is not a YAML mapping.
+std::string WithContactPhases(const std::string& yaml_text, const std::vector<std::vector<double>>& phases);
+/// Whether the text gives `contact.phases` (false for text that does not parse).
+bool HasContactPhases(const std::string& yaml_text);
+
 /// Empty if `model` admits the cold-start shape, else why not (InitialGuessShape::kFlight needs
 /// a floating base x, z with actuators); the parser and footfall-solve --initial-guess say it.
 std::string InitialGuessShapeError(const ContactModel& model, InitialGuessShape shape);
