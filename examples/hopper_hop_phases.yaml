@@ -1,8 +1,9 @@
 # hopper_hop_towr.yaml with a given gait: the phase-based variant in TOWR's manner (59.9). The
 # contact schedule (stance 0.8 s, flight 0.4 s, stance 0.8 s) replaces the complementarity: with
-# slip: none no pair is left, and one smooth NLP is solved (about 100 iterations, 1.4 s, where
-# the contact-implicit hop takes 3500 iterations and 44 s to discover its own three-flight gait;
-# this gait's plan also costs less, 3.80 against 4.14). A schedule that does not fit the task
+# slip: none no pair is left, and one smooth NLP is solved from TOWR's heuristic start (feet at
+# footholds, initial_guess: footholds): 47 iterations, 0.7 s, where the contact-implicit hop
+# takes 3500 iterations and 44 s to discover its own three-flight gait; this gait's plan also
+# costs less, 3.80 against 4.14. A schedule that does not fit the task
 # gives a worse plan or none (0.7/0.6/0.7 s: valid, but MuJoCo tracks it 6 cm off; TOWR's first
 # schedule for the block ends in restoration failure). footfall-solve --phases-from plan.json takes the schedule of a
 # discovered plan instead (docs/problem_file.md, "Phase-based variant").
@@ -25,4 +26,4 @@ final:
 costs:
   effort: [1.0e-2, 1.0e-4]
   force_rate: 1.0e-2
-solver: {strategy: relax, backend: ipopt}
+solver: {strategy: relax, backend: ipopt, initial_guess: footholds}   # TOWR's heuristic start

@@ -371,3 +371,30 @@ TEST(PhaseBased, RefinementOfADiscoveredGaitKeepsItsTimeline) {
                                  def.spec.dt) == PhasesOfSchedule(def.spec.contact_schedule, def.spec.dt),
             true);
 }
+
+// TOWR's heuristic start for a given gait (solver.initial_guess: footholds): the foot stands
+// still through each stance phase, on the terrain (the start's foot, then the goal's), and in the
+// flight the base rises g t (T - t) / 2 and the foot 5 cm above that.
+TEST(InitialGuess, FootholdsStandStillThroughStanceAndLiftInSwing) {
+  ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/hopper_hop_phases.yaml");
+  ASSERT_EQ(def.spec.initial_guess, InitialGuessShape::kFootholds);
+  const CitoTranscription tr(def.model, def.spec);
+  const Plan guess = tr.ExtractPlan(tr.InitialGuess());
+  const int N = def.spec.steps;  // stance steps 0-39, flight 40-59, stance 60-99
+  const auto foot = [&](int k) {
+    Eigen::Vector2d p;
+    def.model->ContactPoint(guess.trajectory[k].q.data(), 0, p.data());
+    return p;
+  };
+  for (int k = 0; k <= N; ++k) {
+    if (k <= 40) EXPECT_LT((foot(k) - foot(0)).norm(), 1e-6) << "knot " << k;
+    if (k >= 60) EXPECT_LT((foot(k) - foot(N)).norm(), 1e-6) << "knot " << k;
+    if (k <= 40 || k >= 60) EXPECT_LT(std::abs(guess.trajectory[k].phi[0]), 1e-6) << "knot " << k;
+  }
+  EXPECT_NEAR(foot(N).x() - foot(0).x(), 1.0, 1e-9);
+  const double line_z = 0.5 * (guess.trajectory[0].q[1] + guess.trajectory[N].q[1]);
+  EXPECT_NEAR(guess.trajectory[50].q[1] - line_z, 9.81 * 0.4 * 0.4 / 8, 1e-9);
+  EXPECT_NEAR(guess.trajectory[50].phi[0], 0.05 + 9.81 * 0.4 * 0.4 / 8, 1e-6);
+  EXPECT_EQ(guess.trajectory[50].lambda_n[0], 0.0);
+  EXPECT_GT(guess.trajectory[20].lambda_n[0], 0.0);
+}

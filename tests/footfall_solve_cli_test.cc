@@ -202,3 +202,12 @@ TEST_F(SolveCli, PhasesFromAPlanWithoutImpulsesOrOfAnotherHorizonAreExitTwo) {
   EXPECT_NE(r.err.find("--phases-from: the plan has 20 knots"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(Out()));
 }
+
+TEST_F(SolveCli, FootholdsStartWithoutAGaitIsExitTwo) {
+  const std::string hop = std::string(FOOTFALL_EXAMPLES) + "/hopper_hop_towr.yaml";
+  const CliRun r = Solve("--problem " + hop + " --out " + Out() + " --initial-guess footholds");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--initial-guess: footholds needs a gait: contact.phases or --phases-from"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(Out()));
+}

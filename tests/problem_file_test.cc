@@ -98,6 +98,10 @@ const BadFile kBadFiles[] = {
      "contact.phases", "one list of phase durations per contact (1)"},
     {"phases_ending_in_flight_with_final_standing", "hopper_hop_phases.yaml", "[[0.8, 0.4, 0.8]]", "[[0.8, 1.2]]",
      "contact.phases[0]", "its last phase is a swing"},
+    {"footholds_without_a_gait", "hopper_hop_towr.yaml", "solver: {", "solver: {initial_guess: footholds, ",
+     "solver.initial_guess", "footholds needs a gait: contact.phases"},
+    {"footholds_of_a_ball", "ball_throw.yaml", "solver: {", "solver: {initial_guess: footholds, ", "solver.initial_guess",
+     "footholds needs a floating base (x, z, pitch) and joints"},
     {"flight_longer_than_the_horizon", "hopper_block_towr.yaml", "solver: {",
      "solver: {initial_guess: flight, flight_time: 2.0, ", "solver.flight_time", "must be in [dt, (steps - 2) dt]"},
 };
@@ -150,6 +154,7 @@ TEST(ContactPhases, SetAndDroppedInTheTextChangeOnlyTheSchedule) {
   EXPECT_EQ(a.spec.contact_schedule, b.spec.contact_schedule);
   const ProblemDefinition c = ParseProblem(WithContactPhases(phased, {}));
   EXPECT_TRUE(c.spec.contact_schedule.empty());
+  EXPECT_EQ(c.spec.initial_guess, InitialGuessShape::kStraightLine) << "footholds needs the gait dropped";
   const ProblemDefinition d = ParseProblem(towr);
   for (const ProblemDefinition* p : {&a, &c}) {
     EXPECT_EQ(p->spec.steps, d.spec.steps);

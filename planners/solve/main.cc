@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--time-limit", time_limit, "wall-time limit of the whole solve in s (overrides the file's)");
   std::string initial_guess;
-  app.add_option("--initial-guess", initial_guess, "cold start: straight_line | flight (default: the file's)")
-      ->check(CLI::IsMember({"straight_line", "flight"}));
+  app.add_option("--initial-guess", initial_guess,
+                 "cold start: straight_line | flight | footholds (a given gait's, TOWR's heuristic; default: the file's)")
+      ->check(CLI::IsMember({"straight_line", "flight", "footholds"}));
   std::string phases_from;
   app.add_option("--phases-from", phases_from,
                  "phase-based refinement (59.9): solve with the contact schedule of this plan (same model and "
@@ -67,8 +68,9 @@ int main(int argc, char** argv) {
       problem.settings.backend = solver;
     }
     if (!initial_guess.empty()) {
-      const InitialGuessShape shape =
-          initial_guess == "flight" ? InitialGuessShape::kFlight : InitialGuessShape::kStraightLine;
+      const InitialGuessShape shape = initial_guess == "flight"      ? InitialGuessShape::kFlight
+                                      : initial_guess == "footholds" ? InitialGuessShape::kFootholds
+                                                                     : InitialGuessShape::kStraightLine;
       const std::string why = InitialGuessShapeError(*problem.model, shape);
       if (!why.empty()) throw ProblemError("--initial-guess", why);
       problem.spec.initial_guess = shape;
@@ -92,6 +94,8 @@ int main(int argc, char** argv) {
                                                   " has no lambda_n: the schedule is read from the contact impulses");
       problem.spec.contact_schedule = ScheduleFromPlan(seed, DiscoveredContactImpulse(*problem.model, problem.spec));
     }
+    if (problem.spec.initial_guess == InitialGuessShape::kFootholds && problem.spec.contact_schedule.empty())
+      throw ProblemError("--initial-guess", "footholds needs a gait: contact.phases or --phases-from");
     if (!warm_path.empty()) {
       try {
         warm = ReadPlanFile(warm_path);

@@ -181,7 +181,11 @@ MpccResult ComplementarityStrategy::Solve(const Mpcc& mpcc, NlpSolver& solver, c
     if (!last) opt.tolerance = std::max(opt.tolerance, IntermediateTolerance());
     if (k == 0 && !warm) {
       opt.bound_push = options_.cold_bound_push;
-      const std::string mu = options_.cold_mu_strategy.empty() ? ColdMuStrategy() : options_.cold_mu_strategy;
+      // Without pairs the NLP is the same whatever the strategy: it takes relax's cold barrier
+      // (hopper_hop_phases from its footholds: 47 iterations adaptive, 242 monotone).
+      const std::string mu = !options_.cold_mu_strategy.empty() ? options_.cold_mu_strategy
+                             : no_pairs                        ? std::string("adaptive")
+                                                               : ColdMuStrategy();
       if (!mu.empty()) opt.mu_strategy = mu;
     }
     if (k > 0 || warm) {

@@ -1,5 +1,7 @@
 #include "footfall/cito/transcription/cito_problem.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -488,6 +490,7 @@ Eigen::VectorXd CitoTranscription::InitialGuess() const {
   }
   LiftAboveTerrain(x, kContactGuessDistance);
   if (spec_.initial_guess == InitialGuessShape::kFlight) ShapeAsFlight(x);
+  if (spec_.initial_guess == InitialGuessShape::kFootholds) ShapeAsFootholds(x);
   for (int k = 1; k <= N_; ++k)
     x.segment(v_index(k), nq_) = (x.segment(q_index(k), nq_) - x.segment(q_index(k - 1), nq_)) / spec_.dt;
   for (int i = 0; i < nq_; ++i)
@@ -554,6 +557,99 @@ void CitoTranscription::ShapeAsFlight(Eigen::VectorXd& x) const {
       const double s = static_cast<double>(k - k1) / flight, t = s * T;
       x.segment(q_index(k), nq_) = (1.0 - s) * qa + s * qb;
       x[q_index(k) + 1] += 0.5 * kGravity * t * (T - t);
+    }
+  }
+}
+
+void CitoTranscription::ShapeAsFootholds(Eigen::VectorXd& x) const {
+  // Footholds: the start's and the goal's feet for a phase that begins at t = 0 or ends at T,
+  // else under the base (the hip) at mid-stance, on the terrain: TOWR's nominal stance. The
+  // coordinates after x, z, pitch are the joints.
+  const int joints = nq_ - 3;
+  if (spec_.contact_schedule.empty() || joints <= 0 || N_ < 2) return;
+  const Problem& p = mpcc_.nlp();
+  const auto foot = [&](const double* q, int c) {
+    Eigen::Vector2d pt;
+    model_->ContactPoint(q, c, pt.data());
+    return pt;
+  };
+  const Eigen::VectorXd qa = x.segment(q_index(0), nq_), qb = x.segment(q_index(N_), nq_);
+  // Flights (every contact in swing): the base rises g t (T - t) / 2, as in ShapeAsFlight.
+  std::vector<double> rise(N_ + 1, 0.0);
+  for (int k = 0; k < N_;) {
+    bool airborne = true;
+    for (int c = 0; c < nc_; ++c) airborne = airborne && !spec_.contact_schedule[c][k];
+    if (!airborne) {
+      ++k;
+      continue;
+    }
+    int end = k;
+    while (end + 1 < N_) {
+      bool next = true;
+      for (int c = 0; c < nc_; ++c) next = next && !spec_.contact_schedule[c][end + 1];
+      if (!next) break;
+      ++end;
+    }
+    const double T = (end - k + 1) * spec_.dt;
+    for (int j = k + 1; j <= end; ++j) rise[j] = 0.5 * kGravity * (j - k) * spec_.dt * (T - (j - k) * spec_.dt);
+    k = end + 1;
+  }
+  for (int k = 1; k < N_; ++k) x[q_index(k) + 1] += rise[k];
+  std::vector<std::vector<Eigen::Vector2d>> target(N_ + 1, std::vector<Eigen::Vector2d>(nc_));
+  for (int c = 0; c < nc_; ++c) {
+    const std::vector<bool>& row = spec_.contact_schedule[c];
+    const Eigen::Vector2d pa = foot(qa.data(), c), pb = foot(qb.data(), c);
+    std::vector<std::pair<int, int>> stance;  // [first step, last step] of each stance phase
+    for (int k = 0; k < N_; ++k)
+      if (row[k] && (k == 0 || !row[k - 1])) stance.emplace_back(k, k);
+      else if (row[k]) stance.back().second = k;
+    std::vector<Eigen::Vector2d> hold;
+    for (const auto& [a, b] : stance) {
+      if (a == 0) {
+        hold.push_back(pa);
+      } else if (b == N_ - 1) {
+        hold.push_back(pb);
+      } else {
+        const double fx = x[q_index((a + b + 1) / 2)];
+        hold.emplace_back(fx, spec_.terrain.Height(fx) + model_->contact_radius(c));
+      }
+    }
+    const double lift = std::max(spec_.swing_clearance, 0.05);
+    for (int k = 0; k <= N_; ++k) {
+      size_t next = 0;  // the first stance phase that ends at or after knot k - 1
+      while (next < stance.size() && stance[next].second + 1 < k) ++next;
+      if (next < stance.size() && stance[next].first <= k) {  // knots a..b+1 stand at the foothold
+        target[k][c] = hold[next];
+        continue;
+      }
+      const bool before = next > 0, after = next < stance.size();
+      const int k0 = before ? stance[next - 1].second + 1 : 0, k1 = after ? stance[next].first : N_;
+      const Eigen::Vector2d from = before ? hold[next - 1] : pa, to = after ? hold[next] : pb;
+      const double s = k1 > k0 ? static_cast<double>(k - k0) / (k1 - k0) : 1.0;
+      target[k][c] = (1.0 - s) * from + s * to;
+      target[k][c].y() += lift * std::sin(M_PI * s) + rise[k];
+    }
+  }
+  // Inverse kinematics of the joints at each inner knot, the base held: damped Gauss-Newton on
+  // sum_c |p_c(q) - target_c|^2 within the joint limits.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jc(2, nq_);
+  Eigen::MatrixXd J(2 * nc_, joints);
+  Eigen::VectorXd e(2 * nc_);
+  for (int k = 1; k < N_; ++k) {
+    double* q = x.data() + q_index(k);
+    for (int it = 0; it < 200; ++it) {
+      for (int c = 0; c < nc_; ++c) {
+        e.segment<2>(2 * c) = foot(q, c) - target[k][c];
+        model_->ContactJacobian(q, c, Jc);
+        J.middleRows<2>(2 * c) = Jc.rightCols(joints);
+      }
+      if (e.norm() < 1e-9) break;
+      const Eigen::MatrixXd H = J.transpose() * J + 1e-6 * Eigen::MatrixXd::Identity(joints, joints);
+      const Eigen::VectorXd step = H.ldlt().solve(-J.transpose() * e);
+      for (int j = 0; j < joints; ++j) {
+        const int i = q_index(k) + 3 + j;
+        q[3 + j] = std::clamp(q[3 + j] + step[j], p.x_lower()[i], p.x_upper()[i]);
+      }
     }
   }
 }

@@ -328,6 +328,10 @@ std::string WithContactPhases(const std::string& yaml_text, const std::vector<st
   if (!root.IsMap()) throw ProblemError("problem", "expected a mapping at the top level");
   if (phases.empty()) {
     if (root["contact"] && root["contact"].IsMap()) root["contact"].remove("phases");
+    // The footholds start needs a gait: without one the default cold start.
+    if (root["solver"] && root["solver"].IsMap() && root["solver"]["initial_guess"] &&
+        root["solver"]["initial_guess"].IsScalar() && root["solver"]["initial_guess"].Scalar() == "footholds")
+      root["solver"].remove("initial_guess");
   } else {
     YAML::Node list(YAML::NodeType::Sequence);
     for (const auto& c : phases) {
@@ -551,10 +555,11 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       sv.expect_map({"strategy", "backend", "linear_solver", "max_iterations", "hessian", "time_limit", "tolerance",
                      "initial_guess", "flight_time"});
       if (sv.has("initial_guess")) {
-        s.initial_guess = sv["initial_guess"].choice({"straight_line", "flight"}) == 1 ? InitialGuessShape::kFlight
-                                                                                     : InitialGuessShape::kStraightLine;
+        s.initial_guess = static_cast<InitialGuessShape>(sv["initial_guess"].choice({"straight_line", "flight", "footholds"}));
         const std::string why = InitialGuessShapeError(*def.model, s.initial_guess);
         if (!why.empty()) sv["initial_guess"].fail(why);
+        if (s.initial_guess == InitialGuessShape::kFootholds && s.contact_schedule.empty())
+          sv["initial_guess"].fail("footholds needs a gait: contact.phases");
       }
       if (sv.has("flight_time")) {
         if (s.initial_guess != InitialGuessShape::kFlight) sv["flight_time"].fail("only with initial_guess: flight");
@@ -615,10 +620,15 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
 }
 
 std::string InitialGuessShapeError(const ContactModel& model, InitialGuessShape shape) {
-  if (shape != InitialGuessShape::kFlight) return {};
+  if (shape == InitialGuessShape::kStraightLine) return {};
   const auto names = model.coordinate_names();
-  if (model.nu() > 0 && model.num_contacts() > 0 && names.size() >= 2 && names[0] == "x" && names[1] == "z") return {};
-  return "flight needs a floating base (x, z) with actuators and contacts; model '" + model.name() + "' has not";
+  const bool flight = shape == InitialGuessShape::kFlight;
+  // footholds moves the joints after a planar floating base (x, z, pitch) by inverse kinematics.
+  if (model.nu() > 0 && model.num_contacts() > 0 && names.size() >= 2 && names[0] == "x" && names[1] == "z" &&
+      (flight || (names.size() >= 4 && names[2] == "pitch")))
+    return {};
+  return std::string(flight ? "flight needs a floating base (x, z)" : "footholds needs a floating base (x, z, pitch) and joints") +
+         " with actuators and contacts; model '" + model.name() + "' has not";
 }
 
 ProblemDefinition LoadProblemFile(const std::string& path) {

@@ -60,6 +60,10 @@ struct CostWeights {
 enum class InitialGuessShape {
   kStraightLine,  ///< every coordinate linear from start to goal, the base lifted off the terrain
   kFlight,        ///< stand, one ballistic flight of flight_time, stand (a floating base with actuators)
+  /// TOWR's heuristic for a given gait (contact_schedule; 59.9): the base on its straight line
+  /// (rising ballistically where every contact swings), each contact still at a foothold through
+  /// each stance phase and on an arc between footholds in swing, the joints by inverse kinematics.
+  kFootholds,
 };
 
 struct CitoSpec {
@@ -161,6 +165,8 @@ class CitoTranscription {
   /// InitialGuessShape::kFlight on the knots' q: the start's pose until the flight, the goal's
   /// after it, and in between the chord plus the ballistic rise g t (T - t) / 2 of the base.
   void ShapeAsFlight(Eigen::VectorXd& x) const;
+  /// InitialGuessShape::kFootholds on the knots' q (needs contact_schedule; else nothing).
+  void ShapeAsFootholds(Eigen::VectorXd& x) const;
   /// Trajectory of a solution vector (status, costs and checks are filled by the caller).
   Plan ExtractPlan(const Eigen::VectorXd& x) const;
 

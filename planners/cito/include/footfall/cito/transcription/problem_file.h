@@ -60,8 +60,8 @@ ProblemDefinition LoadProblemFile(const std::string& path);
 
 /// The problem text with `contact.phases` set to `phases` (the phase-based variant, 59.9), or
 /// removed when `phases` is empty (contact-implicit): how the gateway derives a fixed-schedule
-/// variant of a request from a discovered gait, and a discovering one from a given gait. Comments
-/// are not kept. Throws ProblemError("problem", ...) if the text is not a YAML mapping.
+/// variant of a request from a discovered gait, and a discovering one from a given gait (which also
+/// drops `solver.initial_guess: footholds`, a given gait's start). Comments are not kept. Throws ProblemError("problem", ...) if the text is not a YAML mapping.
 std::string WithContactPhases(const std::string& yaml_text, const std::vector<std::vector<double>>& phases);
 /// Whether the text gives `contact.phases` (false for text that does not parse).
 bool HasContactPhases(const std::string& yaml_text);
