@@ -646,8 +646,12 @@ void GatewayService::Withdraw(RequestState& st) {
 void GatewayService::Expand(RequestState& st, const std::vector<const msg::WarmStartCandidate*>& warm) {
   st.warm_until.reset();
   const msg::PlanRequest& r = st.request;
+  // Only with --weigh-gaits does the request's text get a YAML parse here, on the way to its jobs
+  // (the full parse comes after them), and only when it mentions phases at all.
+  const bool gait_given = st.portfolio.weigh_gaits && r.problem_yaml().find("phases") != std::string::npos &&
+                          cito::HasContactPhases(r.problem_yaml());
   const auto variants = ExpandPortfolio(r.request_id(), st.portfolio, static_cast<int>(warm.size()),
-                                        services::kMaxIdBytes, cito::HasContactPhases(r.problem_yaml()));
+                                        services::kMaxIdBytes, gait_given);
   for (size_t i = 0; i < variants.size(); ++i) {
     const Variant& v = variants[i];
     msg::Job job;
