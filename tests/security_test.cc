@@ -63,7 +63,10 @@ class Security : public ProcessTest {
   int SecureClientSolves() {
     Process client({FOOTFALL_CLIENT, "plan", "--domain", Domain(), "--security", pki_.string(), "--problem",
                     std::string(FOOTFALL_EXAMPLES) + "/ball_throw.yaml", "--strategies", "relax", "--out",
-                    (dir_ / "plan.json").string(), "--timeout", "60", "--quiet"},
+                    (dir_ / "plan.json").string(), "--timeout", "60", "--quiet",
+                    // The security handshakes with every pipeline participant took over 10 s in a
+                    // CI run with a second test beside it (the client's default wait).
+                    "--connect-timeout", "40"},
                    dir_ / "client.log");
     return client.Wait();
   }

@@ -327,7 +327,8 @@ int main(int argc, char** argv) {
     auto cancel_writer = services::MakeWriter<msg::CancelRequest>(participant);  // on SIGINT / SIGTERM
     if (!request_writer->WaitForMatch(std::chrono::milliseconds(static_cast<int>(connect_s * 1000)))) {
       std::cerr << "footfall: error: no gateway answered on domain " << common.domain << " within " << connect_s
-                << " s (is footfall-gateway running?)\n";
+                << " s (is footfall-gateway running? With DDS Security on a loaded host the handshake can take "
+                   "longer: --connect-timeout)\n";
       return 1;
     }
     // Let the result/best-plan readers match the gateway's writers before asking.
