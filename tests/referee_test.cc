@@ -618,8 +618,9 @@ TEST(referee, DefectTowrHopShrinksWithTheStepToAboutACentimetre) {
 // Every example of the physics issue with every strategy, as a user runs it (`footfall-solve
 // --problem examples/E.yaml --strategy S` then `footfall-verify`): the independent check calls
 // the plan valid, and MuJoCo executes it (task success, base error <= 5 cm, one-step defect
-// <= 1 cm). The plan goes through its JSON text as footfall-verify reads it. The biped walk
-// (issue 14) is left to the pipeline test of the biped step: its three solves take 8 minutes.
+// <= 1 cm). The plan goes through its JSON text as footfall-verify reads it. The contact-implicit
+// biped walk (issue 14) is left to the pipeline test of the biped step: its three solves take 8
+// minutes; its gait given (biped_walk_phases) takes 7 s.
 
 struct ExampleStrategy {
   const char* example;
@@ -651,7 +652,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"hopper_hop_towr", "fb"}, ExampleStrategy{"hopper_hop_towr", "alm"},
                       ExampleStrategy{"hopper_block_towr", "relax"}, ExampleStrategy{"hopper_block_towr", "fb"},
                       ExampleStrategy{"hopper_block_towr", "alm"}, ExampleStrategy{"hopper_hop_phases", "relax"},
-                      ExampleStrategy{"hopper_hop_phases", "fb"}, ExampleStrategy{"hopper_hop_phases", "alm"}),
+                      ExampleStrategy{"hopper_hop_phases", "fb"}, ExampleStrategy{"hopper_hop_phases", "alm"},
+                      ExampleStrategy{"biped_walk_phases", "relax"}, ExampleStrategy{"biped_walk_phases", "fb"},
+                      ExampleStrategy{"biped_walk_phases", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });

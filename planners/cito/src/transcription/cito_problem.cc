@@ -764,15 +764,17 @@ double DiscoveredContactImpulse(const ContactModel& model, const CitoSpec& spec)
 std::vector<std::vector<double>> PhasesOfSchedule(const std::vector<std::vector<bool>>& schedule, double dt) {
   std::vector<std::vector<double>> phases;
   for (const auto& row : schedule) {
-    std::vector<double> p{0.0};
+    std::vector<int> steps{0};  // counted, then scaled: sums of dt would read 0.19999999999999998
     bool stance = true;
     for (bool s : row) {
       if (s != stance) {
-        p.push_back(0.0);
+        steps.push_back(0);
         stance = s;
       }
-      p.back() += dt;
+      ++steps.back();
     }
+    std::vector<double> p;
+    for (int n : steps) p.push_back(n * dt);
     phases.push_back(std::move(p));
   }
   return phases;
