@@ -10,6 +10,7 @@
 #include <string>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/problem_file.h"
 
 namespace fs = std::filesystem;
 
@@ -200,6 +201,32 @@ TEST_F(SolveCli, PhasesFromAPlanWithoutImpulsesOrOfAnotherHorizonAreExitTwo) {
   r = Solve("--problem " + path + " --out " + Out() + " --phases-from " + Write("short.json", PlanToJson(plan, -1)));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--phases-from: the plan has 20 knots"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
+// A plan whose standing contact carries nothing over the last step cannot give the schedule of a
+// problem that ends standing there: exit 2, as contact.phases ending in a swing is refused.
+TEST_F(SolveCli, PhasesFromAPlanThatEndsInTheAirForAStandingGoalIsExitTwo) {
+  const std::string path = std::string(FOOTFALL_EXAMPLES) + "/hopper_hop_phases.yaml";
+  footfall::cito::Plan plan;
+  const footfall::cito::ProblemDefinition def = footfall::cito::LoadProblemFile(path);
+  plan.model = def.model->name();
+  plan.status = "solved";
+  plan.dt = def.spec.dt;
+  plan.trajectory.resize(def.spec.steps + 1);
+  for (auto& k : plan.trajectory) {
+    k.q = def.spec.q_initial;
+    k.v = Eigen::VectorXd::Zero(5);
+    k.u = Eigen::VectorXd::Zero(2);
+    k.lambda_n = Eigen::VectorXd::Constant(1, 1.0);
+    k.lambda_t = Eigen::VectorXd::Zero(1);
+  }
+  plan.trajectory[def.spec.steps - 1].lambda_n[0] = 0.0;
+  const CliRun r = Solve("--problem " + path + " --out " + Out() + " --phases-from " +
+                         Write("air.json", footfall::cito::PlanToJson(plan, -1)));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--phases-from: contact 0 carries no impulse over the plan's last step"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(Out()));
 }
 

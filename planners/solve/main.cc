@@ -93,6 +93,13 @@ int main(int argc, char** argv) {
           throw ProblemError("--phases-from", "knot " + std::to_string(k) +
                                                   " has no lambda_n: the schedule is read from the contact impulses");
       problem.spec.contact_schedule = ScheduleFromPlan(seed, DiscoveredContactImpulse(*problem.model, problem.spec));
+      // As the parser says of contact.phases: a contact that ends standing (and still) carries the
+      // weight over the last step, so its schedule must end in stance.
+      for (size_t c = 0; c < problem.spec.final_standing.size() && c < problem.spec.contact_schedule.size(); ++c)
+        if (problem.spec.final_standing[c] && !problem.spec.contact_schedule[c].back())
+          throw ProblemError("--phases-from", "contact " + std::to_string(c) +
+                                                  " carries no impulse over the plan's last step, but final.standing "
+                                                  "puts it on the terrain at the end");
     }
     if (problem.spec.initial_guess == InitialGuessShape::kFootholds && problem.spec.contact_schedule.empty())
       throw ProblemError("--initial-guess", "footholds needs a gait: contact.phases or --phases-from");
