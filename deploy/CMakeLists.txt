@@ -29,7 +29,7 @@ install(FILES local.yaml hosts/gateway-host.yaml hosts/planner-host.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/deployments)
 install(FILES ../examples/ball_throw.yaml ../examples/hopper_hop_towr.yaml ../examples/hopper_block_towr.yaml
               ../examples/hopper_hop_phases.yaml ../examples/biped_walk.yaml
-              ../examples/biped_walk_phases.yaml
+              ../examples/biped_walk_phases.yaml ../examples/biped_run_phases.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/examples)
 install(PROGRAMS security/make_test_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)
 install(FILES security/governance.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/security)

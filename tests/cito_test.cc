@@ -398,3 +398,20 @@ TEST(InitialGuess, FootholdsStandStillThroughStanceAndLiftInSwing) {
   EXPECT_EQ(guess.trajectory[50].lambda_n[0], 0.0);
   EXPECT_GT(guess.trajectory[20].lambda_n[0], 0.0);
 }
+
+// The biped's run (examples/biped_run_phases.yaml) is a run: in each 0.1 s flight of its gait
+// both feet are off the ground, not touching without force.
+TEST(PhaseBased, BipedRunLeavesTheGroundInEachFlight) {
+  const ProblemDefinition def = LoadProblemFile(FOOTFALL_EXAMPLES "/biped_run_phases.yaml");
+  const Plan plan = SolveCito(def);
+  ExpectValid(plan);
+  int flights = 0;
+  for (int k = 1; k < def.spec.steps; ++k) {
+    const bool airborne = !def.spec.contact_schedule[0][k - 1] && !def.spec.contact_schedule[1][k - 1] &&
+                          !def.spec.contact_schedule[0][k] && !def.spec.contact_schedule[1][k];
+    if (!airborne) continue;  // knot k lies inside a flight
+    ++flights;
+    EXPECT_GT(std::min(plan.trajectory[k].phi[0], plan.trajectory[k].phi[1]), 0.001) << "knot " << k;
+  }
+  EXPECT_EQ(flights, 3 * 4) << "three flights of 5 steps, 4 inner knots each";
+}

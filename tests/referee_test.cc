@@ -654,7 +654,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"hopper_block_towr", "alm"}, ExampleStrategy{"hopper_hop_phases", "relax"},
                       ExampleStrategy{"hopper_hop_phases", "fb"}, ExampleStrategy{"hopper_hop_phases", "alm"},
                       ExampleStrategy{"biped_walk_phases", "relax"}, ExampleStrategy{"biped_walk_phases", "fb"},
-                      ExampleStrategy{"biped_walk_phases", "alm"}),
+                      ExampleStrategy{"biped_walk_phases", "alm"}, ExampleStrategy{"biped_run_phases", "relax"},
+                      ExampleStrategy{"biped_run_phases", "fb"}, ExampleStrategy{"biped_run_phases", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });
