@@ -575,21 +575,19 @@ void CitoTranscription::ShapeAsFootholds(Eigen::VectorXd& x) const {
   };
   const Eigen::VectorXd qa = x.segment(q_index(0), nq_), qb = x.segment(q_index(N_), nq_);
   // Flights (every contact in swing): the base rises g t (T - t) / 2, as in ShapeAsFlight.
+  const auto airborne = [&](int step) {
+    for (int c = 0; c < nc_; ++c)
+      if (spec_.contact_schedule[c][step]) return false;
+    return true;
+  };
   std::vector<double> rise(N_ + 1, 0.0);
   for (int k = 0; k < N_;) {
-    bool airborne = true;
-    for (int c = 0; c < nc_; ++c) airborne = airborne && !spec_.contact_schedule[c][k];
-    if (!airborne) {
+    if (!airborne(k)) {
       ++k;
       continue;
     }
     int end = k;
-    while (end + 1 < N_) {
-      bool next = true;
-      for (int c = 0; c < nc_; ++c) next = next && !spec_.contact_schedule[c][end + 1];
-      if (!next) break;
-      ++end;
-    }
+    while (end + 1 < N_ && airborne(end + 1)) ++end;
     const double T = (end - k + 1) * spec_.dt;
     for (int j = k + 1; j <= end; ++j) rise[j] = 0.5 * kGravity * (j - k) * spec_.dt * (T - (j - k) * spec_.dt);
     k = end + 1;
