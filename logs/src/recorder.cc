@@ -144,6 +144,12 @@ Recorder::Recorder(services::Participant& participant, RecorderOptions options)
     : participant_(participant), options_(std::move(options)), listeners_(std::make_unique<Listeners>(*this)) {
   options_.filter.Check();
   if (topics().empty()) throw std::invalid_argument("no Footfall topic passes the --topics / --exclude filter");
+  // Its directory is created as the gateway's --state-dir is: a deployment's state directory may not
+  // exist yet when the recorder, started first to hear every writer, opens its file.
+  const std::filesystem::path dir = std::filesystem::path(options_.out).parent_path();
+  std::error_code ec;
+  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  if (ec) throw McapError(options_.out + ": cannot create the directory " + dir.string() + ": " + ec.message());
   OpenFile();  // fails before any DDS entity exists if the file cannot be created
   participant_.get()->set_listener(listeners_.get(), dds::StatusMask::none());
   try {

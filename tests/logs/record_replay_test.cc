@@ -549,6 +549,12 @@ TEST_F(Logs, ToolsNameTheFileAndTheOffsetOfBadInput) {
   EXPECT_FALSE(fs::exists(dir_ / "none.mcap"));
   EXPECT_EQ(Run("record_regex", {FOOTFALL_RECORD, "--domain", Domain(), "--out", (dir_ / "r.mcap").string(), "--exclude", "("}, &out), 2);
   EXPECT_NE(out.find("regular expression '('"), std::string::npos) << out;
+  // --out's directory is created (a deployment's state directory may not exist yet); where it
+  // cannot be, the error names it.
+  const fs::path blocked = bad / "sub" / "r.mcap";
+  EXPECT_EQ(Run("record_dir", {FOOTFALL_RECORD, "--domain", Domain(), "--out", blocked.string()}, &out), 1);
+  EXPECT_NE(out.find("footfall-record: error: " + blocked.string() + ": cannot create the directory " + (bad / "sub").string()),
+            std::string::npos) << out;
   EXPECT_EQ(Run("replay_bad", {FOOTFALL_REPLAY, bad.string(), "--domain", Domain()}, &out), 2);
   EXPECT_NE(out.find("(byte 0): not an MCAP file"), std::string::npos) << out;
 }
