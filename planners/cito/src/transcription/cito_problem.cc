@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "footfall/cito/nlp/variable_indices.h"
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/terrain/contact_geometry.h"
 #include "footfall/cito/transcription/cito_blocks.h"
@@ -19,17 +20,6 @@ constexpr double kGravity = 9.81;
 constexpr double kContactGuessDistance = 0.02;  // m
 constexpr double kUnlimitedCoordinate = 1e3;  // q bounds of +-1e3 and beyond: no joint limit (a base)
 
-std::vector<int> Range(int first, int count) {
-  std::vector<int> v(count);
-  std::iota(v.begin(), v.end(), first);
-  return v;
-}
-
-std::vector<int> Concat(std::initializer_list<std::vector<int>> parts) {
-  std::vector<int> v;
-  for (const auto& p : parts) v.insert(v.end(), p.begin(), p.end());
-  return v;
-}
 }  // namespace
 
 CitoTranscription::CitoTranscription(std::shared_ptr<const ContactModel> model, CitoSpec spec)
