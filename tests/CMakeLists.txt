@@ -155,3 +155,5 @@ add_test(NAME package_deb_installs_and_runs
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
 # One install of the build tree at a time (this one's cpack and the test above's cmake --install).
 set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600 RESOURCE_LOCK footfall_install)
+# The single-rigid-body quadruped (issue 14 item 2): SO(3), 3-D terrain, contact-implicit solves.
+footfall_test(quadruped_test)

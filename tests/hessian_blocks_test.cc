@@ -33,6 +33,7 @@
 #include "footfall/cito/models/bouncing_ball.h"
 #include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
+#include "footfall/cito/transcription/quadruped_problem.h"
 
 namespace footfall::cito {
 namespace {
@@ -211,6 +212,27 @@ TEST(HessianBlocks, HopperConeBlocksMatchFiniteDifferences) {
                         "MaximumDissipation+", "MaximumDissipation-", "FinalFoothold", "Effort", "GoalTracking",
                         "LaunchEffort", "FrictionMultiplierRegularization", "ForceRateSmoothing"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
+}
+
+// The single-rigid-body quadruped's blocks (quadruped_blocks.h): three steps towards a box with
+// rounded edges that the guess's front feet cross, with the smooth cone and with the pyramid.
+TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
+  QuadrupedSpec spec;
+  spec.steps = 3;
+  spec.terrain = Terrain3d({TerrainBox3d{0.4, 2.0, -0.5, 0.5, 0.05}}, 0.03);
+  spec.base_final = Eigen::Vector3d(0.3, 0.05, 0.5);
+  spec.theta_final = Eigen::Vector3d(0.05, -0.1, 0.2);
+  for (FrictionModel friction : {FrictionModel::kCone, FrictionModel::kPyramid}) {
+    spec.friction = friction;
+    const QuadrupedTranscription tr(spec);
+    const std::set<std::string> kinds = CheckProblem(tr.mpcc().nlp(), tr.InitialGuess(), 11);
+    for (const char* k : {"LinearMomentum", "ContactTorque", "AngularMomentum", "PositionStep", "OrientationStep",
+                          "KinematicBox", "FootStep", "phi", "lambda_n", "SlipSpeed", "TouchdownSpeed",
+                          "SwingClearance", "ContactConditions", "ForceRate", "FootSpeed", "AngularVelocity",
+                          "ContactMultiplierRegularization", "FrictionCone", "Force"})
+      EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
+    EXPECT_EQ(kinds.count("FrictionDisc"), friction == FrictionModel::kCone ? 1u : 0u);
+  }
 }
 
 // The variational integrator's blocks (their Hessian takes L's third derivatives by a

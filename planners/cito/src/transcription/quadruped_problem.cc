@@ -1,0 +1,298 @@
+#include "footfall/cito/transcription/quadruped_problem.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "footfall/cito/models/so3.h"
+#include "footfall/cito/nlp/variable_indices.h"
+#include "footfall/cito/transcription/cito_blocks.h"
+#include "footfall/cito/transcription/quadruped_blocks.h"
+
+namespace footfall::cito {
+
+namespace {
+
+using quadruped::kGravity;
+
+std::string Tag(int k, int i = -1) {
+  return "[" + std::to_string(k) + "]" + (i >= 0 ? "[" + std::to_string(i) + "]" : "");
+}
+
+}  // namespace
+
+QuadrupedTranscription::QuadrupedTranscription(QuadrupedSpec spec) : spec_(std::move(spec)), N_(spec_.steps) {
+  if (N_ < 2) throw std::invalid_argument("quadruped: steps must be at least 2");
+  if (!(spec_.dt > 0.0)) throw std::invalid_argument("quadruped: dt must be positive");
+  if (!(spec_.mu > 0.0)) throw std::invalid_argument("quadruped: mu must be positive");
+  if (!spec_.feet_initial.empty() && spec_.feet_initial.size() != kFeet)
+    throw std::invalid_argument("quadruped: feet_initial needs 4 footholds");
+  Problem& p = mpcc_.nlp();
+  const int knots = N_ + 1;
+  const double m = spec_.robot.mass, h = spec_.dt;
+  // Bounds that only keep the iterates physical: |theta| < pi per axis (Exp is one-to-one there)
+  // and impulses of at most 5 m g per foot.
+  r_ = p.AddVariableSet("base_position", 3 * knots);
+  theta_ = p.AddVariableSet("base_rotation", 3 * knots, -2.5, 2.5);
+  v_ = p.AddVariableSet("base_velocity", 3 * knots, -10.0, 10.0);
+  w_ = p.AddVariableSet("base_angular_velocity", 3 * knots, -10.0, 10.0);
+  feet_ = p.AddVariableSet("feet", 3 * kFeet * knots);
+  const double impulse_bound = 5.0 * m * kGravity * h;
+  impulse_ = p.AddVariableSet("impulse", 3 * kFeet * N_, -impulse_bound, impulse_bound);
+  torque_ = p.AddVariableSet("torque_impulse", 3 * N_);
+  // The friction direction u (FrictionCone3d): in the disc |u| <= mu (a row), or in the pyramid's
+  // square |u_j| <= mu / sqrt(2) (its bounds).
+  const double u_bound = spec_.friction == FrictionModel::kPyramid ? spec_.mu / std::sqrt(2.0) : spec_.mu;
+  friction_ = p.AddVariableSet("friction_direction", 2 * kFeet * N_, -u_bound, u_bound);
+  gamma_ = p.AddVariableSet("slip_speed", kFeet * N_, 0.0, 10.0);
+  if (spec_.max_touchdown_speed > 0) excess_ = p.AddVariableSet("touchdown_excess", kFeet * N_, 0.0, kInf);
+  AddDynamics();
+  AddFeet();
+  AddBoundary();
+  AddCosts();
+  p.x_initial() = InitialGuess();
+  p.Finalize();
+}
+
+void QuadrupedTranscription::AddDynamics() {
+  Problem& p = mpcc_.nlp();
+  const double m = spec_.robot.mass, h = spec_.dt;
+  for (int k = 0; k < N_; ++k) {
+    const std::string tag = Tag(k);
+    std::vector<int> impulses, feet1;
+    for (int i = 0; i < kFeet; ++i) {
+      const auto f = Range(impulse_index(k, i), 3), pf = Range(foot_index(k + 1, i), 3);
+      impulses.insert(impulses.end(), f.begin(), f.end());
+      feet1.insert(feet1.end(), pf.begin(), pf.end());
+    }
+    p.AddConstraint(MakeAutoDiff("LinearMomentum" + tag, 3, Concat({Range(v_index(k), 3), Range(v_index(k + 1), 3), impulses}),
+                                 quadruped::LinearMomentum{m}),
+                    Eigen::Vector3d(0.0, 0.0, -m * kGravity * h), Eigen::Vector3d(0.0, 0.0, -m * kGravity * h));
+    p.AddConstraint(MakeAutoDiff("ContactTorque" + tag, 3,
+                                 Concat({Range(torque_index(k), 3), Range(r_index(k + 1), 3), feet1, impulses}),
+                                 quadruped::ContactTorque{}),
+                    0.0, 0.0);
+    p.AddConstraint(MakeAutoDiff("AngularMomentum" + tag, 3,
+                                 Concat({Range(w_index(k), 3), Range(w_index(k + 1), 3), Range(theta_index(k + 1), 3),
+                                         Range(torque_index(k), 3)}),
+                                 quadruped::AngularMomentum{spec_.robot.inertia, h}),
+                    0.0, 0.0);
+    p.AddConstraint(MakeAutoDiff("PositionStep" + tag, 3,
+                                 Concat({Range(r_index(k), 3), Range(r_index(k + 1), 3), Range(v_index(k + 1), 3)}),
+                                 quadruped::PositionStep{h}),
+                    0.0, 0.0);
+    p.AddConstraint(MakeAutoDiff("OrientationStep" + tag, 3,
+                                 Concat({Range(theta_index(k), 3), Range(theta_index(k + 1), 3), Range(w_index(k + 1), 3)}),
+                                 quadruped::OrientationStep{h}),
+                    0.0, 0.0);
+  }
+}
+
+void QuadrupedTranscription::AddFeet() {
+  Problem& p = mpcc_.nlp();
+  const SingleRigidBodyQuadruped& robot = spec_.robot;
+  const double h = spec_.dt, mu = spec_.mu;
+  const Terrain3d* terrain = &spec_.terrain;
+  for (int k = 0; k <= N_; ++k)
+    for (int i = 0; i < kFeet; ++i) {
+      const Eigen::Vector3d lo = robot.nominal_feet[i] - robot.max_deviation;
+      const Eigen::Vector3d hi = robot.nominal_feet[i] + robot.max_deviation;
+      p.AddConstraint(MakeAutoDiff("KinematicBox" + Tag(k, i), 3,
+                                   Concat({Range(theta_index(k), 3), Range(r_index(k), 3), Range(foot_index(k, i), 3)}),
+                                   quadruped::KinematicBox{}),
+                      lo, hi);
+    }
+  final_gap_.assign(kFeet, -1);
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < kFeet; ++i) {
+      const std::string tag = Tag(k, i);
+      const auto p0 = Range(foot_index(k, i), 3), p1 = Range(foot_index(k + 1, i), 3);
+      const auto F = Range(impulse_index(k, i), 3);
+      const double step = spec_.max_foot_speed * h;
+      p.AddConstraint(MakeAutoDiff("FootStep" + tag, 3, Concat({p0, p1}), quadruped::FootStep{}), -step, step);
+      // NonPenetration (59.2.1 in 3-D): the lifted gap's bound is non-penetration itself.
+      const int phi = mpcc_.AddLiftedSlack("phi" + tag, MakeAutoDiff("phi" + tag, 1, p1, quadruped::FootGap{terrain}));
+      if (k == N_ - 1) final_gap_[i] = phi;
+      const int lambda_n = mpcc_.AddLiftedSlack(
+          "lambda_n" + tag, MakeAutoDiff("lambda_n" + tag, 1, Concat({p1, F}), quadruped::NormalImpulse{terrain}));
+      const int u = friction_ + 2 * (kFeet * k + i);
+      p.AddConstraint(MakeAutoDiff("FrictionCone" + tag, 2, Concat({p1, F, {u, u + 1}}), quadruped::FrictionCone3d{terrain}),
+                      0.0, 0.0);
+      if (spec_.friction == FrictionModel::kCone)
+        p.AddConstraint(MakeAutoDiff("FrictionDisc" + tag, 1, {u, u + 1}, quadruped::FrictionDisc{mu}), 0.0, kInf);
+      const int gamma = gamma_ + kFeet * k + i;
+      p.AddConstraint(MakeAutoDiff("SlipSpeed" + tag, 4, Concat({p0, p1, {gamma}}), quadruped::SlipSpeed{terrain, h}),
+                      0.0, kInf);
+      // What must vanish while the foot pushes, as non-negative terms of one pair: its gap, its
+      // slip and its touchdown excess (cito_problem.cc ContactConditions, the planar rule).
+      std::vector<int> in_contact{phi, gamma};
+      if (spec_.max_touchdown_speed > 0) {
+        const int e = excess_ + kFeet * k + i;
+        p.AddConstraint(MakeAutoDiff("TouchdownSpeed" + tag, 1, Concat({p0, {e}}), quadruped::TouchdownGap3d{terrain}),
+                        -h * spec_.max_touchdown_speed, kInf);
+        in_contact.push_back(e);
+      }
+      if (spec_.swing_clearance > 0)
+        p.AddConstraint(MakeAutoDiff("SwingClearance" + tag, 1, Concat({p0, p1}),
+                                     quadruped::SwingClearance3d{terrain, spec_.swing_clearance, h}),
+                        0.0, kInf);
+      const int conditions = mpcc_.AddLiftedSlack(
+          "ContactConditions" + tag,
+          MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
+                       LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
+      mpcc_.AddComplementarity("NonPenetration" + tag, conditions, lambda_n);
+    }
+}
+
+void QuadrupedTranscription::AddBoundary() {
+  Problem& p = mpcc_.nlp();
+  auto fix = [&](int index, const Eigen::Vector3d& value) {
+    for (int j = 0; j < 3; ++j)
+      if (std::isfinite(value[j])) p.x_lower()[index + j] = p.x_upper()[index + j] = value[j];
+  };
+  fix(r_index(0), spec_.base_initial);
+  fix(theta_index(0), spec_.theta_initial);
+  fix(v_index(0), Eigen::Vector3d::Zero());
+  fix(w_index(0), Eigen::Vector3d::Zero());
+  const auto start = InitialFootholds();
+  for (int i = 0; i < kFeet; ++i) fix(foot_index(0, i), start[i]);
+  fix(r_index(N_), spec_.base_final);
+  fix(theta_index(N_), spec_.theta_final);
+  // At rest over the last step as well: m (v_N - v_{N-1}) = 0 makes the feet carry m g h, so
+  // the robot ends standing, not falling through the horizon's end.
+  for (int k : {N_ - 1, N_}) {
+    fix(v_index(k), Eigen::Vector3d::Zero());
+    fix(w_index(k), Eigen::Vector3d::Zero());
+  }
+  for (int i = 0; i < kFeet; ++i) p.x_upper()[final_gap_[i]] = 0.0;  // every foot on the terrain
+}
+
+void QuadrupedTranscription::AddCosts() {
+  Problem& p = mpcc_.nlp();
+  const auto& w = spec_.weights;
+  const double h = spec_.dt, weight = spec_.robot.mass * kGravity * h;
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < kFeet; ++i) {
+      if (w.force > 0)
+        p.AddCost(MakeAutoDiff("Force" + Tag(k, i), 1, Range(impulse_index(k, i), 3),
+                               WeightedSquares{Eigen::Vector3d::Constant(w.force / (weight * weight)), Eigen::Vector3d::Zero()}));
+      if (w.force_rate > 0 && k + 1 < N_)
+        p.AddCost(MakeAutoDiff("ForceRate" + Tag(k, i), 1,
+                               Concat({Range(impulse_index(k, i), 3), Range(impulse_index(k + 1, i), 3)}),
+                               ImpulseRate{3, w.force_rate / (weight * weight)}));
+      if (w.foot_speed > 0)
+        p.AddCost(MakeAutoDiff("FootSpeed" + Tag(k, i), 1,
+                               Concat({Range(foot_index(k, i), 3), Range(foot_index(k + 1, i), 3)}),
+                               ImpulseRate{3, w.foot_speed / h}));
+    }
+  // The friction direction, the slip-speed bound and the touchdown excess are free while a foot
+  // is in the air: a flat
+  // direction slows the interior point method (CostWeights::friction_multiplier, the planar rule).
+  if (w.contact_multipliers > 0)
+    for (int k = 0; k < N_; ++k)
+      for (int i = 0; i < kFeet; ++i) {
+        const int u = friction_ + 2 * (kFeet * k + i);
+        std::vector<int> vars{u, u + 1, gamma_ + kFeet * k + i};
+        if (spec_.max_touchdown_speed > 0) vars.push_back(excess_ + kFeet * k + i);
+        const auto n = static_cast<Eigen::Index>(vars.size());
+        p.AddCost(MakeAutoDiff("ContactMultiplierRegularization" + Tag(k, i), 1, vars,
+                               WeightedSquares{Eigen::VectorXd::Constant(n, w.contact_multipliers * h), Eigen::VectorXd::Zero(n)}));
+      }
+  if (w.angular_velocity > 0)
+    for (int k = 1; k < N_; ++k)
+      p.AddCost(MakeAutoDiff("AngularVelocity" + Tag(k), 1, Range(w_index(k), 3),
+                             WeightedSquares{Eigen::Vector3d::Constant(w.angular_velocity * h), Eigen::Vector3d::Zero()}));
+}
+
+std::array<Eigen::Vector3d, QuadrupedTranscription::kFeet> QuadrupedTranscription::InitialFootholds() const {
+  std::array<Eigen::Vector3d, kFeet> out;
+  const Eigen::Matrix3d R = so3::Exp<double>(spec_.theta_initial);
+  for (int i = 0; i < kFeet; ++i) {
+    if (!spec_.feet_initial.empty()) {
+      out[i] = spec_.feet_initial[i];
+      continue;
+    }
+    const Eigen::Vector3d nominal = spec_.base_initial + R * spec_.robot.nominal_feet[i];
+    out[i] = Eigen::Vector3d(nominal.x(), nominal.y(), spec_.terrain.Height(nominal.x(), nominal.y()));
+  }
+  return out;
+}
+
+Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
+  const Problem& p = mpcc_.nlp();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.num_variables());
+  const double T = N_ * spec_.dt, m = spec_.robot.mass, h = spec_.dt;
+  Eigen::Vector3d goal = spec_.base_final;
+  if (!std::isfinite(goal.z())) goal.z() = spec_.base_initial.z();
+  const auto start = InitialFootholds();
+  for (int k = 0; k <= N_; ++k) {
+    const double s = static_cast<double>(k) / N_;
+    const Eigen::Vector3d r = (1 - s) * spec_.base_initial + s * goal;
+    const Eigen::Vector3d theta = (1 - s) * spec_.theta_initial + s * spec_.theta_final;
+    x.segment<3>(r_index(k)) = r;
+    x.segment<3>(theta_index(k)) = theta;
+    if (k > 0 && k < N_ - 1) x.segment<3>(v_index(k)) = (goal - spec_.base_initial) / T;
+    for (int i = 0; i < kFeet; ++i) {  // each foot carried along with the base, on the terrain
+      Eigen::Vector3d foot = start[i] + (r - spec_.base_initial);
+      foot.z() = spec_.terrain.Height(foot.x(), foot.y());
+      x.segment<3>(foot_index(k, i)) = foot;
+      if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h / kFeet);
+    }
+  }
+  for (int k = 0; k < N_; ++k) {  // the torque impulse of the guess's own impulses
+    Eigen::Vector3d tau = Eigen::Vector3d::Zero();
+    for (int i = 0; i < kFeet; ++i)
+      tau += (x.segment<3>(foot_index(k + 1, i)) - x.segment<3>(r_index(k + 1))).cross(x.segment<3>(impulse_index(k, i)));
+    x.segment<3>(torque_index(k)) = tau;
+    for (int i = 0; i < kFeet; ++i)
+      x[gamma_ + kFeet * k + i] = (x.segment<3>(foot_index(k + 1, i)) - x.segment<3>(foot_index(k, i))).norm() / h;
+  }
+  x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
+  mpcc_.InitializeSlacks(x);
+  return x;
+}
+
+std::vector<QuadrupedKnot> QuadrupedTranscription::ExtractTrajectory(const Eigen::VectorXd& x) const {
+  std::vector<QuadrupedKnot> out(N_ + 1);
+  for (int k = 0; k <= N_; ++k) {
+    QuadrupedKnot& kn = out[k];
+    kn.t = k * spec_.dt;
+    kn.r = x.segment<3>(r_index(k));
+    kn.theta = x.segment<3>(theta_index(k));
+    kn.v = x.segment<3>(v_index(k));
+    kn.w = x.segment<3>(w_index(k));
+    for (int i = 0; i < kFeet; ++i) {
+      kn.feet[i] = x.segment<3>(foot_index(k, i));
+      kn.impulse[i] = k < N_ ? Eigen::Vector3d(x.segment<3>(impulse_index(k, i))) : Eigen::Vector3d::Zero();
+    }
+  }
+  return out;
+}
+
+QuadrupedPlan SolveQuadruped(const QuadrupedSpec& spec, ComplementarityMethod method, const SolverOptions& nlp,
+                             const ContinuationOptions& continuation, const MpccProgressCallback& progress) {
+  QuadrupedPlan plan;
+  plan.strategy = ToString(method);
+  plan.dt = spec.dt;
+  try {
+    const QuadrupedTranscription transcription(spec);
+    PrimalDual start;
+    start.x = transcription.mpcc().nlp().x_initial();
+    auto solver = MakeSolver("ipopt");
+    const MpccResult r = MakeStrategy(method, continuation)->Solve(transcription.mpcc(), *solver, start, nlp, progress);
+    plan.status = ToString(r.status);
+    plan.message = r.message;
+    plan.cost = r.objective;
+    plan.iterations = r.iterations;
+    plan.solve_time_s = r.solve_time_s;
+    plan.solver_complementarity = r.complementarity.natural_residual;
+    plan.trajectory = transcription.ExtractTrajectory(r.solution.x);
+    plan.check = CheckQuadrupedPlan(spec, plan.trajectory);
+  } catch (const std::exception& e) {
+    plan.status = "error";
+    plan.message = e.what();
+  }
+  return plan;
+}
+
+}  // namespace footfall::cito

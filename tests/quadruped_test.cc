@@ -1,0 +1,151 @@
+/// @file quadruped_test.cc
+/// @brief The single-rigid-body quadruped (issue 14 item 2): SO(3) by the exponential map against
+/// closed-form rotations, the 3-D terrain's exact distance, and contact-implicit solves checked by
+/// the independent QuadrupedCheck.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "footfall/cito/models/so3.h"
+#include "footfall/cito/terrain/terrain3d.h"
+#include "footfall/cito/transcription/quadruped_problem.h"
+
+namespace footfall::cito {
+namespace {
+
+using Eigen::Vector3d;
+
+Eigen::Matrix3d AngleAxis(double angle, const Vector3d& axis) {
+  return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+}
+
+TEST(So3, ExpIsTheClosedFormRotation) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double angle : {0.0, 1e-9, 1e-4, 0.0999, 0.1001, 0.5, 2.0, 3.1}) {
+    const Vector3d axis = Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Matrix3d R = so3::Exp<double>(angle * axis);
+    EXPECT_LT((R - AngleAxis(angle, axis)).norm(), 1e-14) << angle;
+    EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-14) << angle;
+    EXPECT_LT((so3::Log(R) - angle * axis).norm(), angle > 3.0 ? 1e-7 : 1e-12) << angle;
+  }
+  // About z: the rotation matrix written out.
+  const double a = 0.7;
+  Eigen::Matrix3d Rz;
+  Rz << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  EXPECT_LT((so3::Exp<double>(Vector3d(0, 0, a)) - Rz).norm(), 1e-15);
+}
+
+TEST(So3, ExpMapStepsIntegrateAConstantRateExactly) {
+  // R_{k+1} = R_k Exp(h w) with a constant body rate is the closed form R_0 Exp(t w) at every
+  // step; adding h w to the rotation vector is not (it drifts as soon as R_0 is not about w).
+  const Vector3d w(0.3, -1.1, 0.8), theta0(0.4, 0.2, -0.5);
+  const double h = 0.02;
+  Eigen::Matrix3d R = so3::Exp<double>(theta0);
+  Vector3d added = theta0;
+  for (int k = 1; k <= 200; ++k) {
+    R = R * so3::Exp<double>(h * w);
+    added += h * w;
+    const Eigen::Matrix3d closed = AngleAxis(theta0.norm(), theta0) * AngleAxis(k * h * w.norm(), w);
+    ASSERT_LT((R - closed).norm(), 1e-12) << k;
+    // The transcription's residual of the same step vanishes (rotation vectors below 3 rad,
+    // where Log is well conditioned).
+    const Vector3d theta1 = so3::Log(closed);
+    const Vector3d theta_prev = so3::Log(closed * so3::Exp<double>(-h * w));
+    if (theta1.norm() < 3.0 && theta_prev.norm() < 3.0)
+      EXPECT_LT(so3::ExpMapStepResidual<double>(theta_prev, theta1, w, h).norm(), 1e-13) << k;
+  }
+  EXPECT_GT((so3::Exp<double>(added) - R).norm(), 0.1);
+}
+
+TEST(Terrain3d, DistanceAndNormalOfGroundFacesEdgesAndCorners) {
+  const double r = 0.02;
+  const Terrain3d t({TerrainBox3d{1.0, 2.0, -0.5, 0.5, 0.3}}, r);
+  Vector3d n;
+  auto d = [&](double x, double y, double z) {
+    const double p[3] = {x, y, z};
+    return t.Distance(p, n.data());
+  };
+  EXPECT_NEAR(d(0.0, 0.0, 0.25), 0.25, 1e-15);  // above the ground
+  EXPECT_EQ(n, Vector3d(0, 0, 1));
+  EXPECT_NEAR(d(1.5, 0.0, 0.4), 0.1, 1e-15);    // above the box top
+  EXPECT_NEAR(d(0.95, 0.0, 0.2), 0.05, 1e-15);  // in front of the box's -x wall: 5 cm, not 20
+  EXPECT_LT((n - Vector3d(-1, 0, 0)).norm(), 1e-15);
+  EXPECT_NEAR(d(1.5, 0.6, 0.1), 0.1, 1e-15);    // beside the +y wall
+  EXPECT_LT((n - Vector3d(0, 1, 0)).norm(), 1e-15);
+  // Beyond the rounded top edge of the -x wall, and the corner above (-x, +y): distance to the
+  // inner box minus r.
+  const Vector3d edge_centre(1.0 + r, 0.0, 0.3 - r), corner_centre(1.0 + r, 0.5 - r, 0.3 - r);
+  const Vector3d p1(0.9, 0.0, 0.4), p2(0.9, 0.6, 0.4);
+  EXPECT_NEAR(d(p1.x(), p1.y(), p1.z()), (p1 - edge_centre).norm() - r, 1e-15);
+  EXPECT_LT((n - (p1 - edge_centre).normalized()).norm(), 1e-15);
+  EXPECT_NEAR(d(p2.x(), p2.y(), p2.z()), (p2 - corner_centre).norm() - r, 1e-15);
+  // The normal is the distance's gradient (finite differences).
+  for (const Vector3d& p : {p1, p2, Vector3d(0.95, 0.2, 0.2), Vector3d(1.4, 0.3, 0.35)}) {
+    d(p.x(), p.y(), p.z());
+    const Vector3d normal = n;
+    for (int j = 0; j < 3; ++j) {
+      Vector3d a = p, b = p;
+      a[j] += 1e-7;
+      b[j] -= 1e-7;
+      EXPECT_NEAR((d(a.x(), a.y(), a.z()) - d(b.x(), b.y(), b.z())) / 2e-7, normal[j], 1e-7);
+    }
+  }
+  // Inside the box, the nearest face; without ground, a gap is bottomless.
+  EXPECT_NEAR(d(1.5, 0.0, 0.25), -0.05, 1e-15);
+  const Terrain3d stones({TerrainBox3d{0.0, 0.4, -0.2, 0.2, 0.0}, TerrainBox3d{0.6, 1.0, -0.2, 0.2, 0.0}}, r, false);
+  const double p[3] = {0.5, 0.0, -5.0};
+  EXPECT_NEAR(stones.Distance(p), 0.1, 1e-15);  // 5 m down in the gap: 10 cm from either stone's wall
+}
+
+/// The quadruped standing still for 0.5 s: every step the feet carry m g h, each a quarter (the
+/// force cost's choice among the statically indeterminate splits), no foot moves, and the
+/// check agrees.
+TEST(Quadruped, StandsStill) {
+  QuadrupedSpec spec;
+  spec.steps = 10;
+  spec.base_final = spec.base_initial;
+  const QuadrupedPlan plan = SolveQuadruped(spec, ComplementarityMethod::kRelaxation);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  EXPECT_TRUE(plan.check.valid) << plan.check.dynamics_residual << " " << plan.check.complementarity_residual;
+  const double weight = spec.robot.mass * 9.81 * spec.dt;
+  for (int k = 0; k < spec.steps; ++k)
+    for (const Vector3d& F : plan.trajectory[k].impulse) EXPECT_LT((F - Vector3d(0, 0, weight / 4)).norm(), 1e-6) << k;
+  for (const auto& kn : plan.trajectory)
+    for (int i = 0; i < 4; ++i) EXPECT_LT((kn.feet[i] - plan.trajectory[0].feet[i]).norm(), 1e-6);
+}
+
+/// 0.4 m forward in 1.2 s on flat ground with no gait given: every foot must step (its kinematic
+/// box is 0.3 m long), each lifts off and lands ahead, and the plan is valid under the check
+/// (which also bounds the slip of a pushing foot). 1 m in 2.4 s, TOWR's flat task, is a benchmark.
+TEST(Quadruped, StepsForwardWithADiscoveredGait) {
+  QuadrupedSpec spec;
+  spec.steps = 24;
+  spec.base_final = Vector3d(0.4, 0.0, 0.45);
+  const QuadrupedPlan plan = SolveQuadruped(spec, ComplementarityMethod::kRelaxation);
+  ASSERT_EQ(plan.status, "solved") << plan.message;
+  const QuadrupedCheck& c = plan.check;
+  EXPECT_TRUE(c.valid) << "dynamics " << c.dynamics_residual << ", complementarity " << c.complementarity_residual
+                       << ", penetration " << c.penetration << ", friction " << c.friction_violation
+                       << ", kinematics " << c.kinematic_violation << ", slip " << c.max_stance_slip;
+  const double pushing = 1e-3 * spec.robot.mass * 9.81 * spec.dt;
+  for (int i = 0; i < 4; ++i) {
+    int swing_steps = 0;
+    double highest = 0.0;
+    for (int k = 0; k < spec.steps; ++k) {
+      swing_steps += plan.trajectory[k].impulse[i].z() < pushing;
+      highest = std::max(highest, plan.trajectory[k].feet[i].z());
+    }
+    EXPECT_GT(swing_steps, 0) << "foot " << i << " never lifts";
+    EXPECT_GT(highest, 0.01) << "foot " << i << " shuffles (swing clearance 3 cm)";
+    EXPECT_GT(plan.trajectory.back().feet[i].x() - plan.trajectory.front().feet[i].x(), 0.2) << "foot " << i;
+  }
+  EXPECT_LT((plan.trajectory.back().r - spec.base_final).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace footfall::cito
