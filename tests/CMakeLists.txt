@@ -156,4 +156,4 @@ add_test(NAME package_deb_installs_and_runs
 # One install of the build tree at a time (this one's cpack and the test above's cmake --install).
 set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600 RESOURCE_LOCK footfall_install)
 # The single-rigid-body quadruped (issue 14 item 2): SO(3), 3-D terrain, contact-implicit solves.
-footfall_test(quadruped_test)
+footfall_test(quadruped_test footfall_referee)

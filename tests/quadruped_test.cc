@@ -13,6 +13,7 @@
 #include "footfall/cito/models/so3.h"
 #include "footfall/cito/terrain/terrain3d.h"
 #include "footfall/cito/transcription/quadruped_problem.h"
+#include "footfall/referee/quadruped_referee.h"
 
 namespace footfall::cito {
 namespace {
@@ -145,6 +146,10 @@ TEST(Quadruped, StepsForwardWithADiscoveredGait) {
     EXPECT_GT(plan.trajectory.back().feet[i].x() - plan.trajectory.front().feet[i].x(), 0.2) << "foot " << i;
   }
   EXPECT_LT((plan.trajectory.back().r - spec.base_final).norm(), 1e-6);
+  // MuJoCo's counterpart (four light feet on prismatic legs) executes it.
+  const referee::QuadrupedRefereeReport report = referee::RunQuadrupedReferee(spec, plan.trajectory);
+  EXPECT_TRUE(report.pass) << referee::QuadrupedReportSummary(report);
+  std::printf("%s", referee::QuadrupedReportSummary(report).c_str());
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "$
 add_library(footfall_referee
   src/mjcf.cc
   src/referee.cc
+  src/quadruped_referee.cc
 )
 target_include_directories(footfall_referee PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(footfall_referee PUBLIC footfall_cito mujoco::mujoco PRIVATE nlohmann_json::nlohmann_json)

@@ -275,21 +275,26 @@ std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spe
   return x.str();
 }
 
-MujocoTwin::MujocoTwin(const cito::ContactModel& model, const cito::CitoSpec& spec, const MjcfOptions& options) {
-  edge_radius_ = Radius(model, spec, options);
-  xml_ = BuildMjcf(model, spec, options);
+mjModel* LoadMjcf(const std::string& xml) {
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   const char* file = "footfall.xml";
-  if (mj_makeEmptyFileVFS(&vfs, file, static_cast<int>(xml_.size())) != 0) {
+  if (mj_makeEmptyFileVFS(&vfs, file, static_cast<int>(xml.size())) != 0) {
     mj_deleteVFS(&vfs);
     throw std::runtime_error("referee: MuJoCo's virtual file system is full");
   }
-  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, file)], xml_.data(), xml_.size());
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, file)], xml.data(), xml.size());
   char error[1000] = "";
-  m_ = mj_loadXML(file, &vfs, error, sizeof error);
+  mjModel* m = mj_loadXML(file, &vfs, error, sizeof error);
   mj_deleteVFS(&vfs);
-  if (m_ == nullptr) throw std::runtime_error(std::string("referee: MuJoCo rejected the MJCF: ") + error);
+  if (m == nullptr) throw std::runtime_error(std::string("referee: MuJoCo rejected the MJCF: ") + error);
+  return m;
+}
+
+MujocoTwin::MujocoTwin(const cito::ContactModel& model, const cito::CitoSpec& spec, const MjcfOptions& options) {
+  edge_radius_ = Radius(model, spec, options);
+  xml_ = BuildMjcf(model, spec, options);
+  m_ = LoadMjcf(xml_);
   d_ = mj_makeData(m_);
   const std::vector<std::string> names = model.coordinate_names();
   for (const std::string& n : names) {

@@ -49,9 +49,9 @@ QuadrupedCheck CheckQuadrupedPlan(const QuadrupedSpec& spec, const std::vector<Q
     }
     const Eigen::Vector3d angular =
         robot.inertia * (b.w - a.w) + h * b.w.cross(robot.inertia * b.w) - Rb.transpose() * torque;
-    const Eigen::Vector3d position = b.r - a.r - h * b.v;
-    // The rotation left over by R_{k+1} = R_k Exp(h w_{k+1}), as an angle.
-    const Eigen::AngleAxisd left_over(Ra.transpose() * Rb * Rotation(-h * b.w));
+    const Eigen::Vector3d position = b.r - a.r - 0.5 * h * (a.v + b.v);
+    // The rotation left over by R_{k+1} = R_k Exp(h (w_k + w_{k+1}) / 2), as an angle.
+    const Eigen::AngleAxisd left_over(Ra.transpose() * Rb * Rotation(-0.5 * h * (a.w + b.w)));
     for (int j = 0; j < 3; ++j) {
       residual(linear[j]);
       residual(angular[j]);

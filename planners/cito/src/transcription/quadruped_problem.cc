@@ -78,11 +78,12 @@ void QuadrupedTranscription::AddDynamics() {
                                  quadruped::AngularMomentum{spec_.robot.inertia, h}),
                     0.0, 0.0);
     p.AddConstraint(MakeAutoDiff("PositionStep" + tag, 3,
-                                 Concat({Range(r_index(k), 3), Range(r_index(k + 1), 3), Range(v_index(k + 1), 3)}),
+                                 Concat({Range(r_index(k), 3), Range(r_index(k + 1), 3), Range(v_index(k), 3), Range(v_index(k + 1), 3)}),
                                  quadruped::PositionStep{h}),
                     0.0, 0.0);
     p.AddConstraint(MakeAutoDiff("OrientationStep" + tag, 3,
-                                 Concat({Range(theta_index(k), 3), Range(theta_index(k + 1), 3), Range(w_index(k + 1), 3)}),
+                                 Concat({Range(theta_index(k), 3), Range(theta_index(k + 1), 3), Range(w_index(k), 3),
+                                         Range(w_index(k + 1), 3)}),
                                  quadruped::OrientationStep{h}),
                     0.0, 0.0);
   }

@@ -75,6 +75,10 @@ RobotDescription DescribeRobot(const cito::ContactModel& model, double edge_radi
 /// MJCF text of robot + terrain + friction of a problem.
 std::string BuildMjcf(const cito::ContactModel& model, const cito::CitoSpec& spec, const MjcfOptions& options = {});
 
+/// Loads MJCF text from memory (MuJoCo's virtual file system; nothing touches the disk); throws
+/// std::runtime_error with MuJoCo's message. The caller owns the model (mj_deleteModel).
+mjModel* LoadMjcf(const std::string& xml);
+
 /// @brief A loaded MuJoCo model and data, with the q <-> qpos map.
 class MujocoTwin {
  public:

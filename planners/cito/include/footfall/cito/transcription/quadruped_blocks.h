@@ -10,11 +10,13 @@
 ///   m (v_{k+1} - v_k) = m g h + sum_i F_i                       (LinearMomentum)
 ///   tau = sum_i (p_i,k+1 - r_{k+1}) x F_i                        (ContactTorque, world frame)
 ///   I (w_{k+1} - w_k) + h w_{k+1} x I w_{k+1} = R_{k+1}^T tau    (AngularMomentum, body frame)
-///   r_{k+1} = r_k + h v_{k+1}                                    (PositionStep)
-///   R_{k+1} = R_k Exp(h w_{k+1})                                 (OrientationStep, so3.h)
-/// Semi-implicit, as the planar Euler rule: the velocities after the impulse move the pose. The
-/// gyroscopic term is implicit, so a free rotation does not gain energy: with tau = 0,
-/// |w_{k+1}|_I^2 = <w_{k+1}, w_k>_I <= |w_{k+1}|_I |w_k|_I.
+///   r_{k+1} = r_k + h (v_k + v_{k+1}) / 2                        (PositionStep)
+///   R_{k+1} = R_k Exp(h (w_k + w_{k+1}) / 2)                     (OrientationStep, so3.h)
+/// The pose moves by the trapezoidal rule: exact for the base under forces held over the step, as
+/// the legs of a robot (and the MuJoCo referee) apply F / h, where the Euler rule r_{k+1} = r_k +
+/// h v_{k+1} is h^2 a / 2 off (1.25 cm per 0.05 s step at 10 m/s^2; the 1 m walk's one-step
+/// defects were 1.3 cm with it). The gyroscopic term is implicit, so a free rotation does not gain
+/// energy: with tau = 0, |w_{k+1}|_I^2 = <w_{k+1}, w_k>_I <= |w_{k+1}|_I |w_k|_I.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross
@@ -97,25 +99,26 @@ struct AngularMomentum {
   }
 };
 
-/// r_{k+1} - r_k - h v_{k+1} = 0. Local variables: r_k, r_{k+1}, v_{k+1} (9).
+/// r_{k+1} - r_k - h (v_k + v_{k+1}) / 2 = 0. Local variables: r_k, r_{k+1}, v_k, v_{k+1} (12).
 struct PositionStep {
   static constexpr bool kAffine = true;
   static constexpr int kMaxVars = 16;
   double dt;
   template <class T>
   void operator()(const T* x, T* y) const {
-    for (int j = 0; j < 3; ++j) y[j] = x[3 + j] - x[j] - dt * x[6 + j];
+    for (int j = 0; j < 3; ++j) y[j] = x[3 + j] - x[j] - (0.5 * dt) * (x[6 + j] + x[9 + j]);
   }
 };
 
-/// R_{k+1} = R_k Exp(h w_{k+1}) as so3::ExpMapStepResidual. Local variables: theta_k,
-/// theta_{k+1}, w_{k+1} (9).
+/// R_{k+1} = R_k Exp(h (w_k + w_{k+1}) / 2) as so3::ExpMapStepResidual. Local variables: theta_k,
+/// theta_{k+1}, w_k, w_{k+1} (12).
 struct OrientationStep {
   static constexpr int kMaxVars = 16;
   double dt;
   template <class T>
   void operator()(const T* x, T* y) const {
-    const so3::Vec3<T> r = so3::ExpMapStepResidual(Vec(x), Vec(x + 3), Vec(x + 6), dt);
+    const so3::Vec3<T> w = (Vec(x + 6) + Vec(x + 9)) * T(0.5);
+    const so3::Vec3<T> r = so3::ExpMapStepResidual(Vec(x), Vec(x + 3), w, dt);
     for (int j = 0; j < 3; ++j) y[j] = r[j];
   }
 };

@@ -59,7 +59,10 @@ struct QuadrupedSpec {
     double force = 1e-1;
     double force_rate = 1e-2;        ///< w sum_k |F_{k+1} - F_k|^2 / (m g h)^2, per foot
     double foot_speed = 1e-2;        ///< w sum_k |p_{k+1} - p_k|^2 / h
-    double angular_velocity = 1e-2;  ///< w sum_k h |w_k|^2
+    /// w sum_k h |w_k|^2: a base that rocks little. At 1e-2 the 0.4 m step pitched on its front
+    /// feet with the hind ones in the air, held by friction near the cone, and MuJoCo's counterpart
+    /// pitched 0.2 rad off; at 10 it passes with 3 cm of margin (quadruped_test.cc).
+    double angular_velocity = 10.0;
     double contact_multipliers = 1e-3;  ///< w sum_k h (|u|^2 + gamma^2 + e^2) per foot
   } weights;
 };

@@ -1,0 +1,372 @@
+#include "footfall/referee/quadruped_referee.h"
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <cstdio>
+
+#include "footfall/cito/models/so3.h"
+#include "footfall/referee/mjcf.h"
+
+namespace footfall::referee {
+
+namespace {
+
+using cito::QuadrupedKnot;
+using cito::QuadrupedSpec;
+using cito::SingleRigidBodyQuadruped;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+constexpr int kFeet = SingleRigidBodyQuadruped::kFeet;
+constexpr double kGravity = 9.81;
+constexpr char kAxes[3] = {'x', 'y', 'z'};
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+std::string Vec(const Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
+
+double Radius(const QuadrupedSpec& spec, const QuadrupedRefereeOptions& o) {
+  return spec.terrain.boxes().empty() ? o.flat_edge_radius : spec.terrain.edge_radius();
+}
+
+/// The plan's inertia minus the light feet at their nominal positions: the counterpart's composite
+/// inertia at the nominal stance is the plan's (the feet are symmetric about the centre of mass).
+Matrix3d BaseInertia(const SingleRigidBodyQuadruped& robot) {
+  Matrix3d I = robot.inertia;
+  for (const Vector3d& b : robot.nominal_feet)
+    I -= robot.foot_mass * (b.squaredNorm() * Matrix3d::Identity() - b * b.transpose());
+  return I;
+}
+
+/// The MuJoCo model with its addresses.
+class Counterpart {
+ public:
+  Counterpart(const QuadrupedSpec& spec, const QuadrupedRefereeOptions& options, double timestep) {
+    std::string xml = BuildQuadrupedMjcf(spec, options);
+    const std::string marker = "timestep=\"";
+    const size_t at = xml.find(marker) + marker.size();
+    xml.replace(at, xml.find('"', at) - at, Num(timestep));
+    m = LoadMjcf(xml);
+    d = mj_makeData(m);
+    base_body = mj_name2id(m, mjOBJ_BODY, "base");
+    for (int i = 0; i < kFeet; ++i) {
+      foot_body[i] = mj_name2id(m, mjOBJ_BODY, ("foot" + std::to_string(i)).c_str());
+      foot_geom[i] = mj_name2id(m, mjOBJ_GEOM, ("contact" + std::to_string(i)).c_str());
+      for (int j = 0; j < 3; ++j) {
+        const std::string name = "foot" + std::to_string(i) + "_" + kAxes[j];
+        const int joint = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+        slide_qpos[i][j] = m->jnt_qposadr[joint];
+        slide_dof[i][j] = m->jnt_dofadr[joint];
+        actuator[i][j] = mj_name2id(m, mjOBJ_ACTUATOR, name.c_str());
+      }
+    }
+  }
+  ~Counterpart() {
+    mj_deleteData(d);
+    mj_deleteModel(m);
+  }
+  Counterpart(const Counterpart&) = delete;
+  Counterpart& operator=(const Counterpart&) = delete;
+
+  Vector3d r() const { return Vector3d(d->qpos[0], d->qpos[1], d->qpos[2]); }
+  Matrix3d R() const { return Eigen::Quaterniond(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]).toRotationMatrix(); }
+  Vector3d v() const { return Vector3d(d->qvel[0], d->qvel[1], d->qvel[2]); }
+  Vector3d w() const { return Vector3d(d->qvel[3], d->qvel[4], d->qvel[5]); }  // body frame (MuJoCo's free joint)
+  Vector3d slide(int i) const {
+    return Vector3d(d->qpos[slide_qpos[i][0]], d->qpos[slide_qpos[i][1]], d->qpos[slide_qpos[i][2]]);
+  }
+  Vector3d slide_rate(int i) const {
+    return Vector3d(d->qvel[slide_dof[i][0]], d->qvel[slide_dof[i][1]], d->qvel[slide_dof[i][2]]);
+  }
+
+  /// The plan's knot as MuJoCo's state; the feet move with the plan's step velocity `foot_rate`.
+  void Set(const QuadrupedKnot& k, const std::array<Vector3d, kFeet>& foot_rate, const SingleRigidBodyQuadruped& robot) {
+    mj_resetData(m, d);
+    const Matrix3d Rk = cito::so3::Exp<double>(k.theta);
+    const Eigen::Quaterniond q(Rk);
+    for (int j = 0; j < 3; ++j) {
+      d->qpos[j] = k.r[j];
+      d->qvel[j] = k.v[j];
+      d->qvel[3 + j] = k.w[j];
+    }
+    d->qpos[3] = q.w();
+    d->qpos[4] = q.x();
+    d->qpos[5] = q.y();
+    d->qpos[6] = q.z();
+    for (int i = 0; i < kFeet; ++i) {
+      const Vector3d b = Rk.transpose() * (k.feet[i] - k.r);
+      const Vector3d rate = -k.w.cross(b) + Rk.transpose() * (foot_rate[i] - k.v);
+      for (int j = 0; j < 3; ++j) {
+        d->qpos[slide_qpos[i][j]] = b[j] - robot.nominal_feet[i][j];
+        d->qvel[slide_dof[i][j]] = rate[j];
+      }
+    }
+    mj_forward(m, d);
+  }
+
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  int base_body = -1;
+  int foot_body[kFeet], foot_geom[kFeet], slide_qpos[kFeet][3], slide_dof[kFeet][3], actuator[kFeet][3];
+};
+
+struct Reference {
+  Vector3d r, v, w;
+  Matrix3d R;
+  std::array<Vector3d, kFeet> feet, foot_rate, force;
+  std::array<bool, kFeet> pushing;
+};
+
+/// The plan at t_k + s h, s in [0, 1), as the plan's own integrator moves between its knots under
+/// forces held over the step (quadruped_blocks.h): velocities linear, the base position their
+/// integral, the orientation R_k Exp(s h (w_k + w_{k+1}) / 2); feet linear, forces F_i / h.
+Reference At(const QuadrupedSpec& spec, const std::vector<QuadrupedKnot>& plan, int k, double s, double threshold) {
+  const QuadrupedKnot &a = plan[k], &b = plan[k + 1];
+  const double h = spec.dt;
+  Reference ref;
+  ref.v = a.v + s * (b.v - a.v);
+  ref.r = a.r + h * (s * a.v + 0.5 * s * s * (b.v - a.v));
+  ref.w = a.w + s * (b.w - a.w);
+  ref.R = cito::so3::Exp<double>(a.theta) * cito::so3::Exp<double>(0.5 * s * h * (a.w + b.w));
+  for (int i = 0; i < kFeet; ++i) {
+    ref.feet[i] = a.feet[i] + s * (b.feet[i] - a.feet[i]);
+    ref.foot_rate[i] = (b.feet[i] - a.feet[i]) / h;
+    ref.force[i] = a.impulse[i] / h;
+    Vector3d n;
+    spec.terrain.Distance(b.feet[i].data(), n.data());
+    ref.pushing[i] = n.dot(a.impulse[i]) > threshold;
+  }
+  return ref;
+}
+
+/// Actuator forces for the reference: contact forces (plus the base feedback, if asked) through
+/// massless legs, the feet's weight, PD on the feet's world positions.
+void Control(const Counterpart& c, const QuadrupedSpec& spec, const QuadrupedRefereeOptions& o, const Reference& ref,
+             bool base_feedback) {
+  const SingleRigidBodyQuadruped& robot = spec.robot;
+  const Vector3d r = c.r(), v = c.v(), w = c.w();
+  const Matrix3d R = c.R();
+  std::array<Vector3d, kFeet> force = ref.force, feet, foot_velocity;
+  for (int i = 0; i < kFeet; ++i) {
+    const Vector3d b = robot.nominal_feet[i] + c.slide(i);
+    feet[i] = r + R * b;
+    foot_velocity[i] = v + R * (w.cross(b) + c.slide_rate(i));
+  }
+  if (base_feedback) {
+    const Vector3d f = robot.mass * (o.kp_base * (ref.r - r) + o.kd_base * (ref.v - v));
+    const Vector3d e = cito::so3::Log(R.transpose() * ref.R);
+    const Vector3d tau = R * (robot.inertia * (o.kp_rotation * e + o.kd_rotation * (ref.w - w)));
+    std::vector<int> stance;
+    for (int i = 0; i < kFeet; ++i)
+      if (ref.pushing[i]) stance.push_back(i);
+    if (!stance.empty()) {
+      // The wrench shared among the pushing feet by weighted least squares,
+      //   min |W (G df - (f, tau))|^2 + eps |df|^2,  G df = (sum df_i, sum (p_i - r) x df_i),
+      // the torque weighted above the force: on two feet (G of rank 5) the rotation about their
+      // line is corrected through the total force, as a balance controller trades position for
+      // attitude, and the base does not topple about its support line.
+      Eigen::MatrixXd G(6, 3 * stance.size());
+      for (size_t s = 0; s < stance.size(); ++s) {
+        G.block<3, 3>(0, 3 * s) = Matrix3d::Identity();
+        G.block<3, 3>(3, 3 * s) = cito::so3::Hat<double>(feet[stance[s]] - r);
+      }
+      Eigen::Matrix<double, 6, 1> wrench, weight;
+      wrench << f, tau;
+      weight << 1, 1, 1, o.torque_priority, o.torque_priority, o.torque_priority;
+      const Eigen::MatrixXd WG = weight.asDiagonal() * G;
+      const Eigen::MatrixXd normal = WG.transpose() * WG + 1e-9 * Eigen::MatrixXd::Identity(G.cols(), G.cols());
+      const Eigen::VectorXd df = normal.ldlt().solve(WG.transpose() * (weight.asDiagonal() * wrench));
+      for (size_t s = 0; s < stance.size(); ++s) {
+        const int i = stance[s];
+        Vector3d n;
+        spec.terrain.Distance(feet[i].data(), n.data());
+        force[i] += df.segment<3>(3 * s);
+        if (n.dot(force[i]) < 0) force[i].setZero();  // a foot cannot pull
+      }
+    }
+  }
+  for (int i = 0; i < kFeet; ++i) {
+    const Vector3d leg = -force[i] + robot.foot_mass * kGravity * Vector3d::UnitZ() +
+                         o.kp_foot * (ref.feet[i] - feet[i]) + o.kd_foot * (ref.foot_rate[i] - foot_velocity[i]);
+    const Vector3d u = R.transpose() * leg;
+    for (int j = 0; j < 3; ++j) c.d->ctrl[c.actuator[i][j]] = u[j];
+  }
+}
+
+/// Which feet MuJoCo has in contact now (distance <= max), and the deepest contact.
+void Contacts(const Counterpart& c, double max_distance, std::array<bool, kFeet>& touching, double& deepest) {
+  for (int k = 0; k < c.d->ncon; ++k) {
+    const mjContact& con = c.d->contact[k];
+    deepest = std::max(deepest, -con.dist);
+    for (int i = 0; i < kFeet; ++i)
+      if ((con.geom1 == c.foot_geom[i] || con.geom2 == c.foot_geom[i]) && con.dist <= max_distance) touching[i] = true;
+  }
+}
+
+std::array<Vector3d, kFeet> FootRates(const std::vector<QuadrupedKnot>& plan, int k, double h) {
+  std::array<Vector3d, kFeet> out;
+  const int a = std::min(k, static_cast<int>(plan.size()) - 2);
+  for (int i = 0; i < kFeet; ++i) out[i] = (plan[a + 1].feet[i] - plan[a].feet[i]) / h;
+  return out;
+}
+
+}  // namespace
+
+std::string BuildQuadrupedMjcf(const QuadrupedSpec& spec, const QuadrupedRefereeOptions& o) {
+  const double r = Radius(spec, o);
+  if (!(r > 0)) throw std::invalid_argument("referee: the terrain's edge radius must be positive");
+  const SingleRigidBodyQuadruped& robot = spec.robot;
+  const Matrix3d I = BaseInertia(robot);
+  if (I.ldlt().vectorD().minCoeff() <= 0)
+    throw std::invalid_argument("referee: the feet's masses leave the base no positive inertia");
+  std::ostringstream x;
+  x << "<mujoco model=\"footfall_quadruped\">\n";
+  x << " <compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"false\"/>\n";
+  x << " <option timestep=\"" << Num(o.max_timestep) << "\" gravity=\"0 0 " << Num(-kGravity)
+    << "\" cone=\"elliptic\" integrator=\"Euler\"/>\n";
+  x << " <default>\n";
+  x << "  <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"" << Num(spec.mu) << " 0 0\" solref=\"" << o.solref
+    << "\" solimp=\"" << o.solimp << "\" margin=\"" << Num(o.contact_distance) << "\" gap=\"" << Num(o.contact_distance)
+    << "\"/>\n";
+  x << "  <joint damping=\"0\" armature=\"0\" frictionloss=\"0\" solreflimit=\"" << o.solref << "\" solimplimit=\""
+    << o.solimp << "\"/>\n";
+  x << " </default>\n <worldbody>\n";
+  if (spec.terrain.has_ground())
+    x << "  <geom name=\"ground\" type=\"plane\" pos=\"0 0 " << Num(-r) << "\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\"/>\n";
+  for (size_t i = 0; i < spec.terrain.boxes().size(); ++i) {
+    const cito::TerrainBox3d& b = spec.terrain.boxes()[i];
+    const Vector3d lo(b.x_min + r, b.y_min + r, std::min(-1.0, b.height - 1.0) - r), hi(b.x_max - r, b.y_max - r, b.height - r);
+    if (!((hi - lo).minCoeff() > 0))
+      throw std::invalid_argument("referee: terrain box " + std::to_string(i) + " is narrower than its rounding");
+    x << "  <geom name=\"box" << i << "\" type=\"box\" pos=\"" << Vec((lo + hi) / 2) << "\" size=\"" << Vec((hi - lo) / 2)
+      << "\" contype=\"0\" conaffinity=\"1\"/>\n";
+  }
+  x << "  <body name=\"base\" pos=\"" << Vec(spec.base_initial) << "\">\n   <freejoint name=\"base\"/>\n";
+  x << "   <inertial pos=\"0 0 0\" mass=\"" << Num(robot.mass - kFeet * robot.foot_mass) << "\" fullinertia=\""
+    << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2)) << " "
+    << Num(I(1, 2)) << "\"/>\n";
+  for (int i = 0; i < kFeet; ++i) {
+    x << "   <body name=\"foot" << i << "\" pos=\"" << Vec(robot.nominal_feet[i]) << "\">\n";
+    for (int j = 0; j < 3; ++j)
+      x << "    <joint name=\"foot" << i << "_" << kAxes[j] << "\" type=\"slide\" axis=\"" << Vec(Vector3d::Unit(j))
+        << "\" range=\"" << Num(-robot.max_deviation[j] - o.leg_range_margin) << " "
+        << Num(robot.max_deviation[j] + o.leg_range_margin) << "\"/>\n";
+    const double sphere = 0.4 * robot.foot_mass * r * r;
+    x << "    <inertial pos=\"0 0 0\" mass=\"" << Num(robot.foot_mass) << "\" diaginertia=\"" << Vec(Vector3d::Constant(sphere))
+      << "\"/>\n";
+    x << "    <geom name=\"contact" << i << "\" type=\"sphere\" size=\"" << Num(r) << "\"/>\n   </body>\n";
+  }
+  x << "  </body>\n </worldbody>\n <actuator>\n";
+  for (int i = 0; i < kFeet; ++i)
+    for (int j = 0; j < 3; ++j)
+      x << "  <motor name=\"foot" << i << "_" << kAxes[j] << "\" joint=\"foot" << i << "_" << kAxes[j] << "\"/>\n";
+  x << " </actuator>\n</mujoco>\n";
+  return x.str();
+}
+
+QuadrupedRefereeReport RunQuadrupedReferee(const QuadrupedSpec& spec, const std::vector<QuadrupedKnot>& plan,
+                                           const QuadrupedRefereeOptions& o) {
+  const int N = spec.steps;
+  if (static_cast<int>(plan.size()) != N + 1)
+    throw std::invalid_argument("referee: the plan has " + std::to_string(plan.size()) + " knots, the problem " +
+                                std::to_string(N + 1));
+  QuadrupedRefereeReport rep;
+  const double h = spec.dt;
+  rep.substeps = static_cast<int>(std::ceil(h / o.max_timestep - 1e-9));
+  rep.timestep = h / rep.substeps;
+  const double threshold = o.contact_impulse * spec.robot.mass * kGravity * h;
+  Counterpart c(spec, o, rep.timestep);
+  // (a) one step from every knot: feed-forward forces and foot PD, no base feedback.
+  for (int k = 0; k < N; ++k) {
+    c.Set(plan[k], FootRates(plan, k, h), spec.robot);
+    for (int s = 0; s < rep.substeps; ++s) {
+      Control(c, spec, o, At(spec, plan, k, static_cast<double>(s) / rep.substeps, threshold), false);
+      mj_step(c.m, c.d);
+    }
+    rep.defect_position.push_back((c.r() - plan[k + 1].r).norm());
+    rep.max_defect_position = std::max(rep.max_defect_position, rep.defect_position.back());
+  }
+  // (b) tracking over the horizon, with (c) the contact timeline.
+  c.Set(plan[0], FootRates(plan, 0, h), spec.robot);
+  rep.planned_contact.assign(N, std::vector<bool>(kFeet, false));
+  rep.simulated_contact.assign(N, std::vector<bool>(kFeet, false));
+  for (int k = 0; k < N; ++k) {
+    std::array<bool, kFeet> touching{};
+    for (int s = 0; s < rep.substeps; ++s) {
+      const Reference ref = At(spec, plan, k, static_cast<double>(s) / rep.substeps, threshold);
+      if (s == 0)
+        for (int i = 0; i < kFeet; ++i) rep.planned_contact[k][i] = ref.pushing[i];
+      Control(c, spec, o, ref, true);
+      mj_step(c.m, c.d);
+      Contacts(c, o.contact_distance, touching, rep.max_penetration);
+    }
+    for (int i = 0; i < kFeet; ++i) {
+      rep.simulated_contact[k][i] = touching[i];
+      rep.contact_mismatches += touching[i] != rep.planned_contact[k][i];
+    }
+    const double error = (c.r() - plan[k + 1].r).norm();
+    rep.base_error.push_back(error);
+    if (error > rep.max_base_error) {
+      rep.max_base_error = error;
+      rep.time_of_max_base_error = (k + 1) * h;
+    }
+    const Vector3d angle_error = cito::so3::Log(cito::so3::Exp<double>(plan[k + 1].theta).transpose() * c.R());
+    rep.angle_error.push_back(angle_error.norm());
+    rep.max_angle_error = std::max(rep.max_angle_error, angle_error.norm());
+  }
+  rep.final_base_error = (c.r() - plan[N].r).norm();
+  rep.final_speed = c.v().norm();
+  mj_forward(c.m, c.d);
+  std::array<bool, kFeet> touching{};
+  double ignored = 0.0;
+  Contacts(c, o.contact_distance, touching, ignored);
+  rep.feet_on_terrain_at_end = std::all_of(touching.begin(), touching.end(), [](bool t) { return t; });
+  Vector3d goal = spec.base_final;
+  if (!std::isfinite(goal.z())) goal.z() = plan[N].r.z();
+  const double angle = cito::so3::Log(cito::so3::Exp<double>(spec.theta_final).transpose() * c.R()).norm();
+  rep.task_success = (c.r() - goal).norm() <= o.position_tolerance && angle <= o.angle_tolerance &&
+                     rep.final_speed <= o.velocity_tolerance && rep.feet_on_terrain_at_end;
+  char line[200];
+  if (!rep.task_success) {
+    std::snprintf(line, sizeof line, "task failed: base %.3f m from the goal, %.3f rad, %.2f m/s, feet on terrain: %s",
+                  (c.r() - goal).norm(), angle, rep.final_speed, rep.feet_on_terrain_at_end ? "yes" : "no");
+    rep.reasons.push_back(line);
+  }
+  if (rep.max_base_error > o.max_base_error) {
+    std::snprintf(line, sizeof line, "base error %.3f m at t = %.2f s (bound %.3f m)", rep.max_base_error,
+                  rep.time_of_max_base_error, o.max_base_error);
+    rep.reasons.push_back(line);
+  }
+  if (rep.max_defect_position > o.max_position_defect) {
+    std::snprintf(line, sizeof line, "one-step defect %.4f m (bound %.3f m)", rep.max_defect_position, o.max_position_defect);
+    rep.reasons.push_back(line);
+  }
+  rep.pass = rep.reasons.empty();
+  return rep;
+}
+
+std::string QuadrupedReportSummary(const QuadrupedRefereeReport& r) {
+  char text[600];
+  std::snprintf(text, sizeof text,
+                "verdict: %s\none-step defect: max %.4f m\ntracking: base error max %.4f m (t = %.2f s), final %.4f m, "
+                "angle error max %.4f rad\ntask: %s\ncontacts: %d mismatched step(s); deepest penetration %.4f m\n",
+                r.pass ? "pass" : "FAIL", r.max_defect_position, r.max_base_error, r.time_of_max_base_error,
+                r.final_base_error, r.max_angle_error, r.task_success ? "success" : "failed", r.contact_mismatches,
+                r.max_penetration);
+  std::string out = text;
+  for (const auto& reason : r.reasons) out += "  " + reason + "\n";
+  return out;
+}
+
+}  // namespace footfall::referee
