@@ -376,18 +376,7 @@ class PlanarRigidBodyModel {
     const Input<T> qc(q, nd), vc(v, nd);
     std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
-    T twice_ke = Const<T>(0.0, nd);
-    for (int k = 0; k < nq(); ++k) {
-      Frame<T>& f = fr[k];
-      Velocity<T>(fr, k, vc(k), nd);
-      if (HasInertia(k)) {
-        // v·(I v) = ω (J ω + hz vx − hx vz) + vx (m vx + ω hz) + vz (m vz − ω hx).
-        const double m = joints_[k].mass;
-        twice_ke += f.rot * f.vw * f.vw + 2.0 * f.vw * (f.hz * f.vx - f.hx * f.vz) +
-                    m * (f.vx * f.vx + f.vz * f.vz);
-      }
-    }
-    return 0.5 * twice_ke;
+    return 0.5 * TwiceKineticEnergy<T>(fr, vc, nd);
   }
 
   /// Gravitational potential energy Σ m_i g z_com,i [J] (zero at z = 0).
@@ -398,11 +387,35 @@ class PlanarRigidBodyModel {
     const Input<T> qc(q, nd);
     std::vector<Frame<T>>& fr = Frames<T>();
     Kinematics<T>(qc, nd, fr);
-    T sum_hz = Const<T>(0.0, nd);
-    for (int k = 0; k < nq(); ++k) {
-      if (HasInertia(k)) sum_hz += fr[k].hz;
+    return gravity_ * SumHz<T>(fr, nd);
+  }
+
+  /// Lagrangian ½ vᵀ M(q) v − V(q) [J], the same number as KineticEnergy − PotentialEnergy
+  /// from one kinematics pass instead of two. The kinematics depend on q alone, so they run on
+  /// the scalar Tq of q and `lift` turns each of their results into a T (for jets over (q, v),
+  /// Tq is a jet over q's directions only, and lift is Embedded: a third of the work at second
+  /// order for the hopper).
+  template <class T, class Tq, class Lift>
+  T Lagrangian(const Eigen::Ref<const Eigen::VectorX<Tq>>& q, const Eigen::Ref<const Eigen::VectorX<T>>& v,
+               Lift&& lift) const {
+    static_assert(!std::is_same_v<T, Tq>, "Lagrangian: Tq is the smaller scalar of q");
+    CheckSize(q.size(), "q");
+    CheckSize(v.size(), "v");
+    const int ndq = planar_rigid_body_detail::DerivativeSize<Tq>(q);
+    const int nd = planar_rigid_body_detail::DerivativeSize<T>(v);
+    const Input<Tq> qc(q, ndq);
+    const Input<T> vc(v, nd);
+    std::vector<Frame<Tq>>& frq = Frames<Tq>();
+    Kinematics<Tq>(qc, ndq, frq);
+    std::vector<Frame<T>>& fr = Frames<T>();
+    for (int k = 0; k < nq(); ++k) {  // what Velocity, TwiceKineticEnergy and SumHz read
+      fr[k].sx = lift(frq[k].sx);
+      fr[k].sz = lift(frq[k].sz);
+      fr[k].hx = lift(frq[k].hx);
+      fr[k].hz = lift(frq[k].hz);
+      fr[k].rot = lift(frq[k].rot);
     }
-    return gravity_ * sum_hz;
+    return 0.5 * TwiceKineticEnergy<T>(fr, vc, nd) - gravity_ * SumHz<T>(fr, nd);
   }
 
   /// World pose (x, z, θ) of every body frame for drawing: entry 0 is the base, entry
@@ -662,6 +675,33 @@ class PlanarRigidBodyModel {
         break;
     }
     return f.sx * fx + f.sz * fz;
+  }
+
+  /// vᵀ M v from the kinematics (sets the link velocities).
+  template <class T>
+  T TwiceKineticEnergy(std::vector<Frame<T>>& fr, const Input<T>& v, int nd) const {
+    T twice_ke = Const<T>(0.0, nd);
+    for (int k = 0; k < nq(); ++k) {
+      Frame<T>& f = fr[k];
+      Velocity<T>(fr, k, v(k), nd);
+      if (HasInertia(k)) {
+        // v·(I v) = ω (J ω + hz vx − hx vz) + vx (m vx + ω hz) + vz (m vz − ω hx).
+        const double m = joints_[k].mass;
+        twice_ke += f.rot * f.vw * f.vw + 2.0 * f.vw * (f.hz * f.vx - f.hx * f.vz) +
+                    m * (f.vx * f.vx + f.vz * f.vz);
+      }
+    }
+    return twice_ke;
+  }
+
+  /// Σ m_i z_com,i from the kinematics.
+  template <class T>
+  T SumHz(const std::vector<Frame<T>>& fr, int nd) const {
+    T sum_hz = Const<T>(0.0, nd);
+    for (int k = 0; k < nq(); ++k) {
+      if (HasInertia(k)) sum_hz += fr[k].hz;
+    }
+    return sum_hz;
   }
 
   /// v_k = v_parent + S_k qd_k (also stores the linear part of S_k qd_k).

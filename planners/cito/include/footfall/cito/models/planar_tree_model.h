@@ -68,6 +68,23 @@ class PlanarTreeModel : public ContactModelBase<Derived> {
   T PotentialEnergyT(const T* q) const {
     return rbd_.PotentialEnergy<T>(Eigen::Map<const VecX<T>>(q, Derived::kNq));
   }
+  /// L = KineticEnergyT − PotentialEnergyT at z = (q, v) (2 nq values) as a jet over z, the
+  /// same numbers as with every term on that jet: the kinematics, a function of q alone, run on
+  /// jets over q's nq directions and are embedded (the variational integrator's hot loop).
+  template <int Order>
+  auto LagrangianJet(const double* z) const {  // a Jet<2 nq, Order>
+    constexpr int nq = Derived::kNq;
+    using Q = Jet<nq, Order>;
+    using Z = Jet<2 * nq, Order>;
+    Q q[nq];
+    Z v[nq];
+    for (int i = 0; i < nq; ++i) {
+      q[i] = Q::Variable(z[i], i);
+      v[i] = Z::Variable(z[nq + i], nq + i);
+    }
+    return rbd_.template Lagrangian<Z, Q>(Eigen::Map<const VecX<Q>>(q, nq), Eigen::Map<const VecX<Z>>(v, nq),
+                                 [](const Q& a) { return Embedded<2 * nq>(a); });
+  }
   double Energy(const double* q, const double* v) const override {
     return KineticEnergyT<double>(q, v) + PotentialEnergyT<double>(q);
   }

@@ -257,6 +257,21 @@ struct Jet {
   }
 };
 
+/// a, a jet over M directions, as a jet over N >= M directions whose first M are a's (the
+/// others have zero derivatives). A term that depends on the first M directions only can be
+/// computed on the smaller jet and embedded: every jet operation computes each entry from the
+/// same entries of its operands, so the result is the one the large jet would give.
+template <int N, int M, int Order>
+Jet<N, Order> Embedded(const Jet<M, Order>& a) {
+  static_assert(M <= N, "Embedded: into a jet over fewer directions");
+  Jet<N, Order> r(a.value);
+  for (int i = 0; i < M; ++i) r.grad[i] = a.grad[i];
+  if constexpr (Order == 2)
+    for (int i = 0; i < M; ++i)
+      for (int j = i; j < M; ++j) r.hess[Jet<N, 2>::PackedIndex(i, j)] = a.hess[Jet<M, 2>::PackedIndex(i, j)];
+  return r;
+}
+
 /// Plain value of any of the scalar types.
 inline double ValueOf(double x) { return x; }
 inline double ValueOf(const AD1& x) { return x.value(); }

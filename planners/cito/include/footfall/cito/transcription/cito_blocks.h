@@ -42,7 +42,8 @@ concept ContactModelScalar = std::same_as<T, double> || std::same_as<T, AD1> || 
 ///  - `static constexpr int kNq, kNu, kNc` (nq, nu, num_contacts),
 ///  - `ContactPointAndJacobianT<T>(q, c, p, J)`: ContactPointT and ContactJacobianT at once,
 ///  - `InverseDynamicsT<T>(q, v, a, tau)`: tau = M(q) a + h(q, v),
-///  - `KineticEnergyT<T>(q, v)`, `PotentialEnergyT<T>(q)` (the variational integrator).
+///  - `KineticEnergyT<T>(q, v)`, `PotentialEnergyT<T>(q)` (the variational integrator), and
+///    optionally `LagrangianJet<Order>(z)`, their difference as a jet over z = (q, v).
 template <class Fn>
 bool VisitJetModel(const ContactModel* model, Fn&& fn) {
   // The models are final: a type comparison is exact and cheaper than dynamic_cast.
@@ -419,14 +420,19 @@ struct DiscreteEulerLagrange {
   }
 
  private:
-  // L at (qm, vm) as a Jet<2nq, 2> over z = (qm, vm).
-  template <class Model>
-  static Jet<2 * Model::kNq, 2> Lagrangian(const Model& m, const double* z) {
+  // L at (qm, vm) as a Jet<2nq, Order> over z = (qm, vm): the model's LagrangianJet if it has
+  // one (PlanarTreeModel: one kinematics pass on jets over qm), else its energies on the jet.
+  template <int Order, class Model>
+  static Jet<2 * Model::kNq, Order> Lagrangian(const Model& m, const double* z) {
     constexpr int nq = Model::kNq;
-    using Z = Jet<2 * nq, 2>;
-    Z zj[2 * nq];
-    cito_blocks_detail::SeedJets(z, 2 * nq, zj);
-    return m.template KineticEnergyT<Z>(zj, zj + nq) - m.template PotentialEnergyT<Z>(zj);
+    if constexpr (requires { m.template LagrangianJet<Order>(z); }) {
+      return m.template LagrangianJet<Order>(z);
+    } else {
+      using Z = Jet<2 * nq, Order>;
+      Z zj[2 * nq];
+      cito_blocks_detail::SeedJets(z, 2 * nq, zj);
+      return m.template KineticEnergyT<Z>(zj, zj + nq) - m.template PotentialEnergyT<Z>(zj);
+    }
   }
 
   // y alone (Ipopt's constraint values, validation): L's gradient from first-order jets, no
@@ -437,13 +443,12 @@ struct DiscreteEulerLagrange {
     const int iq0 = 0, iq1 = end ? nq : 2 * nq, iva = end ? 2 * nq : nq, iqa = end ? iq1 : iq0, iu = 3 * nq;
     const int iln = 3 * nq + (linear_inputs ? 2 * nu : nu), ilt = iln + nc;
     const double s = end ? -1.0 : 1.0, h = dt, input_weight = linear_inputs ? 0.5 : 1.0;
-    using Z = Jet<2 * nq, 1>;
-    Z z[2 * nq];
+    double z[2 * nq];
     for (int i = 0; i < nq; ++i) {
-      z[i] = Z::Variable(0.5 * (x[iq0 + i] + x[iq1 + i]), i);
-      z[nq + i] = Z::Variable((x[iq1 + i] - x[iq0 + i]) / h, nq + i);
+      z[i] = 0.5 * (x[iq0 + i] + x[iq1 + i]);
+      z[nq + i] = (x[iq1 + i] - x[iq0 + i]) / h;
     }
-    const Z L = m.template KineticEnergyT<Z>(z, z + nq) - m.template PotentialEnergyT<Z>(z);
+    const Jet<2 * nq, 1> L = Lagrangian<1>(m, z);
     thread_local MatX<double> M;  // per-thread scratch
     m.template MassMatrixT<double>(x + iqa, M);
     // The generalized contact directions at q_{k+1} from the same jets as the Jacobian path
@@ -494,7 +499,7 @@ struct DiscreteEulerLagrange {
       cito_blocks_detail::SeedJets(x + iqa, nq, qa);
       thread_local MatX<Q> M;  // per-thread scratch
       m.template MassMatrixT<Q>(qa, M);
-      const Z L = Lagrangian(m, z);
+      const Z L = Lagrangian<2>(m, z);
       std::array<std::array<Q, nq>, nc> normal{}, tangent{};
       if (contacts)
         for (int c = 0; c < nc; ++c)
@@ -568,7 +573,7 @@ struct DiscreteEulerLagrange {
           zp[k] = z[k] + eps * d[k];
           zm[k] = z[k] - eps * d[k];
         }
-        const Z Lp = Lagrangian(m, zp), Lm = Lagrangian(m, zm);
+        const Z Lp = Lagrangian<2>(m, zp), Lm = Lagrangian<2>(m, zm);
         for (int a = 0; a < 2 * nq; ++a)
           for (int b = 0; b < 2 * nq; ++b) {
             const int k = Z::PackedIndex(std::min(a, b), std::max(a, b));
