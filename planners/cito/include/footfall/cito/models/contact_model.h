@@ -11,7 +11,9 @@
 /// can be differentiated automatically.
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -77,6 +79,18 @@ class ContactModel {
   FOOTFALL_CONTACT_MODEL_TERMS(double)
   FOOTFALL_CONTACT_MODEL_TERMS(AD1)
   FOOTFALL_CONTACT_MODEL_TERMS(AD2)
+
+  /// Names this model's terms for memos of their values (cito_blocks_detail::LastValue): unique
+  /// per constructed model, unlike its address, which a later model may reuse. A copy keeps it,
+  /// having the same terms (models do not change after construction).
+  std::uint64_t instance_id() const { return instance_id_; }
+
+ private:
+  static std::uint64_t NextInstanceId() {
+    static std::atomic<std::uint64_t> next{1};
+    return next++;
+  }
+  std::uint64_t instance_id_ = NextInstanceId();
 };
 
 /// @brief Implements the per-scalar virtuals from templates of Derived:

@@ -19,6 +19,8 @@
 #include <algorithm>
 #include <array>
 #include <concepts>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 #include <typeinfo>
@@ -144,6 +146,28 @@ T TangentialDisplacement(const Model& m, const Terrain& terrain, const T* x, int
   ContactPoint(m, x + m.nq(), c, p0);
   terrain.Frame(p1[0], p1[1], n[0], n[1], t[0], t[1]);
   return t[0] * (p1[0] - p0[0]) + t[1] * (p1[1] - p0[1]);
+}
+
+/// The terms of `model` at the K doubles `key`, as fill(value) computes them, remembered from
+/// the last call per thread and call site (Fill is a lambda, one type per site). The
+/// variational blocks are evaluated in order, start and end of each step, and neighbours share
+/// terms: the start and end equations of a step need L(qm, vm), the end of step k and the start
+/// of k + 1 M(q_{k+1}). The key is compared bit for bit, so a hit returns the same numbers.
+template <class Value, int K, class Fill>
+const Value& LastValue(const ContactModel& model, const double* key, Fill&& fill) {
+  struct Memo {
+    std::uint64_t id = 0;  // no model has id 0: the first call computes
+    std::array<double, K> key;
+    Value value;
+  };
+  thread_local Memo memo;
+  if (memo.id != model.instance_id() || std::memcmp(memo.key.data(), key, sizeof memo.key) != 0) {
+    memo.id = 0;  // until value is complete (fill may throw)
+    fill(memo.value);
+    std::memcpy(memo.key.data(), key, sizeof memo.key);
+    memo.id = model.instance_id();
+  }
+  return memo.value;
 }
 
 /// jets[i] = independent variable i at x[i], for i < count.
@@ -448,9 +472,10 @@ struct DiscreteEulerLagrange {
       z[i] = 0.5 * (x[iq0 + i] + x[iq1 + i]);
       z[nq + i] = (x[iq1 + i] - x[iq0 + i]) / h;
     }
-    const Jet<2 * nq, 1> L = Lagrangian<1>(m, z);
-    thread_local MatX<double> M;  // per-thread scratch
-    m.template MassMatrixT<double>(x + iqa, M);
+    const auto& L = cito_blocks_detail::LastValue<Jet<2 * nq, 1>, 2 * nq>(
+        *model, z, [&](Jet<2 * nq, 1>& l) { l = Lagrangian<1>(m, z); });
+    const auto& M = cito_blocks_detail::LastValue<MatX<double>, nq>(
+        *model, x + iqa, [&](MatX<double>& mass) { m.template MassMatrixT<double>(x + iqa, mass); });
     // The generalized contact directions at q_{k+1} from the same jets as the Jacobian path
     // (a jet divides by multiplying with the inverse), so that both give y to the last bit.
     using Q = Jet<nq, 1>;
@@ -495,11 +520,12 @@ struct DiscreteEulerLagrange {
     using Z = Jet<2 * nq, 2>;
     if (y != nullptr) {
       using Q = Jet<nq, 1>;
-      Q qa[nq];
-      cito_blocks_detail::SeedJets(x + iqa, nq, qa);
-      thread_local MatX<Q> M;  // per-thread scratch
-      m.template MassMatrixT<Q>(qa, M);
-      const Z L = Lagrangian<2>(m, z);
+      const auto& M = cito_blocks_detail::LastValue<MatX<Q>, nq>(*model, x + iqa, [&](MatX<Q>& mass) {
+        Q qa[nq];
+        cito_blocks_detail::SeedJets(x + iqa, nq, qa);
+        m.template MassMatrixT<Q>(qa, mass);
+      });
+      const auto& L = cito_blocks_detail::LastValue<Z, 2 * nq>(*model, z, [&](Z& l) { l = Lagrangian<2>(m, z); });
       std::array<std::array<Q, nq>, nc> normal{}, tangent{};
       if (contacts)
         for (int c = 0; c < nc; ++c)
@@ -545,10 +571,11 @@ struct DiscreteEulerLagrange {
     // 1. w^T M(q_a) v_a: (q_a, q_a) from Jet<nq, 2>, (q_a, v_a) from the first derivatives.
     {
       using Q2 = Jet<nq, 2>;
-      Q2 qa[nq];
-      cito_blocks_detail::SeedJets(x + iqa, nq, qa);
-      thread_local MatX<Q2> M2;
-      m.template MassMatrixT<Q2>(qa, M2);
+      const auto& M2 = cito_blocks_detail::LastValue<MatX<Q2>, nq>(*model, x + iqa, [&](MatX<Q2>& mass) {
+        Q2 qa[nq];
+        cito_blocks_detail::SeedJets(x + iqa, nq, qa);
+        m.template MassMatrixT<Q2>(qa, mass);
+      });
       for (int i = 0; i < nq; ++i)
         for (int l = 0; l < nq; ++l) {
           const double wv = w[i] * va[l];
