@@ -225,7 +225,21 @@ bool LdlKktFactorization::Analyze(int n, int nz, const int* irn, const int* icn,
   r_.assign(n, 0.0);
   x_.assign(n, 0.0);
   row_scale_.assign(n, 0.0);
-  values_.assign(nz, 0.0);
+  rp_.assign(n + 1, 0);
+  for (int t = 0; t < nz; ++t) {
+    ++rp_[irn_[t] + 1];
+    if (irn_[t] != icn_[t]) ++rp_[icn_[t] + 1];
+  }
+  for (int r = 0; r < n; ++r) rp_[r + 1] += rp_[r];
+  rt_.resize(rp_[n]);
+  rcol_.resize(rp_[n]);
+  rval_.assign(rp_[n], 0.0);
+  std::vector<int> next(rp_.begin(), rp_.end() - 1);
+  for (int t = 0; t < nz; ++t) {
+    const int i = irn_[t], j = icn_[t];
+    rt_[next[i]] = t, rcol_[next[i]++] = j;
+    if (i != j) rt_[next[j]] = t, rcol_[next[j]++] = i;
+  }
   return true;
 }
 
@@ -323,7 +337,8 @@ bool LdlKktFactorization::Factor(const double* values, int* negative_eigenvalues
     }
   }
   // The true matrix, for the solves' refinement; only a regularized factorization needs it.
-  if (regularized_ > 0) std::copy(values, values + nz_, values_.begin());
+  if (regularized_ > 0)
+    for (size_t e = 0; e < rt_.size(); ++e) rval_[e] = values[rt_[e]];
   *negative_eigenvalues = negative;
   return true;
 }
@@ -373,13 +388,14 @@ void LdlKktFactorization::Solve(double* rhs) {
     for (int k = 0; k < n_; ++k) bn = std::max(bn, std::abs(rhs[k]));
     double last = INFINITY;
     for (int it = 0; it < kMaxRefinements; ++it) {
-      std::copy(rhs, rhs + n_, r);
-      for (int t = 0; t < nz_; ++t) {
-        r[irn_[t]] -= values_[t] * x[icn_[t]];
-        if (irn_[t] != icn_[t]) r[icn_[t]] -= values_[t] * x[irn_[t]];
-      }
+      // r = rhs - K x, gathered by rows: no read-modify-write of r per triplet.
       double rn = 0.0;
-      for (int k = 0; k < n_; ++k) rn = std::max(rn, std::abs(r[k]));
+      for (int i = 0; i < n_; ++i) {
+        double ri = rhs[i];
+        for (int e = rp_[i]; e < rp_[i + 1]; ++e) ri -= rval_[e] * x[rcol_[e]];
+        r[i] = ri;
+        rn = std::max(rn, std::abs(ri));
+      }
       if (rn <= 1e-15 * bn || rn >= 0.5 * last) break;
       last = rn;
       SolveFactored(r, r);

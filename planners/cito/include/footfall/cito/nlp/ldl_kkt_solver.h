@@ -64,9 +64,13 @@ class LdlKktFactorization {
   std::vector<double> lx_, dinv_;
   std::vector<double> y_, w_, r_, x_;
   std::vector<int> flag_, pattern_;
-  // The true matrix for refinement: row, column, value per triplet.
+  // Row and column per triplet (0-based).
   std::vector<int> irn_, icn_;
-  std::vector<double> values_;
+  // The true matrix for refinement, both triangles by rows: row i's entries [rp_[i], rp_[i + 1])
+  // are the triplets t touching it in increasing t, with the other index and the value, so a
+  // gathered row sums in the order of a scatter over the triplets (the same numbers).
+  std::vector<int> rp_, rt_, rcol_;
+  std::vector<double> rval_;
   int regularized_ = 0;
 };
 
