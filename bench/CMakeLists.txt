@@ -51,3 +51,7 @@ target_compile_definitions(footfall_logs_bench PRIVATE
   FOOTFALL_GATEWAY="$<TARGET_FILE:footfall-gateway>" FOOTFALL_PLANNER="$<TARGET_FILE:footfall-planner>"
   FOOTFALL_CLIENT="$<TARGET_FILE:footfall>" FOOTFALL_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(footfall_logs_bench footfall-record footfall-replay footfall-gateway footfall-planner footfall)
+
+# The single-rigid-body quadruped on TOWR's flat task and random variations (issue 14; BENCHMARKS.md, "Quadruped").
+add_executable(footfall_quadruped_bench quadruped_bench.cc)
+target_link_libraries(footfall_quadruped_bench PRIVATE footfall_referee footfall_cito CLI11::CLI11)

@@ -1,0 +1,77 @@
+// footfall_quadruped_bench: the single-rigid-body quadruped on TOWR's flat task (1 m in 2.4 s) and
+// random variations of it, cold, contact-implicit: time, iterations, the independent check and the
+// MuJoCo referee per run, medians and success shares at the end (BENCHMARKS.md, "Quadruped").
+//   footfall_quadruped_bench [--strategy relax|fb|alm] [--variations 20] [--seed 1]
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "footfall/cito/transcription/quadruped_problem.h"
+#include "footfall/referee/quadruped_referee.h"
+
+using namespace footfall;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"footfall_quadruped_bench: the quadruped's flat walk and its variations"};
+  std::string strategy = "relax";
+  int variations = 20;
+  unsigned seed = 1;
+  app.add_option("--strategy", strategy, "relax | fb | alm")->check(CLI::IsMember({"relax", "fb", "alm"}));
+  app.add_option("--variations", variations, "random variations after the nominal task")->check(CLI::Range(0, 1000));
+  app.add_option("--seed", seed, "of the variations");
+  CLI11_PARSE(app, argc, argv);
+  const cito::ComplementarityMethod method = strategy == "fb"    ? cito::ComplementarityMethod::kFischerBurmeister
+                                             : strategy == "alm" ? cito::ComplementarityMethod::kAugmentedLagrangian
+                                                                 : cito::ComplementarityMethod::kRelaxation;
+  // Variations: the goal 0.8-1.2 m ahead, up to 0.1 m aside, turned up to 0.2 rad.
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ahead(0.8, 1.2), aside(-0.1, 0.1), yaw(-0.2, 0.2);
+  std::vector<double> times, iterations;
+  int valid = 0, pass = 0;
+  for (int run = 0; run <= variations; ++run) {
+    cito::QuadrupedSpec spec;
+    if (run > 0) {
+      spec.base_final = Eigen::Vector3d(ahead(rng), aside(rng), spec.base_final.z());
+      spec.theta_final = Eigen::Vector3d(0.0, 0.0, yaw(rng));
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const cito::QuadrupedPlan plan = cito::SolveQuadruped(spec, method);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bool passed = false;
+    std::string verdict = "not refereed";
+    if (plan.check.valid) {
+      const referee::QuadrupedRefereeReport report = referee::RunQuadrupedReferee(spec, plan.trajectory);
+      passed = report.pass;
+      char text[80];
+      std::snprintf(text, sizeof text, "%s (base error %.3f m)", report.pass ? "pass" : "FAIL", report.max_base_error);
+      verdict = text;
+      for (const std::string& reason : report.reasons) verdict += "; " + reason;
+    }
+    valid += plan.check.valid;
+    pass += passed;
+    times.push_back(wall);
+    iterations.push_back(plan.iterations);
+    std::printf("run %2d goal (%.3f, %.3f) yaw %+.3f: %s, %s, %d iterations, %.2f s; referee %s\n", run,
+                spec.base_final.x(), spec.base_final.y(), spec.theta_final.z(), plan.status.c_str(),
+                plan.check.valid ? "valid" : "not valid", plan.iterations, wall, verdict.c_str());
+    std::fflush(stdout);
+  }
+  const int runs = variations + 1;
+  std::printf("%s: %d runs, median %.2f s, median %.0f iterations, valid %d/%d, referee pass %d/%d\n", strategy.c_str(),
+              runs, Median(times), Median(iterations), valid, runs, pass, runs);
+  return 0;
+}
