@@ -120,13 +120,17 @@ TEST(Quadruped, StandsStill) {
     for (int i = 0; i < 4; ++i) EXPECT_LT((kn.feet[i] - plan.trajectory[0].feet[i]).norm(), 1e-6);
 }
 
-/// 0.4 m forward in 1.2 s on flat ground with no gait given: every foot must step (its kinematic
-/// box is 0.3 m long), each lifts off and lands ahead, and the plan is valid under the check
-/// (which also bounds the slip of a pushing foot). 1 m in 2.4 s, TOWR's flat task, is a benchmark.
-TEST(Quadruped, StepsForwardWithADiscoveredGait) {
+/// 0.4 m forward in 1.2 s on flat ground with no gait given, with the cone and with the inscribed
+/// pyramid: every foot must step (its kinematic box is 0.3 m long), each lifts off and lands ahead,
+/// the plan is valid under the check (which also bounds the slip of a pushing foot) and MuJoCo's
+/// counterpart executes it. 1 m in 2.4 s, TOWR's flat task, is a benchmark (bench/quadruped_bench.cc).
+class QuadrupedFriction : public ::testing::TestWithParam<FrictionModel> {};
+
+TEST_P(QuadrupedFriction, StepsForwardWithADiscoveredGait) {
   QuadrupedSpec spec;
   spec.steps = 24;
   spec.base_final = Vector3d(0.4, 0.0, 0.45);
+  spec.friction = GetParam();
   const QuadrupedPlan plan = SolveQuadruped(spec, ComplementarityMethod::kRelaxation);
   ASSERT_EQ(plan.status, "solved") << plan.message;
   const QuadrupedCheck& c = plan.check;
@@ -146,11 +150,21 @@ TEST(Quadruped, StepsForwardWithADiscoveredGait) {
     EXPECT_GT(plan.trajectory.back().feet[i].x() - plan.trajectory.front().feet[i].x(), 0.2) << "foot " << i;
   }
   EXPECT_LT((plan.trajectory.back().r - spec.base_final).norm(), 1e-6);
+  // The pyramid is inside the cone, and a pushing foot's tangential force stays in it.
+  if (GetParam() == FrictionModel::kPyramid)
+    for (int k = 0; k < spec.steps; ++k)
+      for (const Vector3d& F : plan.trajectory[k].impulse) {
+        EXPECT_LE(std::abs(F.x()), spec.mu / std::sqrt(2.0) * F.z() + 1e-8) << k;
+        EXPECT_LE(std::abs(F.y()), spec.mu / std::sqrt(2.0) * F.z() + 1e-8) << k;
+      }
   // MuJoCo's counterpart (four light feet on prismatic legs) executes it.
   const referee::QuadrupedRefereeReport report = referee::RunQuadrupedReferee(spec, plan.trajectory);
   EXPECT_TRUE(report.pass) << referee::QuadrupedReportSummary(report);
   std::printf("%s", referee::QuadrupedReportSummary(report).c_str());
 }
+
+INSTANTIATE_TEST_SUITE_P(Quadruped, QuadrupedFriction, ::testing::Values(FrictionModel::kCone, FrictionModel::kPyramid),
+                         [](const auto& info) { return info.param == FrictionModel::kCone ? "cone" : "pyramid"; });
 
 }  // namespace
 }  // namespace footfall::cito

@@ -1,6 +1,5 @@
 #include "footfall/cito/transcription/quadruped_problem.h"
 
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
