@@ -53,11 +53,9 @@ Matrix3d BaseInertia(const SingleRigidBodyQuadruped& robot) {
 class Counterpart {
  public:
   Counterpart(const QuadrupedSpec& spec, const QuadrupedRefereeOptions& options, double timestep) {
-    std::string xml = BuildQuadrupedMjcf(spec, options);
-    const std::string marker = "timestep=\"";
-    const size_t at = xml.find(marker) + marker.size();
-    xml.replace(at, xml.find('"', at) - at, Num(timestep));
-    m = LoadMjcf(xml);
+    QuadrupedRefereeOptions at_step = options;
+    at_step.max_timestep = timestep;  // the step that divides the plan's dt
+    m = LoadMjcf(BuildQuadrupedMjcf(spec, at_step));
     d = mj_makeData(m);
     base_body = mj_name2id(m, mjOBJ_BODY, "base");
     for (int i = 0; i < kFeet; ++i) {
@@ -167,27 +165,32 @@ void Control(const Counterpart& c, const QuadrupedSpec& spec, const QuadrupedRef
     const Vector3d f = robot.mass * (o.kp_base * (ref.r - r) + o.kd_base * (ref.v - v));
     const Vector3d e = cito::so3::Log(R.transpose() * ref.R);
     const Vector3d tau = R * (robot.inertia * (o.kp_rotation * e + o.kd_rotation * (ref.w - w)));
-    std::vector<int> stance;
+    std::array<int, kFeet> stance;
+    int pushing = 0;
     for (int i = 0; i < kFeet; ++i)
-      if (ref.pushing[i]) stance.push_back(i);
-    if (!stance.empty()) {
+      if (ref.pushing[i]) stance[pushing++] = i;
+    if (pushing > 0) {
       // The wrench shared among the pushing feet by weighted least squares,
       //   min |W (G df - (f, tau))|^2 + eps |df|^2,  G df = (sum df_i, sum (p_i - r) x df_i),
       // the torque weighted above the force: on two feet (G of rank 5) the rotation about their
       // line is corrected through the total force, as a balance controller trades position for
       // attitude, and the base does not topple about its support line.
-      Eigen::MatrixXd G(6, 3 * stance.size());
-      for (size_t s = 0; s < stance.size(); ++s) {
+      // Fixed capacity (at most four feet): no heap allocation in the 2 kHz control loop.
+      using Grasp = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 3 * kFeet>;
+      Grasp G(6, 3 * pushing);
+      for (int s = 0; s < pushing; ++s) {
         G.block<3, 3>(0, 3 * s) = Matrix3d::Identity();
         G.block<3, 3>(3, 3 * s) = cito::so3::Hat<double>(feet[stance[s]] - r);
       }
       Eigen::Matrix<double, 6, 1> wrench, weight;
       wrench << f, tau;
       weight << 1, 1, 1, o.torque_priority, o.torque_priority, o.torque_priority;
-      const Eigen::MatrixXd WG = weight.asDiagonal() * G;
-      const Eigen::MatrixXd normal = WG.transpose() * WG + 1e-9 * Eigen::MatrixXd::Identity(G.cols(), G.cols());
-      const Eigen::VectorXd df = normal.ldlt().solve(WG.transpose() * (weight.asDiagonal() * wrench));
-      for (size_t s = 0; s < stance.size(); ++s) {
+      using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3 * kFeet, 3 * kFeet>;
+      const Grasp WG = weight.asDiagonal() * G;
+      const Square normal = WG.transpose() * WG + 1e-9 * Square::Identity(G.cols(), G.cols());
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kFeet, 1> df =
+          normal.ldlt().solve(WG.transpose() * (weight.asDiagonal() * wrench));
+      for (int s = 0; s < pushing; ++s) {
         const int i = stance[s];
         Vector3d n;
         spec.terrain.Distance(feet[i].data(), n.data());

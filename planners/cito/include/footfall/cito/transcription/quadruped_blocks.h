@@ -56,6 +56,13 @@ void TangentBasis(const so3::Vec3<T>& n, so3::Vec3<T>& t1, so3::Vec3<T>& t2) {
   t2 = n.cross(t1);
 }
 
+/// The frame of the terrain feature closest to p: its normal n and the tangents of TangentBasis.
+template <class T>
+void TerrainFrame(const Terrain3d& terrain, const T* p, so3::Vec3<T>& n, so3::Vec3<T>& t1, so3::Vec3<T>& t2) {
+  terrain.Distance(p, n.data());
+  TangentBasis(n, t1, t2);
+}
+
 /// m (v_{k+1} - v_k) - sum_i F_i = (0, 0, -m g h). Local variables: v_k, v_{k+1}, F_0..F_3 (18).
 struct LinearMomentum {
   static constexpr bool kAffine = true;
@@ -181,8 +188,7 @@ struct FrictionCone3d {
   template <class T>
   void operator()(const T* x, T* y) const {
     so3::Vec3<T> n, t1, t2;
-    terrain->Distance(x, n.data());
-    TangentBasis(n, t1, t2);
+    TerrainFrame(*terrain, x, n, t1, t2);
     const so3::Vec3<T> F = Vec(x + 3);
     const T lambda_n = n.dot(F);
     y[0] = t1.dot(F) - lambda_n * x[6];
@@ -213,8 +219,7 @@ struct SlipSpeed {
   template <class T>
   void operator()(const T* x, T* y) const {
     so3::Vec3<T> n, t1, t2;
-    terrain->Distance(x + 3, n.data());
-    TangentBasis(n, t1, t2);
+    TerrainFrame(*terrain, x + 3, n, t1, t2);
     const so3::Vec3<T> d = Vec(x + 3) - Vec(x);
     const T a = t1.dot(d) / dt, b = t2.dot(d) / dt;
     y[0] = x[6] - a;
