@@ -288,8 +288,22 @@ TEST(PlanJson, WrongScalarTypeNamesTheField) {
 TEST(PlanJson, ContactPairOfWrongLengthNamesTheEntry) {
   EXPECT_NE(ErrorOf([] {
               PlanFromJson(MinimalJson(R"([{"t": 0, "q": [0], "v": [0], "contact_point": [[1, 2], [3]]}])"));
-            }).find("plan: trajectory[0].contact_point[1]: expected [x, z], got 1 numbers"),
+            }).find("plan: trajectory[0].contact_point[1]: expected [x, z] or [x, y, z], got 1 numbers"),
             std::string::npos);
+  // Planar (x, z) and spatial (x, y, z) points do not mix in one knot.
+  EXPECT_NE(ErrorOf([] {
+              PlanFromJson(MinimalJson(R"([{"t": 0, "q": [0], "v": [0], "contact_point": [[1, 2, 3], [3, 4]]}])"));
+            }).find("plan: trajectory[0].contact_point[1]: has 2 numbers, entry 0 has 3"),
+            std::string::npos);
+}
+
+TEST(PlanJson, SpatialContactVectorsRoundTrip) {
+  const Plan p = PlanFromJson(MinimalJson(
+      R"([{"t": 0, "q": [0], "v": [0], "contact_point": [[1, 2, 3]], "contact_impulse": [[0.5, -0.25, 9]]}])"));
+  ASSERT_EQ(p.trajectory[0].contact_point.size(), 1u);
+  EXPECT_EQ(p.trajectory[0].contact_point[0], Eigen::Vector3d(1, 2, 3));
+  const Plan back = PlanFromJson(PlanToJson(p));
+  EXPECT_EQ(back.trajectory[0].contact_impulse[0], Eigen::Vector3d(0.5, -0.25, 9));
 }
 
 TEST(PlanJson, InconsistentKnotSizesNameTheKnot) {

@@ -278,10 +278,10 @@ void ExportScene(const LoggedPlan& logged, const std::string& path, uint64_t sta
       const cito::Knot& prev = plan.trajectory[k - 1];
       for (size_t c = 0; c < prev.contact_point.size() && c < static_cast<size_t>(prev.lambda_n.size()); ++c) {
         if (!(prev.lambda_n[c] > 1e-6 * std::max(lambda_max, 1e-12))) continue;
-        const Eigen::Vector2d p = prev.contact_point[c];
+        const Eigen::Vector2d p = prev.contact_point[c].head<2>();
         contacts["spheres"].push_back(Json{{"pose", Pose(p.x(), p.y())}, {"size", Vec3(0.06, 0.06, 0.06)}, {"color", Color(0.9, 0.1, 0.1, 1)}});
         if (c < prev.contact_impulse.size()) {
-          const Eigen::Vector2d f = prev.contact_impulse[c];
+          const Eigen::Vector2d f = prev.contact_impulse[c].head<2>();
           const double length = 0.5 * f.norm() / std::max(lambda_max, 1e-12);
           if (length > 1e-3)
             contacts["arrows"].push_back(Json{{"pose", Pose(p.x(), p.y(), f.x(), f.y())}, {"shaft_length", length}, {"shaft_diameter", 0.015},

@@ -429,7 +429,8 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     const Knot& kn = traj[k];
     const Knot& next = traj[k + 1];
     const bool plan_fields = nc_model > 0 && static_cast<int>(kn.contact_point.size()) == nc_model &&
-                             static_cast<int>(kn.contact_impulse.size()) == nc_model;
+                             static_cast<int>(kn.contact_impulse.size()) == nc_model &&
+                             kn.contact_point[0].size() == 2 && kn.contact_impulse[0].size() == 2;
     // The slip over the step (SlipVelocity, plan/validation.h) needs v_{k+1}, or q_k for the
     // variational integrator.
     const bool v_ok = q_ok[k + 1] && q_ok[k] && next.v.size() == nq && next.v.allFinite() && plan.dt > 0.0;
@@ -444,9 +445,9 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
           have_g = false;
         }
       }
-      if (plan_fields && Finite(kn.contact_point[c])) {
-        act_point[c][k] = kn.contact_point[c];
-        if (Finite(kn.contact_impulse[c])) act_impulse[c][k] = kn.contact_impulse[c];
+      if (plan_fields && Finite(kn.contact_point[c].head<2>())) {
+        act_point[c][k] = kn.contact_point[c].head<2>();
+        if (Finite(kn.contact_impulse[c].head<2>())) act_impulse[c][k] = kn.contact_impulse[c].head<2>();
       } else if (have_g) {
         act_point[c][k] = g.point;
         const double ln = entry(kn.lambda_n, c), lt = c < kn.lambda_t.size() ? entry(kn.lambda_t, c) : 0.0;

@@ -10,7 +10,7 @@
 ///   stationarity, biactive_pairs, stationarity_method, multipliers_unique,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
 ///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
-///                 contact_impulse}], the last three [[x, z] per contact] (plan.h),
+///                 contact_impulse}], the last three [[x, z] or [x, y, z] per contact] (plan.h),
 ///   flight_energy: [{t_start, t_end, error}].
 /// Doubles are written in shortest round-trip form; NaN and +-inf (which JSON cannot
 /// hold) are written as null and read back as NaN.
@@ -50,9 +50,9 @@ OJson Numbers(const Eigen::VectorXd& v) {
   return a;
 }
 
-OJson Pairs(const std::vector<Eigen::Vector2d>& v) {
+OJson Points(const std::vector<Eigen::VectorXd>& v) {
   OJson a = OJson::array();
-  for (const auto& p : v) a.push_back(OJson::array({Number(p.x()), Number(p.y())}));
+  for (const auto& p : v) a.push_back(Numbers(p));
   return a;
 }
 
@@ -185,8 +185,9 @@ simdjson::dom::array ExpectArray(const Element& j, const std::string& path) {
   return a;
 }
 
-// An optional array of [x, z] pairs.
-void ReadPairs(const Element& obj, const std::string& parent, const char* key, std::vector<Eigen::Vector2d>& out) {
+// An optional array of world points or vectors, [x, z] (planar) or [x, y, z] (spatial), all of one
+// size.
+void ReadPoints(const Element& obj, const std::string& parent, const char* key, std::vector<Eigen::VectorXd>& out) {
   const auto j = Field(obj, parent, key, false);
   if (!j) return;
   const std::string path = Join(parent, key);
@@ -194,8 +195,11 @@ void ReadPairs(const Element& obj, const std::string& parent, const char* key, s
   for (Element e : ExpectArray(*j, path)) {
     const std::string at = path + "[" + std::to_string(i++) + "]";
     const Eigen::VectorXd v = ToVector(e, Where{at, ""});
-    if (v.size() != 2) Fail(at, "expected [x, z], got " + std::to_string(v.size()) + " numbers");
-    out.emplace_back(v[0], v[1]);
+    if (v.size() != 2 && v.size() != 3)
+      Fail(at, "expected [x, z] or [x, y, z], got " + std::to_string(v.size()) + " numbers");
+    if (!out.empty() && out.front().size() != v.size())
+      Fail(at, "has " + std::to_string(v.size()) + " numbers, entry 0 has " + std::to_string(out.front().size()));
+    out.push_back(v);
   }
 }
 
@@ -266,9 +270,9 @@ std::string PlanToJson(const Plan& plan, int indent) {
     e["lambda_n"] = Numbers(k.lambda_n);
     e["lambda_t"] = Numbers(k.lambda_t);
     e["phi"] = Numbers(k.phi);
-    e["contact_point"] = Pairs(k.contact_point);
-    e["contact_normal"] = Pairs(k.contact_normal);
-    e["contact_impulse"] = Pairs(k.contact_impulse);
+    e["contact_point"] = Points(k.contact_point);
+    e["contact_normal"] = Points(k.contact_normal);
+    e["contact_impulse"] = Points(k.contact_impulse);
     traj.push_back(std::move(e));
   }
   j["trajectory"] = std::move(traj);
@@ -372,9 +376,9 @@ Plan PlanFromJson(const std::string& text) {
     ReadVector(e, path, "lambda_n", false, k.lambda_n);
     ReadVector(e, path, "lambda_t", false, k.lambda_t);
     ReadVector(e, path, "phi", false, k.phi);
-    ReadPairs(e, path, "contact_point", k.contact_point);
-    ReadPairs(e, path, "contact_normal", k.contact_normal);
-    ReadPairs(e, path, "contact_impulse", k.contact_impulse);
+    ReadPoints(e, path, "contact_point", k.contact_point);
+    ReadPoints(e, path, "contact_normal", k.contact_normal);
+    ReadPoints(e, path, "contact_impulse", k.contact_impulse);
     if (!p.trajectory.empty()) {
       const Knot& k0 = p.trajectory.front();
       if (k.q.size() != k0.q.size())

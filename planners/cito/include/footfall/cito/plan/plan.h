@@ -19,11 +19,12 @@ struct Knot {
   Eigen::VectorXd lambda_n;    ///< normal impulse per contact over step k -> k+1 (zero at the last knot)
   Eigen::VectorXd lambda_t;    ///< tangential impulse per contact
   Eigen::VectorXd phi;         ///< gap per contact at q_k (exact distance to the terrain, terrain.h)
-  /// Where the impulse lambda_k acts, per contact, in the world frame (x, z): at the end of
-  /// the step, q_{k+1}, where its phi and complementarity are evaluated (59.4.1). The robot's
-  /// point that touches, the unit normal of the terrain feature closest to it, and the impulse
-  /// n lambda_n + t lambda_t (N s). Empty at the last knot, as lambda is.
-  std::vector<Eigen::Vector2d> contact_point, contact_normal, contact_impulse;
+  /// Where the impulse lambda_k acts, per contact, in the world frame: (x, z) for the planar
+  /// models, (x, y, z) for the quadruped. At the end of the step, q_{k+1}, where its phi and
+  /// complementarity are evaluated (59.4.1): the robot's point that touches, the unit normal of
+  /// the terrain feature closest to it, and the impulse n lambda_n + t lambda_t (N s). Empty at
+  /// the last knot, as lambda is.
+  std::vector<Eigen::VectorXd> contact_point, contact_normal, contact_impulse;
 };
 
 /// @brief Physical validity recomputed from the trajectory alone (see validation.h).
