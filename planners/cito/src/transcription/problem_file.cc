@@ -16,126 +16,13 @@
 #include "footfall/cito/models/planar_biped.h"
 #include "footfall/cito/models/planar_hopper.h"
 #include "footfall/cito/text.h"
+#include "yaml_field.h"
 
 namespace footfall::cito {
 
 namespace {
 
-std::string Number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", v);
-  return buffer;
-}
-
-/// A YAML node with its dotted path, so that every error names its field.
-struct Field {
-  YAML::Node node;
-  std::string path;
-
-  bool has(const std::string& key) const { return node && node.IsMap() && node[key]; }
-  Field operator[](const std::string& key) const { return {node[key], path.empty() ? key : path + "." + key}; }
-  Field at(size_t i) const { return {node[i], path + "[" + std::to_string(i) + "]"}; }
-
-  [[noreturn]] void fail(const std::string& message) const { throw ProblemError(path, message); }
-  /// A field that is read must be there (yaml-cpp would throw "invalid node", which names nothing).
-  void require() const {
-    if (!node) fail("missing required field");
-  }
-
-  void expect_map(const std::set<std::string>& allowed) const {
-    require();
-    if (!node.IsMap()) fail("expected a mapping");
-    std::set<std::string> seen;
-    for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) fail("expected field names, got a " + std::string(kv.first.IsMap() ? "mapping" : "list"));
-      const std::string key = kv.first.as<std::string>();
-      // yaml-cpp keeps the first of two equal keys and drops the second silently.
-      if (!seen.insert(key).second) (*this)[key].fail("duplicate key");
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Field{YAML::Node(), (path.empty() ? "" : path + ".") + Excerpt(key)}.fail("unknown field (expected one of: " +
-                                                                            list + ")");
-      }
-    }
-  }
-  double number() const {
-    require();
-    if (!node.IsScalar()) fail("expected a number");
-    double v;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail("expected a number, got '" + Excerpt(node.as<std::string>()) + "'");
-    }
-    if (!std::isfinite(v)) fail("must be finite, got " + Excerpt(node.as<std::string>()));
-    if (std::abs(v) > kMaxMagnitude)
-      fail("must be within +-" + Number(kMaxMagnitude) + " (docs/problem_file.md), got " + Number(v));
-    return v;
-  }
-  double number_or(double fallback) const { return node ? number() : fallback; }
-  int integer() const {
-    const double v = number();
-    if (v != std::floor(v) || std::abs(v) > 1e9) fail("expected an integer");
-    return static_cast<int>(v);
-  }
-  std::string text() const {
-    require();
-    if (!node.IsScalar()) fail("expected a string");
-    return node.as<std::string>();
-  }
-  /// Index of the option the text names; otherwise fails with "expected a or b, got 'x'".
-  int choice(std::initializer_list<const char*> options) const {
-    const std::string value = text();
-    std::string list;
-    int i = 0;
-    for (const char* o : options) {
-      if (value == o) return i;
-      list += (i == 0 ? "" : i + 1 == static_cast<int>(options.size()) ? " or " : ", ") + std::string(o);
-      ++i;
-    }
-    fail("expected " + list + ", got '" + Excerpt(value) + "'");
-  }
-  /// A list of `size` numbers; null entries become NaN when `allow_null`.
-  Eigen::VectorXd vector(int size, bool allow_null) const {
-    require();
-    if (!node.IsSequence()) fail("expected a list of " + std::to_string(size) + " numbers");
-    if (static_cast<int>(node.size()) != size)
-      fail("expected " + std::to_string(size) + " entries, got " + std::to_string(node.size()));
-    Eigen::VectorXd v(size);
-    for (int i = 0; i < size; ++i) {
-      Field e = at(i);
-      if (allow_null && (e.node.IsNull() || (e.node.IsScalar() && e.node.as<std::string>() == "null")))
-        v[i] = NAN;
-      else
-        v[i] = e.number();
-    }
-    return v;
-  }
-};
-
-using ParameterTable = std::map<std::string, double*>;
-
-void ApplyParameters(const Field& f, const ParameterTable& table) {
-  if (!f.node || f.node.IsNull()) return;
-  std::set<std::string> names;
-  for (const auto& kv : table) names.insert(kv.first);
-  f.expect_map(names);
-  for (const auto& [name, slot] : table)
-    if (f.has(name)) *slot = f[name].number();
-}
-
-void RequirePositive(const Field& parameters, std::initializer_list<std::pair<const char*, double>> values) {
-  for (const auto& [key, value] : values)
-    if (!(value > 0)) parameters[key].fail("must be positive, got " + Number(value));
-}
-
-/// min < max, or the error names min ("need pitch_min < pitch_max, got 1 and -1").
-void RequireOrdered(const Field& parameters, const std::string& min_key, double min, const std::string& max_key,
-                    double max) {
-  if (!(min < max))
-    parameters[min_key].fail("need " + min_key + " < " + max_key + ", got " + Number(min) + " and " + Number(max));
-}
+using namespace problem_yaml;
 
 std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Field& parameters) {
   if (name == "bouncing_ball") {
@@ -222,15 +109,6 @@ std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Fi
   }
   throw ProblemError("model", "unknown model '" + Excerpt(name) +
                                   "' (expected bouncing_ball, planar_hopper or planar_biped)");
-}
-
-YAML::Node LoadYaml(const std::string& text, const std::string& source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ProblemError(source, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
-                                   std::to_string(e.mark.column + 1) + ": " + e.msg);
-  }
 }
 
 /// "initial.q[2] (pitch)".
@@ -410,8 +288,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       const Field t = root["terrain"];
       t.expect_map({"edge_radius", "boxes", "ground"});
       // ground: false leaves only the boxes (stepping stones; the gaps between them have no floor).
-      bool ground = true;
-      if (t.has("ground") && !YAML::convert<bool>::decode(t["ground"].node, ground)) t["ground"].fail("expected true or false");
+      const bool ground = t.has("ground") ? t["ground"].boolean() : true;
       // Radius of the boxes' rounded top edges: the terrain's distance is exact and C^1 outside
       // a box for any r > 0 (terrain.h); below 1 mm the curvature 1/r makes the NLP stiff.
       const double w = t["edge_radius"].number_or(0.01);
@@ -518,9 +395,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         if (!st.node.IsSequence() || static_cast<int>(st.node.size()) != nc)
           st.fail("expected one true or false per contact (" + std::to_string(nc) + ")");
         for (int c = 0; c < nc; ++c) {
-          bool on = false;
-          if (!YAML::convert<bool>::decode(st.node[c], on)) st.at(c).fail("expected true or false");
-          s.final_standing.push_back(on);
+          s.final_standing.push_back(st.at(c).boolean());
         }
       }
       if (fin.has("hold")) {
