@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/quadruped_problem.h"
 #include "footfall/referee/quadruped_referee.h"
 

@@ -157,3 +157,5 @@ add_test(NAME package_deb_installs_and_runs
 set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600 RESOURCE_LOCK footfall_install)
 # The single-rigid-body quadruped (issue 14 item 2): SO(3), 3-D terrain, contact-implicit solves.
 footfall_test(quadruped_test footfall_referee)
+# The quadruped in the pipeline's formats (issue 14): problem file, plan.json, task check, warm start.
+footfall_test(quadruped_problem_test)

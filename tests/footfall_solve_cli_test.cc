@@ -238,3 +238,25 @@ TEST_F(SolveCli, FootholdsStartWithoutAGaitIsExitTwo) {
       << r.err;
   EXPECT_FALSE(fs::exists(Out()));
 }
+
+// The quadruped as a user runs it (issue 14): a bad field is exit 2 naming it; a short walk is
+// solved, written as plan.json in the quadruped's layout, and passes MuJoCo (--verify).
+TEST_F(SolveCli, QuadrupedBadFieldIsNamed) {
+  ExpectRejected("model: quadruped\nhorizon: {steps: 16, dt: 0.05}\ninitial: {base: [0, 0, 0.45]}\n"
+                 "final: {base: [0.2, 0, 0.45]}\nparameters: {inertia: [1, 1, 1, 2, 0, 0]}\n",
+                 "parameters.inertia");
+}
+
+TEST_F(SolveCli, QuadrupedSolvesAndPassesTheReferee) {
+  const std::string problem = Write("walk.yaml",
+                                    "model: quadruped\nhorizon: {steps: 16, dt: 0.05}\ninitial: {base: [0, 0, 0.45]}\n"
+                                    "final: {base: [0.2, 0, 0.45]}\n");
+  const CliRun r = Solve("--problem " + problem + " --out " + Out() + " --verify");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const footfall::cito::Plan plan = footfall::cito::ReadPlanFile(Out());
+  EXPECT_EQ(plan.model, "quadruped");
+  EXPECT_TRUE(plan.check.valid);
+  ASSERT_EQ(plan.trajectory.size(), 17u);
+  EXPECT_EQ(plan.trajectory[0].q.size(), 18);
+  EXPECT_EQ(plan.trajectory[0].contact_impulse[0].size(), 3);
+}

@@ -200,7 +200,8 @@ TEST(PlanJson, WritesEveryDocumentedFieldAtTopLevel) {
         "solver_complementarity", "complementarity_violation", "dynamics_residual", "penetration",
         "friction_violation", "negative_normal_impulse", "valid", "stationarity", "biactive_pairs", "stages",
         "trajectory", "parameter", "objective", "complementarity", "lambda_n", "lambda_t", "phi", "contact_point",
-        "contact_normal", "contact_impulse", "integrator", "flight_energy", "swept_penetration"})
+        "contact_normal", "contact_impulse", "integrator", "flight_energy", "swept_penetration", "kinematic_violation",
+        "stance_slip"})
     EXPECT_NE(text.find(std::string("\"") + key + "\":"), std::string::npos) << key;
   // The check is flattened, not nested.
   EXPECT_EQ(text.find("\"check\""), std::string::npos);

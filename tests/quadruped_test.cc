@@ -12,6 +12,7 @@
 
 #include "footfall/cito/models/so3.h"
 #include "footfall/cito/terrain/terrain3d.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/quadruped_problem.h"
 #include "footfall/referee/quadruped_referee.h"
 

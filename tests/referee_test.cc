@@ -655,7 +655,10 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"hopper_hop_phases", "fb"}, ExampleStrategy{"hopper_hop_phases", "alm"},
                       ExampleStrategy{"biped_walk_phases", "relax"}, ExampleStrategy{"biped_walk_phases", "fb"},
                       ExampleStrategy{"biped_walk_phases", "alm"}, ExampleStrategy{"biped_run_phases", "relax"},
-                      ExampleStrategy{"biped_run_phases", "fb"}, ExampleStrategy{"biped_run_phases", "alm"}),
+                      ExampleStrategy{"biped_run_phases", "fb"}, ExampleStrategy{"biped_run_phases", "alm"},
+                      // The quadruped (issue 14) with its file's strategy; relax and fb are in
+                      // BENCHMARKS.md ("Quadruped": 13 s and 32 s a solve).
+                      ExampleStrategy{"quadruped_trot", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });

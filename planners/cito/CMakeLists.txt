@@ -18,9 +18,11 @@ add_library(footfall_cito
   src/transcription/cito_solver.cc
   src/transcription/problem_file.cc
   src/transcription/quadruped_problem.cc
+  src/transcription/quadruped_problem_file.cc
   src/plan/plan.cc
   src/plan/validation.cc
   src/plan/quadruped_validation.cc
+  src/plan/quadruped_plan.cc
   src/pictures/svg.cc
 )
 include(GNUInstallDirs)

@@ -338,12 +338,14 @@ QuadrupedRefereeReport RunQuadrupedReferee(const QuadrupedSpec& spec, const std:
   Vector3d goal = spec.base_final;
   if (!std::isfinite(goal.z())) goal.z() = plan[N].r.z();
   const double angle = cito::so3::Log(cito::so3::Exp<double>(spec.theta_final).transpose() * c.R()).norm();
-  rep.task_success = (c.r() - goal).norm() <= o.position_tolerance && angle <= o.angle_tolerance &&
+  rep.goal_distance = (c.r() - goal).norm();
+  rep.goal_angle = angle;
+  rep.task_success = rep.goal_distance <= o.position_tolerance && angle <= o.angle_tolerance &&
                      rep.final_speed <= o.velocity_tolerance && rep.feet_on_terrain_at_end;
   char line[200];
   if (!rep.task_success) {
-    std::snprintf(line, sizeof line, "task failed: base %.3f m from the goal, %.3f rad, %.2f m/s, feet on terrain: %s",
-                  (c.r() - goal).norm(), angle, rep.final_speed, rep.feet_on_terrain_at_end ? "yes" : "no");
+    std::snprintf(line, sizeof line, "task: base %.3f m from the goal, %.3f rad, %.2f m/s, feet on terrain: %s",
+                  rep.goal_distance, angle, rep.final_speed, rep.feet_on_terrain_at_end ? "yes" : "no");
     rep.reasons.push_back(line);
   }
   if (rep.max_base_error > o.max_base_error) {
@@ -370,6 +372,54 @@ std::string QuadrupedReportSummary(const QuadrupedRefereeReport& r) {
   std::string out = text;
   for (const auto& reason : r.reasons) out += "  " + reason + "\n";
   return out;
+}
+
+QuadrupedRefereeOptions QuadrupedOptionsOf(const RefereeOptions& o) {
+  QuadrupedRefereeOptions q;
+  q.max_timestep = o.max_timestep;
+  q.max_position_defect = o.max_position_defect;
+  q.max_base_error = o.max_base_error;
+  q.position_tolerance = o.position_tolerance;
+  q.angle_tolerance = o.angle_tolerance;
+  q.velocity_tolerance = o.velocity_tolerance;
+  q.contact_distance = o.contact_distance;
+  q.contact_impulse = o.contact_impulse;
+  q.solref = o.mjcf.solref;
+  q.solimp = o.mjcf.solimp;
+  return q;
+}
+
+RefereeReport RefereeReportOf(const QuadrupedRefereeReport& q, const cito::QuadrupedSpec& spec,
+                              const QuadrupedRefereeOptions& o) {
+  RefereeReport r;
+  r.model = "quadruped";
+  r.steps = spec.steps;
+  r.dt = spec.dt;
+  r.timestep = q.timestep;
+  r.substeps = q.substeps;
+  r.controller = "base wrench + foot pd";
+  r.defect_position = q.defect_position;
+  r.defect_angle.assign(q.defect_position.size(), 0.0);
+  r.max_defect_position = q.max_defect_position;
+  r.worst_defect_knot = static_cast<int>(std::max_element(q.defect_position.begin(), q.defect_position.end()) -
+                                         q.defect_position.begin());
+  if (q.defect_position.empty()) r.worst_defect_knot = -1;
+  r.max_base_error = q.max_base_error;
+  r.time_of_max_base_error = q.time_of_max_base_error;
+  r.final_base_error = q.final_base_error;
+  r.max_angle_error = q.max_angle_error;
+  r.task = {{"base_final", q.goal_distance, 0.0, o.position_tolerance, q.goal_distance <= o.position_tolerance},
+            {"rotation_final", q.goal_angle, 0.0, o.angle_tolerance, q.goal_angle <= o.angle_tolerance},
+            {"speed_final", q.final_speed, 0.0, o.velocity_tolerance, q.final_speed <= o.velocity_tolerance},
+            {"feet_on_terrain", q.feet_on_terrain_at_end ? 1.0 : 0.0, 1.0, 0.0, q.feet_on_terrain_at_end}};
+  r.task_success = q.task_success;
+  r.planned_contact = q.planned_contact;
+  r.simulated_contact = q.simulated_contact;
+  r.contact_mismatches = q.contact_mismatches;
+  r.max_penetration = q.max_penetration;
+  r.pass = q.pass;
+  r.reasons = q.reasons;
+  return r;
 }
 
 }  // namespace footfall::referee

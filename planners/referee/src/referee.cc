@@ -1,5 +1,8 @@
 #include "footfall/referee/referee.h"
 
+#include "footfall/cito/plan/quadruped_plan.h"
+#include "footfall/referee/quadruped_referee.h"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -58,8 +61,24 @@ RefereePlan ReadRefereePlan(const std::string& path) {
 
 void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& problem) {
   const cito::Plan& p = rp.plan;
-  const cito::ContactModel& m = *problem.model;
   const std::string& src = rp.source;
+  if (problem.quadruped) {
+    if (p.model != "quadruped")
+      throw RefereeInputError(src + ": model: plan is for '" + p.model + "', the problem is 'quadruped'");
+    if (static_cast<int>(p.trajectory.size()) != problem.quadruped->steps + 1)
+      throw RefereeInputError(src + ": trajectory: " + std::to_string(p.trajectory.size()) + " knots, the problem has " +
+                              std::to_string(problem.quadruped->steps + 1) + " (horizon.steps + 1)");
+    if (std::abs(p.dt - problem.quadruped->dt) > 1e-9)
+      throw RefereeInputError(src + ": dt: " + std::to_string(p.dt) + " s, the problem has " +
+                              std::to_string(problem.quadruped->dt) + " s");
+    try {
+      cito::QuadrupedKnotsOf(p);
+    } catch (const std::invalid_argument& e) {
+      throw RefereeInputError(src + ": trajectory: " + e.what());
+    }
+    return;
+  }
+  const cito::ContactModel& m = *problem.model;
   if (p.model != m.name())
     throw RefereeInputError(src + ": model: plan is for '" + p.model + "', the problem is '" + m.name() + "'");
   const int knots = static_cast<int>(p.trajectory.size());
@@ -231,6 +250,11 @@ RefereeReport JudgePlan(const cito::ProblemDefinition& problem, const cito::Plan
 }
 
 RefereeReport RunReferee(const cito::ProblemDefinition& problem, const RefereePlan& rp, const RefereeOptions& o) {
+  if (problem.quadruped) {
+    const QuadrupedRefereeOptions qo = QuadrupedOptionsOf(o);
+    return RefereeReportOf(RunQuadrupedReferee(*problem.quadruped, cito::QuadrupedKnotsOf(rp.plan), qo),
+                           *problem.quadruped, qo);
+  }
   const cito::ContactModel& model = *problem.model;
   const cito::CitoSpec& spec = problem.spec;
   const cito::Plan& plan = rp.plan;

@@ -6,7 +6,7 @@
 ///   solve_time_s,
 ///   solver_complementarity, solver_complementarity_product, endgame, endgame_time_s,
 ///   complementarity_residual, complementarity_violation, dynamics_residual, penetration, friction_violation,
-///   negative_normal_impulse, swept_penetration, valid   (PlanCheck, flattened so a person reads it directly)
+///   negative_normal_impulse, swept_penetration, kinematic_violation, stance_slip, valid   (PlanCheck, flattened so a person reads it directly)
 ///   stationarity, biactive_pairs, stationarity_method, multipliers_unique,
 ///   stages:     [{parameter, status, iterations, objective, complementarity, solve_time_s}],
 ///   trajectory: [{t, q, v, u, lambda_n, lambda_t, phi, contact_point, contact_normal,
@@ -241,6 +241,8 @@ std::string PlanToJson(const Plan& plan, int indent) {
   j["friction_violation"] = Number(plan.check.friction_violation);
   j["negative_normal_impulse"] = Number(plan.check.negative_normal_impulse);
   j["swept_penetration"] = Number(plan.check.swept_penetration);
+  j["kinematic_violation"] = Number(plan.check.kinematic_violation);
+  j["stance_slip"] = Number(plan.check.stance_slip);
   j["valid"] = plan.check.valid;
   j["stationarity"] = plan.stationarity;
   j["biactive_pairs"] = plan.biactive_pairs;
@@ -312,8 +314,10 @@ Plan PlanFromJson(const std::string& text) {
   ReadString(j, "", "input_interpolation", false, p.input_interpolation);
   if (p.input_interpolation != "zero_order_hold" && p.input_interpolation != "linear")
     Fail("input_interpolation", "expected zero_order_hold or linear, got '" + p.input_interpolation + "'");
-  if (p.integrator != "semi_implicit_euler" && p.integrator != "variational_midpoint")
-    Fail("integrator", "expected semi_implicit_euler or variational_midpoint, got '" + p.integrator + "'");
+  if (p.integrator != "semi_implicit_euler" && p.integrator != "variational_midpoint" &&
+      p.integrator != "newton_euler_trapezoidal")
+    Fail("integrator", "expected semi_implicit_euler, variational_midpoint or newton_euler_trapezoidal, got '" +
+                           p.integrator + "'");
   ReadInt(j, "", "iterations", p.iterations);
   ReadDouble(j, "", "solve_time_s", false, p.solve_time_s);
   ReadDouble(j, "", "solver_complementarity", false, p.solver_complementarity);
@@ -327,6 +331,8 @@ Plan PlanFromJson(const std::string& text) {
   ReadDouble(j, "", "friction_violation", false, p.check.friction_violation);
   ReadDouble(j, "", "negative_normal_impulse", false, p.check.negative_normal_impulse);
   ReadDouble(j, "", "swept_penetration", false, p.check.swept_penetration);
+  ReadDouble(j, "", "kinematic_violation", false, p.check.kinematic_violation);
+  ReadDouble(j, "", "stance_slip", false, p.check.stance_slip);
   ReadBool(j, "", "valid", p.check.valid);
   ReadString(j, "", "stationarity", false, p.stationarity);
   ReadInt(j, "", "biactive_pairs", p.biactive_pairs);

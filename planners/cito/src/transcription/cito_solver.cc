@@ -3,8 +3,11 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <memory>
+#include <stdexcept>
 
 #include "footfall/cito/mpcc/stationarity.h"
+#include "footfall/cito/plan/quadruped_plan.h"
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/text.h"
 
@@ -42,9 +45,130 @@ void FrictionMultipliersFromPlan(const CitoTranscription& tr, Eigen::VectorXd& x
   tr.mpcc().InitializeSlacks(x);
 }
 
+/// CitoProgress of the strategy's MpccProgress: iterations counted over all stages.
+MpccProgressCallback CountingProgress(const CitoProgressCallback& progress) {
+  if (!progress) return {};
+  struct Count {
+    int done_before_stage = 0, last_stage = 0, last_iteration = 0;
+  };
+  auto count = std::make_shared<Count>();
+  return [progress, count](const MpccProgress& p) {
+    if (p.stage != count->last_stage) {
+      count->done_before_stage += count->last_iteration;
+      count->last_stage = p.stage;
+    }
+    count->last_iteration = p.iteration.iteration;
+    return progress(CitoProgress{p.stage, p.parameter, p.iteration.iteration,
+                                 count->done_before_stage + p.iteration.iteration, p.iteration.objective,
+                                 p.iteration.constraint_violation, p.complementarity});
+  };
+}
+
+/// What the strategy's result says of the solve, for any model; then the verdict of the
+/// independent check (plan.check, filled by the caller) and, when asked, the stationarity type.
+void FinishPlan(const Mpcc& mpcc, const MpccResult& r, const CitoSolveOptions& options, Plan& plan) {
+  plan.status = ToString(r.status);
+  plan.message = r.message;
+  plan.cost = r.objective;
+  plan.iterations = r.iterations;
+  plan.solve_time_s = r.solve_time_s;
+  plan.solver_complementarity = r.complementarity.natural_residual;
+  plan.solver_complementarity_product = r.complementarity.product;
+  plan.endgame = !r.endgame.attempted ? "off"
+                 : (r.endgame.accepted ? "accepted: " : "not accepted: ") + r.endgame.reason;
+  plan.endgame_time_s = r.endgame.solve_time_s;
+  for (const auto& s : r.stages)
+    plan.stages.push_back({s.parameter, ToString(s.status), s.iterations, s.objective, s.complementarity,
+                           s.solve_time_s});
+  if (Succeeded(r.status) && !plan.check.valid) {
+    plan.status = ToString(SolveStatus::kInfeasible);
+    plan.message = "solver reported " + ToString(r.status) + " but the plan fails the independent check";
+  }
+  if (options.analyze_stationarity) {
+    // At the endgame's TNLP point the type is decided there (complementarity.h); otherwise
+    // the TNLP is solved from the returned point.
+    StationarityReport rep = r.stationarity;
+    if (!r.endgame.accepted || rep.method.empty()) {
+      auto ipopt = MakeIpoptSolver();
+      rep = AnalyzeStationarity(mpcc, r.solution.x, *ipopt);
+    }
+    plan.stationarity = ToString(rep.type);
+    plan.biactive_pairs = static_cast<int>(rep.biactive.size());
+    plan.stationarity_method = rep.method;
+    plan.multipliers_unique = rep.uniqueness_known && rep.multipliers_unique;
+  }
+}
+
+QuadrupedTolerances QuadrupedTolerancesOf(const PlanTolerances& t) {
+  QuadrupedTolerances q;
+  q.dynamics = t.dynamics;
+  q.complementarity = t.complementarity;
+  q.penetration = t.penetration;
+  q.friction = t.friction;
+  return q;
+}
+
+Plan SolveQuadrupedProblem(const ProblemDefinition& problem, const CitoSolveOptions& options,
+                           const CitoProgressCallback& progress) {
+  const SolveSettings& st = problem.settings;
+  const QuadrupedSpec& spec = *problem.quadruped;
+  Plan plan = ToPlan(spec, QuadrupedPlan{});
+  plan.strategy = ToString(st.strategy);
+  try {
+    const QuadrupedTranscription transcription(spec);
+    PrimalDual start;
+    start.x = options.warm_start ? transcription.GuessFromTrajectory(QuadrupedKnotsOf(*options.warm_start))
+                                 : transcription.mpcc().nlp().x_initial();
+    auto solver = MakeSolver(st.backend);
+    ContinuationOptions continuation = st.continuation;
+    continuation.analyze_stationarity = options.analyze_stationarity;
+    const MpccResult r = MakeStrategy(st.strategy, continuation)
+                             ->Solve(transcription.mpcc(), *solver, start, st.nlp, CountingProgress(progress),
+                                     options.warm_start != nullptr);
+    QuadrupedPlan solved;
+    solved.strategy = plan.strategy;
+    solved.trajectory = transcription.ExtractTrajectory(r.solution.x);
+    // The solver's word is not trusted: validity recomputed from the knots (quadruped_validation.cc).
+    solved.check = CheckQuadrupedPlan(spec, solved.trajectory, QuadrupedTolerancesOf(st.tolerances));
+    plan = ToPlan(spec, solved);
+    FinishPlan(transcription.mpcc(), r, options, plan);
+  } catch (const std::exception& e) {
+    plan.status = ToString(SolveStatus::kError);
+    plan.message = e.what();
+  }
+  return plan;
+}
+
 }  // namespace
 
+PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan) {
+  if (!problem.quadruped) return CheckPlan(plan, *problem.model, problem.spec, problem.settings.tolerances);
+  const std::vector<QuadrupedKnot> knots = QuadrupedKnotsOf(plan);
+  if (static_cast<int>(knots.size()) != problem.quadruped->steps + 1)
+    throw std::invalid_argument("the plan has " + std::to_string(knots.size()) + " knots, the problem " +
+                                std::to_string(problem.quadruped->steps + 1));
+  return ToPlanCheck(CheckQuadrupedPlan(*problem.quadruped, knots, QuadrupedTolerancesOf(problem.settings.tolerances)));
+}
+
+TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance) {
+  if (problem.quadruped) return CheckQuadrupedTask(*problem.quadruped, plan, tolerance);
+  return CheckPlanMeetsTask(plan, *problem.model, problem.spec, tolerance);
+}
+
 void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const std::string& field) {
+  if (problem.quadruped) {
+    if (!warm.model.empty() && warm.model != "quadruped")
+      throw ProblemError(field, "the plan is for model '" + Excerpt(warm.model) + "', the problem is 'quadruped'");
+    if (static_cast<int>(warm.trajectory.size()) != problem.quadruped->steps + 1)
+      throw ProblemError(field, "the plan has " + std::to_string(warm.trajectory.size()) + " knots, the problem has " +
+                                    std::to_string(problem.quadruped->steps + 1) + " (horizon.steps + 1)");
+    try {
+      QuadrupedKnotsOf(warm);
+    } catch (const std::invalid_argument& e) {
+      throw ProblemError(field, e.what());
+    }
+    return;
+  }
   const ContactModel& model = *problem.model;
   if (!warm.model.empty() && warm.model != model.name())
     throw ProblemError(field, "the plan is for model '" + Excerpt(warm.model) + "', the problem is '" + model.name() + "'");
@@ -72,6 +196,7 @@ void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const st
 
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options,
                const CitoProgressCallback& progress) {
+  if (problem.quadruped) return SolveQuadrupedProblem(problem, options, progress);
   const SolveSettings& st = problem.settings;
   Plan plan;
   plan.model = problem.model->name();
@@ -91,70 +216,50 @@ Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options
     ContinuationOptions continuation = st.continuation;
     continuation.analyze_stationarity = options.analyze_stationarity;
     auto strategy = MakeStrategy(st.strategy, continuation);
-    MpccProgressCallback cb;
-    int done_before_stage = 0, last_stage = 0, last_iteration = 0;
-    if (progress) {
-      cb = [&](const MpccProgress& p) {
-        if (p.stage != last_stage) {
-          done_before_stage += last_iteration;
-          last_stage = p.stage;
-        }
-        last_iteration = p.iteration.iteration;
-        CitoProgress c{p.stage,
-                       p.parameter,
-                       p.iteration.iteration,
-                       done_before_stage + p.iteration.iteration,
-                       p.iteration.objective,
-                       p.iteration.constraint_violation,
-                       p.complementarity};
-        return progress(c);
-      };
-    }
     const MpccResult r =
-        strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, cb, options.warm_start != nullptr);
+        strategy->Solve(transcription.mpcc(), *solver, start, st.nlp, CountingProgress(progress),
+                        options.warm_start != nullptr);
     Plan extracted = transcription.ExtractPlan(r.solution.x);
     extracted.strategy = plan.strategy;
     extracted.solver = plan.solver;
     extracted.contact_phases = plan.contact_phases;
     plan = std::move(extracted);
-    plan.status = ToString(r.status);
-    plan.message = r.message;
-    plan.cost = r.objective;
-    plan.iterations = r.iterations;
-    plan.solve_time_s = r.solve_time_s;
-    plan.solver_complementarity = r.complementarity.natural_residual;
-    plan.solver_complementarity_product = r.complementarity.product;
-    plan.endgame = !r.endgame.attempted ? "off"
-                   : (r.endgame.accepted ? "accepted: " : "not accepted: ") + r.endgame.reason;
-    plan.endgame_time_s = r.endgame.solve_time_s;
-    for (const auto& s : r.stages)
-      plan.stages.push_back({s.parameter, ToString(s.status), s.iterations, s.objective, s.complementarity,
-                             s.solve_time_s});
     // The solver's word is not trusted: recompute validity from the trajectory.
     plan.check = CheckPlan(plan, *problem.model, problem.spec, st.tolerances);
     plan.flight_energy = FlightEnergyBalance(plan, *problem.model);
-    if (Succeeded(r.status) && !plan.check.valid) {
-      plan.status = ToString(SolveStatus::kInfeasible);
-      plan.message = "solver reported " + ToString(r.status) + " but the plan fails the independent check";
-    }
-    if (options.analyze_stationarity) {
-      // At the endgame's TNLP point the type is decided there (complementarity.h); otherwise
-      // the TNLP is solved from the returned point.
-      StationarityReport rep = r.stationarity;
-      if (!r.endgame.accepted || rep.method.empty()) {
-        auto ipopt = MakeIpoptSolver();
-        rep = AnalyzeStationarity(transcription.mpcc(), r.solution.x, *ipopt);
-      }
-      plan.stationarity = ToString(rep.type);
-      plan.biactive_pairs = static_cast<int>(rep.biactive.size());
-      plan.stationarity_method = rep.method;
-      plan.multipliers_unique = rep.uniqueness_known && rep.multipliers_unique;
-    }
+    FinishPlan(transcription.mpcc(), r, options, plan);
   } catch (const std::exception& e) {
     plan.status = ToString(SolveStatus::kError);
     plan.message = e.what();
   }
   return plan;
+}
+
+QuadrupedPlan SolveQuadruped(const QuadrupedSpec& spec, ComplementarityMethod method, const SolverOptions& nlp,
+                             const ContinuationOptions& continuation) {
+  ProblemDefinition problem;
+  problem.quadruped = std::make_shared<const QuadrupedSpec>(spec);
+  problem.spec.model = "quadruped";
+  problem.spec.steps = spec.steps;
+  problem.spec.dt = spec.dt;
+  problem.settings.strategy = method;
+  problem.settings.nlp = nlp;
+  problem.settings.continuation = continuation;
+  const Plan plan = SolveCito(problem);
+  QuadrupedPlan out;
+  out.status = plan.status;
+  out.message = plan.message;
+  out.strategy = plan.strategy;
+  out.cost = plan.cost;
+  out.dt = plan.dt;
+  out.iterations = plan.iterations;
+  out.solve_time_s = plan.solve_time_s;
+  out.solver_complementarity = plan.solver_complementarity;
+  if (plan.trajectory.size() >= 2) {
+    out.trajectory = QuadrupedKnotsOf(plan);
+    out.check = CheckQuadrupedPlan(spec, out.trajectory);
+  }
+  return out;
 }
 
 }  // namespace footfall::cito

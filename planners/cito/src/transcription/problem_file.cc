@@ -108,7 +108,7 @@ std::shared_ptr<const ContactModel> BuildModel(const std::string& name, const Fi
     return std::make_shared<PlanarBiped>(p);
   }
   throw ProblemError("model", "unknown model '" + Excerpt(name) +
-                                  "' (expected bouncing_ball, planar_hopper or planar_biped)");
+                                  "' (expected bouncing_ball, planar_hopper, planar_biped or quadruped)");
 }
 
 /// "initial.q[2] (pitch)".
@@ -196,6 +196,50 @@ void CheckConsistency(const ProblemDefinition& def, const Field& init, const Fie
 
 }  // namespace
 
+namespace problem_yaml {
+
+void ReadSolveSettings(const Field& sv, SolveSettings& st) {
+  if (sv.has("strategy")) {
+    try {
+      st.strategy = ParseComplementarityMethod(sv["strategy"].text());
+    } catch (const std::invalid_argument& e) {
+      sv["strategy"].fail(Excerpt(e.what(), 200));
+    }
+  }
+  if (sv.has("backend")) {
+    st.backend = sv["backend"].text();
+    if (st.backend != "ipopt" && st.backend != "nlopt")
+      sv["backend"].fail("expected ipopt or nlopt, got '" + Excerpt(st.backend) + "'");
+  }
+  if (sv.has("linear_solver")) {
+    st.nlp.linear_solver = sv["linear_solver"].text();
+    if (st.nlp.linear_solver != "ldl" && st.nlp.linear_solver != "mumps")
+      sv["linear_solver"].fail("expected ldl or mumps, got '" + Excerpt(st.nlp.linear_solver) + "'");
+  }
+  if (sv.has("max_iterations")) {
+    st.nlp.max_iterations = sv["max_iterations"].integer();
+    if (st.nlp.max_iterations <= 0 || st.nlp.max_iterations > 1000000)
+      sv["max_iterations"].fail("must be in 1..1000000");
+  }
+  if (sv.has("hessian")) {
+    const std::string h = sv["hessian"].text();
+    if (h != "exact" && h != "lbfgs") sv["hessian"].fail("expected exact or lbfgs, got '" + Excerpt(h) + "'");
+    st.nlp.exact_hessian = h == "exact";
+  }
+  if (sv.has("time_limit")) {
+    // The whole solve's wall time (every stage and the endgame), ContinuationOptions::time_limit_s.
+    st.continuation.time_limit_s = sv["time_limit"].number();
+    if (!(st.continuation.time_limit_s > 0)) sv["time_limit"].fail("must be positive");
+    st.nlp.max_cpu_seconds = st.continuation.time_limit_s;
+  }
+  if (sv.has("tolerance")) {
+    st.nlp.tolerance = sv["tolerance"].number();
+    if (!(st.nlp.tolerance > 0 && st.nlp.tolerance < 1)) sv["tolerance"].fail("must be in (0, 1)");
+  }
+}
+
+}  // namespace problem_yaml
+
 std::string WithContactPhases(const std::string& yaml_text, const std::vector<std::vector<double>>& phases) {
   YAML::Node root;
   try {
@@ -249,6 +293,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
         {"model", "parameters", "horizon", "terrain", "friction", "contact", "initial", "final", "costs", "solver"});
     ProblemDefinition def;
     if (!root.has("model")) root["model"].fail("missing required field");
+    if (root["model"].text() == "quadruped") return ParseQuadrupedProblem(root);
     def.model = BuildModel(root["model"].text(), root["parameters"]);
     const int nq = def.model->nq(), nu = def.model->nu(), nc = def.model->num_contacts();
     CitoSpec& s = def.spec;
@@ -285,35 +330,16 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
     }
 
     if (root.has("terrain")) {
-      const Field t = root["terrain"];
-      t.expect_map({"edge_radius", "boxes", "ground"});
-      // ground: false leaves only the boxes (stepping stones; the gaps between them have no floor).
-      const bool ground = t.has("ground") ? t["ground"].boolean() : true;
-      // Radius of the boxes' rounded top edges: the terrain's distance is exact and C^1 outside
-      // a box for any r > 0 (terrain.h); below 1 mm the curvature 1/r makes the NLP stiff.
-      const double w = t["edge_radius"].number_or(0.01);
-      if (!(w >= 1e-3 && w <= 1.0)) t["edge_radius"].fail("must be in [0.001, 1] m, got " + Number(w));
       std::vector<TerrainBox> boxes;
-      if (t.has("boxes")) {
-        const Field b = t["boxes"];
-        if (!b.node.IsSequence()) b.fail("expected a list");
-        if (b.node.size() > 1000) b.fail("at most 1000 boxes");
-        for (size_t i = 0; i < b.node.size(); ++i) {
-          const Field e = b.at(i);
-          e.expect_map({"x_min", "x_max", "height"});
-          TerrainBox box{e["x_min"].number(), e["x_max"].number(), e["height"].number()};
-          for (const char* key : {"x_min", "x_max", "height"})
-            if (std::abs(e[key].number()) > 1e4) e[key].fail("must be within +-1e4 m, got " + Number(e[key].number()));
-          if (!(box.x_max - box.x_min >= 2.0 * w))
-            e["x_max"].fail("the box must be at least 2 edge_radius wide (x_max - x_min >= " + Number(2.0 * w) +
-                            " m), got x_min " + Number(box.x_min) + ", x_max " + Number(box.x_max));
-          if (ground && !(box.height > 0.0))
-            e["height"].fail("must be positive (a box stands on the ground), got " + Number(box.height));
-          boxes.push_back(box);
-        }
-      }
-      if (!ground && boxes.empty()) t["ground"].fail("false needs at least one box: there is nothing to stand on");
-      s.terrain = Terrain(boxes, w, ground);
+      const auto [ground, r] =
+          ReadTerrainSection(root["terrain"], {"x_min", "x_max", "height"}, [&](const Field& e, double radius) {
+            const TerrainBox box{e["x_min"].number(), e["x_max"].number(), e["height"].number()};
+            if (!(box.x_max - box.x_min >= 2.0 * radius))
+              e["x_max"].fail("the box must be at least 2 edge_radius wide (x_max - x_min >= " + Number(2.0 * radius) +
+                              " m), got x_min " + Number(box.x_min) + ", x_max " + Number(box.x_max));
+            boxes.push_back(box);
+          });
+      s.terrain = Terrain(boxes, r, ground);
     }
 
     if (root.has("contact")) {
@@ -444,43 +470,7 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
           sv["flight_time"].fail("must be in [dt, (steps - 2) dt] = [" + std::to_string(s.dt) + ", " +
                                  std::to_string(longest) + "] s");
       }
-      if (sv.has("strategy")) {
-        try {
-          st.strategy = ParseComplementarityMethod(sv["strategy"].text());
-        } catch (const std::invalid_argument& e) {
-          sv["strategy"].fail(Excerpt(e.what(), 200));
-        }
-      }
-      if (sv.has("backend")) {
-        st.backend = sv["backend"].text();
-        if (st.backend != "ipopt" && st.backend != "nlopt")
-          sv["backend"].fail("expected ipopt or nlopt, got '" + Excerpt(st.backend) + "'");
-      }
-      if (sv.has("linear_solver")) {
-        st.nlp.linear_solver = sv["linear_solver"].text();
-        if (st.nlp.linear_solver != "ldl" && st.nlp.linear_solver != "mumps")
-          sv["linear_solver"].fail("expected ldl or mumps, got '" + Excerpt(st.nlp.linear_solver) + "'");
-      }
-      if (sv.has("max_iterations")) {
-        st.nlp.max_iterations = sv["max_iterations"].integer();
-        if (st.nlp.max_iterations <= 0 || st.nlp.max_iterations > 1000000)
-          sv["max_iterations"].fail("must be in 1..1000000");
-      }
-      if (sv.has("hessian")) {
-        const std::string h = sv["hessian"].text();
-        if (h != "exact" && h != "lbfgs") sv["hessian"].fail("expected exact or lbfgs, got '" + Excerpt(h) + "'");
-        st.nlp.exact_hessian = h == "exact";
-      }
-      if (sv.has("time_limit")) {
-        // The whole solve's wall time (every stage and the endgame), ContinuationOptions::time_limit_s.
-        st.continuation.time_limit_s = sv["time_limit"].number();
-        if (!(st.continuation.time_limit_s > 0)) sv["time_limit"].fail("must be positive");
-        st.nlp.max_cpu_seconds = st.continuation.time_limit_s;
-      }
-      if (sv.has("tolerance")) {
-        st.nlp.tolerance = sv["tolerance"].number();
-        if (!(st.nlp.tolerance > 0 && st.nlp.tolerance < 1)) sv["tolerance"].fail("must be in (0, 1)");
-      }
+      ReadSolveSettings(sv, st);
     }
     // Reject absurd sizes before building anything large.
     const long long vars = static_cast<long long>(s.steps) * (2 * nq + nu + 12 * nc);

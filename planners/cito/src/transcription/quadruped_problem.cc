@@ -205,15 +205,19 @@ void QuadrupedTranscription::AddCosts() {
 }
 
 std::array<Eigen::Vector3d, QuadrupedTranscription::kFeet> QuadrupedTranscription::InitialFootholds() const {
-  std::array<Eigen::Vector3d, kFeet> out;
-  const Eigen::Matrix3d R = so3::Exp<double>(spec_.theta_initial);
-  for (int i = 0; i < kFeet; ++i) {
-    if (!spec_.feet_initial.empty()) {
-      out[i] = spec_.feet_initial[i];
+  return cito::InitialFootholds(spec_);
+}
+
+std::array<Eigen::Vector3d, SingleRigidBodyQuadruped::kFeet> InitialFootholds(const QuadrupedSpec& spec) {
+  std::array<Eigen::Vector3d, SingleRigidBodyQuadruped::kFeet> out;
+  const Eigen::Matrix3d R = so3::Exp<double>(spec.theta_initial);
+  for (int i = 0; i < SingleRigidBodyQuadruped::kFeet; ++i) {
+    if (!spec.feet_initial.empty()) {
+      out[i] = spec.feet_initial[i];
       continue;
     }
-    const Eigen::Vector3d nominal = spec_.base_initial + R * spec_.robot.nominal_feet[i];
-    out[i] = Eigen::Vector3d(nominal.x(), nominal.y(), spec_.terrain.Height(nominal.x(), nominal.y()));
+    const Eigen::Vector3d nominal = spec.base_initial + R * spec.robot.nominal_feet[i];
+    out[i] = Eigen::Vector3d(nominal.x(), nominal.y(), spec.terrain.Height(nominal.x(), nominal.y()));
   }
   return out;
 }
@@ -239,6 +243,42 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
       if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h / kFeet);
     }
   }
+  CompleteGuess(x);
+  return x;
+}
+
+Eigen::VectorXd QuadrupedTranscription::GuessFromTrajectory(const std::vector<QuadrupedKnot>& t) const {
+  if (static_cast<int>(t.size()) != N_ + 1)
+    throw std::invalid_argument("quadruped: the guess has " + std::to_string(t.size()) + " knots, the problem " +
+                                std::to_string(N_ + 1));
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(mpcc_.nlp().num_variables());
+  for (int k = 0; k <= N_; ++k) {
+    x.segment<3>(r_index(k)) = t[k].r;
+    x.segment<3>(theta_index(k)) = t[k].theta;
+    x.segment<3>(v_index(k)) = t[k].v;
+    x.segment<3>(w_index(k)) = t[k].w;
+    for (int i = 0; i < kFeet; ++i) {
+      x.segment<3>(foot_index(k, i)) = t[k].feet[i];
+      if (k == N_) continue;
+      x.segment<3>(impulse_index(k, i)) = t[k].impulse[i];
+      // The friction direction of F_t = lambda_n u in the contact frame at p_{k+1} (FrictionCone3d).
+      so3::Vec3<double> n, t1, t2;
+      quadruped::TerrainFrame(spec_.terrain, t[k + 1].feet[i].data(), n, t1, t2);
+      const double lambda_n = n.dot(t[k].impulse[i]);
+      if (lambda_n > 1e-9) {
+        const int u = friction_ + 2 * (kFeet * k + i);
+        x[u] = t1.dot(t[k].impulse[i]) / lambda_n;
+        x[u + 1] = t2.dot(t[k].impulse[i]) / lambda_n;
+      }
+    }
+  }
+  CompleteGuess(x);
+  return x;
+}
+
+void QuadrupedTranscription::CompleteGuess(Eigen::VectorXd& x) const {
+  const Problem& p = mpcc_.nlp();
+  const double h = spec_.dt;
   for (int k = 0; k < N_; ++k) {  // the torque impulse of the guess's own impulses
     Eigen::Vector3d tau = Eigen::Vector3d::Zero();
     for (int i = 0; i < kFeet; ++i)
@@ -249,7 +289,6 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   mpcc_.InitializeSlacks(x);
-  return x;
 }
 
 std::vector<QuadrupedKnot> QuadrupedTranscription::ExtractTrajectory(const Eigen::VectorXd& x) const {
@@ -267,32 +306,6 @@ std::vector<QuadrupedKnot> QuadrupedTranscription::ExtractTrajectory(const Eigen
     }
   }
   return out;
-}
-
-QuadrupedPlan SolveQuadruped(const QuadrupedSpec& spec, ComplementarityMethod method, const SolverOptions& nlp,
-                             const ContinuationOptions& continuation, const MpccProgressCallback& progress) {
-  QuadrupedPlan plan;
-  plan.strategy = ToString(method);
-  plan.dt = spec.dt;
-  try {
-    const QuadrupedTranscription transcription(spec);
-    PrimalDual start;
-    start.x = transcription.mpcc().nlp().x_initial();
-    auto solver = MakeSolver("ipopt");
-    const MpccResult r = MakeStrategy(method, continuation)->Solve(transcription.mpcc(), *solver, start, nlp, progress);
-    plan.status = ToString(r.status);
-    plan.message = r.message;
-    plan.cost = r.objective;
-    plan.iterations = r.iterations;
-    plan.solve_time_s = r.solve_time_s;
-    plan.solver_complementarity = r.complementarity.natural_residual;
-    plan.trajectory = transcription.ExtractTrajectory(r.solution.x);
-    plan.check = CheckQuadrupedPlan(spec, plan.trajectory);
-  } catch (const std::exception& e) {
-    plan.status = "error";
-    plan.message = e.what();
-  }
-  return plan;
 }
 
 }  // namespace footfall::cito

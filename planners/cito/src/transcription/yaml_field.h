@@ -149,4 +149,43 @@ inline YAML::Node LoadYaml(const std::string& text, const std::string& source) {
   }
 }
 
+/// terrain: {edge_radius, ground, boxes}, the part the planar and the 3-D terrain share: the
+/// rounded edges' radius, whether there is ground (false: only the boxes, stepping stones with no
+/// floor between them), and the boxes, each a mapping of `keys` (the last "height") within +-1e4
+/// m, standing on the ground when there is one. `read(entry, radius)` reads one box. Returns
+/// {ground, radius}.
+template <class ReadBox>
+std::pair<bool, double> ReadTerrainSection(const Field& t, const std::set<std::string>& keys, ReadBox read) {
+  t.expect_map({"edge_radius", "boxes", "ground"});
+  const bool ground = t.has("ground") ? t["ground"].boolean() : true;
+  // Radius of the boxes' rounded top edges: the terrain's distance is exact and C^1 outside a box
+  // for any r > 0 (terrain.h); below 1 mm the curvature 1/r makes the NLP stiff.
+  const double r = t["edge_radius"].number_or(0.01);
+  if (!(r >= 1e-3 && r <= 1.0)) t["edge_radius"].fail("must be in [0.001, 1] m, got " + Number(r));
+  size_t boxes = 0;
+  if (t.has("boxes")) {
+    const Field b = t["boxes"];
+    if (!b.node.IsSequence()) b.fail("expected a list");
+    if (b.node.size() > 1000) b.fail("at most 1000 boxes");
+    for (size_t i = 0; i < b.node.size(); ++i, ++boxes) {
+      const Field e = b.at(i);
+      e.expect_map(keys);
+      for (const std::string& key : keys)
+        if (std::abs(e[key].number()) > 1e4) e[key].fail("must be within +-1e4 m, got " + Number(e[key].number()));
+      if (ground && !(e["height"].number() > 0.0))
+        e["height"].fail("must be positive (a box stands on the ground), got " + Number(e["height"].number()));
+      read(e, r);
+    }
+  }
+  if (!ground && boxes == 0) t["ground"].fail("false needs at least one box: there is nothing to stand on");
+  return {ground, r};
+}
+
+/// solver.{strategy, backend, linear_solver, max_iterations, hessian, time_limit, tolerance}
+/// (problem_file.cc); the caller checks the keys it allows.
+void ReadSolveSettings(const Field& sv, SolveSettings& st);
+
+/// The rest of a problem file whose model is "quadruped" (quadruped_problem_file.cc).
+ProblemDefinition ParseQuadrupedProblem(const Field& root);
+
 }  // namespace footfall::cito::problem_yaml

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "footfall/cito/transcription/quadruped_problem.h"
+#include "footfall/referee/referee.h"
 
 namespace footfall::referee {
 
@@ -65,6 +66,8 @@ struct QuadrupedRefereeReport {
   double max_angle_error = 0.0;         ///< rad, |Log(R_plan^T R_sim)| max over knots
   double final_base_error = 0.0;
   double final_speed = 0.0;             ///< m/s at t_N
+  double goal_distance = 0.0;           ///< m, simulated base at t_N from the goal (z: the plan's where free)
+  double goal_angle = 0.0;              ///< rad, simulated orientation at t_N from the goal's
   bool feet_on_terrain_at_end = false;
   bool task_success = false;
   std::vector<std::vector<bool>> planned_contact, simulated_contact;  ///< [step][foot]
@@ -85,5 +88,13 @@ QuadrupedRefereeReport RunQuadrupedReferee(const cito::QuadrupedSpec& spec,
 
 /// A few lines for people: verdict, defects, tracking, task, contacts.
 std::string QuadrupedReportSummary(const QuadrupedRefereeReport& report);
+
+/// The quadruped's settings from the referee's (RunReferee, footfall-verify, the gateway):
+/// timestep, bounds, goal tolerances and the contact thresholds; the gains stay the quadruped's.
+QuadrupedRefereeOptions QuadrupedOptionsOf(const RefereeOptions& options);
+/// The quadruped's report in the referee's form (task checks base_final, rotation_final,
+/// speed_final, feet_on_terrain; controller "base wrench + foot pd").
+RefereeReport RefereeReportOf(const QuadrupedRefereeReport& report, const cito::QuadrupedSpec& spec,
+                              const QuadrupedRefereeOptions& options);
 
 }  // namespace footfall::referee

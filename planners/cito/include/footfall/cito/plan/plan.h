@@ -41,6 +41,11 @@ struct PlanCheck {
   /// collision segments, at 10 configurations per step (linear in q) and 17 points per
   /// segment, against the exact terrain. Reported; not yet part of `valid`.
   double swept_penetration = 0.0;
+  /// The quadruped's (0 for the planar models, whose joint limits are in TaskCheck and whose slip
+  /// is in the complementarity residual): a foot's largest excess over its kinematic box (m), and
+  /// the largest tangential displacement over a step of a foot that pushes (m).
+  double kinematic_violation = 0.0;
+  double stance_slip = 0.0;
   bool valid = false;                      ///< every number within the tolerances below
   bool operator==(const PlanCheck&) const = default;
 };
@@ -89,7 +94,8 @@ struct Plan {
   double cost = 0.0;
   double dt = 0.0;
   /// semi_implicit_euler | variational_midpoint (CitoSpec::integrator); inputs are held
-  /// constant over each step with both.
+  /// constant over each step with both; the quadruped's is newton_euler_trapezoidal (pose by
+  /// the trapezoidal rule, orientation by the exponential map, quadruped_problem.h).
   std::string integrator = "semi_implicit_euler";
   /// zero_order_hold (u_k over [t_k, t_{k+1})) | linear (between u_k and u_{k+1}; the last held).
   std::string input_interpolation = "zero_order_hold";

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/problem_file.h"
 
 namespace footfall::cito {
@@ -35,9 +36,20 @@ struct CitoSolveOptions {
 /// what does not fit, e.g. "knot 3 has 2 coordinates q, the model has 5".
 void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const std::string& field);
 
+/// The independent check of `plan` against `problem`'s model (CheckPlan for the planar models,
+/// CheckQuadrupedPlan for the quadruped). @throws std::invalid_argument if the sizes do not fit.
+PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan);
+/// What `plan` must meet of `problem`'s task (CheckPlanMeetsTask, CheckQuadrupedTask).
+TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance = 1e-6);
+
 /// Solves `problem` with its settings. Never throws for numerical failure: the
 /// plan's status says what happened; `check` holds the independent validation.
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options = {},
                const CitoProgressCallback& progress = {});
+
+/// Solves a quadruped instance with `method` (SolveCito of a problem holding `spec`), its result
+/// as the quadruped's own knots; never throws for numerical failure.
+QuadrupedPlan SolveQuadruped(const QuadrupedSpec& spec, ComplementarityMethod method, const SolverOptions& nlp = {},
+                             const ContinuationOptions& continuation = {});
 
 }  // namespace footfall::cito

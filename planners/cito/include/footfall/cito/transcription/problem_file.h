@@ -12,6 +12,7 @@
 #include "footfall/cito/mpcc/complementarity.h"
 #include "footfall/cito/models/contact_model.h"
 #include "footfall/cito/nlp/solver.h"
+#include "footfall/cito/transcription/quadruped_problem.h"
 
 namespace footfall::cito {
 
@@ -39,11 +40,20 @@ struct SolveSettings {
   PlanTolerances tolerances;
 };
 
-/// @brief A parsed problem file.
+/// @brief A parsed problem file: a planar model (`model`, `spec`) or the single-rigid-body
+/// quadruped (`quadruped`; docs/quadruped.md), whose transcription is its own.
 struct ProblemDefinition {
+  /// The planar model; null for the quadruped.
   std::shared_ptr<const ContactModel> model;
+  /// The planar instance; for the quadruped only its name, steps, dt and mu are set (what the
+  /// pipeline reads of any problem).
   CitoSpec spec;
   SolveSettings settings;
+  /// model: quadruped; null for a planar model.
+  std::shared_ptr<const QuadrupedSpec> quadruped;
+
+  /// The problem file's `model`.
+  const std::string& model_name() const { return spec.model; }
 };
 
 /// Limits that reject absurd sizes before any allocation.

@@ -138,6 +138,10 @@ class QuadrupedTranscription {
   /// under its nominal position on the terrain, every foot carrying m g / 4; user variables and
   /// lifted slacks.
   Eigen::VectorXd InitialGuess() const;
+  /// A start from a trajectory of N + 1 knots (a warm start: a plan of the same horizon), with
+  /// the torque impulse, friction directions and slip speeds it implies; throws
+  /// std::invalid_argument if the number of knots differs.
+  Eigen::VectorXd GuessFromTrajectory(const std::vector<QuadrupedKnot>& trajectory) const;
   /// The trajectory of x (dim mpcc().nlp().num_variables()).
   std::vector<QuadrupedKnot> ExtractTrajectory(const Eigen::VectorXd& x) const;
 
@@ -146,6 +150,9 @@ class QuadrupedTranscription {
   void AddFeet();
   void AddBoundary();
   void AddCosts();
+  /// The torque impulses and slip speeds of x's own knots and impulses, x within its bounds, the
+  /// lifted slacks at their functions.
+  void CompleteGuess(Eigen::VectorXd& x) const;
 
   QuadrupedSpec spec_;
   Mpcc mpcc_;
@@ -154,13 +161,12 @@ class QuadrupedTranscription {
   std::vector<int> final_gap_;  ///< lifted phi(p_{i,N}) per foot
 };
 
+/// The start footholds: spec.feet_initial, or each foot under its nominal position at the start
+/// pose, on the terrain (Terrain3d::Height).
+std::array<Eigen::Vector3d, SingleRigidBodyQuadruped::kFeet> InitialFootholds(const QuadrupedSpec& spec);
+
 /// Recomputes validity from the trajectory alone (quadruped_validation.cc).
 QuadrupedCheck CheckQuadrupedPlan(const QuadrupedSpec& spec, const std::vector<QuadrupedKnot>& trajectory,
                                   const QuadrupedTolerances& tolerances = {});
-
-/// Solves `spec` contact-implicitly with `method` (Ipopt); never throws for numerical failure.
-QuadrupedPlan SolveQuadruped(const QuadrupedSpec& spec, ComplementarityMethod method,
-                             const SolverOptions& nlp = {}, const ContinuationOptions& continuation = {},
-                             const MpccProgressCallback& progress = {});
 
 }  // namespace footfall::cito
