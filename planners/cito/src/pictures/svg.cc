@@ -4,323 +4,35 @@
 /// terrain; phi(t), lambda_n/dt, lambda_t/dt and the slip speed with the contact phases shaded.
 ///
 /// Every number that reaches the SVG text passes through Coord() or Text(), and every
-/// point through a finiteness test, so NaN/inf in a plan never produce invalid markup.
+/// point through a finiteness test, so NaN/inf in a plan never produce invalid markup
+/// (the primitives are svg_canvas.h's, shared with the quadruped's picture).
 
 #include "footfall/cito/pictures/svg.h"
 
 #include <algorithm>
-#include <array>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <limits>
 #include <set>
-#include <stdexcept>
 #include <utility>
 #include <string>
 #include <vector>
 
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/terrain/contact_geometry.h"
+#include "svg_canvas.h"
 
 namespace footfall::cito {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr const char* kFont = "Helvetica, Arial, sans-serif";
+using namespace svg_canvas;  // NOLINT(google-build-using-namespace): the shared primitives
+
 constexpr int kMaxContactsDrawn = 64;
-
-bool Finite(double x) { return std::isfinite(x); }
-bool Finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
-
-/// Fixed-point text of a finite number (locale independent; never "-0").
-std::string Fixed(double x, int decimals) {
-  if (!Finite(x)) return "0";
-  if (std::abs(x) < 0.5 * std::pow(10.0, -decimals)) x = 0.0;
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, decimals);
-  if (r.ec != std::errc()) return "0";
-  return std::string(buf, r.ptr);
-}
-
-/// A pixel coordinate.
-std::string Coord(double x) { return Fixed(x, 2); }
-
-/// A value for a person to read: 4 significant digits, "n/a" when not finite.
-std::string Text(double x, int significant = 4) {
-  if (!Finite(x)) return "n/a";
-  if (x == 0.0) return "0";
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, significant);
-  if (r.ec != std::errc()) return "n/a";
-  return std::string(buf, r.ptr);
-}
-
-/// Text content or attribute value, XML-escaped; control characters XML 1.0 cannot hold
-/// become '?'.
-std::string Escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char ch : s) {
-    const auto u = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default:
-        if (u < 0x20 && ch != '\t' && ch != '\n' && ch != '\r')
-          out += '?';
-        else if (ch == '\n' || ch == '\r' || ch == '\t')
-          out += ' ';
-        else
-          out += ch;
-    }
-  }
-  return out;
-}
-
-/// Drops bytes that cannot be UTF-8 so that the SVG stays well-formed.
-std::string ValidUtf8(const std::string& s) {
-  std::string out;
-  size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-    bool ok = len > 0 && i + len <= s.size();
-    for (int k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 0x2;
-    if (ok) {
-      out.append(s, i, len);
-      i += len;
-    } else {
-      out += '?';
-      ++i;
-    }
-  }
-  return out;
-}
-
-std::string Xml(const std::string& s) { return Escape(ValidUtf8(s)); }
-
-struct Rgb {
-  double r, g, b;
-};
-
-std::string Hex(const Rgb& c) {
-  auto byte = [](double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 255.0))); };
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
-  return buf;
-}
-
-/// Early (blue) to late (red), through a muted purple.
-std::string TimeColor(double f) {
-  f = Finite(f) ? std::clamp(f, 0.0, 1.0) : 0.0;
-  const Rgb a{40, 90, 200}, m{140, 70, 160}, b{205, 40, 35};
-  const Rgb& lo = f < 0.5 ? a : m;
-  const Rgb& hi = f < 0.5 ? m : b;
-  const double s = f < 0.5 ? 2.0 * f : 2.0 * f - 1.0;
-  return Hex({lo.r + s * (hi.r - lo.r), lo.g + s * (hi.g - lo.g), lo.b + s * (hi.b - lo.b)});
-}
-
-/// Per-contact colours (ColorBrewer Dark2): distinct from the blue-red time gradient.
-const char* ContactColor(int c) {
-  static constexpr std::array<const char*, 8> kColors = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a",
-                                                         "#66a61e", "#e6ab02", "#a6761d", "#666666"};
-  return kColors[static_cast<size_t>(c) % kColors.size()];
-}
-
-struct Range {
-  double lo = kInf, hi = -kInf;
-  void Add(double x) {
-    if (Finite(x)) {
-      lo = std::min(lo, x);
-      hi = std::max(hi, x);
-    }
-  }
-  bool empty() const { return !(lo <= hi); }
-  double span() const { return empty() ? 0.0 : hi - lo; }
-};
-
-/// Widens a range that is empty or a single value so that it can be mapped to pixels.
-Range Padded(Range r, double rel_pad, double fallback_lo, double fallback_hi) {
-  if (r.empty()) return {fallback_lo, fallback_hi};
-  double span = r.hi - r.lo;
-  if (!(span > 1e-12 * std::max(1.0, std::abs(r.hi)))) {
-    const double w = std::max(1e-3, 0.1 * std::abs(r.hi));
-    return {r.lo - w, r.hi + w};
-  }
-  return {r.lo - rel_pad * span, r.hi + rel_pad * span};
-}
-
-struct Ticks {
-  std::vector<double> values;
-  double step = 1.0;
-};
-
-/// About `target` round values (1, 2, 5 x 10^k apart) within [lo, hi].
-Ticks NiceTicks(double lo, double hi, int target = 5) {
-  Ticks t;
-  if (!(Finite(lo) && Finite(hi) && hi > lo)) return t;
-  const double raw = (hi - lo) / std::max(1, target);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double r = raw / mag;
-  t.step = (r < 1.5 ? 1.0 : r < 3.0 ? 2.0 : r < 7.0 ? 5.0 : 10.0) * mag;
-  if (!(Finite(t.step) && t.step > 0.0)) return t;
-  const double first = std::ceil(lo / t.step - 1e-9);
-  for (int i = 0; i < 60; ++i) {
-    double v = (first + i) * t.step;
-    if (v > hi + 1e-9 * t.step) break;
-    if (std::abs(v) < 1e-9 * t.step) v = 0.0;
-    t.values.push_back(v);
-  }
-  return t;
-}
-
-/// Tick label: as many decimals as the step needs.
-std::string TickLabel(double v, double step) {
-  const double big = std::max(std::abs(v), step);
-  if (big >= 1e5 || step < 1e-4) return Text(v, 3);
-  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  return Fixed(v, decimals);
-}
-
-/// Appends <polyline>s through the points, broken wherever a point is not finite.
-void Polylines(std::string& out, const std::vector<Eigen::Vector2d>& pts, const std::string& attrs) {
-  std::string run;
-  int n = 0;
-  auto flush = [&] {
-    if (n >= 2) out += "<polyline points=\"" + run + "\" " + attrs + "/>\n";
-    run.clear();
-    n = 0;
-  };
-  for (const auto& p : pts) {
-    if (!Finite(p)) {
-      flush();
-      continue;
-    }
-    if (n > 0) run += ' ';
-    run += Coord(p.x()) + "," + Coord(p.y());
-    ++n;
-  }
-  flush();
-}
-
-void Line(std::string& out, double x1, double y1, double x2, double y2, const std::string& attrs) {
-  if (!(Finite(x1) && Finite(y1) && Finite(x2) && Finite(y2))) return;
-  out += "<line x1=\"" + Coord(x1) + "\" y1=\"" + Coord(y1) + "\" x2=\"" + Coord(x2) + "\" y2=\"" + Coord(y2) +
-         "\" " + attrs + "/>\n";
-}
-
-void Rect(std::string& out, double x, double y, double w, double h, const std::string& attrs) {
-  if (!(Finite(x) && Finite(y) && Finite(w) && Finite(h)) || w < 0 || h < 0) return;
-  out += "<rect x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\" width=\"" + Coord(w) + "\" height=\"" + Coord(h) +
-         "\" " + attrs + "/>\n";
-}
-
-void Label(std::string& out, double x, double y, const std::string& text, const std::string& attrs = "") {
-  if (!(Finite(x) && Finite(y))) return;
-  out += "<text x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\"" + (attrs.empty() ? "" : " " + attrs) + ">" +
-         Xml(text) + "</text>\n";
-}
-
-/// Rotated (reading upwards) axis label centred at (x, y).
-void VerticalLabel(std::string& out, double x, double y, const std::string& text) {
-  out += "<text transform=\"translate(" + Coord(x) + "," + Coord(y) +
-         ") rotate(-90)\" text-anchor=\"middle\" font-size=\"12\">" + Xml(text) + "</text>\n";
-}
-
-/// Rough width of a text in px at the given font size (for laying out legends).
-double TextWidth(const std::string& s, double font_size) {
-  size_t chars = 0;
-  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;  // count UTF-8 code points
-  return 0.56 * font_size * static_cast<double>(chars);
-}
-
-std::string SvgOpen(double w, double h) {
-  return "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + Fixed(w, 0) + "\" height=\"" +
-         Fixed(h, 0) + "\" viewBox=\"0 0 " + Fixed(w, 0) + " " + Fixed(h, 0) + "\" font-family=\"" + kFont +
-         "\">\n";
-}
-
-std::string EmptySvg(const Plan& plan, const SvgOptions& options) {
-  const std::string head = options.title.empty() ? (plan.model.empty() ? std::string("plan") : plan.model)
-                                                 : options.title;
-  std::string out = SvgOpen(360, 64);
-  out += "<title>" + Xml(head + ": empty plan") + "</title>\n";
-  out += "<rect x=\"0\" y=\"0\" width=\"360\" height=\"64\" fill=\"#ffffff\"/>\n";
-  Label(out, 12, 26, head, "font-size=\"14\" font-weight=\"bold\"");
-  Label(out, 12, 48, "empty plan (no knots); status " + (plan.status.empty() ? std::string("-") : plan.status),
-        "font-size=\"12\" fill=\"#555555\"");
-  out += "</svg>";
-  return out;
-}
-
-/// Text(x) followed by a unit, or just "n/a".
-std::string WithUnit(double x, int significant, const std::string& unit) {
-  return Finite(x) ? Text(x, significant) + " " + unit : std::string("n/a");
-}
-
-std::string OrDash(const std::string& s) { return s.empty() ? std::string("-") : s; }
-
-/// A time plot: value(c, k) per contact as a line (steps: piecewise constant over k -> k+1).
-struct TimeAxis {
-  double t0, t1, x0, width;
-  double X(double t) const { return x0 + (t - t0) / (t1 - t0) * width; }
-};
-
-struct PlotBox {
-  double top, height;
-  Range y;
-  double Y(double v) const { return top + (y.hi - v) / (y.hi - y.lo) * height; }
-};
-
-/// Frame, grid and ticks of a time plot. With `log10_values` the plot's values are log10 of
-/// the quantity: ticks at the decades, labelled with the quantity (0.001, 0.01, ...).
-void AxisFrameAndTicks(std::string& out, const TimeAxis& ax, const PlotBox& box, bool time_labels,
-                       const std::string& y_label, double y_label_x, bool log10_values = false) {
-  // Grid and y ticks.
-  out += "<g font-size=\"11\" fill=\"#333333\">\n";
-  Ticks yt;
-  if (log10_values) {
-    for (double v = std::ceil(box.y.lo - 1e-9); v <= box.y.hi + 1e-9 && yt.values.size() < 30; v += 1.0)
-      yt.values.push_back(v);
-  } else {
-    yt = NiceTicks(box.y.lo, box.y.hi, 4);
-  }
-  for (double v : yt.values) {
-    const double y = box.Y(v);
-    const bool zero_line = !log10_values && v == 0.0;
-    Line(out, ax.x0, y, ax.x0 + ax.width, y,
-         zero_line ? "stroke=\"#888888\" stroke-width=\"1\"" : "stroke=\"#e4e4e4\" stroke-width=\"1\"");
-    Line(out, ax.x0 - 4, y, ax.x0, y, "stroke=\"#333333\" stroke-width=\"1\"");
-    Label(out, ax.x0 - 7, y + 4,
-          log10_values ? Fixed(std::pow(10.0, v), std::max(0, static_cast<int>(-v))) : TickLabel(v, yt.step),
-          "text-anchor=\"end\"");
-  }
-  const Ticks tt = NiceTicks(ax.t0, ax.t1, 8);
-  for (double t : tt.values) {
-    const double x = ax.X(t);
-    Line(out, x, box.top, x, box.top + box.height, "stroke=\"#eeeeee\" stroke-width=\"1\"");
-    Line(out, x, box.top + box.height, x, box.top + box.height + 4, "stroke=\"#333333\" stroke-width=\"1\"");
-    if (time_labels) Label(out, x, box.top + box.height + 17, TickLabel(t, tt.step), "text-anchor=\"middle\"");
-  }
-  out += "</g>\n";
-  Rect(out, ax.x0, box.top, ax.width, box.height, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
-  VerticalLabel(out, y_label_x, box.top + 0.5 * box.height, y_label);
-}
 
 }  // namespace
 
 std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain,
                             const SvgOptions& options) {
   const auto& traj = plan.trajectory;
-  if (traj.empty()) return EmptySvg(plan, options);
+  if (traj.empty()) return EmptySvg(plan, options.title);
   const int N = static_cast<int>(traj.size());
   const int nq = model.nq();
 
@@ -562,8 +274,9 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     }
   }
   const double scene_h = (z1 - z0) * scale;
-  auto SX = [&](double x) { return ml + (x - x0) * scale; };
-  auto SZ = [&](double z) { return scene_top + (z1 - z) * scale; };
+  const WorldMap scene_map{ml, scene_top, x0, z1, scale};
+  auto SX = [&](double x) { return scene_map.X(x); };
+  auto SZ = [&](double z) { return scene_map.Y(z); };
   auto SP = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(SX(p.x()), SZ(p.y())); };
   const double scene_bottom = scene_top + scene_h;
 
@@ -578,43 +291,29 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   const double H = slip_top + plot_h + 46;
 
   std::string out = SvgOpen(W, H);
-  const std::string heading =
-      options.title.empty() ? OrDash(plan.model) + ": " + OrDash(plan.status) : options.title;
+  const std::string heading = Heading(plan, options.title);
   out += "<title>" + Xml(heading) + "</title>\n";
-  out += "<defs>\n<clipPath id=\"footfall-scene-clip\"><rect x=\"" + Coord(ml) + "\" y=\"" + Coord(scene_top) +
-         "\" width=\"" + Coord(pw) + "\" height=\"" + Coord(scene_h) + "\"/></clipPath>\n";
+  out += "<defs>\n" + ClipRect("footfall-scene-clip", ml, scene_top, pw, scene_h);
   out += "<linearGradient id=\"footfall-time-gradient\" x1=\"0\" y1=\"0\" x2=\"1\" y2=\"0\">";
   for (int i = 0; i <= 4; ++i)
     out += "<stop offset=\"" + Fixed(i / 4.0, 2) + "\" stop-color=\"" + TimeColor(i / 4.0) + "\"/>";
   out += "</linearGradient>\n";
-  out += "<marker id=\"footfall-arrow-head\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" "
-         "markerHeight=\"7\" markerUnits=\"userSpaceOnUse\" orient=\"auto\"><path d=\"M0,1 L10,5 L0,9 z\" "
-         "fill=\"#333333\"/></marker>\n";
+  out += ArrowHeadMarker();
   out += "</defs>\n";
   // The scene's world-to-pixel map, for tools and tests that read positions back.
-  out += "<desc id=\"footfall-scene-map\">x_px = " + Text(ml - x0 * scale, 12) + " + " + Text(scale, 12) +
-         " x; y_px = " + Text(scene_top + z1 * scale, 12) + " - " + Text(scale, 12) + " z (x, z in m)</desc>\n";
+  out += "<desc id=\"footfall-scene-map\">" + scene_map.Desc("z") + "</desc>\n";
   Rect(out, 0, 0, W, H, "fill=\"#ffffff\"");
 
   // ---------------------------------------------------------------- header
   Label(out, ml, title_y, heading, "font-size=\"17\" font-weight=\"bold\"");
+  SummaryLine(out, plan, ml, info1_y);
   {
-    const bool good = plan.status == "solved" || plan.status == "acceptable";
-    std::string line1 = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(info1_y) + "\" font-size=\"12\" fill=\"#333333\">";
-    line1 += "model " + Xml(OrDash(plan.model)) + " \xc2\xb7 status <tspan font-weight=\"bold\" fill=\"" +
-             std::string(good ? "#1a7f37" : "#c62828") + "\">" + Xml(OrDash(plan.status)) + "</tspan>";
-    line1 += Xml(" \xc2\xb7 strategy " + OrDash(plan.strategy) + " \xc2\xb7 solver " + OrDash(plan.solver) +
-                 " \xc2\xb7 cost " + Text(plan.cost, 6) + " \xc2\xb7 " + std::to_string(plan.iterations) +
-                 " iterations \xc2\xb7 solve time " + WithUnit(plan.solve_time_s, 3, "s"));
-    line1 += "</text>\n";
-    out += line1;
     const auto& ck = plan.check;
     std::string line2 = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(info2_y) + "\" font-size=\"12\" fill=\"#333333\">";
     line2 += Xml("check: complementarity violation " + Text(ck.complementarity_violation, 3) +
                  " \xc2\xb7 dynamics residual " + Text(ck.dynamics_residual, 3) + " \xc2\xb7 penetration " +
                  Text(ck.penetration, 3) + " \xc2\xb7 friction " + Text(ck.friction_violation, 3) + " \xc2\xb7 ");
-    line2 += std::string("<tspan font-weight=\"bold\" fill=\"") + (ck.valid ? "#1a7f37\">valid" : "#c62828\">not valid") +
-             "</tspan>";
+    line2 += ValidityTspan(ck.valid);
     line2 += Xml(" \xc2\xb7 " + std::to_string(N) + " knots, dt " + WithUnit(dt, 4, "s"));
     line2 += "</text>\n";
     out += line2;
@@ -772,25 +471,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   }
   out += "</g>\n";
   // Scene axes (metres).
-  Rect(out, ml, scene_top, pw, scene_h, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
-  {
-    out += "<g font-size=\"11\" fill=\"#333333\">\n";
-    const Ticks xt = NiceTicks(x0, x1, 10);
-    for (double v : xt.values) {
-      const double x = SX(v);
-      Line(out, x, scene_bottom, x, scene_bottom + 4, "stroke=\"#333333\" stroke-width=\"1\"");
-      Label(out, x, scene_bottom + 16, TickLabel(v, xt.step), "text-anchor=\"middle\"");
-    }
-    const Ticks zt = NiceTicks(z0, z1, std::max(2, static_cast<int>(scene_h / 60.0)));
-    for (double v : zt.values) {
-      const double z = SZ(v);
-      Line(out, ml - 4, z, ml, z, "stroke=\"#333333\" stroke-width=\"1\"");
-      Label(out, ml - 7, z + 4, TickLabel(v, zt.step), "text-anchor=\"end\"");
-    }
-    out += "</g>\n";
-    Label(out, ml + 0.5 * pw, scene_bottom + 31, "x (m)", "font-size=\"12\" text-anchor=\"middle\"");
-    VerticalLabel(out, 16, scene_top + 0.5 * scene_h, "z (m)");
-  }
+  WorldAxes(out, scene_map, pw, scene_h, x0, x1, z0, z1, 10, "x (m)", "z (m)", 16);
 
   // ---------------------------------------------------------------- time plots
   // Knot k's phi is phi(q_k), at t_k. Step k's impulse acts at q_{k+1} (the contact frame and
@@ -987,26 +668,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
 void WriteMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain, const SvgOptions& options,
                     const std::string& path) {
   const std::string text = RenderMotionSvg(plan, model, terrain, options) + "\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("cannot write SVG file '" + path + "': cannot open '" + tmp +
-                               "': " + std::strerror(errno));
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      const std::string err = std::strerror(errno);
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write SVG file '" + path + "': write to '" + tmp + "' failed: " + err);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write SVG file '" + path + "': rename from '" + tmp + "' failed: " + err);
-  }
+  WriteFileAtomically(path, text);
 }
 
 void WriteMotionSvg(const Plan& plan, const ContactModel& model, const Terrain& terrain, const std::string& path) {
