@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/plan/plan.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/services/conversions.h"
@@ -544,6 +545,33 @@ TEST_F(Pipeline, BipedStepComesBackValidAndPassesTheReferee) {
   ASSERT_EQ(plan.trajectory.size(), 41u);
   EXPECT_EQ(plan.trajectory[0].q.size(), 7);
   EXPECT_EQ(plan.trajectory[0].lambda_n.size(), 2);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["referee"]["verdict"], "pass") << j["referee"].dump();
+}
+
+// The quadruped through the pipeline (issue 14): TOWR's flat task (examples/quadruped_trot.yaml,
+// no gait given) crosses the topics as any problem; the gateway re-checks the plan with the
+// quadruped's own check and task, the referee replays it on the MuJoCo counterpart, and the best
+// plan comes back valid, with a discovered gait and the verdict pass.
+TEST_F(Pipeline, QuadrupedTrotComesBackValidAndPassesTheReferee) {
+  domain_ = 119;
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
+  const fs::path out = dir_ / "plan.json";
+  ASSERT_EQ(Plan(Example("quadruped_trot.yaml"), out, {"--strategies", "alm"}), 0) << gateway_->Log();
+  cito::Plan plan = cito::ReadPlanFile(out);
+  EXPECT_EQ(plan.model, "quadruped");
+  EXPECT_TRUE(plan.check.valid);
+  ASSERT_EQ(plan.trajectory.size(), 49u);
+  EXPECT_EQ(plan.trajectory[0].q.size(), 18);
+  EXPECT_EQ(plan.trajectory[0].contact_impulse[0].size(), 3);
+  const cito::ProblemDefinition problem = cito::LoadProblemFile(Example("quadruped_trot.yaml"));
+  EXPECT_TRUE(cito::CheckTaskOf(problem, plan).ok());
+  EXPECT_FALSE(cito::RecomputeDerivedFields(problem, plan)) << "the fields it carries follow from its impulses";
+  // Discovered: some foot is off the ground for a while.
+  int swing_steps = 0;
+  for (size_t k = 0; k + 1 < plan.trajectory.size(); ++k)
+    for (int i = 0; i < 4; ++i) swing_steps += plan.trajectory[k].lambda_n[i] < 1e-6;
+  EXPECT_GT(swing_steps, 20);
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
   EXPECT_EQ(j["referee"]["verdict"], "pass") << j["referee"].dump();
 }

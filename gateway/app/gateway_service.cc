@@ -14,6 +14,7 @@
 
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/cito_problem.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/cito/text.h"
 #include "footfall/services/conversions.h"
@@ -571,7 +572,7 @@ void GatewayService::Admit(const msg::PlanRequest& r, uint64_t received_unix_ns,
   // The problem is parsed after the jobs are written: the workers parse and solve it meanwhile, so
   // the gateway's parse (which only the re-verification of results needs) is off the request's
   // critical path.
-  if (added.problem.model == nullptr && !ParseProblemOf(added)) return;
+  if (added.problem.model_name().empty() && !ParseProblemOf(added)) return;
   if (seed && !seed->final_plan()) Seed(added, *seed);
   if (store_) {
     try {  // off the critical path too: the jobs are out
@@ -612,11 +613,12 @@ void GatewayService::Seed(RequestState& st, const msg::BestPlan& b) {
     // Re-verified as any result: it is a sample from the domain (or a file) like any other.
     c.plan = cito::PlanFromJson(b.plan_json());
     const cito::PlanCheck claimed = c.plan.check;
-    c.plan.check = cito::CheckPlan(c.plan, *st.problem.model, st.problem.spec, st.problem.settings.tolerances);
-    const cito::TaskCheck task = cito::CheckPlanMeetsTask(c.plan, *st.problem.model, st.problem.spec);
+    c.plan.check = cito::CheckPlanOf(st.problem, c.plan);
+    const bool rewritten = cito::RecomputeDerivedFields(st.problem, c.plan);
+    const cito::TaskCheck task = cito::CheckTaskOf(st.problem, c.plan);
     if (!task.ok()) c.plan.check.valid = false;
     c.cost = task.cost;
-    if (c.plan.check == claimed) c.plan_json = b.plan_json();
+    if (c.plan.check == claimed && !rewritten) c.plan_json = b.plan_json();
   } catch (const std::exception& e) {
     spdlog::warn("request {}: its earlier best plan is unusable: {}", st.request.request_id(), e.what());
     return;
@@ -896,9 +898,11 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
       c.plan = cito::PlanFromJson(r.plan_json());
       const cito::PlanCheck claimed = c.plan.check;
       // Never trust the worker's numbers: recompute validity here.
-      c.plan.check = cito::CheckPlan(c.plan, *st.problem.model, st.problem.spec, st.problem.settings.tolerances);
+      c.plan.check = cito::CheckPlanOf(st.problem, c.plan);
+      // The quadruped's lambda_n, phi, ... follow from its impulses: a sender's own are not kept.
+      const bool rewritten = cito::RecomputeDerivedFields(st.problem, c.plan);
       // ... and whether it solves this request's task: start, goal, horizon, limits, model, cost.
-      const cito::TaskCheck task = cito::CheckPlanMeetsTask(c.plan, *st.problem.model, st.problem.spec);
+      const cito::TaskCheck task = cito::CheckTaskOf(st.problem, c.plan);
       if (!task.ok()) {
         std::string why;
         for (const std::string& f : task.failures) why += (why.empty() ? "" : "; ") + f;
@@ -909,7 +913,7 @@ std::optional<GatewayService::PendingReferee> GatewayService::OnResult(const msg
       services::TracePoint("gw_verified", r.job_id());
       // The worker's JSON already says what the gateway found: publish it as is (no second
       // serialization of a plan that can be 300 kB). Otherwise PublishBest writes the gateway's.
-      if (c.plan.check == claimed) c.plan_json = r.plan_json();
+      if (c.plan.check == claimed && !rewritten) c.plan_json = r.plan_json();
     } catch (const std::exception& e) {
       spdlog::warn("job {}: unusable plan from {}: {}", r.job_id(), r.worker_id(), e.what());
       c.plan = cito::Plan{};

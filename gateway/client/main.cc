@@ -428,8 +428,8 @@ int main(int argc, char** argv) {
     }
     cito::Plan plan = cito::PlanFromJson(best->plan_json());
     // Trust no number of the answer: physics and the task re-checked against our own problem.
-    plan.check = cito::CheckPlan(plan, *problem.model, problem.spec, problem.settings.tolerances);
-    if (const cito::TaskCheck task = cito::CheckPlanMeetsTask(plan, *problem.model, problem.spec); !task.ok()) {
+    plan.check = cito::CheckPlanOf(problem, plan);
+    if (const cito::TaskCheck task = cito::CheckTaskOf(problem, plan); !task.ok()) {
       std::cerr << "footfall: error: the best plan does not meet the request: " << cito::Excerpt(task.failures.front(), 300)
                 << "\n";
       return 1;
@@ -437,7 +437,10 @@ int main(int argc, char** argv) {
     WriteTextFile(PlanFileText(plan, best->referee()), out_path);
     cito::SvgOptions svg;
     svg.mu = problem.spec.mu;  // the friction panel's cone limit
-    if (!svg_path.empty()) cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
+    if (!svg_path.empty() && problem.quadruped)
+      std::cerr << "footfall: --svg: the quadruped's picture is not drawn yet; no " << svg_path << " written\n";
+    else if (!svg_path.empty())
+      cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
     const msg::RefereeNumbers& referee = best->referee();
     std::string verdict = "referee " + VerdictWord(referee.verdict());
     if (referee.verdict() != msg::REFEREE_NOT_RUN)

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "footfall/cito/plan/quadruped_plan.h"
 #include "footfall/cito/pictures/svg.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/logs/log_view.h"
@@ -151,8 +152,8 @@ std::string PlanCsv(const LoggedPlan& logged) {
   std::vector<std::string> qn, un;
   if (!logged.problem_yaml.empty()) {
     const auto def = cito::ParseProblem(logged.problem_yaml, "problem_yaml");
-    qn = def.model->coordinate_names();
-    un = def.model->input_names();
+    qn = def.quadruped ? cito::QuadrupedCoordinateNames() : def.model->coordinate_names();
+    if (def.model) un = def.model->input_names();
   }
   const size_t nq = plan.trajectory.empty() ? 0 : plan.trajectory[0].q.size();
   const size_t nu = plan.trajectory.empty() ? 0 : plan.trajectory[0].u.size();
@@ -207,6 +208,7 @@ void ExportPlan(const LoggedPlan& plan, const std::string& path) {
     WriteText(path, PlanCsv(plan));
   } else if (ext == ".svg") {
     const auto def = ProblemOf(plan, "an SVG picture");
+    if (def.quadruped) throw std::runtime_error(path + ": the quadruped's picture is not drawn yet (.json or .csv)");
     cito::SvgOptions svg;
     svg.mu = def.spec.mu;
     cito::WriteMotionSvg(plan.plan, *def.model, def.spec.terrain, svg, path);
@@ -244,6 +246,7 @@ Json Entity(const std::string& id, uint64_t ns) {
 
 void ExportScene(const LoggedPlan& logged, const std::string& path, uint64_t start_ns) {
   const auto def = ProblemOf(logged, "a scene");
+  if (def.quadruped) throw std::runtime_error(path + ": the quadruped's scene is not written yet (export .json or .csv)");
   const cito::Plan& plan = logged.plan;
   const auto& model = *def.model;
   McapWriter out(path, {});

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "footfall/cito/plan/validation.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/services/conversions.h"
 #include "footfall/services/ids.h"
 #include "footfall/services/signals.h"
@@ -126,16 +127,20 @@ void WarmStartService::OnBestPlan(const msg::BestPlan& b) {
   }
   try {
     const cito::ProblemDefinition problem = cito::ParseProblem(yaml, "problem of " + b.request_id());
+    if (problem.quadruped) {
+      spdlog::info("best plan of {}: model quadruped, which the library does not hold; not added", b.request_id());
+      return;
+    }
     const cito::Plan plan = cito::PlanFromJson(b.plan_json());
     // The library feeds every later solve: re-check the plan rather than trust the gateway.
-    const cito::PlanCheck check = cito::CheckPlan(plan, *problem.model, problem.spec, problem.settings.tolerances);
+    const cito::PlanCheck check = cito::CheckPlanOf(problem, plan);
     if (!check.valid) {
       spdlog::warn("best plan of {} fails the independent check: not added to the library", b.request_id());
       return;
     }
     // ... and it must solve the problem this service was asked about (start, goal, horizon, limits,
     // model, a cost no lower than its trajectory's): a forged best plan must not poison the library.
-    const cito::TaskCheck task = cito::CheckPlanMeetsTask(plan, *problem.model, problem.spec);
+    const cito::TaskCheck task = cito::CheckTaskOf(problem, plan);
     if (!task.ok()) {
       spdlog::warn("best plan of {} does not meet its request ({}): not added to the library", b.request_id(),
                    task.failures.front());

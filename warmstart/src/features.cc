@@ -33,12 +33,13 @@ std::string ProblemSignature(const cito::ProblemDefinition& problem) {
   const cito::CitoSpec& s = problem.spec;
   std::string contact_x;
   for (const auto& [lo, hi] : s.final_contact_x) contact_x += (std::isfinite(lo) || std::isfinite(hi)) ? '1' : '0';
-  return problem.model->name() + "|" + (s.friction == cito::FrictionModel::kCone ? "cone" : "pyramid") +
+  return problem.model_name() + "|" + (s.friction == cito::FrictionModel::kCone ? "cone" : "pyramid") +
          "|q0:" + Mask(s.q_initial) + "|v0:" + Mask(s.v_initial) + "|qN:" + Mask(s.q_final) +
          "|vN:" + Mask(s.v_final) + "|x:" + contact_x;
 }
 
 Eigen::VectorXd ProblemFeatures(const cito::ProblemDefinition& problem) {
+  if (problem.quadruped) throw cito::ProblemError("model", "quadruped: the library's features are the planar models'");
   const cito::CitoSpec& s = problem.spec;
   const int nq = static_cast<int>(s.q_initial.size());
   const double x0 = OrZero(s.q_initial[0]);

@@ -272,6 +272,8 @@ void TrajectoryLibrary::CheckEntry(const LibraryEntry& e, size_t index,
   } catch (const cito::ProblemError& ex) {
     bad(ex.field(), ex.message());
   }
+  // The library's features and adaptation are the planar models' (docs/warmstart.md).
+  if (problem.quadruped) bad("problem_yaml", "is for model 'quadruped': the library holds the planar models only");
   if (problem.model->name() != e.model)
     bad("problem_yaml", "is for model '" + problem.model->name() + "', the entry's model is '" + cito::Excerpt(e.model) + "'");
   try {

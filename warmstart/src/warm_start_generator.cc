@@ -12,6 +12,8 @@ LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, c
 
 LibraryEntry MakeEntry(const std::string& id, const std::string& problem_yaml, const cito::ProblemDefinition& problem,
                        const cito::Plan& plan) {
+  if (problem.quadruped)
+    throw cito::ProblemError("model", "quadruped: the trajectory library holds the planar models only (docs/warmstart.md)");
   LibraryEntry e;
   e.id = id;
   e.model = problem.model->name();
@@ -36,6 +38,10 @@ GeneratorResult GenerateWarmStarts(TrajectoryLibrary& library, const cito::Probl
     return out;
   };
   auto note = [&](const std::string& what) { out.message += (out.message.empty() ? "" : "; ") + what; };
+  if (problem.quadruped) {  // the features and adaptation below are the planar models'
+    out.message = "no library for model quadruped (the library holds the planar models only)";
+    return finish();
+  }
   if (library.size() == 0) {
     out.message = "the library is empty";
     return finish();

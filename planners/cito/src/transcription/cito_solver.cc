@@ -114,6 +114,11 @@ Plan SolveQuadrupedProblem(const ProblemDefinition& problem, const CitoSolveOpti
   const QuadrupedSpec& spec = *problem.quadruped;
   Plan plan = ToPlan(spec, QuadrupedPlan{});
   plan.strategy = ToString(st.strategy);
+  if (st.backend != "ipopt") {  // a job's backend overrides the file's, which the parser checked
+    plan.status = ToString(SolveStatus::kError);
+    plan.message = "backend: the quadruped solves with ipopt only, got '" + Excerpt(st.backend) + "'";
+    return plan;
+  }
   try {
     const QuadrupedTranscription transcription(spec);
     PrimalDual start;
@@ -153,6 +158,26 @@ PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan) {
 TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance) {
   if (problem.quadruped) return CheckQuadrupedTask(*problem.quadruped, plan, tolerance);
   return CheckPlanMeetsTask(plan, *problem.model, problem.spec, tolerance);
+}
+
+bool RecomputeDerivedFields(const ProblemDefinition& problem, Plan& plan) {
+  if (!problem.quadruped) return false;
+  const std::vector<Knot> before = plan.trajectory;
+  RecomputeQuadrupedFields(*problem.quadruped, plan);
+  for (size_t k = 0; k < before.size(); ++k) {
+    const Knot &a = before[k], &b = plan.trajectory[k];
+    auto same = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) { return x.size() == y.size() && x == y; };
+    auto same_vectors = [&](const std::vector<Eigen::VectorXd>& x, const std::vector<Eigen::VectorXd>& y) {
+      if (x.size() != y.size()) return false;
+      for (size_t i = 0; i < x.size(); ++i)
+        if (!same(x[i], y[i])) return false;
+      return true;
+    };
+    if (!same(a.lambda_n, b.lambda_n) || !same(a.lambda_t, b.lambda_t) || !same(a.phi, b.phi) ||
+        !same_vectors(a.contact_point, b.contact_point) || !same_vectors(a.contact_normal, b.contact_normal))
+      return true;
+  }
+  return false;
 }
 
 void CheckWarmStart(const Plan& warm, const ProblemDefinition& problem, const std::string& field) {

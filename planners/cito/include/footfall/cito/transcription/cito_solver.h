@@ -42,6 +42,12 @@ PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan);
 /// What `plan` must meet of `problem`'s task (CheckPlanMeetsTask, CheckQuadrupedTask).
 TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance = 1e-6);
 
+/// Recomputes what a plan derives from its knots and impulses: the quadruped's lambda_n,
+/// lambda_t, phi and contact vectors (RecomputeQuadrupedFields); a planar plan is left as it is.
+/// True if any of them differed, so that a receiver publishes its own serialization rather than
+/// the text it got. @throws std::invalid_argument if the sizes do not fit.
+bool RecomputeDerivedFields(const ProblemDefinition& problem, Plan& plan);
+
 /// Solves `problem` with its settings. Never throws for numerical failure: the
 /// plan's status says what happened; `check` holds the independent validation.
 Plan SolveCito(const ProblemDefinition& problem, const CitoSolveOptions& options = {},
