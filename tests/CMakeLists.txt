@@ -159,3 +159,5 @@ set_tests_properties(package_deb_installs_and_runs PROPERTIES TIMEOUT 600 RESOUR
 footfall_test(quadruped_test footfall_referee)
 # The quadruped in the pipeline's formats (issue 14): problem file, plan.json, task check, warm start.
 footfall_test(quadruped_problem_test)
+# The quadruped's picture (issue 14 item 6): side and top views, contact timeline, forces.
+footfall_test(quadruped_svg_test)

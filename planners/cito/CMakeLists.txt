@@ -24,6 +24,7 @@ add_library(footfall_cito
   src/plan/quadruped_validation.cc
   src/plan/quadruped_plan.cc
   src/pictures/svg.cc
+  src/pictures/quadruped_svg.cc
 )
 include(GNUInstallDirs)
 # SuiteSparse 5.12 (Debian) ships no CMake package: AMD (the KKT solver's

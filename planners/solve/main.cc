@@ -10,6 +10,7 @@
 
 #include "footfall/cito/transcription/cito_problem.h"
 #include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/cito/pictures/quadruped_svg.h"
 #include "footfall/cito/pictures/svg.h"
 #include "footfall/referee/referee.h"
 
@@ -69,8 +70,6 @@ int main(int argc, char** argv) {
     }
     if (problem.quadruped && !initial_guess.empty())
       throw ProblemError("--initial-guess", "the quadruped starts from TOWR's heuristic (docs/quadruped.md) or --warm-start");
-    if (problem.quadruped && !svg_path.empty())
-      throw ProblemError("--svg", "the quadruped's picture is not drawn yet");
     if (problem.quadruped && !phases_from.empty())
       throw ProblemError("--phases-from", "the quadruped has no phase-based variant yet (docs/quadruped.md)");
     if (!initial_guess.empty()) {
@@ -140,7 +139,10 @@ int main(int argc, char** argv) {
     WritePlanFile(plan, out_path);
     SvgOptions svg;
     svg.mu = problem.spec.mu;  // the friction panel's cone limit
-    if (!svg_path.empty() && !problem.quadruped) WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
+    if (!svg_path.empty() && problem.quadruped)
+      WriteQuadrupedMotionSvg(plan, *problem.quadruped, svg, svg_path);
+    else if (!svg_path.empty())
+      WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
   } catch (const std::exception& e) {
     std::cerr << "footfall-solve: error: " << e.what() << "\n";
     return 2;

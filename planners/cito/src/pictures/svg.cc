@@ -72,15 +72,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   std::vector<int> usable;
   for (int k = 0; k < N; ++k)
     if (q_ok[k]) usable.push_back(k);
-  std::vector<int> frames;
-  const int max_frames = std::max(0, options.max_frames);
-  if (!usable.empty() && max_frames > 0) {
-    const int n = std::min<int>(max_frames, static_cast<int>(usable.size()));
-    for (int i = 0; i < n; ++i) {
-      const size_t idx = n == 1 ? 0 : static_cast<size_t>(std::lround(i * (usable.size() - 1.0) / (n - 1.0)));
-      if (frames.empty() || frames.back() != usable[idx]) frames.push_back(usable[idx]);
-    }
-  }
+  const std::vector<int> frames = EvenlySpaced(usable, options.max_frames);
   std::vector<std::vector<Segment>> frame_segments(frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
     try {
@@ -236,7 +228,7 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   const double W = std::max(320, options.width);
   const double ml = 74, mr = 24;
   const double pw = W - ml - mr;
-  const double title_y = 24, info1_y = 44, info2_y = 61;
+  const double info2_y = 61;  // under the heading (y 24) and the summary line (y 44)
   const double scene_legend_y = 84, scene_legend2_y = 101;
   const double scene_top = 113;
 
@@ -258,21 +250,12 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
     if (b.x_max > x0 && b.x_min < x1) hz.Add(height(0.5 * (std::max(b.x_min, x0) + std::min(b.x_max, x1))));
   double z0 = std::min(sz.lo, hz.empty() ? 0.0 : hz.lo) - std::max(margin_z, 0.04 * base);
   double z1 = std::max(sz.hi, hz.empty() ? 0.0 : hz.hi) + margin_z;
-  const double max_scene_h = 0.5 * W, min_scene_h = 130.0;
-  double scale = std::min(pw / (x1 - x0), max_scene_h / (z1 - z0));
-  if (!(Finite(scale) && scale > 0.0)) scale = 100.0;
   // Fill the width (centred) and at least the minimum height (mostly below the motion,
   // where the ground is).
-  {
-    const double extra_x = pw / scale - (x1 - x0);
-    x0 -= 0.5 * extra_x;
-    x1 += 0.5 * extra_x;
-    const double extra_z = min_scene_h / scale - (z1 - z0);
-    if (extra_z > 0.0) {
-      z0 -= 0.6 * extra_z;
-      z1 += 0.4 * extra_z;
-    }
-  }
+  ViewExtent scene_z{z0, z1, 0.5 * W, 130.0, 0.6, 0.4};
+  const double scale = FitEqualScale(pw, x0, x1, {&scene_z});
+  z0 = scene_z.lo;
+  z1 = scene_z.hi;
   const double scene_h = (z1 - z0) * scale;
   const WorldMap scene_map{ml, scene_top, x0, z1, scale};
   auto SX = [&](double x) { return scene_map.X(x); };
@@ -294,22 +277,17 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   const std::string heading = Heading(plan, options.title);
   out += "<title>" + Xml(heading) + "</title>\n";
   out += "<defs>\n" + ClipRect("footfall-scene-clip", ml, scene_top, pw, scene_h);
-  out += "<linearGradient id=\"footfall-time-gradient\" x1=\"0\" y1=\"0\" x2=\"1\" y2=\"0\">";
-  for (int i = 0; i <= 4; ++i)
-    out += "<stop offset=\"" + Fixed(i / 4.0, 2) + "\" stop-color=\"" + TimeColor(i / 4.0) + "\"/>";
-  out += "</linearGradient>\n";
+  out += TimeGradient();
   out += ArrowHeadMarker();
   out += "</defs>\n";
   // The scene's world-to-pixel map, for tools and tests that read positions back.
   out += "<desc id=\"footfall-scene-map\">" + scene_map.Desc("z") + "</desc>\n";
-  Rect(out, 0, 0, W, H, "fill=\"#ffffff\"");
 
   // ---------------------------------------------------------------- header
-  Label(out, ml, title_y, heading, "font-size=\"17\" font-weight=\"bold\"");
-  SummaryLine(out, plan, ml, info1_y);
+  HeaderStart(out, W, H, heading, plan, ml);
   {
     const auto& ck = plan.check;
-    std::string line2 = "<text x=\"" + Coord(ml) + "\" y=\"" + Coord(info2_y) + "\" font-size=\"12\" fill=\"#333333\">";
+    std::string line2 = InfoLineOpen(ml, info2_y);
     line2 += Xml("check: complementarity violation " + Text(ck.complementarity_violation, 3) +
                  " \xc2\xb7 dynamics residual " + Text(ck.dynamics_residual, 3) + " \xc2\xb7 penetration " +
                  Text(ck.penetration, 3) + " \xc2\xb7 friction " + Text(ck.friction_violation, 3) + " \xc2\xb7 ");
@@ -323,15 +301,8 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   {
     double x = ml;
     const double y = scene_legend_y;
-    std::string t0s = "frames: t = " + WithUnit(frames.empty() ? kNaN : traj[frames.front()].t, 4, "s");
-    Label(out, x, y + 4, t0s, "font-size=\"12\"");
-    x += TextWidth(t0s, 12) + 6;
-    Rect(out, x, y - 5, 70, 10, "fill=\"url(#footfall-time-gradient)\" stroke=\"#999999\" stroke-width=\"0.5\"");
-    x += 76;
-    std::string t1s = WithUnit(frames.empty() ? kNaN : traj[frames.back()].t, 4, "s") + " (" +
-                      std::to_string(frames.size()) + " of " + std::to_string(N) + " knots)";
-    Label(out, x, y + 4, t1s, "font-size=\"12\"");
-    x += TextWidth(t1s, 12) + 18;
+    x = FramesLegend(out, x, y, "frames: t = ", frames.empty() ? kNaN : traj[frames.front()].t,
+                     frames.empty() ? kNaN : traj[frames.back()].t, frames.size(), N);
     Line(out, x, y, x + 22, y, "stroke=\"#555555\" stroke-width=\"1.2\"");
     x += 26;
     const std::string path_text = "contact path (" + std::to_string(kSweptSubsteps) + " samples a step, q linear)";
@@ -390,10 +361,8 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
   // Stick frames: the middle ones faint, then first and last strong on top.
   auto draw_frame = [&](size_t i, bool strong) {
     const int k = frames[i];
-    const double f = tr.span() > 0.0 && Finite(traj[k].t) ? (traj[k].t - tr.lo) / tr.span()
-                     : frames.size() > 1                 ? static_cast<double>(i) / (frames.size() - 1.0)
-                                                         : 0.0;
-    out += "<g stroke=\"" + TimeColor(f) + "\" stroke-linecap=\"round\" opacity=\"" + (strong ? "1" : "0.45") + "\">\n";
+    out += "<g stroke=\"" + FrameColor(traj[k].t, tr, i, frames.size()) + "\" stroke-linecap=\"round\" opacity=\"" +
+           (strong ? "1" : "0.45") + "\">\n";
     for (const auto& s : frame_segments[i]) {
       if (!(Finite(s.from) && Finite(s.to))) continue;
       const double rel = Finite(s.width) && s.width > 0.0 ? std::min(s.width, 20.0) : 2.0;
@@ -454,20 +423,9 @@ std::string RenderMotionSvg(const Plan& plan, const ContactModel& model, const T
                   std::to_string(k + 1) + ": acts at (" + Text(act_point[c][k].x()) + ", " +
                   Text(act_point[c][k].y()) + ") m") +
               "</title></circle>\n";
-      const Eigen::Vector2d& f = act_impulse[c][k];
-      if (force_max > 0.0 && Finite(f) && f.norm() > 1e-3 * force_max) {
-        const double len = arrow_px * f.norm() / force_max;
-        const Eigen::Vector2d d(f.x() / f.norm(), -f.y() / f.norm());  // screen y points down
-        const Eigen::Vector2d e = p + std::max(len, 6.0) * d;
-        Line(arrows, p.x(), p.y(), e.x(), e.y(), "");
-      }
+      ForceArrow(arrows, p, act_impulse[c][k], force_max, arrow_px);
     }
-    if (!arrows.empty())
-      out += "<g class=\"footfall-force-arrows\" stroke=\"#333333\" stroke-width=\"1.3\" stroke-opacity=\"0.7\" "
-             "marker-end=\"url(#footfall-arrow-head)\">\n" + arrows + "</g>\n";
-    if (!dots.empty())
-      out += std::string("<g fill=\"") + ContactColor(c) + "\" stroke=\"#ffffff\" stroke-width=\"0.6\">\n" + dots +
-             "</g>\n";
+    ImpulseGroups(out, arrows, dots, ContactColor(c));
   }
   out += "</g>\n";
   // Scene axes (metres).

@@ -3,8 +3,9 @@
 /// @brief The drawing primitives the plan pictures share (svg.cc: the planar models,
 /// quadruped_svg.cc: the quadruped): number and text formatting that keeps the SVG valid
 /// (never "nan", XML-escaped, UTF-8), colours, ranges and round ticks, polylines broken at
-/// non-finite points, lines, rectangles, labels, time-plot axes, equal-scale world maps, the
-/// header lines and the atomic file write. Private to the library (src/).
+/// non-finite points, lines, rectangles, labels, time-plot axes, equal-scale world maps and
+/// their fitting, evenly spaced frames and their legend, force arrows, the header lines and the
+/// atomic file write. Private to the library (src/).
 ///
 /// Every number that reaches the SVG text passes through Coord() or Text(), and every
 /// point through a finiteness test, so NaN/inf in a plan never produce invalid markup.
@@ -318,11 +319,17 @@ inline std::string Heading(const Plan& plan, const std::string& title) {
   return title.empty() ? OrDash(plan.model) + ": " + OrDash(plan.status) : title;
 }
 
+/// The opening of a header line's <text> at (x, y), for content with <tspan>s (close it with
+/// "</text>\n").
+inline std::string InfoLineOpen(double x, double y) {
+  return "<text x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\" font-size=\"12\" fill=\"#333333\">";
+}
+
 /// The first header line: model, status (green when solved or acceptable), strategy, solver,
 /// cost, iterations, solve time.
 inline void SummaryLine(std::string& out, const Plan& plan, double x, double y) {
   const bool good = plan.status == "solved" || plan.status == "acceptable";
-  std::string line1 = "<text x=\"" + Coord(x) + "\" y=\"" + Coord(y) + "\" font-size=\"12\" fill=\"#333333\">";
+  std::string line1 = InfoLineOpen(x, y);
   line1 += "model " + Xml(OrDash(plan.model)) + " \xc2\xb7 status <tspan font-weight=\"bold\" fill=\"" +
            std::string(good ? "#1a7f37" : "#c62828") + "\">" + Xml(OrDash(plan.status)) + "</tspan>";
   line1 += Xml(" \xc2\xb7 strategy " + OrDash(plan.strategy) + " \xc2\xb7 solver " + OrDash(plan.solver) +
@@ -330,6 +337,14 @@ inline void SummaryLine(std::string& out, const Plan& plan, double x, double y) 
                " iterations \xc2\xb7 solve time " + WithUnit(plan.solve_time_s, 3, "s"));
   line1 += "</text>\n";
   out += line1;
+}
+
+/// The picture's white background (W x H) and the header's start at x: the heading (bold, at
+/// y 24) and SummaryLine (at y 44).
+inline void HeaderStart(std::string& out, double W, double H, const std::string& heading, const Plan& plan, double x) {
+  Rect(out, 0, 0, W, H, "fill=\"#ffffff\"");
+  Label(out, x, 24, heading, "font-size=\"17\" font-weight=\"bold\"");
+  SummaryLine(out, plan, x, 44);
 }
 
 /// "valid" in green or "not valid" in red, bold (inside a <text>).
@@ -388,6 +403,110 @@ inline void WorldAxes(std::string& out, const WorldMap& map, double width, doubl
   out += "</g>\n";
   Label(out, map.left + 0.5 * width, bottom + 31, x_label, "font-size=\"12\" text-anchor=\"middle\"");
   VerticalLabel(out, y_label_x, map.top + 0.5 * height, y_label);
+}
+
+/// The early (blue) to late (red) gradient of TimeColor, for <defs> (url(#footfall-time-gradient)).
+inline std::string TimeGradient() {
+  std::string out = "<linearGradient id=\"footfall-time-gradient\" x1=\"0\" y1=\"0\" x2=\"1\" y2=\"0\">";
+  for (int i = 0; i <= 4; ++i)
+    out += "<stop offset=\"" + Fixed(i / 4.0, 2) + "\" stop-color=\"" + TimeColor(i / 4.0) + "\"/>";
+  out += "</linearGradient>\n";
+  return out;
+}
+
+/// At most `most` of `knots` (ascending), evenly spaced, the first and the last included.
+inline std::vector<int> EvenlySpaced(const std::vector<int>& knots, int most) {
+  std::vector<int> frames;
+  most = std::max(0, most);
+  if (!knots.empty() && most > 0) {
+    const int n = std::min<int>(most, static_cast<int>(knots.size()));
+    for (int i = 0; i < n; ++i) {
+      const size_t idx = n == 1 ? 0 : static_cast<size_t>(std::lround(i * (knots.size() - 1.0) / (n - 1.0)));
+      if (frames.empty() || frames.back() != knots[idx]) frames.push_back(knots[idx]);
+    }
+  }
+  return frames;
+}
+
+/// The colour of frame i of n at time t: TimeColor of t within `times`, or of i / (n - 1)
+/// where the times do not tell.
+inline std::string FrameColor(double t, const Range& times, size_t i, size_t n) {
+  const double f = times.span() > 0.0 && Finite(t) ? (t - times.lo) / times.span()
+                   : n > 1                         ? static_cast<double>(i) / (n - 1.0)
+                                                   : 0.0;
+  return TimeColor(f);
+}
+
+/// The frames' legend at (x, y): "<label> <first time>", the time gradient, "<last time> (n of
+/// N knots)". Returns the x after it.
+inline double FramesLegend(std::string& out, double x, double y, const std::string& label, double t_first,
+                           double t_last, size_t frames, size_t knots) {
+  const std::string t0s = label + WithUnit(t_first, 4, "s");
+  Label(out, x, y + 4, t0s, "font-size=\"12\"");
+  x += TextWidth(t0s, 12) + 6;
+  Rect(out, x, y - 5, 70, 10, "fill=\"url(#footfall-time-gradient)\" stroke=\"#999999\" stroke-width=\"0.5\"");
+  x += 76;
+  const std::string t1s = WithUnit(t_last, 4, "s") + " (" + std::to_string(frames) + " of " + std::to_string(knots) +
+                          " knots)";
+  Label(out, x, y + 4, t1s, "font-size=\"12\"");
+  return x + TextWidth(t1s, 12) + 18;
+}
+
+/// The vertical extent of a world view for FitEqualScale: [lo, hi] (m), at most max_px and at
+/// least min_px high; the room added to reach min_px goes `below` under the motion and `above`
+/// over it (fractions that add up to 1).
+struct ViewExtent {
+  double lo, hi;
+  double max_px, min_px;
+  double below, above;
+};
+
+/// One scale (px/m) for x and the vertical axis of every view: the largest at which [x0, x1]
+/// fits `width` and no view is higher than its max_px (100 where that is not finite); then
+/// [x0, x1] widened, centred, to fill the width, and every view to its min_px.
+inline double FitEqualScale(double width, double& x0, double& x1, const std::vector<ViewExtent*>& views) {
+  double scale = width / (x1 - x0);
+  for (const ViewExtent* v : views) scale = std::min(scale, v->max_px / (v->hi - v->lo));
+  if (!(Finite(scale) && scale > 0.0)) scale = 100.0;
+  const double extra_x = width / scale - (x1 - x0);
+  x0 -= 0.5 * extra_x;
+  x1 += 0.5 * extra_x;
+  for (ViewExtent* v : views) {
+    const double extra = v->min_px / scale - (v->hi - v->lo);
+    if (extra > 0.0) {
+      v->lo -= v->below * extra;
+      v->hi += v->above * extra;
+    }
+  }
+  return scale;
+}
+
+/// Appends the <line> of a force arrow (for a group with the arrow-head marker) from the pixel
+/// p along the world vector f (horizontal, vertical): arrow_px long for the largest force
+/// force_max, at least 6 px; nothing for a force below 1e-3 force_max or one not finite.
+inline void ForceArrow(std::string& out, const Eigen::Vector2d& p, const Eigen::Vector2d& f, double force_max,
+                       double arrow_px) {
+  if (!(force_max > 0.0 && Finite(f) && f.norm() > 1e-3 * force_max)) return;
+  const double len = arrow_px * f.norm() / force_max;
+  const Eigen::Vector2d d(f.x() / f.norm(), -f.y() / f.norm());  // screen y points down
+  const Eigen::Vector2d e = p + std::max(len, 6.0) * d;
+  Line(out, p.x(), p.y(), e.x(), e.y(), "");
+}
+
+/// Appends <g attrs> body </g> when the body is not empty.
+inline void Group(std::string& out, const std::string& attrs, const std::string& body) {
+  if (!body.empty()) out += "<g " + attrs + ">\n" + body + "</g>\n";
+}
+
+/// Appends a contact's force arrows (ForceArrow lines: grey, with the arrow head) and over them
+/// its markers where the impulses act (circles, filled in `colour`).
+inline void ImpulseGroups(std::string& out, const std::string& arrows, const std::string& markers,
+                          const std::string& colour) {
+  Group(out,
+        "class=\"footfall-force-arrows\" stroke=\"#333333\" stroke-width=\"1.3\" stroke-opacity=\"0.7\" "
+        "marker-end=\"url(#footfall-arrow-head)\"",
+        arrows);
+  Group(out, "fill=\"" + colour + "\" stroke=\"#ffffff\" stroke-width=\"0.6\"", markers);
 }
 
 /// Writes `text` to `path` atomically (path + ".tmp", then rename); throws std::runtime_error
