@@ -260,3 +260,21 @@ TEST_F(SolveCli, QuadrupedSolvesAndPassesTheReferee) {
   EXPECT_EQ(plan.trajectory[0].q.size(), 18);
   EXPECT_EQ(plan.trajectory[0].contact_impulse[0].size(), 3);
 }
+
+// The quadruped's phase-based refinement (59.9): the contact schedule of its own discovered plan,
+// warm-started from it, solves to the same plan in a fraction of the iterations.
+TEST_F(SolveCli, QuadrupedPhasesFromItsOwnPlan) {
+  const std::string problem = Write("walk.yaml",
+                                    "model: quadruped\nhorizon: {steps: 16, dt: 0.05}\ninitial: {base: [0, 0, 0.45]}\n"
+                                    "final: {base: [0.2, 0, 0.45]}\n");
+  ASSERT_EQ(Solve("--problem " + problem + " --out " + Out()).exit_code, 0);
+  const std::string seed = (dir_ / "seed.json").string();
+  std::filesystem::rename(Out(), seed);
+  const CliRun r = Solve("--problem " + problem + " --out " + Out() + " --phases-from " + seed + " --warm-start " + seed);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const footfall::cito::Plan discovered = footfall::cito::ReadPlanFile(seed), refined = footfall::cito::ReadPlanFile(Out());
+  EXPECT_TRUE(refined.check.valid);
+  ASSERT_EQ(refined.contact_phases.size(), 4u);
+  EXPECT_LT(refined.iterations, discovered.iterations / 2);
+  EXPECT_NEAR(refined.cost, discovered.cost, 1e-3 * discovered.cost);
+}

@@ -552,10 +552,11 @@ TEST_F(Pipeline, BipedStepComesBackValidAndPassesTheReferee) {
 // The quadruped through the pipeline (issue 14): TOWR's flat task (examples/quadruped_trot.yaml,
 // no gait given) crosses the topics as any problem; the gateway re-checks the plan with the
 // quadruped's own check and task, the referee replays it on the MuJoCo counterpart, and the best
-// plan comes back valid, with a discovered gait and the verdict pass.
+// plan comes back valid, with a discovered gait and the verdict pass. With --weigh-gaits the
+// discovered gait seeds one phase-based refinement (59.9), warm-started from the plan.
 TEST_F(Pipeline, QuadrupedTrotComesBackValidAndPassesTheReferee) {
   domain_ = 119;
-  ASSERT_NO_FATAL_FAILURE(StartPipeline(1));
+  ASSERT_NO_FATAL_FAILURE(StartPipeline(1, {"--weigh-gaits", "on"}));
   const fs::path out = dir_ / "plan.json";
   ASSERT_EQ(Plan(Example("quadruped_trot.yaml"), out, {"--strategies", "alm"}), 0) << gateway_->Log();
   cito::Plan plan = cito::ReadPlanFile(out);
@@ -574,6 +575,12 @@ TEST_F(Pipeline, QuadrupedTrotComesBackValidAndPassesTheReferee) {
   EXPECT_GT(swing_steps, 20);
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out));
   EXPECT_EQ(j["referee"]["verdict"], "pass") << j["referee"].dump();
+  const std::string log = gateway_->Log();
+  EXPECT_EQ(CountOf(log, "-> w1 (attempt 0, warm, phase-based refinement of"), 1) << log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("job \\S+/1 from w1: (\\S+) cost \\S+ \\((valid|not valid)")))
+      << log;
+  EXPECT_EQ(m[2], "valid") << log;
 }
 
 // --weigh-gaits on (59.9): the first valid discovered gait of a request without one comes back

@@ -129,6 +129,24 @@ TEST(QuadrupedProblemFile, EveryBadFieldIsNamed) {
             "initial.base");
 }
 
+TEST(QuadrupedProblemFile, ContactPhasesGiveTheScheduleOrNameTheFoot) {
+  const ProblemDefinition p = ParseProblem(ExampleText("quadruped_trot_phases.yaml"), "quadruped_trot_phases.yaml");
+  const auto& schedule = p.quadruped->contact_schedule;
+  ASSERT_EQ(schedule.size(), 4u);
+  EXPECT_EQ(p.spec.contact_schedule, schedule);  // what the gateway reads of any problem's gait
+  // The diagonal pairs move together and never both at once.
+  EXPECT_EQ(schedule[0], schedule[3]);
+  EXPECT_EQ(schedule[1], schedule[2]);
+  for (int k = 0; k < 48; ++k) EXPECT_TRUE(schedule[0][k] || schedule[1][k]) << k;
+  EXPECT_FALSE(schedule[0][8]);  // LF swings over [0.4, 0.6)
+  EXPECT_TRUE(schedule[1][8]);
+  const std::string t = kShort;
+  EXPECT_EQ(RejectedField(t + "contact: {phases: [[0.8], [0.8], [0.8]]}\n"), "contact.phases");
+  EXPECT_EQ(RejectedField(t + "contact: {phases: [[0.8], [0.8], [0.8], [0.3, 0.2, 0.2]]}\n"), "contact.phases[3]");
+  EXPECT_EQ(RejectedField(t + "contact: {phases: [[0.6, 0.2], [0.6, 0.2], [0.6, 0.2], [0.6, 0.2]]}\n"),
+            "contact.phases");  // every foot in the air at the end
+}
+
 TEST(QuadrupedPlanJson, RoundTripKeepsTheKnotsAndRecomputesTheContactFields) {
   const Plan& plan = ShortPlan();
   ASSERT_TRUE(plan.check.valid) << plan.status << ": " << plan.message;

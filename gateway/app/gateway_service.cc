@@ -985,7 +985,7 @@ void GatewayService::Conclude(RequestState& st, Candidate c) {
 }
 
 void GatewayService::MaybeRefineGait(RequestState& st, const Candidate& c) {
-  if (!st.portfolio.weigh_gaits || st.gait_refined || st.problem.model == nullptr) return;
+  if (!st.portfolio.weigh_gaits || st.gait_refined || st.problem.model_name().empty()) return;
   if (!st.problem.spec.contact_schedule.empty()) return;  // the request gives its gait
   auto origin = st.jobs.find(c.job_id);
   // Only a plan of one of this gateway's contact-implicit jobs (decided by the job, not by what
@@ -995,7 +995,7 @@ void GatewayService::MaybeRefineGait(RequestState& st, const Candidate& c) {
   if (!c.plan.check.valid) return;
   const cito::CitoSpec& spec = st.problem.spec;
   const auto phases = cito::PhasesOfSchedule(
-      cito::ScheduleFromPlan(c.plan, cito::DiscoveredContactImpulse(*st.problem.model, spec)), spec.dt);
+      cito::ScheduleFromPlan(c.plan, cito::DiscoveredContactImpulse(st.problem)), spec.dt);
   std::string yaml;
   try {
     yaml = cito::WithContactPhases(st.request.problem_yaml(), phases);

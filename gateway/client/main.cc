@@ -18,6 +18,7 @@
 #include "footfall/cito/plan/plan.h"
 #include "footfall/cito/plan/validation.h"
 #include "footfall/cito/transcription/problem_file.h"
+#include "footfall/cito/pictures/quadruped_svg.h"
 #include "footfall/cito/pictures/svg.h"
 #include "footfall/cito/text.h"
 #include "footfall/cito/transcription/cito_solver.h"
@@ -438,7 +439,7 @@ int main(int argc, char** argv) {
     cito::SvgOptions svg;
     svg.mu = problem.spec.mu;  // the friction panel's cone limit
     if (!svg_path.empty() && problem.quadruped)
-      std::cerr << "footfall: --svg: the quadruped's picture is not drawn yet; no " << svg_path << " written\n";
+      cito::WriteQuadrupedMotionSvg(plan, *problem.quadruped, svg, svg_path);
     else if (!svg_path.empty())
       cito::WriteMotionSvg(plan, *problem.model, problem.spec.terrain, svg, svg_path);
     const msg::RefereeNumbers& referee = best->referee();

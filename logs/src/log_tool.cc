@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "footfall/cito/plan/quadruped_plan.h"
+#include "footfall/cito/pictures/quadruped_svg.h"
 #include "footfall/cito/pictures/svg.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/logs/log_view.h"
@@ -208,10 +209,12 @@ void ExportPlan(const LoggedPlan& plan, const std::string& path) {
     WriteText(path, PlanCsv(plan));
   } else if (ext == ".svg") {
     const auto def = ProblemOf(plan, "an SVG picture");
-    if (def.quadruped) throw std::runtime_error(path + ": the quadruped's picture is not drawn yet (.json or .csv)");
     cito::SvgOptions svg;
     svg.mu = def.spec.mu;
-    cito::WriteMotionSvg(plan.plan, *def.model, def.spec.terrain, svg, path);
+    if (def.quadruped)
+      cito::WriteQuadrupedMotionSvg(plan.plan, *def.quadruped, svg, path);
+    else
+      cito::WriteMotionSvg(plan.plan, *def.model, def.spec.terrain, svg, path);
   } else {
     throw std::runtime_error(path + ": unknown format '" + ext + "' (.json, .csv or .svg)");
   }

@@ -70,8 +70,6 @@ int main(int argc, char** argv) {
     }
     if (problem.quadruped && !initial_guess.empty())
       throw ProblemError("--initial-guess", "the quadruped starts from TOWR's heuristic (docs/quadruped.md) or --warm-start");
-    if (problem.quadruped && !phases_from.empty())
-      throw ProblemError("--phases-from", "the quadruped has no phase-based variant yet (docs/quadruped.md)");
     if (!initial_guess.empty()) {
       const InitialGuessShape shape = initial_guess == "flight"      ? InitialGuessShape::kFlight
                                       : initial_guess == "footholds" ? InitialGuessShape::kFootholds
@@ -94,10 +92,10 @@ int main(int argc, char** argv) {
       }
       CheckWarmStart(seed, problem, "--phases-from");
       for (size_t k = 0; k + 1 < seed.trajectory.size(); ++k)
-        if (seed.trajectory[k].lambda_n.size() != problem.model->num_contacts())
+        if (seed.trajectory[k].lambda_n.size() != (problem.quadruped ? 4 : problem.model->num_contacts()))
           throw ProblemError("--phases-from", "knot " + std::to_string(k) +
                                                   " has no lambda_n: the schedule is read from the contact impulses");
-      problem.spec.contact_schedule = ScheduleFromPlan(seed, DiscoveredContactImpulse(*problem.model, problem.spec));
+      UseScheduleOf(seed, problem);
       // As the parser says of contact.phases: a contact that ends standing (and still) carries the
       // weight over the last step, so its schedule must end in stance.
       for (size_t c = 0; c < problem.spec.final_standing.size() && c < problem.spec.contact_schedule.size(); ++c)

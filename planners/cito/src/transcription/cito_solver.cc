@@ -114,6 +114,7 @@ Plan SolveQuadrupedProblem(const ProblemDefinition& problem, const CitoSolveOpti
   const QuadrupedSpec& spec = *problem.quadruped;
   Plan plan = ToPlan(spec, QuadrupedPlan{});
   plan.strategy = ToString(st.strategy);
+  plan.contact_phases = PhasesOfSchedule(spec.contact_schedule, spec.dt);
   if (st.backend != "ipopt") {  // a job's backend overrides the file's, which the parser checked
     plan.status = ToString(SolveStatus::kError);
     plan.message = "backend: the quadruped solves with ipopt only, got '" + Excerpt(st.backend) + "'";
@@ -136,6 +137,7 @@ Plan SolveQuadrupedProblem(const ProblemDefinition& problem, const CitoSolveOpti
     // The solver's word is not trusted: validity recomputed from the knots (quadruped_validation.cc).
     solved.check = CheckQuadrupedPlan(spec, solved.trajectory, QuadrupedTolerancesOf(st.tolerances));
     plan = ToPlan(spec, solved);
+    plan.contact_phases = PhasesOfSchedule(spec.contact_schedule, spec.dt);
     FinishPlan(transcription.mpcc(), r, options, plan);
   } catch (const std::exception& e) {
     plan.status = ToString(SolveStatus::kError);
@@ -158,6 +160,23 @@ PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan) {
 TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance) {
   if (problem.quadruped) return CheckQuadrupedTask(*problem.quadruped, plan, tolerance);
   return CheckPlanMeetsTask(plan, *problem.model, problem.spec, tolerance);
+}
+
+double DiscoveredContactImpulse(const ProblemDefinition& problem) {
+  if (problem.quadruped) return 1e-3 * problem.quadruped->robot.mass * 9.81 * problem.quadruped->dt;
+  return DiscoveredContactImpulse(*problem.model, problem.spec);
+}
+
+void UseScheduleOf(const Plan& seed, ProblemDefinition& problem) {
+  const auto schedule = ScheduleFromPlan(seed, DiscoveredContactImpulse(problem));
+  if (!problem.quadruped) {
+    problem.spec.contact_schedule = schedule;
+    return;
+  }
+  auto spec = std::make_shared<QuadrupedSpec>(*problem.quadruped);
+  spec->contact_schedule = schedule;
+  problem.spec.contact_schedule = schedule;
+  problem.quadruped = std::move(spec);
 }
 
 bool RecomputeDerivedFields(const ProblemDefinition& problem, Plan& plan) {

@@ -238,6 +238,27 @@ void ReadSolveSettings(const Field& sv, SolveSettings& st) {
   }
 }
 
+std::vector<std::vector<bool>> ReadContactPhases(const Field& ph, int rows, const std::string& per, int steps,
+                                                double dt) {
+  if (!ph.node.IsSequence() || static_cast<int>(ph.node.size()) != rows)
+    ph.fail("expected one list of phase durations " + per);
+  std::vector<std::vector<bool>> schedule;
+  for (int i = 0; i < rows; ++i) {
+    const Field row = ph.at(i);
+    if (!row.node.IsSequence() || row.node.size() == 0 || static_cast<int>(row.node.size()) > steps)
+      row.fail("expected a list of 1 to steps (" + std::to_string(steps) +
+               ") durations in s, alternating stance, swing, stance, ... from t = 0");
+    const Eigen::VectorXd d = row.vector(static_cast<int>(row.node.size()), false);
+    try {
+      schedule.push_back(ScheduleFromPhases({std::vector<double>(d.data(), d.data() + d.size())}, steps, dt)[0]);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      row.fail(what.substr(what.find(": ") + 2));
+    }
+  }
+  return schedule;
+}
+
 }  // namespace problem_yaml
 
 std::string WithContactPhases(const std::string& yaml_text, const std::vector<std::vector<double>>& phases) {
@@ -347,23 +368,8 @@ ProblemDefinition ParseProblem(const std::string& yaml_text, const std::string& 
       c.expect_map({"slip", "max_touchdown_speed", "swing_clearance", "phases"});
       if (c.has("phases")) {
         // The phase-based variant (59.9): per contact, durations alternating stance, swing, ...
-        const Field ph = c["phases"];
-        if (!ph.node.IsSequence() || static_cast<int>(ph.node.size()) != nc)
-          ph.fail("expected one list of phase durations per contact (" + std::to_string(nc) + ")");
-        for (int i = 0; i < nc; ++i) {
-          const Field row = ph.at(i);
-          if (!row.node.IsSequence() || row.node.size() == 0 || static_cast<int>(row.node.size()) > s.steps)
-            row.fail("expected a list of 1 to steps (" + std::to_string(s.steps) +
-                     ") durations in s, alternating stance, swing, stance, ... from t = 0");
-          const Eigen::VectorXd d = row.vector(static_cast<int>(row.node.size()), false);
-          try {
-            s.contact_schedule.push_back(
-                ScheduleFromPhases({std::vector<double>(d.data(), d.data() + d.size())}, s.steps, s.dt)[0]);
-          } catch (const std::invalid_argument& e) {
-            const std::string what = e.what();
-            row.fail(what.substr(what.find(": ") + 2));
-          }
-        }
+        s.contact_schedule =
+            ReadContactPhases(c["phases"], nc, "per contact (" + std::to_string(nc) + ")", s.steps, s.dt);
       }
       if (c.has("swing_clearance")) {
         s.swing_clearance = c["swing_clearance"].number();

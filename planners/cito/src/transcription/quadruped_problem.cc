@@ -24,6 +24,15 @@ QuadrupedTranscription::QuadrupedTranscription(QuadrupedSpec spec) : spec_(std::
   if (N_ < 2) throw std::invalid_argument("quadruped: steps must be at least 2");
   if (!(spec_.dt > 0.0)) throw std::invalid_argument("quadruped: dt must be positive");
   if (!(spec_.mu > 0.0)) throw std::invalid_argument("quadruped: mu must be positive");
+  if (!spec_.contact_schedule.empty()) {
+    if (static_cast<int>(spec_.contact_schedule.size()) != kFeet)
+      throw std::invalid_argument("quadruped: the contact schedule has " + std::to_string(spec_.contact_schedule.size()) +
+                                  " rows, one per foot (4) needed");
+    for (const auto& row : spec_.contact_schedule)
+      if (static_cast<int>(row.size()) != N_)
+        throw std::invalid_argument("quadruped: a contact schedule row has " + std::to_string(row.size()) +
+                                    " steps, the horizon " + std::to_string(N_));
+  }
   if (!spec_.feet_initial.empty() && spec_.feet_initial.size() != kFeet)
     throw std::invalid_argument("quadruped: feet_initial needs 4 footholds");
   Problem& p = mpcc_.nlp();
@@ -140,7 +149,13 @@ void QuadrupedTranscription::AddFeet() {
           "ContactConditions" + tag,
           MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
                        LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
-      mpcc_.AddComplementarity("NonPenetration" + tag, conditions, lambda_n);
+      if (spec_.contact_schedule.empty()) {
+        mpcc_.AddComplementarity("NonPenetration" + tag, conditions, lambda_n);
+      } else if (spec_.contact_schedule[i][k]) {
+        p.x_upper()[conditions] = 0.0;  // stance: on the terrain, no slip, a slow touchdown
+      } else {
+        p.x_upper()[lambda_n] = 0.0;  // swing: n . F = 0, so F_t = lambda_n u = 0 too
+      }
     }
 }
 
@@ -204,6 +219,14 @@ void QuadrupedTranscription::AddCosts() {
                              WeightedSquares{Eigen::Vector3d::Constant(w.angular_velocity * h), Eigen::Vector3d::Zero()}));
 }
 
+double QuadrupedTranscription::Share(int k, int i) const {
+  if (spec_.contact_schedule.empty()) return 1.0 / kFeet;
+  if (!spec_.contact_schedule[i][k]) return 0.0;
+  int stance = 0;
+  for (int j = 0; j < kFeet; ++j) stance += spec_.contact_schedule[j][k];
+  return 1.0 / stance;
+}
+
 std::array<Eigen::Vector3d, QuadrupedTranscription::kFeet> QuadrupedTranscription::InitialFootholds() const {
   return cito::InitialFootholds(spec_);
 }
@@ -240,7 +263,7 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
       Eigen::Vector3d foot = start[i] + (r - spec_.base_initial);
       foot.z() = spec_.terrain.Height(foot.x(), foot.y());
       x.segment<3>(foot_index(k, i)) = foot;
-      if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h / kFeet);
+      if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h * Share(k, i));
     }
   }
   CompleteGuess(x);

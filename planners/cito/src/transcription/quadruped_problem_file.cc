@@ -102,7 +102,17 @@ ProblemDefinition ParseQuadrupedProblem(const Field& root) {
   }
   if (root.has("contact")) {
     const Field c = root["contact"];
-    c.expect_map({"max_touchdown_speed", "swing_clearance", "max_foot_speed"});
+    c.expect_map({"max_touchdown_speed", "swing_clearance", "max_foot_speed", "phases"});
+    if (c.has("phases")) {
+      // The phase-based variant (59.9): per foot (LF, RF, LH, RH), durations alternating stance,
+      // swing, ... from t = 0, as the planar models' contact.phases.
+      const Field ph = c["phases"];
+      s.contact_schedule = ReadContactPhases(ph, kFeet, "per foot (4: LF, RF, LH, RH)", s.steps, s.dt);
+      // At rest over the last step, the feet carry m g h there.
+      bool carried = false;
+      for (const auto& row : s.contact_schedule) carried = carried || row.back();
+      if (!carried) ph.fail("no foot is in stance over the last step, but the robot ends standing still");
+    }
     s.max_touchdown_speed = c["max_touchdown_speed"].number_or(s.max_touchdown_speed);
     if (!(s.max_touchdown_speed > 0.0 && s.max_touchdown_speed <= 100.0))
       c["max_touchdown_speed"].fail("must be in (0, 100] m/s, got " + Number(s.max_touchdown_speed));
@@ -185,6 +195,7 @@ ProblemDefinition ParseQuadrupedProblem(const Field& root) {
   def.spec.dt = s.dt;
   def.spec.mu = s.mu;
   def.spec.friction = s.friction;
+  def.spec.contact_schedule = s.contact_schedule;  // what the gateway reads of any problem's gait
   def.quadruped = std::move(q);
   return def;
 }

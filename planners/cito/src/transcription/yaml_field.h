@@ -185,6 +185,12 @@ std::pair<bool, double> ReadTerrainSection(const Field& t, const std::set<std::s
 /// (problem_file.cc); the caller checks the keys it allows.
 void ReadSolveSettings(const Field& sv, SolveSettings& st);
 
+/// contact.phases: `rows` lists of durations alternating stance, swing, ... from t = 0 (59.9),
+/// as a schedule of `steps` per row (ScheduleFromPhases); `per` says what a row is for errors
+/// ("per contact (2)").
+std::vector<std::vector<bool>> ReadContactPhases(const Field& phases, int rows, const std::string& per, int steps,
+                                                double dt);
+
 /// The rest of a problem file whose model is "quadruped" (quadruped_problem_file.cc).
 ProblemDefinition ParseQuadrupedProblem(const Field& root);
 

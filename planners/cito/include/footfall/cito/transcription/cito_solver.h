@@ -42,6 +42,12 @@ PlanCheck CheckPlanOf(const ProblemDefinition& problem, const Plan& plan);
 /// What `plan` must meet of `problem`'s task (CheckPlanMeetsTask, CheckQuadrupedTask).
 TaskCheck CheckTaskOf(const ProblemDefinition& problem, const Plan& plan, double tolerance = 1e-6);
 
+/// The impulse above which a discovered plan's contact counts as pushing (1e-3 m g h), for its
+/// schedule (ScheduleFromPlan): the phase-based refinement of a discovered gait.
+double DiscoveredContactImpulse(const ProblemDefinition& problem);
+/// Gives `problem` the contact schedule of `seed` (stance where it pushes), for any model.
+void UseScheduleOf(const Plan& seed, ProblemDefinition& problem);
+
 /// Recomputes what a plan derives from its knots and impulses: the quadruped's lambda_n,
 /// lambda_t, phi and contact vectors (RecomputeQuadrupedFields); a planar plan is left as it is.
 /// True if any of them differed, so that a receiver publishes its own serialization rather than

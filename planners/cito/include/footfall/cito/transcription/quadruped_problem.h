@@ -19,6 +19,8 @@
 /// while a foot pushes it is on the terrain, does not slide and arrived slowly. Boundary: the
 /// start (pose, rest, footholds) and the goal (pose, rest, every foot on the terrain).
 /// Costs: force (the legs' effort), force rate, foot speed, angular velocity.
+/// With QuadrupedSpec::contact_schedule the pair of each foot and step is replaced by its mode
+/// (the phase-based variant).
 
 #include <Eigen/Core>
 #include <array>
@@ -53,6 +55,11 @@ struct QuadrupedSpec {
   double max_foot_speed = 3.0;       ///< m/s, |p_{k+1} - p_k| per axis <= this h
   double max_touchdown_speed = 1.0;  ///< m/s (<= 0: no limit)
   double swing_clearance = 0.03;     ///< m (0: none)
+  /// The phase-based variant (59.9, TOWR's manner): per foot, N entries, true where the foot is
+  /// in stance over step k (ScheduleFromPhases). Stance: the foot is on the terrain, does not slip
+  /// and arrived slowly (the pair's conditions held at 0); swing: it carries no impulse. No
+  /// complementarity is left. Empty: contact-implicit, the gait is discovered.
+  std::vector<std::vector<bool>> contact_schedule;
   struct Weights {
     /// w sum_k |F_k|^2 / (m g h)^2, per foot: the legs' effort, least when the weight is shared
     /// by many feet (four feet carry m g h for 1/4 of what two do), so that feet swing briefly.
@@ -135,7 +142,7 @@ class QuadrupedTranscription {
   /// The start footholds (spec.feet_initial, or each foot under its nominal position).
   std::array<Eigen::Vector3d, kFeet> InitialFootholds() const;
   /// TOWR's heuristic start (59.9): the base on the straight line from start to goal, each foot
-  /// under its nominal position on the terrain, every foot carrying m g / 4; user variables and
+  /// under its nominal position on the terrain, the weight shared by the feet (Share); user variables and
   /// lifted slacks.
   Eigen::VectorXd InitialGuess() const;
   /// A start from a trajectory of N + 1 knots (a warm start: a plan of the same horizon), with
@@ -153,6 +160,9 @@ class QuadrupedTranscription {
   /// The torque impulses and slip speeds of x's own knots and impulses, x within its bounds, the
   /// lifted slacks at their functions.
   void CompleteGuess(Eigen::VectorXd& x) const;
+  /// The share of m g h that foot i carries over step k in the heuristic start: 1/4, or with a
+  /// schedule 1 / (feet in stance) in stance and 0 in swing.
+  double Share(int k, int i) const;
 
   QuadrupedSpec spec_;
   Mpcc mpcc_;
