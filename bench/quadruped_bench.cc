@@ -1,7 +1,9 @@
 // footfall_quadruped_bench: the single-rigid-body quadruped on TOWR's flat task (1 m in 2.4 s) and
 // random variations of it, cold, contact-implicit: time, iterations, the independent check and the
 // MuJoCo referee per run, medians and success shares at the end (BENCHMARKS.md, "Quadruped").
-//   footfall_quadruped_bench [--strategy relax|fb|alm] [--variations 20] [--seed 1]
+// --gait trot gives the trot of examples/quadruped_trot_phases.yaml (the phase-based variant,
+// 59.9, TOWR's input); --warm starts every run from the nominal task's plan (a neighbour's).
+//   footfall_quadruped_bench [--strategy relax|fb|alm] [--variations 20] [--seed 1] [--gait trot] [--warm]
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "footfall/cito/plan/quadruped_plan.h"
 #include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/quadruped_problem.h"
 #include "footfall/referee/quadruped_referee.h"
@@ -34,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", strategy, "relax | fb | alm")->check(CLI::IsMember({"relax", "fb", "alm"}));
   app.add_option("--variations", variations, "random variations after the nominal task")->check(CLI::Range(0, 1000));
   app.add_option("--seed", seed, "of the variations");
+  std::string gait = "discover";
+  bool warm = false;
+  app.add_option("--gait", gait, "discover (contact-implicit) | trot (given, phase-based)")
+      ->check(CLI::IsMember({"discover", "trot"}));
+  app.add_flag("--warm", warm, "start each variation from the nominal task's plan");
   CLI11_PARSE(app, argc, argv);
   const cito::ComplementarityMethod method = strategy == "fb"    ? cito::ComplementarityMethod::kFischerBurmeister
                                              : strategy == "alm" ? cito::ComplementarityMethod::kAugmentedLagrangian
@@ -41,21 +49,34 @@ int main(int argc, char** argv) {
   // Variations: the goal 0.8-1.2 m ahead, up to 0.1 m aside, turned up to 0.2 rad.
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> ahead(0.8, 1.2), aside(-0.1, 0.1), yaw(-0.2, 0.2);
+  // The trot of examples/quadruped_trot_phases.yaml: the diagonal pairs in turn.
+  const std::vector<double> early{0.4, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.6}, late{0.6, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4};
   std::vector<double> times, iterations;
   int valid = 0, pass = 0;
+  cito::Plan nominal;
   for (int run = 0; run <= variations; ++run) {
-    cito::QuadrupedSpec spec;
+    auto spec = std::make_shared<cito::QuadrupedSpec>();
     if (run > 0) {
-      spec.base_final = Eigen::Vector3d(ahead(rng), aside(rng), spec.base_final.z());
-      spec.theta_final = Eigen::Vector3d(0.0, 0.0, yaw(rng));
+      spec->base_final = Eigen::Vector3d(ahead(rng), aside(rng), spec->base_final.z());
+      spec->theta_final = Eigen::Vector3d(0.0, 0.0, yaw(rng));
     }
+    if (gait == "trot") spec->contact_schedule = cito::ScheduleFromPhases({early, late, late, early}, spec->steps, spec->dt);
+    cito::ProblemDefinition problem;
+    problem.quadruped = spec;
+    problem.spec.model = "quadruped";
+    problem.spec.steps = spec->steps;
+    problem.spec.dt = spec->dt;
+    problem.settings.strategy = method;
+    cito::CitoSolveOptions options;
+    if (warm && run > 0) options.warm_start = &nominal;
     const auto start = std::chrono::steady_clock::now();
-    const cito::QuadrupedPlan plan = cito::SolveQuadruped(spec, method);
+    const cito::Plan plan = cito::SolveCito(problem, options);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (run == 0) nominal = plan;
     bool passed = false;
     std::string verdict = "not refereed";
     if (plan.check.valid) {
-      const referee::QuadrupedRefereeReport report = referee::RunQuadrupedReferee(spec, plan.trajectory);
+      const referee::QuadrupedRefereeReport report = referee::RunQuadrupedReferee(*spec, cito::QuadrupedKnotsOf(plan));
       passed = report.pass;
       char text[80];
       std::snprintf(text, sizeof text, "%s (base error %.3f m)", report.pass ? "pass" : "FAIL", report.max_base_error);
@@ -67,12 +88,12 @@ int main(int argc, char** argv) {
     times.push_back(wall);
     iterations.push_back(plan.iterations);
     std::printf("run %2d goal (%.3f, %.3f) yaw %+.3f: %s, %s, %d iterations, %.2f s; referee %s\n", run,
-                spec.base_final.x(), spec.base_final.y(), spec.theta_final.z(), plan.status.c_str(),
+                spec->base_final.x(), spec->base_final.y(), spec->theta_final.z(), plan.status.c_str(),
                 plan.check.valid ? "valid" : "not valid", plan.iterations, wall, verdict.c_str());
     std::fflush(stdout);
   }
   const int runs = variations + 1;
-  std::printf("%s: %d runs, median %.2f s, median %.0f iterations, valid %d/%d, referee pass %d/%d\n", strategy.c_str(),
-              runs, Median(times), Median(iterations), valid, runs, pass, runs);
+  std::printf("%s, %s%s: %d runs, median %.2f s, median %.0f iterations, valid %d/%d, referee pass %d/%d\n",
+              strategy.c_str(), gait.c_str(), warm ? ", warm" : "", runs, Median(times), Median(iterations), valid, runs, pass, runs);
   return 0;
 }
