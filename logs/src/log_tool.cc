@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "footfall/cito/models/so3.h"
 #include "footfall/cito/plan/quadruped_plan.h"
 #include "footfall/cito/pictures/quadruped_svg.h"
 #include "footfall/cito/pictures/svg.h"
@@ -247,14 +250,95 @@ Json Entity(const std::string& id, uint64_t ns) {
 
 }  // namespace
 
+namespace {
+
+/// A pose at p with the rotation of the rotation vector theta (so3::Exp), as a unit quaternion.
+Json Pose3(const Eigen::Vector3d& p, const Eigen::Vector3d& theta) {
+  const Eigen::Quaterniond q(cito::so3::Exp<double>(theta));
+  return Json{{"position", Vec3(p.x(), p.y(), p.z())},
+              {"orientation", Json{{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}};
+}
+
+/// A pose at p whose x axis points along d (an arrow's direction).
+Json PoseAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), d);
+  return Json{{"position", Vec3(p.x(), p.y(), p.z())},
+              {"orientation", Json{{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}};
+}
+
+/// The quadruped's scene (docs/logs.md): the 3-D terrain boxes (and the ground), the base as a box
+/// with its orientation, each foot as a sphere with its leg, and where an impulse acts, its force.
+void ExportQuadrupedScene(const LoggedPlan& logged, const cito::QuadrupedSpec& spec, McapWriter& out, uint16_t channel,
+                          uint64_t start_ns) {
+  std::vector<cito::QuadrupedKnot> knots;
+  try {
+    knots = cito::QuadrupedKnotsOf(logged.plan);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(logged.source + ": not a quadruped plan: " + e.what());
+  }
+  double f_max = 0.0;
+  for (const auto& k : knots)
+    for (const auto& F : k.impulse) f_max = std::max(f_max, F.norm());
+  const Eigen::Vector3d body = 2.0 * spec.robot.nominal_feet[0].cwiseAbs().cwiseMax(Eigen::Vector3d(0.1, 0.1, 0.0));
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const cito::QuadrupedKnot& a = knots[k];
+    const uint64_t ns = start_ns + static_cast<uint64_t>(std::max(0.0, a.t) * 1e9);
+    Json terrain = Entity("terrain", ns);
+    if (spec.terrain.has_ground())
+      terrain["cubes"].push_back(Json{{"pose", Pose3(Eigen::Vector3d(0, 0, -0.005), Eigen::Vector3d::Zero())},
+                                      {"size", Vec3(40, 40, 0.01)}, {"color", Color(0.5, 0.5, 0.5, 1)}});
+    for (const auto& b : spec.terrain.boxes()) {
+      // Stepping stones (no ground) stand on nothing: drawn 0.2 m deep below their tops.
+      const double bottom = spec.terrain.has_ground() ? 0.0 : b.height - 0.2;
+      terrain["cubes"].push_back(
+          Json{{"pose", Pose3(Eigen::Vector3d((b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2, (b.height + bottom) / 2),
+                              Eigen::Vector3d::Zero())},
+               {"size", Vec3(b.x_max - b.x_min, b.y_max - b.y_min, b.height - bottom)},
+               {"color", Color(0.6, 0.45, 0.3, 1)}});
+    }
+    Json robot = Entity("robot", ns);
+    robot["cubes"].push_back(Json{{"pose", Pose3(a.r, a.theta)}, {"size", Vec3(body.x(), body.y(), 0.15)},
+                                  {"color", Color(0.1, 0.3, 0.9, 0.8)}});
+    Json legs = Json::array();
+    for (const auto& p : a.feet) {
+      robot["spheres"].push_back(Json{{"pose", Pose3(p, Eigen::Vector3d::Zero())}, {"size", Vec3(0.04, 0.04, 0.04)},
+                                      {"color", Color(0.1, 0.1, 0.1, 1)}});
+      legs.push_back(Vec3(a.r.x(), a.r.y(), a.r.z()));
+      legs.push_back(Vec3(p.x(), p.y(), p.z()));
+    }
+    robot["lines"].push_back(Json{{"type", 2 /* LINE_LIST */}, {"pose", Pose(0, 0)}, {"thickness", 0.02},
+                                  {"scale_invariant", false}, {"points", legs}, {"color", Color(0.1, 0.3, 0.9, 1)},
+                                  {"colors", Json::array()}, {"indices", Json::array()}});
+    Json contacts = Entity("contacts", ns);
+    // Step k's impulse acts at the feet of knot k + 1 (plan.json's contact_point): shown there.
+    if (k > 0)
+      for (int i = 0; i < cito::SingleRigidBodyQuadruped::kFeet; ++i) {
+        const Eigen::Vector3d& F = knots[k - 1].impulse[i];
+        const double length = 0.5 * F.norm() / std::max(f_max, 1e-12);
+        if (!(F.norm() > 1e-6 * std::max(f_max, 1e-12)) || length < 1e-3) continue;
+        contacts["arrows"].push_back(Json{{"pose", PoseAlong(a.feet[i], F)}, {"shaft_length", length},
+                                          {"shaft_diameter", 0.015}, {"head_length", 0.05}, {"head_diameter", 0.04},
+                                          {"color", Color(0.9, 0.4, 0.1, 1)}});
+      }
+    const Json update{{"deletions", Json::array()}, {"entities", Json::array({terrain, robot, contacts})}};
+    out.Write(channel, ns, ns, update.dump());
+  }
+}
+
+}  // namespace
+
 void ExportScene(const LoggedPlan& logged, const std::string& path, uint64_t start_ns) {
   const auto def = ProblemOf(logged, "a scene");
-  if (def.quadruped) throw std::runtime_error(path + ": the quadruped's scene is not written yet (export .json or .csv)");
   const cito::Plan& plan = logged.plan;
-  const auto& model = *def.model;
   McapWriter out(path, {});
   const uint16_t schema = out.AddSchema("foxglove.SceneUpdate", "jsonschema", kSceneUpdateSchema);
   const uint16_t channel = out.AddChannel(schema, "/footfall/scene", "json", {{"plan", logged.source}});
+  if (def.quadruped) {
+    ExportQuadrupedScene(logged, *def.quadruped, out, channel, start_ns);
+    out.Close();
+    return;
+  }
+  const auto& model = *def.model;
   double lambda_max = 0;
   for (const auto& k : plan.trajectory)
     if (k.lambda_n.size() > 0) lambda_max = std::max(lambda_max, k.lambda_n.maxCoeff());

@@ -21,6 +21,8 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "footfall/cito/plan/plan.h"
+#include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/logs/log_tool.h"
 #include "footfall/logs/log_view.h"
 #include "footfall/logs/mcap.h"
 #include "footfall/logs/omgidl.h"
@@ -557,4 +559,40 @@ TEST_F(Logs, ToolsNameTheFileAndTheOffsetOfBadInput) {
             std::string::npos) << out;
   EXPECT_EQ(Run("replay_bad", {FOOTFALL_REPLAY, bad.string(), "--domain", Domain()}, &out), 2);
   EXPECT_NE(out.find("(byte 0): not an MCAP file"), std::string::npos) << out;
+}
+
+// The quadruped's plan out of a log (issue 14): CSV with its coordinate names, its picture, and a
+// 3-D Foxglove scene (base box with its orientation, feet, legs, forces) that Foxglove's own
+// schema check accepts.
+TEST_F(Logs, QuadrupedPlanExportsAsCsvSvgAndA3dScene) {
+  logs::LoggedPlan logged;
+  logged.problem_yaml =
+      "model: quadruped\nhorizon: {steps: 16, dt: 0.05}\ninitial: {base: [0, 0, 0.45]}\nfinal: {base: [0.2, 0, 0.45]}\n"
+      "terrain: {boxes: [{x_min: 0.8, x_max: 1.2, y_min: -0.5, y_max: 0.5, height: 0.1}]}\n";
+  logged.plan = cito::SolveCito(cito::ParseProblem(logged.problem_yaml));
+  logged.source = "best_plan revision 1 of request q-1";
+  ASSERT_TRUE(logged.plan.check.valid) << logged.plan.message;
+  const fs::path csv = dir_ / "q.csv", svg = dir_ / "q.svg", scene = dir_ / "q_scene.mcap";
+  logs::ExportPlan(logged, csv.string());
+  logs::ExportPlan(logged, svg.string());
+  logs::ExportScene(logged, scene.string(), 1'000'000'000);
+  const std::string csv_text = ReadText(csv);
+  EXPECT_EQ(csv_text.rfind("t,q_x,q_y,q_z,q_theta_x,q_theta_y,q_theta_z,q_LF_x", 0), 0u) << csv_text.substr(0, 120);
+  EXPECT_NE(ReadText(svg).find("<svg"), std::string::npos);
+  const logs::McapReader reader(scene.string());
+  ASSERT_EQ(reader.messages().size(), logged.plan.trajectory.size());
+  const auto last = nlohmann::json::parse(reader.messages().back().data);
+  const auto& terrain = last["entities"][0];
+  ASSERT_EQ(terrain["cubes"].size(), 2u);  // the ground and the box
+  EXPECT_NEAR(terrain["cubes"][1]["size"]["z"].get<double>(), 0.1, 1e-12);
+  const auto& robot = last["entities"][1];
+  ASSERT_EQ(robot["cubes"].size(), 1u);
+  ASSERT_EQ(robot["spheres"].size(), 4u);
+  const cito::Knot& end = logged.plan.trajectory.back();
+  EXPECT_NEAR(robot["cubes"][0]["pose"]["position"]["x"].get<double>(), end.q[0], 1e-12);
+  EXPECT_NEAR(robot["spheres"][2]["pose"]["position"]["y"].get<double>(), end.q[6 + 3 * 2 + 1], 1e-12);  // LH's y
+  // Forces: at the last knot the feet carry the last step's impulses (the robot stands).
+  EXPECT_EQ(last["entities"][2]["arrows"].size(), 4u);
+  std::string node;
+  EXPECT_EQ(NodeCheck(scene, "", &node), 0) << node;
 }
