@@ -241,6 +241,15 @@ TEST(QuadrupedTaskCheck, TheSolvedPlanMeetsItsTaskAndForgeriesDoNot) {
   forged = plan;
   forged.trajectory.pop_back();
   EXPECT_EQ(first_failure(forged).rfind("knots:", 0), 0u) << first_failure(forged);
+  // Fields a sender derived itself are not kept: the receiver recomputes them from the impulses
+  // and says it did, so that it publishes its own serialization.
+  forged = plan;
+  forged.trajectory[3].lambda_n[1] = 1e3;
+  forged.trajectory[7].contact_normal[2] = Eigen::Vector3d(1, 0, 0);
+  EXPECT_TRUE(RecomputeDerivedFields(problem, forged));
+  EXPECT_EQ(forged.trajectory[3].lambda_n, plan.trajectory[3].lambda_n);
+  EXPECT_EQ(forged.trajectory[7].contact_normal[2], plan.trajectory[7].contact_normal[2]);
+  EXPECT_FALSE(RecomputeDerivedFields(problem, forged));
   // An impulse no physics explains is caught by the check, not the task.
   forged = plan;
   forged.trajectory[4].contact_impulse[0].z() += 5.0;
