@@ -222,6 +222,8 @@ TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
   spec.terrain = Terrain3d({TerrainBox3d{0.4, 2.0, -0.5, 0.5, 0.05}}, 0.03);
   spec.base_final = Eigen::Vector3d(0.3, 0.05, 0.5);
   spec.theta_final = Eigen::Vector3d(0.05, -0.1, 0.2);
+  spec.chord_points = 2;        // ChordGap3d
+  spec.foothold_margin = 0.05;  // FootholdFlatness, on the shrunk box whose edge the feet cross
   for (FrictionModel friction : {FrictionModel::kCone, FrictionModel::kPyramid}) {
     spec.friction = friction;
     const QuadrupedTranscription tr(spec);
@@ -229,7 +231,7 @@ TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
     for (const char* k : {"LinearMomentum", "ContactTorque", "AngularMomentum", "PositionStep", "OrientationStep",
                           "KinematicBox", "FootStep", "phi", "lambda_n", "SlipSpeed", "TouchdownSpeed",
                           "SwingClearance", "ContactConditions", "ForceRate", "FootSpeed", "AngularVelocity",
-                          "ContactMultiplierRegularization", "FrictionCone", "Force"})
+                          "ContactMultiplierRegularization", "FrictionCone", "Force", "ChordGap", "FootholdFlatness"})
       EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
     EXPECT_EQ(kinds.count("FrictionDisc"), friction == FrictionModel::kCone ? 1u : 0u);
   }

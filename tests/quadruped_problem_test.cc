@@ -112,6 +112,9 @@ TEST(QuadrupedProblemFile, EveryBadFieldIsNamed) {
   EXPECT_EQ(RejectedField(t + "costs: {force: -1}\n"), "costs.force");
   EXPECT_EQ(RejectedField(t + "contact: {max_foot_speed: 0}\n"), "contact.max_foot_speed");
   EXPECT_EQ(RejectedField(t + "contact: {slip: free}\n"), "contact.slip");
+  EXPECT_EQ(RejectedField(t + "contact: {chord_points: 12}\n"), "contact.chord_points");
+  EXPECT_EQ(RejectedField(t + "contact: {foothold_margin: -0.1}\n"), "contact.foothold_margin");
+  EXPECT_EQ(ParseProblem(t + "contact: {chord_points: 3, foothold_margin: 0.03}\n").quadruped->chord_points, 3);
   EXPECT_EQ(RejectedField(Replace(t, "{strategy: alm}", "{strategy: alm, backend: nlopt}")), "solver.backend");
   EXPECT_EQ(RejectedField(Replace(t, "{strategy: alm}", "{strategy: newton}")), "solver.strategy");
   // The start must stand: a foothold in the air, one outside its kinematic box, and stepping

@@ -659,7 +659,8 @@ INSTANTIATE_TEST_SUITE_P(
                       // The quadruped (issue 14) with its file's strategy; relax and fb are in
                       // BENCHMARKS.md ("Quadruped": 13 s and 32 s a solve).
                       ExampleStrategy{"quadruped_trot", "alm"}, ExampleStrategy{"quadruped_trot_phases", "relax"},
-                      ExampleStrategy{"quadruped_trot_phases", "fb"}, ExampleStrategy{"quadruped_trot_phases", "alm"}),
+                      ExampleStrategy{"quadruped_trot_phases", "fb"}, ExampleStrategy{"quadruped_trot_phases", "alm"},
+                      ExampleStrategy{"quadruped_box_phases", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });

@@ -128,7 +128,7 @@ PlanCheck ToPlanCheck(const QuadrupedCheck& c) {
   p.dynamics_residual = c.dynamics_residual;
   p.complementarity_residual = c.complementarity_residual;
   p.penetration = c.penetration;
-  p.swept_penetration = c.penetration;
+  p.swept_penetration = std::max(c.penetration, c.swept_penetration);
   p.friction_violation = c.friction_violation;
   p.kinematic_violation = c.kinematic_violation;
   p.stance_slip = c.max_stance_slip;

@@ -70,11 +70,12 @@ QuadrupedCheck CheckQuadrupedPlan(const QuadrupedSpec& spec, const std::vector<Q
       c.friction_violation = std::max({c.friction_violation, (F - n * lambda_n).norm() - spec.mu * lambda_n, -lambda_n});
       if (lambda_n > pushing) c.max_stance_slip = std::max(c.max_stance_slip, slip);
       // Between the knots the foot moves on the chord: 10 samples against the exact terrain.
-      for (int s = 1; s < 10; ++s) c.penetration = std::max(c.penetration, -gap(a.feet[i] + d * (s / 10.0)));
+      for (int s = 1; s < 10; ++s)
+        c.swept_penetration = std::max(c.swept_penetration, -gap(a.feet[i] + d * (s / 10.0)));
     }
   }
   c.valid = c.dynamics_residual <= tol.dynamics && c.complementarity_residual <= tol.complementarity &&
-            c.penetration <= tol.penetration && c.friction_violation <= tol.friction &&
+            c.penetration <= tol.penetration && c.swept_penetration <= tol.swept && c.friction_violation <= tol.friction &&
             c.kinematic_violation <= tol.kinematics && c.max_stance_slip <= tol.slip;
   return c;
 }

@@ -105,6 +105,7 @@ QuadrupedTolerances QuadrupedTolerancesOf(const PlanTolerances& t) {
   q.complementarity = t.complementarity;
   q.penetration = t.penetration;
   q.friction = t.friction;
+  q.swept = t.swept;
   return q;
 }
 

@@ -54,6 +54,15 @@ QuadrupedTranscription::QuadrupedTranscription(QuadrupedSpec spec) : spec_(std::
   friction_ = p.AddVariableSet("friction_direction", 2 * kFeet * N_, -u_bound, u_bound);
   gamma_ = p.AddVariableSet("slip_speed", kFeet * N_, 0.0, 10.0);
   if (spec_.max_touchdown_speed > 0) excess_ = p.AddVariableSet("touchdown_excess", kFeet * N_, 0.0, kInf);
+  if (spec_.foothold_margin >= 0) {
+    std::vector<TerrainBox3d> shrunk = spec_.terrain.boxes();
+    for (auto& b : shrunk) {
+      b.x_min += spec_.foothold_margin, b.x_max -= spec_.foothold_margin;
+      b.y_min += spec_.foothold_margin, b.y_max -= spec_.foothold_margin;
+    }
+    foothold_ = Terrain3d(shrunk, spec_.terrain.edge_radius(), spec_.terrain.has_ground());
+    flatness_ = p.AddVariableSet("foothold_flatness", kFeet * N_, 0.0, 2.0);
+  }
   AddDynamics();
   AddFeet();
   AddBoundary();
@@ -145,6 +154,19 @@ void QuadrupedTranscription::AddFeet() {
         p.AddConstraint(MakeAutoDiff("SwingClearance" + tag, 1, Concat({p0, p1}),
                                      quadruped::SwingClearance3d{terrain, spec_.swing_clearance, h}),
                         0.0, kInf);
+      if (!terrain->boxes().empty())
+        for (int c = 1; c <= spec_.chord_points; ++c) {
+          const double s = static_cast<double>(c) / (spec_.chord_points + 1);
+          p.AddConstraint(MakeAutoDiff("ChordGap" + tag + "[" + std::to_string(c) + "]", 1, Concat({p0, p1}),
+                                       quadruped::ChordGap3d{terrain, s}),
+                          0.0, kInf);
+        }
+      if (flatness_ >= 0 && !terrain->boxes().empty()) {
+        const int eta = flatness_ + kFeet * k + i;
+        p.AddConstraint(MakeAutoDiff("FootholdFlatness" + tag, 1, Concat({p1, {eta}}), quadruped::FootholdFlatness{&foothold_}),
+                        0.0, kInf);
+        in_contact.push_back(eta);
+      }
       const int conditions = mpcc_.AddLiftedSlack(
           "ContactConditions" + tag,
           MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
@@ -209,6 +231,7 @@ void QuadrupedTranscription::AddCosts() {
         const int u = friction_ + 2 * (kFeet * k + i);
         std::vector<int> vars{u, u + 1, gamma_ + kFeet * k + i};
         if (spec_.max_touchdown_speed > 0) vars.push_back(excess_ + kFeet * k + i);
+        if (flatness_ >= 0) vars.push_back(flatness_ + kFeet * k + i);
         const auto n = static_cast<Eigen::Index>(vars.size());
         p.AddCost(MakeAutoDiff("ContactMultiplierRegularization" + Tag(k, i), 1, vars,
                                WeightedSquares{Eigen::VectorXd::Constant(n, w.contact_multipliers * h), Eigen::VectorXd::Zero(n)}));
@@ -252,6 +275,16 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
   Eigen::Vector3d goal = spec_.base_final;
   if (!std::isfinite(goal.z())) goal.z() = spec_.base_initial.z();
   const auto start = InitialFootholds();
+  // Over a gap (no ground, no box under the foot) a guessed foot keeps the height of its last
+  // support instead of Height's "1 m below the lowest top", which is far outside its kinematic box.
+  std::array<double, kFeet> last_z;
+  for (int i = 0; i < kFeet; ++i) last_z[i] = start[i].z();
+  auto over_support = [&](double x, double y) {
+    if (spec_.terrain.has_ground()) return true;
+    for (const auto& b : spec_.terrain.boxes())
+      if (x >= b.x_min && x <= b.x_max && y >= b.y_min && y <= b.y_max) return true;
+    return false;
+  };
   for (int k = 0; k <= N_; ++k) {
     const double s = static_cast<double>(k) / N_;
     const Eigen::Vector3d r = (1 - s) * spec_.base_initial + s * goal;
@@ -261,7 +294,8 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
     if (k > 0 && k < N_ - 1) x.segment<3>(v_index(k)) = (goal - spec_.base_initial) / T;
     for (int i = 0; i < kFeet; ++i) {  // each foot carried along with the base, on the terrain
       Eigen::Vector3d foot = start[i] + (r - spec_.base_initial);
-      foot.z() = spec_.terrain.Height(foot.x(), foot.y());
+      if (over_support(foot.x(), foot.y())) last_z[i] = spec_.terrain.Height(foot.x(), foot.y());
+      foot.z() = last_z[i];
       x.segment<3>(foot_index(k, i)) = foot;
       if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h * Share(k, i));
     }
@@ -309,6 +343,12 @@ void QuadrupedTranscription::CompleteGuess(Eigen::VectorXd& x) const {
     x.segment<3>(torque_index(k)) = tau;
     for (int i = 0; i < kFeet; ++i)
       x[gamma_ + kFeet * k + i] = (x.segment<3>(foot_index(k + 1, i)) - x.segment<3>(foot_index(k, i))).norm() / h;
+    if (flatness_ >= 0)
+      for (int i = 0; i < kFeet; ++i) {
+        double n[3];
+        foothold_.Distance(x.data() + foot_index(k + 1, i), n);
+        x[flatness_ + kFeet * k + i] = std::max(0.0, 1.0 - n[2]);
+      }
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   mpcc_.InitializeSlacks(x);

@@ -102,7 +102,18 @@ ProblemDefinition ParseQuadrupedProblem(const Field& root) {
   }
   if (root.has("contact")) {
     const Field c = root["contact"];
-    c.expect_map({"max_touchdown_speed", "swing_clearance", "max_foot_speed", "phases"});
+    c.expect_map({"max_touchdown_speed", "swing_clearance", "max_foot_speed", "phases", "chord_points",
+                  "foothold_margin"});
+    if (c.has("chord_points")) {
+      s.chord_points = c["chord_points"].integer();
+      if (s.chord_points < 0 || s.chord_points > 9)
+        c["chord_points"].fail("must be an integer in [0, 9], got " + std::to_string(s.chord_points));
+    }
+    if (c.has("foothold_margin")) {
+      s.foothold_margin = c["foothold_margin"].number();
+      if (!(s.foothold_margin >= 0.0 && s.foothold_margin <= 0.5))
+        c["foothold_margin"].fail("must be in [0, 0.5] m, got " + Number(s.foothold_margin));
+    }
     if (c.has("phases")) {
       // The phase-based variant (59.9): per foot (LF, RF, LH, RH), durations alternating stance,
       // swing, ... from t = 0, as the planar models' contact.phases.

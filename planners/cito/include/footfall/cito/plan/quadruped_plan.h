@@ -39,8 +39,8 @@ std::vector<QuadrupedKnot> QuadrupedKnotsOf(const Plan& plan);
 /// contact_impulse (the layout above): what a receiver does before trusting a plan.
 void RecomputeQuadrupedFields(const QuadrupedSpec& spec, Plan& plan);
 
-/// CheckQuadrupedPlan's numbers in PlanCheck's fields (penetration and swept_penetration are
-/// the same number: the quadruped's check samples between knots).
+/// CheckQuadrupedPlan's numbers in PlanCheck's fields (swept_penetration: the deepest point at
+/// the knots or between them, as the planar check's).
 PlanCheck ToPlanCheck(const QuadrupedCheck& check);
 
 /// The costs of QuadrupedSpec::Weights that the trajectory determines (force, force rate, foot

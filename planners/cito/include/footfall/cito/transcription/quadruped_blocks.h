@@ -161,6 +161,36 @@ struct FootGap {
   }
 };
 
+/// phi(p_k + s (p_{k+1} - p_k)) >= 0: a point of the step's chord (the path the check samples
+/// between knots and the referee's feet track) outside the terrain, so a foot does not cut a box's
+/// edge between two knots. Local variables: p_k, p_{k+1} (6).
+struct ChordGap3d {
+  static constexpr int kMaxVars = 8;
+  const Terrain3d* terrain;
+  double s;
+  template <class T>
+  void operator()(const T* x, T* y) const {
+    T q[3];
+    for (int j = 0; j < 3; ++j) q[j] = x[j] + s * (x[3 + j] - x[j]);
+    y[0] = terrain->Distance(q);
+  }
+};
+
+/// eta - (1 - n_z(p_{k+1})) >= 0 on the foothold terrain (boxes shrunk by a margin): eta, which
+/// must vanish while the foot pushes, bounds how far the surface under the foot is from level, so
+/// a pushing foot stands on a flat top (or the ground), not on a rounded edge. Local variables:
+/// p_{k+1}, eta (4).
+struct FootholdFlatness {
+  static constexpr int kMaxVars = 4;
+  const Terrain3d* terrain;
+  template <class T>
+  void operator()(const T* x, T* y) const {
+    T n[3];
+    terrain->Distance(x, n);
+    y[0] = x[3] - (1.0 - n[2]);
+  }
+};
+
 /// n(p_{k+1}) . F: the normal impulse in the frame of the feature the foot touches at the end
 /// of the step. Local variables: p_{k+1}, F (6).
 struct NormalImpulse {

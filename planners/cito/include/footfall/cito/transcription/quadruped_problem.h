@@ -60,6 +60,12 @@ struct QuadrupedSpec {
   /// and arrived slowly (the pair's conditions held at 0); swing: it carries no impulse. No
   /// complementarity is left. Empty: contact-implicit, the gait is discovered.
   std::vector<std::vector<bool>> contact_schedule;
+  /// Points of each step's chord (evenly spaced, interior) held outside the terrain (0: none);
+  /// CheckQuadrupedPlan samples 9 of them. Needed where a foot passes a box's edge (box, stairs).
+  int chord_points = 0;
+  /// >= 0: a pushing foot stands where the terrain with every box shrunk by this (m) in x and y
+  /// is level (FootholdFlatness), away from edges by the margin; < 0: no such condition.
+  double foothold_margin = -1.0;
   struct Weights {
     /// w sum_k |F_k|^2 / (m g h)^2, per foot: the legs' effort, least when the weight is shared
     /// by many feet (four feet carry m g h for 1/4 of what two do), so that feet swing briefly.
@@ -89,7 +95,10 @@ struct QuadrupedCheck {
   double dynamics_residual = 0.0;         ///< max |Newton–Euler and pose-step residual| (N s, kg m^2/s, m, rad)
   /// max over steps and feet of |min(phi(p_{k+1}), lambda_n)| and |min(lambda_n, slip speed)|.
   double complementarity_residual = 0.0;
-  double penetration = 0.0;               ///< max(0, -phi) at the knots and between them (linear feet)
+  double penetration = 0.0;               ///< max(0, -phi) of the feet at the knots
+  /// max(0, -phi) between the knots, the feet on their chords (9 points a step): the planar
+  /// models' swept_penetration, valid up to QuadrupedTolerances::swept.
+  double swept_penetration = 0.0;
   double friction_violation = 0.0;        ///< max(0, |F_t| - mu lambda_n, -lambda_n)
   double kinematic_violation = 0.0;       ///< max excess of a foot over its kinematic box (m)
   double max_stance_slip = 0.0;           ///< largest tangential displacement of a pushing foot (m)
@@ -117,6 +126,9 @@ struct QuadrupedTolerances {
   double friction = 1e-6;
   double kinematics = 1e-6;
   double slip = 1e-6;  ///< m, tangential displacement of a pushing foot over a step
+  /// m, between knots (PlanTolerances::swept, the planar rule: a millimetre is about what a stiff
+  /// simulated contact penetrates; the motion between knots is an interpolation).
+  double swept = 1e-3;
   /// An impulse above this fraction of m g h counts as pushing (the planar referee's threshold).
   double contact_impulse = 1e-3;
 };
@@ -169,6 +181,8 @@ class QuadrupedTranscription {
   int N_ = 0;
   int r_ = 0, theta_ = 0, v_ = 0, w_ = 0, feet_ = 0, impulse_ = 0, torque_ = 0, friction_ = 0, gamma_ = 0, excess_ = 0;
   std::vector<int> final_gap_;  ///< lifted phi(p_{i,N}) per foot
+  Terrain3d foothold_;  ///< spec_.terrain with boxes shrunk by spec_.foothold_margin
+  int flatness_ = -1;
 };
 
 /// The start footholds: spec.feet_initial, or each foot under its nominal position at the start
