@@ -165,6 +165,9 @@ TEST(ProblemFamily, ErrorsNameTheFileAndTheField) {
   ExpectError("name: e\ngrid: []\n", "base", "required");
   ExpectError("base: /nonexistent/p.yaml\nname: e\ngrid: []\n", "base", "cannot read '/nonexistent/p.yaml'");
   ExpectError(ball + "grid: [\n", "line", "YAML syntax error");
+  // The library holds the planar models: a quadruped family is refused before any solve.
+  ExpectError("base: " + kExamples + "/quadruped_trot.yaml\nname: q\ngrid: []\n", "base",
+              "the library holds the planar models only");
   // A value that makes the problem itself invalid: the problem's own field is named too.
   ExpectError(ball + "grid:\n  - {name: n, set: {\"horizon.steps\": 0}, values: [0]}\n", "grid (n=0)",
               "horizon.steps");

@@ -206,12 +206,17 @@ ProblemFamily ParseFamily(const std::string& yaml_text, const std::string& file,
     f.base_yaml = s.str();
   }
   YAML::Node base_node;
+  bool quadruped = false;
   try {
-    cito::ParseProblem(f.base_yaml, f.base_path);
+    quadruped = cito::ParseProblem(f.base_yaml, f.base_path).quadruped != nullptr;
     base_node = YAML::Load(f.base_yaml);
   } catch (const std::exception& e) {
     throw FamilyError(file, "base", "'" + f.base_path + "' is not a valid problem: " + e.what());
   }
+  // The library's features and adaptation are the planar models' (docs/warmstart.md): refused
+  // here, before any solve, not after each.
+  if (quadruped)
+    throw FamilyError(file, "base", "'" + f.base_path + "' is a quadruped problem; the library holds the planar models only");
 
   const bool has_grid = static_cast<bool>(root["grid"]), has_sample = static_cast<bool>(root["sample"]);
   if (has_grid == has_sample) throw FamilyError(file, "grid", "exactly one of grid or sample is required");
