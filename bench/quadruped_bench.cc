@@ -3,7 +3,9 @@
 // MuJoCo referee per run, medians and success shares at the end (BENCHMARKS.md, "Quadruped").
 // --gait trot gives the trot of examples/quadruped_trot_phases.yaml (the phase-based variant,
 // 59.9, TOWR's input); --warm starts every run from the nominal task's plan (a neighbour's).
+// --task box: onto the 0.1 m box of examples/quadruped_box_phases.yaml (3 cm foothold margin).
 //   footfall_quadruped_bench [--strategy relax|fb|alm] [--variations 20] [--seed 1] [--gait trot] [--warm]
+//                            [--task flat|box]
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
   app.add_option("--gait", gait, "discover (contact-implicit) | trot (given, phase-based)")
       ->check(CLI::IsMember({"discover", "trot"}));
   app.add_flag("--warm", warm, "start each variation from the nominal task's plan");
+  std::string task = "flat";
+  app.add_option("--task", task, "flat | box (onto a 0.1 m box, examples/quadruped_box_phases.yaml)")
+      ->check(CLI::IsMember({"flat", "box"}));
   CLI11_PARSE(app, argc, argv);
   const cito::ComplementarityMethod method = strategy == "fb"    ? cito::ComplementarityMethod::kFischerBurmeister
                                              : strategy == "alm" ? cito::ComplementarityMethod::kAugmentedLagrangian
@@ -56,6 +61,11 @@ int main(int argc, char** argv) {
   cito::Plan nominal;
   for (int run = 0; run <= variations; ++run) {
     auto spec = std::make_shared<cito::QuadrupedSpec>();
+    if (task == "box") {
+      spec->terrain = cito::Terrain3d({cito::TerrainBox3d{0.6, 3.0, -1.0, 1.0, 0.1}}, 0.02);
+      spec->foothold_margin = 0.03;
+      spec->base_final.z() = 0.55;
+    }
     if (run > 0) {
       spec->base_final = Eigen::Vector3d(ahead(rng), aside(rng), spec->base_final.z());
       spec->theta_final = Eigen::Vector3d(0.0, 0.0, yaw(rng));
@@ -93,7 +103,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   const int runs = variations + 1;
-  std::printf("%s, %s%s: %d runs, median %.2f s, median %.0f iterations, valid %d/%d, referee pass %d/%d\n",
-              strategy.c_str(), gait.c_str(), warm ? ", warm" : "", runs, Median(times), Median(iterations), valid, runs, pass, runs);
+  std::printf("%s, %s, %s%s: %d runs, median %.2f s, median %.0f iterations, valid %d/%d, referee pass %d/%d\n",
+              task.c_str(), strategy.c_str(), gait.c_str(), warm ? ", warm" : "", runs, Median(times), Median(iterations), valid, runs, pass, runs);
   return 0;
 }
