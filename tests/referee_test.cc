@@ -732,6 +732,20 @@ TEST(referee, CliPlanOfAnotherHorizonIsNamed) {
   EXPECT_NE(r.err.find("trajectory"), std::string::npos) << r.err;
 }
 
+// The plan's integrator is a claim: the referee's reference follows the problem's, and a plan
+// that says otherwise (here a falling ball's plan relabelled variational) does not fit.
+TEST(referee, CliPlanOfAnotherIntegratorIsNamed) {
+  const TempDir dir;
+  const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);
+  cito::Plan claimed = FreeFall(ball, true);
+  claimed.integrator = "variational_midpoint";
+  const std::string plan = dir.Write("relabelled.json", cito::PlanToJson(claimed));
+  const std::string problem = dir.Write("ball.yaml", kFallingBall);
+  const CliRun r = dir.Verify("--problem " + problem + " --plan " + plan);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("relabelled.json: integrator"), std::string::npos) << r.err;
+}
+
 TEST(referee, CliUnknownInputInterpolationIsNamed) {
   const TempDir dir;
   const cito::ProblemDefinition ball = cito::ParseProblem(kFallingBall);

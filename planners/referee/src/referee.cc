@@ -71,6 +71,9 @@ void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& 
     if (std::abs(p.dt - problem.quadruped->dt) > 1e-9)
       throw RefereeInputError(src + ": dt: " + std::to_string(p.dt) + " s, the problem has " +
                               std::to_string(problem.quadruped->dt) + " s");
+    if (p.integrator != "newton_euler_trapezoidal")
+      throw RefereeInputError(src + ": integrator: plan has '" + p.integrator +
+                              "', the quadruped's is 'newton_euler_trapezoidal'");
     try {
       cito::QuadrupedKnotsOf(p);
     } catch (const std::invalid_argument& e) {
@@ -88,6 +91,10 @@ void CheckPlanFitsProblem(const RefereePlan& rp, const cito::ProblemDefinition& 
   if (!(std::abs(p.dt - problem.spec.dt) <= 1e-9 * std::max(1.0, problem.spec.dt)))
     throw RefereeInputError(src + ": dt: plan has " + std::to_string(p.dt) + " s, the problem " +
                             std::to_string(problem.spec.dt) + " s (horizon.dt)");
+  // The tracking reference reads its slopes by the integrator: the problem's, not the plan's claim.
+  if (p.integrator != cito::ToString(problem.spec.integrator))
+    throw RefereeInputError(src + ": integrator: plan has '" + p.integrator + "', the problem '" +
+                            cito::ToString(problem.spec.integrator) + "' (horizon.integrator)");
   const int N = knots - 1;
   for (int k = 0; k <= N; ++k) {
     const cito::Knot& kn = p.trajectory[k];
