@@ -58,8 +58,9 @@ TEST(So3, ExpMapStepsIntegrateAConstantRateExactly) {
     // where Log is well conditioned).
     const Vector3d theta1 = so3::Log(closed);
     const Vector3d theta_prev = so3::Log(closed * so3::Exp<double>(-h * w));
-    if (theta1.norm() < 3.0 && theta_prev.norm() < 3.0)
+    if (theta1.norm() < 3.0 && theta_prev.norm() < 3.0) {
       EXPECT_LT(so3::ExpMapStepResidual<double>(theta_prev, theta1, w, h).norm(), 1e-13) << k;
+    }
   }
   EXPECT_GT((so3::Exp<double>(added) - R).norm(), 0.1);
 }

@@ -691,6 +691,40 @@ TEST(referee, VerdictEulerPlatformFixtureFailsByTrackingAndFoothold) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// A quadruped plan that PD alone cannot land: examples/quadruped_trot.yaml solved with fb (the
+// 2026-12-25 plan, 1700 iterations, valid by the plan's check) ends with a 0.2 s hop. PD on the
+// base acts on the present error only and only through pushing feet: the base leaves the ground
+// 0.17 m/s off sideways, flies uncorrected, lands 3.7 cm off and is still moving 0.26 m/s at
+// t_N (goal: at rest within 0.2). The time-varying LQR, from MuJoCo's map over each plan step,
+// knows the flight is coming and corrects the take-off.
+
+TEST(referee, QuadrupedLqrCorrectsTheTakeOffThatPdFliesThrough) {
+  const cito::ProblemDefinition p = Example("quadruped_trot");
+  const referee::RefereePlan plan =
+      referee::ReadRefereePlan(std::string(FOOTFALL_FIXTURES) + "/quadruped_trot_fb_2026-12.json");
+  referee::CheckPlanFitsProblem(plan, p);
+  referee::RefereeOptions pd;
+  pd.controller = referee::TrackingController::kPd;
+  const referee::RefereeReport r_pd = referee::RunReferee(p, plan, pd);
+  EXPECT_FALSE(r_pd.pass);
+  EXPECT_EQ(r_pd.controller, "pd");
+  bool speed_failed = false;
+  for (const referee::TaskCheck& t : r_pd.task)
+    if (t.what == "speed_final") {
+      speed_failed = !t.ok;
+      EXPECT_GT(t.value, 0.2);
+    }
+  EXPECT_TRUE(speed_failed) << referee::ReportSummary(r_pd);
+  EXPECT_LE(r_pd.max_defect_position, 0.01) << "the plan is executable step by step";
+
+  const referee::RefereeReport r = referee::RunReferee(p, plan);  // auto
+  EXPECT_TRUE(r.pass) << referee::ReportSummary(r);
+  EXPECT_EQ(r.controller, "lqr");
+  EXPECT_NEAR(r.pd_max_base_error, r_pd.max_base_error, 1e-12);
+  EXPECT_LT(r.max_base_error, r_pd.max_base_error);
+}
+
+// ---------------------------------------------------------------------------------------------
 // The tool: bad input is exit 2 with one line naming the file or field; JSON report; verdict.
 
 TEST(referee, CliMissingPlanIsNamed) {

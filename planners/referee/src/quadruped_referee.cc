@@ -14,6 +14,7 @@
 
 #include "footfall/cito/models/so3.h"
 #include "footfall/referee/mjcf.h"
+#include "time_varying_lqr.h"
 
 namespace footfall::referee {
 
@@ -48,6 +49,12 @@ Matrix3d BaseInertia(const SingleRigidBodyQuadruped& robot) {
     I -= robot.foot_mass * (b.squaredNorm() * Matrix3d::Identity() - b * b.transpose());
   return I;
 }
+
+/// The LQR's state: base position and rotation (in a chart), the 12 slides, and their rates.
+constexpr int kChart = 2 * (6 + 3 * kFeet);
+using Chart = Eigen::Matrix<double, kChart, 1>;
+/// The LQR's input: a world force per foot, added to the planned one.
+using FootForces = Eigen::Matrix<double, 3 * kFeet, 1>;
 
 /// The MuJoCo model with its addresses.
 class Counterpart {
@@ -90,26 +97,56 @@ class Counterpart {
 
   /// The plan's knot as MuJoCo's state; the feet move with the plan's step velocity `foot_rate`.
   void Set(const QuadrupedKnot& k, const std::array<Vector3d, kFeet>& foot_rate, const SingleRigidBodyQuadruped& robot) {
-    mj_resetData(m, d);
     const Matrix3d Rk = cito::so3::Exp<double>(k.theta);
-    const Eigen::Quaterniond q(Rk);
+    SetChart(ChartOf(k.r, Rk, k.v, k.w, k.feet, foot_rate, robot, Rk), Rk);
+  }
+
+  /// The state in a chart about the base orientation Rc (the LQR's coordinates, kChart):
+  ///   x = (r, Log(Rc^T R), slides, v, w (body), slide rates).
+  static Chart ChartOf(const Vector3d& r, const Matrix3d& R, const Vector3d& v, const Vector3d& w,
+                       const std::array<Vector3d, kFeet>& feet, const std::array<Vector3d, kFeet>& foot_rate,
+                       const SingleRigidBodyQuadruped& robot, const Matrix3d& Rc) {
+    Chart x;
+    x.segment<3>(0) = r;
+    x.segment<3>(3) = cito::so3::Log(Matrix3d(Rc.transpose() * R));
+    x.segment<3>(kChart / 2) = v;
+    x.segment<3>(kChart / 2 + 3) = w;
+    for (int i = 0; i < kFeet; ++i) {
+      const Vector3d b = R.transpose() * (feet[i] - r);
+      x.segment<3>(6 + 3 * i) = b - robot.nominal_feet[i];
+      x.segment<3>(kChart / 2 + 6 + 3 * i) = -w.cross(b) + R.transpose() * (foot_rate[i] - v);
+    }
+    return x;
+  }
+  Chart ChartNow(const Matrix3d& Rc) const {
+    Chart x;
+    x.segment<3>(0) = r();
+    x.segment<3>(3) = cito::so3::Log(Matrix3d(Rc.transpose() * R()));
+    x.segment<3>(kChart / 2) = v();
+    x.segment<3>(kChart / 2 + 3) = w();
+    for (int i = 0; i < kFeet; ++i) {
+      x.segment<3>(6 + 3 * i) = slide(i);
+      x.segment<3>(kChart / 2 + 6 + 3 * i) = slide_rate(i);
+    }
+    return x;
+  }
+  void SetChart(const Chart& x, const Matrix3d& Rc) {
+    mj_resetData(m, d);
+    const Eigen::Quaterniond q(Matrix3d(Rc * cito::so3::Exp<double>(Vector3d(x.segment<3>(3)))));
     for (int j = 0; j < 3; ++j) {
-      d->qpos[j] = k.r[j];
-      d->qvel[j] = k.v[j];
-      d->qvel[3 + j] = k.w[j];
+      d->qpos[j] = x[j];
+      d->qvel[j] = x[kChart / 2 + j];
+      d->qvel[3 + j] = x[kChart / 2 + 3 + j];
     }
     d->qpos[3] = q.w();
     d->qpos[4] = q.x();
     d->qpos[5] = q.y();
     d->qpos[6] = q.z();
-    for (int i = 0; i < kFeet; ++i) {
-      const Vector3d b = Rk.transpose() * (k.feet[i] - k.r);
-      const Vector3d rate = -k.w.cross(b) + Rk.transpose() * (foot_rate[i] - k.v);
+    for (int i = 0; i < kFeet; ++i)
       for (int j = 0; j < 3; ++j) {
-        d->qpos[slide_qpos[i][j]] = b[j] - robot.nominal_feet[i][j];
-        d->qvel[slide_dof[i][j]] = rate[j];
+        d->qpos[slide_qpos[i][j]] = x[6 + 3 * i + j];
+        d->qvel[slide_dof[i][j]] = x[kChart / 2 + 6 + 3 * i + j];
       }
-    }
     mj_forward(m, d);
   }
 
@@ -148,10 +185,11 @@ Reference At(const QuadrupedSpec& spec, const std::vector<QuadrupedKnot>& plan, 
   return ref;
 }
 
-/// Actuator forces for the reference: contact forces (plus the base feedback, if asked) through
-/// massless legs, the feet's weight, PD on the feet's world positions.
+/// Actuator forces for the reference: contact forces (plus the base feedback, if asked, and the
+/// LQR's correction of the pushing feet's forces, if given) through massless legs, the feet's
+/// weight, PD on the feet's world positions.
 void Control(const Counterpart& c, const QuadrupedSpec& spec, const QuadrupedRefereeOptions& o, const Reference& ref,
-             bool base_feedback) {
+             bool base_feedback, const FootForces* correction = nullptr) {
   const SingleRigidBodyQuadruped& robot = spec.robot;
   const Vector3d r = c.r(), v = c.v(), w = c.w();
   const Matrix3d R = c.R();
@@ -161,6 +199,8 @@ void Control(const Counterpart& c, const QuadrupedSpec& spec, const QuadrupedRef
     feet[i] = r + R * b;
     foot_velocity[i] = v + R * (w.cross(b) + c.slide_rate(i));
   }
+  std::array<Vector3d, kFeet> feedback;
+  feedback.fill(Vector3d::Zero());
   if (base_feedback) {
     const Vector3d f = robot.mass * (o.kp_base * (ref.r - r) + o.kd_base * (ref.v - v));
     const Vector3d e = cito::so3::Log(R.transpose() * ref.R);
@@ -190,15 +230,20 @@ void Control(const Counterpart& c, const QuadrupedSpec& spec, const QuadrupedRef
       const Square normal = WG.transpose() * WG + 1e-9 * Square::Identity(G.cols(), G.cols());
       const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kFeet, 1> df =
           normal.ldlt().solve(WG.transpose() * (weight.asDiagonal() * wrench));
-      for (int s = 0; s < pushing; ++s) {
-        const int i = stance[s];
-        Vector3d n;
-        spec.terrain.Distance(feet[i].data(), n.data());
-        force[i] += df.segment<3>(3 * s);
-        if (n.dot(force[i]) < 0) force[i].setZero();  // a foot cannot pull
-      }
+      for (int s = 0; s < pushing; ++s) feedback[stance[s]] = df.segment<3>(3 * s);
     }
   }
+  if (correction)
+    for (int i = 0; i < kFeet; ++i)
+      if (ref.pushing[i]) feedback[i] += correction->segment<3>(3 * i);
+  if (base_feedback || correction)
+    for (int i = 0; i < kFeet; ++i) {
+      if (!ref.pushing[i]) continue;
+      Vector3d n;
+      spec.terrain.Distance(feet[i].data(), n.data());
+      force[i] += feedback[i];
+      if (n.dot(force[i]) < 0) force[i].setZero();  // a foot cannot pull
+    }
   for (int i = 0; i < kFeet; ++i) {
     const Vector3d leg = -force[i] + robot.foot_mass * kGravity * Vector3d::UnitZ() +
                          o.kp_foot * (ref.feet[i] - feet[i]) + o.kd_foot * (ref.foot_rate[i] - foot_velocity[i]);
@@ -223,6 +268,23 @@ std::array<Vector3d, kFeet> FootRates(const std::vector<QuadrupedKnot>& plan, in
   for (int i = 0; i < kFeet; ++i) out[i] = (plan[a + 1].feet[i] - plan[a].feet[i]) / h;
   return out;
 }
+
+/// The reference's state in the chart about its own orientation (its rotation coordinates 0).
+Chart ReferenceChart(const QuadrupedSpec& spec, const Reference& ref) {
+  return Counterpart::ChartOf(ref.r, ref.R, ref.v, ref.w, ref.feet, ref.foot_rate, spec.robot, ref.R);
+}
+
+/// One tracking run over the horizon and its judgements.
+struct TrackingRun {
+  TrackingController controller = TrackingController::kPd;
+  std::vector<double> base_error, angle_error;
+  double max_base_error = 0.0, time_of_max_base_error = 0.0, max_angle_error = 0.0, final_base_error = 0.0;
+  double final_speed = 0.0, goal_distance = 0.0, goal_angle = 0.0;
+  bool feet_on_terrain_at_end = false, task_success = false;
+  std::vector<std::vector<bool>> planned_contact, simulated_contact;
+  int contact_mismatches = 0;
+  double max_penetration = 0.0;
+};
 
 }  // namespace
 
@@ -300,48 +362,133 @@ QuadrupedRefereeReport RunQuadrupedReferee(const QuadrupedSpec& spec, const std:
     rep.defect_position.push_back((c.r() - plan[k + 1].r).norm());
     rep.max_defect_position = std::max(rep.max_defect_position, rep.defect_position.back());
   }
-  // (b) tracking over the horizon, with (c) the contact timeline.
-  c.Set(plan[0], FootRates(plan, 0, h), spec.robot);
-  rep.planned_contact.assign(N, std::vector<bool>(kFeet, false));
-  rep.simulated_contact.assign(N, std::vector<bool>(kFeet, false));
-  for (int k = 0; k < N; ++k) {
-    std::array<bool, kFeet> touching{};
-    for (int s = 0; s < rep.substeps; ++s) {
-      const Reference ref = At(spec, plan, k, static_cast<double>(s) / rep.substeps, threshold);
-      if (s == 0)
-        for (int i = 0; i < kFeet; ++i) rep.planned_contact[k][i] = ref.pushing[i];
-      Control(c, spec, o, ref, true);
-      mj_step(c.m, c.d);
-      Contacts(c, o.contact_distance, touching, rep.max_penetration);
-    }
-    for (int i = 0; i < kFeet; ++i) {
-      rep.simulated_contact[k][i] = touching[i];
-      rep.contact_mismatches += touching[i] != rep.planned_contact[k][i];
-    }
-    const double error = (c.r() - plan[k + 1].r).norm();
-    rep.base_error.push_back(error);
-    if (error > rep.max_base_error) {
-      rep.max_base_error = error;
-      rep.time_of_max_base_error = (k + 1) * h;
-    }
-    const Vector3d angle_error = cito::so3::Log(cito::so3::Exp<double>(plan[k + 1].theta).transpose() * c.R());
-    rep.angle_error.push_back(angle_error.norm());
-    rep.max_angle_error = std::max(rep.max_angle_error, angle_error.norm());
-  }
-  rep.final_base_error = (c.r() - plan[N].r).norm();
-  rep.final_speed = c.v().norm();
-  mj_forward(c.m, c.d);
-  std::array<bool, kFeet> touching{};
-  double ignored = 0.0;
-  Contacts(c, o.contact_distance, touching, ignored);
-  rep.feet_on_terrain_at_end = std::all_of(touching.begin(), touching.end(), [](bool t) { return t; });
+  // (b) tracking over the horizon, with (c) the contact timeline and the task at t_N.
   Vector3d goal = spec.base_final;
   if (!std::isfinite(goal.z())) goal.z() = plan[N].r.z();
-  const double angle = cito::so3::Log(cito::so3::Exp<double>(spec.theta_final).transpose() * c.R()).norm();
-  rep.goal_distance = (c.r() - goal).norm();
-  rep.goal_angle = angle;
-  rep.task_success = rep.goal_distance <= o.position_tolerance && angle <= o.angle_tolerance &&
-                     rep.final_speed <= o.velocity_tolerance && rep.feet_on_terrain_at_end;
+  const Matrix3d R_goal = cito::so3::Exp<double>(spec.theta_final);
+  std::vector<Matrix3d> R_plan;
+  for (const QuadrupedKnot& k : plan) R_plan.push_back(cito::so3::Exp<double>(k.theta));
+  auto track = [&](TrackingController controller, const std::vector<Eigen::MatrixXd>& gains) {
+    TrackingRun run;
+    run.controller = controller;
+    const bool base_feedback = controller == TrackingController::kPd || controller == TrackingController::kPdLqr;
+    c.Set(plan[0], FootRates(plan, 0, h), spec.robot);
+    run.planned_contact.assign(N, std::vector<bool>(kFeet, false));
+    run.simulated_contact.assign(N, std::vector<bool>(kFeet, false));
+    for (int k = 0; k < N; ++k) {
+      std::array<bool, kFeet> touching{};
+      for (int s = 0; s < rep.substeps; ++s) {
+        const Reference ref = At(spec, plan, k, static_cast<double>(s) / rep.substeps, threshold);
+        if (s == 0)
+          for (int i = 0; i < kFeet; ++i) run.planned_contact[k][i] = ref.pushing[i];
+        if (gains.empty()) {
+          Control(c, spec, o, ref, base_feedback);
+        } else {
+          const Chart error = ReferenceChart(spec, ref) - c.ChartNow(ref.R);
+          const FootForces correction = gains[k] * error;
+          Control(c, spec, o, ref, base_feedback, &correction);
+        }
+        mj_step(c.m, c.d);
+        Contacts(c, o.contact_distance, touching, run.max_penetration);
+      }
+      for (int i = 0; i < kFeet; ++i) {
+        run.simulated_contact[k][i] = touching[i];
+        run.contact_mismatches += touching[i] != run.planned_contact[k][i];
+      }
+      const double error = (c.r() - plan[k + 1].r).norm();
+      run.base_error.push_back(error);
+      if (error > run.max_base_error) {
+        run.max_base_error = error;
+        run.time_of_max_base_error = (k + 1) * h;
+      }
+      const Vector3d angle_error = cito::so3::Log(Matrix3d(R_plan[k + 1].transpose() * c.R()));
+      run.angle_error.push_back(angle_error.norm());
+      run.max_angle_error = std::max(run.max_angle_error, angle_error.norm());
+    }
+    run.final_base_error = (c.r() - plan[N].r).norm();
+    run.final_speed = c.v().norm();
+    mj_forward(c.m, c.d);
+    std::array<bool, kFeet> touching{};
+    double ignored = 0.0;
+    Contacts(c, o.contact_distance, touching, ignored);
+    run.feet_on_terrain_at_end = std::all_of(touching.begin(), touching.end(), [](bool t) { return t; });
+    run.goal_distance = (c.r() - goal).norm();
+    run.goal_angle = cito::so3::Log(Matrix3d(R_goal.transpose() * c.R())).norm();
+    run.task_success = run.goal_distance <= o.position_tolerance && run.goal_angle <= o.angle_tolerance &&
+                       run.final_speed <= o.velocity_tolerance && run.feet_on_terrain_at_end;
+    return run;
+  };
+  // Time-varying LQR gains on MuJoCo's own map over one plan step (time_varying_lqr.h), the
+  // state in a chart about the planned orientation at either end, the input a force per foot
+  // (applied to the feet the plan has pushing), with the base wrench inside for PD + LQR.
+  auto lqr_gains = [&](bool inner_pd) {
+    auto step_map = [&](int k, const Eigen::VectorXd& x, const Eigen::VectorXd& du) {
+      c.SetChart(x, R_plan[k]);
+      const FootForces correction = du;
+      for (int s = 0; s < rep.substeps; ++s) {
+        Control(c, spec, o, At(spec, plan, k, static_cast<double>(s) / rep.substeps, threshold), inner_pd, &correction);
+        mj_step(c.m, c.d);
+      }
+      return Eigen::VectorXd(c.ChartNow(R_plan[k + 1]));
+    };
+    std::vector<Eigen::VectorXd> knots;
+    for (int k = 0; k <= N; ++k) {
+      const QuadrupedKnot& a = plan[k];
+      knots.push_back(Counterpart::ChartOf(a.r, R_plan[k], a.v, a.w, a.feet, FootRates(plan, k, h), spec.robot, R_plan[k]));
+    }
+    Eigen::VectorXd state_scale(kChart), input_scale(3 * kFeet);
+    state_scale.head<3>().setConstant(o.lqr_length);
+    state_scale.segment<3>(3).setConstant(o.lqr_angle);
+    state_scale.segment<3 * kFeet>(6).setConstant(o.lqr_length);
+    state_scale.segment<3>(kChart / 2).setConstant(o.lqr_velocity);
+    state_scale.segment<3>(kChart / 2 + 3).setConstant(o.lqr_angular_velocity);
+    state_scale.tail<3 * kFeet>().setConstant(o.lqr_velocity);
+    input_scale.setConstant(o.lqr_force_share * spec.robot.mass * kGravity);
+    return TimeVaryingLqr(step_map, knots, 3 * kFeet, state_scale, input_scale, o.lqr_terminal);
+  };
+  auto run_with = [&](TrackingController controller) {
+    const bool lqr = controller == TrackingController::kLqr || controller == TrackingController::kPdLqr;
+    return track(controller, lqr ? lqr_gains(controller == TrackingController::kPdLqr) : std::vector<Eigen::MatrixXd>{});
+  };
+  auto tracks = [&](const TrackingRun& run) { return run.max_base_error <= o.max_base_error && run.task_success; };
+  TrackingRun run;
+  if (o.controller != TrackingController::kAuto) {
+    run = run_with(o.controller);
+  } else {
+    // PD first. Where it does not track or reach the goal at rest, the LQR alone and on top of
+    // the base wrench, and the best run counts (one that tracks and succeeds, else the smallest
+    // base error). The base wrench is feedback on the present error only: a velocity error at
+    // lift-off flies through a flight phase uncorrected (examples/quadruped_trot.yaml fb: 0.17
+    // m/s sideways at take-off, 3.7 cm off at touchdown, 0.26 m/s at t_N), where the LQR knows
+    // the flight is coming.
+    run = run_with(TrackingController::kPd);
+    if (!tracks(run)) {
+      rep.pd_max_base_error = run.max_base_error;
+      for (TrackingController other_controller : {TrackingController::kLqr, TrackingController::kPdLqr}) {
+        TrackingRun other = run_with(other_controller);
+        if ((tracks(other) && !tracks(run)) || (tracks(other) == tracks(run) && other.max_base_error < run.max_base_error))
+          run = std::move(other);
+        if (tracks(run)) break;
+      }
+    }
+  }
+  rep.controller = run.controller;
+  rep.base_error = run.base_error;
+  rep.angle_error = run.angle_error;
+  rep.max_base_error = run.max_base_error;
+  rep.time_of_max_base_error = run.time_of_max_base_error;
+  rep.max_angle_error = run.max_angle_error;
+  rep.final_base_error = run.final_base_error;
+  rep.final_speed = run.final_speed;
+  rep.goal_distance = run.goal_distance;
+  rep.goal_angle = run.goal_angle;
+  rep.feet_on_terrain_at_end = run.feet_on_terrain_at_end;
+  rep.task_success = run.task_success;
+  rep.planned_contact = run.planned_contact;
+  rep.simulated_contact = run.simulated_contact;
+  rep.contact_mismatches = run.contact_mismatches;
+  rep.max_penetration = run.max_penetration;
+  const double angle = rep.goal_angle;
   char line[200];
   if (!rep.task_success) {
     std::snprintf(line, sizeof line, "task: base %.3f m from the goal, %.3f rad, %.2f m/s, feet on terrain: %s",
@@ -386,6 +533,13 @@ QuadrupedRefereeOptions QuadrupedOptionsOf(const RefereeOptions& o) {
   q.contact_impulse = o.contact_impulse;
   q.solref = o.mjcf.solref;
   q.solimp = o.mjcf.solimp;
+  q.controller = o.feedback ? o.controller : TrackingController::kFeedForward;
+  q.lqr_length = o.lqr_length;
+  q.lqr_angle = o.lqr_angle;
+  q.lqr_velocity = o.lqr_velocity;
+  q.lqr_angular_velocity = o.lqr_angular_velocity;
+  q.lqr_force_share = o.lqr_input_share;
+  q.lqr_terminal = o.lqr_terminal;
   return q;
 }
 
@@ -397,7 +551,8 @@ RefereeReport RefereeReportOf(const QuadrupedRefereeReport& q, const cito::Quadr
   r.dt = spec.dt;
   r.timestep = q.timestep;
   r.substeps = q.substeps;
-  r.controller = "base wrench + foot pd";
+  r.controller = ToString(q.controller);
+  r.pd_max_base_error = q.pd_max_base_error;
   r.defect_position = q.defect_position;
   r.defect_angle.assign(q.defect_position.size(), 0.0);
   r.max_defect_position = q.max_defect_position;

@@ -53,9 +53,21 @@ struct QuadrupedRefereeOptions {
   double leg_range_margin = 0.05;
   /// Weight of the feedback torque over the feedback force (per metre) in sharing the wrench.
   double torque_priority = 10.0;
+  /// kPd: the base wrench above; kLqr: a time-varying LQR on MuJoCo's map over one plan step
+  /// corrects the pushing feet's forces instead; kPdLqr: the LQR on top of the base wrench;
+  /// kFeedForward: neither (the legs' foot PD always runs); kAuto: PD, and where it does not
+  /// track or reach the goal at rest, the LQR and PD + LQR, the best run counting.
+  TrackingController controller = TrackingController::kAuto;
+  /// The LQR's Bryson scales (as the planar referee's): base and slide position (m), angle
+  /// (rad), velocities (m/s), angular velocity (rad/s), the force correction per foot as a share
+  /// of m g; the terminal cost is lqr_terminal Q.
+  double lqr_length = 0.01, lqr_angle = 0.05, lqr_velocity = 0.2, lqr_angular_velocity = 0.5;
+  double lqr_force_share = 0.2, lqr_terminal = 10.0;
 };
 
 struct QuadrupedRefereeReport {
+  TrackingController controller = TrackingController::kPd;  ///< the tracking run that counts
+  double pd_max_base_error = -1.0;      ///< m, PD's when auto fell back to the LQR (else -1)
   int substeps = 0;
   double timestep = 0.0;
   std::vector<double> defect_position;  ///< m, per step: base position after one step vs the next knot
@@ -90,10 +102,12 @@ QuadrupedRefereeReport RunQuadrupedReferee(const cito::QuadrupedSpec& spec,
 std::string QuadrupedReportSummary(const QuadrupedRefereeReport& report);
 
 /// The quadruped's settings from the referee's (RunReferee, footfall-verify, the gateway):
-/// timestep, bounds, goal tolerances and the contact thresholds; the gains stay the quadruped's.
+/// timestep, bounds, goal tolerances, the contact thresholds, the controller and the LQR's
+/// scales; the PD gains stay the quadruped's.
 QuadrupedRefereeOptions QuadrupedOptionsOf(const RefereeOptions& options);
 /// The quadruped's report in the referee's form (task checks base_final, rotation_final,
-/// speed_final, feet_on_terrain; controller "base wrench + foot pd").
+/// speed_final, feet_on_terrain; controller "pd" (base wrench + foot PD), "lqr", "pd+lqr" or
+/// "feed-forward", as the planar referee names them).
 RefereeReport RefereeReportOf(const QuadrupedRefereeReport& report, const cito::QuadrupedSpec& spec,
                               const QuadrupedRefereeOptions& options);
 
