@@ -656,8 +656,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"biped_walk_phases", "relax"}, ExampleStrategy{"biped_walk_phases", "fb"},
                       ExampleStrategy{"biped_walk_phases", "alm"}, ExampleStrategy{"biped_run_phases", "relax"},
                       ExampleStrategy{"biped_run_phases", "fb"}, ExampleStrategy{"biped_run_phases", "alm"},
-                      // The quadruped (issue 14) with its file's strategy; relax and fb are in
-                      // BENCHMARKS.md ("Quadruped": 13 s and 32 s a solve).
+                      // The quadruped (issue 14): fb's plan ends with a hop that the LQR lands
+                      // (QuadrupedLqrCorrectsTheTakeOffThatPdFliesThrough); 11, 5 and 31 s a solve.
+                      ExampleStrategy{"quadruped_trot", "relax"}, ExampleStrategy{"quadruped_trot", "fb"},
                       ExampleStrategy{"quadruped_trot", "alm"}, ExampleStrategy{"quadruped_trot_phases", "relax"},
                       ExampleStrategy{"quadruped_trot_phases", "fb"}, ExampleStrategy{"quadruped_trot_phases", "alm"},
                       ExampleStrategy{"quadruped_box_phases", "alm"}),
