@@ -3,9 +3,11 @@
 // MuJoCo referee per run, medians and success shares at the end (BENCHMARKS.md, "Quadruped").
 // --gait trot gives the trot of examples/quadruped_trot_phases.yaml (the phase-based variant,
 // 59.9, TOWR's input); --warm starts every run from the nominal task's plan (a neighbour's).
-// --task box: onto the 0.1 m box of examples/quadruped_box_phases.yaml (3 cm foothold margin).
+// --task box: onto the box of examples/quadruped_box_phases.yaml (3 cm foothold margin; --size,
+// its height, default 0.08 m); --task gap: across the gap between the two stones of
+// examples/quadruped_gap_phases.yaml (no ground; --size, its width, default 0.15 m).
 //   footfall_quadruped_bench [--strategy relax|fb|alm] [--variations 20] [--seed 1] [--gait trot] [--warm]
-//                            [--task flat|box]
+//                            [--task flat|box|gap] [--size S]
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -45,8 +47,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"discover", "trot"}));
   app.add_flag("--warm", warm, "start each variation from the nominal task's plan");
   std::string task = "flat";
-  app.add_option("--task", task, "flat | box (onto a 0.1 m box, examples/quadruped_box_phases.yaml)")
-      ->check(CLI::IsMember({"flat", "box"}));
+  app.add_option("--task", task, "flat | box (examples/quadruped_box_phases.yaml) | gap (quadruped_gap_phases.yaml)")
+      ->check(CLI::IsMember({"flat", "box", "gap"}));
+  double size = 0.0;
+  app.add_option("--size", size, "m: the box's height (default 0.08) or the gap's width (default 0.15)")
+      ->check(CLI::Range(0.01, 0.5));
   CLI11_PARSE(app, argc, argv);
   const cito::ComplementarityMethod method = strategy == "fb"    ? cito::ComplementarityMethod::kFischerBurmeister
                                              : strategy == "alm" ? cito::ComplementarityMethod::kAugmentedLagrangian
@@ -62,9 +67,15 @@ int main(int argc, char** argv) {
   for (int run = 0; run <= variations; ++run) {
     auto spec = std::make_shared<cito::QuadrupedSpec>();
     if (task == "box") {
-      spec->terrain = cito::Terrain3d({cito::TerrainBox3d{0.6, 3.0, -1.0, 1.0, 0.1}}, 0.02);
+      const double height = size > 0 ? size : 0.08;
+      spec->terrain = cito::Terrain3d({cito::TerrainBox3d{0.6, 3.0, -1.0, 1.0, height}}, 0.02);
       spec->foothold_margin = 0.03;
-      spec->base_final.z() = 0.55;
+      spec->base_final.z() = 0.45 + height;
+    } else if (task == "gap") {
+      const double width = size > 0 ? size : 0.15;
+      spec->terrain = cito::Terrain3d(
+          {cito::TerrainBox3d{-1.0, 0.45, -1.0, 1.0, 0.0}, cito::TerrainBox3d{0.45 + width, 3.0, -1.0, 1.0, 0.0}}, 0.02, false);
+      spec->foothold_margin = 0.03;
     }
     if (run > 0) {
       spec->base_final = Eigen::Vector3d(ahead(rng), aside(rng), spec->base_final.z());

@@ -387,9 +387,15 @@ TEST(InitialGuess, FootholdsStandStillThroughStanceAndLiftInSwing) {
     return p;
   };
   for (int k = 0; k <= N; ++k) {
-    if (k <= 40) EXPECT_LT((foot(k) - foot(0)).norm(), 1e-6) << "knot " << k;
-    if (k >= 60) EXPECT_LT((foot(k) - foot(N)).norm(), 1e-6) << "knot " << k;
-    if (k <= 40 || k >= 60) EXPECT_LT(std::abs(guess.trajectory[k].phi[0]), 1e-6) << "knot " << k;
+    if (k <= 40) {
+      EXPECT_LT((foot(k) - foot(0)).norm(), 1e-6) << "knot " << k;
+    }
+    if (k >= 60) {
+      EXPECT_LT((foot(k) - foot(N)).norm(), 1e-6) << "knot " << k;
+    }
+    if (k <= 40 || k >= 60) {
+      EXPECT_LT(std::abs(guess.trajectory[k].phi[0]), 1e-6) << "knot " << k;
+    }
   }
   EXPECT_NEAR(foot(N).x() - foot(0).x(), 1.0, 1e-9);
   const double line_z = 0.5 * (guess.trajectory[0].q[1] + guess.trajectory[N].q[1]);

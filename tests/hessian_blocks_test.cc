@@ -231,7 +231,7 @@ TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
     for (const char* k : {"LinearMomentum", "ContactTorque", "AngularMomentum", "PositionStep", "OrientationStep",
                           "KinematicBox", "FootStep", "phi", "lambda_n", "SlipSpeed", "TouchdownSpeed",
                           "SwingClearance", "ContactConditions", "ForceRate", "FootSpeed", "AngularVelocity",
-                          "ContactMultiplierRegularization", "FrictionCone", "Force", "ChordGap", "FootholdFlatness"})
+                          "ContactMultiplierRegularization", "FrictionCone", "Force", "ChordGap", "FootholdDistance"})
       EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
     EXPECT_EQ(kinds.count("FrictionDisc"), friction == FrictionModel::kCone ? 1u : 0u);
   }

@@ -13,10 +13,12 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "footfall/cito/plan/plan.h"
 #include "footfall/cito/plan/validation.h"
+#include "footfall/cito/transcription/cito_solver.h"
 #include "footfall/cito/transcription/problem_file.h"
 #include "footfall/services/ids.h"
 #include "footfall/services/topics.h"
@@ -185,6 +187,47 @@ struct WorkerSide {
   std::unique_ptr<services::Reader<msg::BestPlan>> best_reader;
   std::unique_ptr<services::Writer<msg::JobResult>> results;
   std::unique_ptr<services::Writer<msg::WorkerStatus>> statuses;
+};
+
+/// A worker's answer to job `j`: solved, with `plan` and its claimed cost.
+msg::JobResult SolvedResult(const msg::Job& j, const cito::Plan& plan) {
+  msg::JobResult r;
+  r.job_id(j.job_id());
+  r.schema_version(msg::CURRENT_SCHEMA_VERSION);
+  r.request_id(j.request_id());
+  r.worker_id(j.worker_id());
+  r.attempt(j.attempt());
+  r.strategy(j.strategy());
+  r.status(msg::SOLVE_SOLVED);
+  r.cost(plan.cost);
+  r.plan_json(cito::PlanToJson(plan, -1));
+  return r;
+}
+
+/// The raw participant as worker `id` (capacity 1): its WorkerStatus every 200 ms (a worker gets
+/// jobs from its second status on) until destroyed.
+class Heartbeat {
+ public:
+  Heartbeat(services::Writer<msg::WorkerStatus>& writer, const std::string& id) : thread_([this, &writer, id] {
+    msg::WorkerStatus status;
+    status.worker_id(id);
+    status.schema_version(msg::CURRENT_SCHEMA_VERSION);
+    status.state(msg::WORKER_IDLE);
+    status.capacity(1);
+    for (unsigned long long seq = 0; beating_; ++seq) {
+      status.heartbeat_seq(seq);
+      (void)writer.Write(status);
+      std::this_thread::sleep_for(200ms);
+    }
+  }) {}
+  ~Heartbeat() {
+    beating_ = false;
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> beating_{true};
+  std::thread thread_;
 };
 
 }  // namespace
@@ -589,39 +632,18 @@ TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
   // The raw participant is the worker "honest" here (its own WorkerStatus): its result counts.
   auto worker = services::MakeReader<msg::Job>(raw, {.on_sample = [&](const msg::Job& j, const auto&) {
                                                    if (j.request_id() != "claims" || j.worker_id() != "honest") return;
-                                                   msg::JobResult r;
-                                                   r.job_id(j.job_id());
-                                                   r.schema_version(msg::CURRENT_SCHEMA_VERSION);
-                                                   r.request_id(j.request_id());
-                                                   r.worker_id(j.worker_id());
-                                                   r.attempt(j.attempt());
-                                                   r.strategy(j.strategy());
-                                                   r.status(msg::SOLVE_SOLVED);
-                                                   r.cost(claimed);
-                                                   r.plan_json(cito::PlanToJson(inflated, -1));
-                                                   (void)results->Write(r);
+                                                   (void)results->Write(SolvedResult(j, inflated));
                                                  }});
   ASSERT_TRUE(peer.Matched());
   ASSERT_TRUE(results->WaitForMatch(10s));
   ASSERT_TRUE(statuses->WaitForMatch(10s));
-  msg::WorkerStatus status;
-  status.worker_id("honest");
-  status.schema_version(msg::CURRENT_SCHEMA_VERSION);
-  status.state(msg::WORKER_IDLE);
-  status.capacity(1);
-  std::atomic<bool> beating{true};
-  std::thread heartbeat([&] {  // a worker gets jobs from its second status on, until it is silent
-    for (unsigned long long seq = 0; beating; ++seq) {
-      status.heartbeat_seq(seq);
-      (void)statuses->Write(status);
-      std::this_thread::sleep_for(200ms);
-    }
-  });
-  const bool answered = gateway_->WaitForLog("worker honest joined", 10s) &&
-                        SendUntil(*requests, Request("claims", ExampleText("ball_throw.yaml")), answers,
-                                  [&] { return answers.done.count("claims") > 0; });
-  beating = false;
-  heartbeat.join();
+  bool answered = false;
+  {
+    const Heartbeat heartbeat(*statuses, "honest");
+    answered = gateway_->WaitForLog("worker honest joined", 10s) &&
+               SendUntil(*requests, Request("claims", ExampleText("ball_throw.yaml")), answers,
+                         [&] { return answers.done.count("claims") > 0; });
+  }
   ASSERT_TRUE(answered) << gateway_->Log();
   ASSERT_TRUE(side.WaitFinal(answers));
   const cito::ProblemDefinition problem = cito::ParseProblem(ExampleText("ball_throw.yaml"), "ball_throw.yaml");
@@ -629,4 +651,142 @@ TEST_F(Hostile, BestPlanCostIsRecomputedFromTheTrajectoryNotTheClaim) {
   std::lock_guard<std::mutex> lock(m);
   EXPECT_NEAR(best->cost(), recomputed, 1e-9 * std::max(1.0, std::abs(recomputed))) << "claimed " << claimed;
   EXPECT_LT(best->cost(), claimed - 4.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The quadruped (issue 14) over the wire. Poisoned quadruped problems are refused naming the
+// field; the planner and the gateway live on and solve a genuine one.
+TEST_F(Hostile, PoisonQuadrupedProblemsAreRefusedNamingTheField) {
+  domain_ = 148;
+  ASSERT_NO_FATAL_FAILURE(StartGateway());
+  ASSERT_NO_FATAL_FAILURE(StartPlanner("w1"));
+  RawPeer peer(Raw());
+  ASSERT_TRUE(peer.Matched()) << gateway_->Log();
+  auto& [raw, answers, listener, requests] = peer;
+  const std::string trot = ExampleText("quadruped_trot_phases.yaml");
+  auto replace_section = [&](const std::string& key, const std::string& with) {
+    std::string yaml = trot;
+    const size_t at = yaml.find("\n" + key + ":");
+    EXPECT_NE(at, std::string::npos) << key;
+    size_t end = yaml.find('\n', at + 1);
+    while (end != std::string::npos && end + 1 < yaml.size() && yaml[end + 1] == ' ') end = yaml.find('\n', end + 1);
+    return yaml.substr(0, at + 1) + with + (end == std::string::npos ? "" : yaml.substr(end));
+  };
+  const std::map<std::string, std::string> poisons{
+      {"parameters.mass", "model: quadruped\nparameters: {mass: -1}"},
+      {"parameters.inertia", "model: quadruped\nparameters: {inertia: [1, 1, 1, 2, 0, 0]}"},
+      {"initial.feet[0]",
+       "initial: {base: [0.0, 0.0, 0.45], feet: [[0.34, 0.19, 0.2], [0.34, -0.19, 0], [-0.34, 0.19, 0], [-0.34, -0.19, 0]]}"},
+      {"horizon.steps", "horizon: {steps: 100000, dt: 0.05}"},
+      {"parameters.nominal_feet", "model: quadruped\nparameters: {nominal_feet: [[.nan, 0.19, -0.42], [0.34, -0.19, -0.42], "
+                                  "[-0.34, 0.19, -0.42], [-0.34, -0.19, -0.42]]}"}};
+  for (const auto& [field, section] : poisons) {
+    SCOPED_TRACE(field);
+    const std::string key = section.substr(0, section.find(':'));
+    const auto r = Request("poison-" + field, replace_section(key, section));
+    ASSERT_TRUE(SendUntil(*requests, r, answers, [&] { return answers.errors.count(r.request_id()) > 0; }));
+    std::lock_guard<std::mutex> lock(answers.m);
+    EXPECT_EQ(answers.errors[r.request_id()].field().rfind("problem_yaml: " + field, 0), 0u)
+        << answers.errors[r.request_id()].field() << ": " << answers.errors[r.request_id()].message();
+  }
+  const std::string good = "good";
+  ASSERT_TRUE(SendUntil(*requests, Request(good, trot), answers, [&] { return answers.done.count(good) > 0; }));
+  {
+    std::lock_guard<std::mutex> lock(answers.m);
+    EXPECT_EQ(answers.done[good].reason(), msg::DONE_ALL_FINISHED) << answers.done[good].detail();
+  }
+  EXPECT_TRUE(gateway_->WaitForLog("request good done: 1 of 1 variants valid, 1 pass the referee", 5s)) << gateway_->Log();
+  EXPECT_TRUE(Running(*planners_["w1"])) << planners_["w1"]->Log();
+  EXPECT_TRUE(Running(*gateway_)) << gateway_->Log();
+}
+
+// A registered worker (the raw participant, with its own heartbeats) answers quadruped jobs with
+// forgeries of a genuine plan, each claiming its own trajectory's cost: the impulses removed (the
+// base floats), a stance foot dragged 0.3 m sideways, the whole motion moved 0.5 m back (another
+// start).
+// The gateway's own check and task check refuse each, naming why; the genuine plan, sent for a
+// fourth request, is the best plan with the gateway's cost and the referee's pass.
+TEST_F(Hostile, ForgedQuadrupedPlansFromARegisteredWorkerAreRefused) {
+  domain_ = 149;
+  const fs::path file = dir_ / "trot.json";
+  Process solve({FOOTFALL_SOLVE, "--problem", std::string(FOOTFALL_EXAMPLES) + "/quadruped_trot_phases.yaml", "--out",
+                 file.string(), "--quiet"},
+                dir_ / "solve.log");
+  ASSERT_EQ(solve.Wait(), 0) << solve.Log();
+  const cito::Plan genuine = cito::ReadPlanFile(file);
+  ASSERT_TRUE(genuine.check.valid);
+  std::map<std::string, cito::Plan> plans{{"floats", genuine}, {"drags", genuine}, {"elsewhere", genuine},
+                                          {"genuine", genuine}};
+  for (auto& k : plans["floats"].trajectory)
+    for (auto& F : k.contact_impulse) F.setZero();
+  for (size_t k = 20; k < plans["drags"].trajectory.size(); ++k) plans["drags"].trajectory[k].q[7] += 0.3;  // LF's y
+  for (auto& k : plans["elsewhere"].trajectory)
+    for (int j : {0, 6, 9, 12, 15}) k.q[j] -= 0.5;  // base and feet x
+  const cito::ProblemDefinition problem =
+      cito::ParseProblem(ExampleText("quadruped_trot_phases.yaml"), "quadruped_trot_phases.yaml");
+  // Each forgery claims its own trajectory's cost: the checks, not the claim, must catch it.
+  for (auto& [name, plan] : plans) plan.cost = cito::CheckTaskOf(problem, plan).cost;
+  ASSERT_NO_FATAL_FAILURE(StartGateway());
+  RawPeer peer(Raw());
+  auto& [raw, answers, listener, requests] = peer;
+  std::mutex m;
+  std::map<std::string, msg::BestPlan> best;  // (m) by request id
+  auto best_reader = services::MakeReader<msg::BestPlan>(raw, {.on_sample = [&](const msg::BestPlan& b, const auto&) {
+                                                             std::lock_guard<std::mutex> lock(m);
+                                                             best[b.request_id()] = b;
+                                                           }});
+  auto results = services::MakeWriter<msg::JobResult>(raw);
+  auto statuses = services::MakeWriter<msg::WorkerStatus>(raw);
+  auto worker = services::MakeReader<msg::Job>(raw, {.on_sample = [&](const msg::Job& j, const auto&) {
+                                                   const auto plan = plans.find(j.request_id());
+                                                   if (j.worker_id() != "evil" || plan == plans.end()) return;
+                                                   (void)results->Write(SolvedResult(j, plan->second));
+                                                 }});
+  ASSERT_TRUE(peer.Matched());
+  ASSERT_TRUE(results->WaitForMatch(10s));
+  ASSERT_TRUE(statuses->WaitForMatch(10s));
+  bool answered = false;
+  {
+    const Heartbeat heartbeat(*statuses, "evil");
+    answered = gateway_->WaitForLog("worker evil joined", 10s);
+    for (const char* id : {"floats", "drags", "elsewhere", "genuine"})
+      answered = answered && SendUntil(*requests, Request(id, ExampleText("quadruped_trot_phases.yaml")), answers,
+                                       [&] { return answers.done.count(id) > 0; });
+  }
+  ASSERT_TRUE(answered) << gateway_->Log();
+  const std::string log = gateway_->Log();
+  // The gateway's lines about job <id>/0 from evil.
+  auto lines_of = [&](const std::string& id) {
+    std::string out;
+    std::istringstream in(log);
+    for (std::string line; std::getline(in, line);)
+      if (line.find("job " + id + "/") != std::string::npos && line.find("from evil") != std::string::npos) out += line + "\n";
+    return out;
+  };
+  const std::string floats = lines_of("floats"), drags = lines_of("drags"), elsewhere = lines_of("elsewhere");
+  EXPECT_NE(floats.find("(not valid,"), std::string::npos) << floats;  // dynamics: no impulse holds it up
+  EXPECT_EQ(floats.find("does not meet the request"), std::string::npos) << floats;
+  EXPECT_NE(drags.find("(not valid,"), std::string::npos) << drags;
+  EXPECT_NE(drags.find("contact.max_foot_speed: foot LF"), std::string::npos) << drags;
+  EXPECT_NE(elsewhere.find("does not meet the request: initial.base[0] (x)"), std::string::npos) << elsewhere;
+  EXPECT_NE(lines_of("genuine").find("(valid,"), std::string::npos) << log;
+  ASSERT_TRUE(answers.Wait(
+      [&] {
+        std::lock_guard<std::mutex> best_lock(m);
+        return best.count("genuine") > 0 && best["genuine"].final_plan();
+      },
+      5s))
+      << log;
+  std::lock_guard<std::mutex> lock(m);
+  for (const char* forged : {"floats", "drags", "elsewhere"}) {
+    SCOPED_TRACE(forged);
+    if (best.count(forged)) {
+      EXPECT_FALSE(best[forged].check().valid());
+    }
+  }
+  ASSERT_EQ(best.count("genuine"), 1u) << log;
+  EXPECT_TRUE(best["genuine"].check().valid());
+  EXPECT_EQ(best["genuine"].referee().verdict(), msg::REFEREE_PASS) << best["genuine"].referee().reason();
+  const double cost = cito::CheckTaskOf(problem, genuine).cost;
+  EXPECT_NEAR(best["genuine"].cost(), cost, 1e-9 * std::max(1.0, std::abs(cost)));
 }

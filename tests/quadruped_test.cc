@@ -13,6 +13,9 @@
 #include "footfall/cito/models/so3.h"
 #include "footfall/cito/terrain/terrain3d.h"
 #include "footfall/cito/transcription/cito_solver.h"
+#include "footfall/cito/transcription/problem_file.h"
+#include "footfall/cito/plan/quadruped_plan.h"
+#include <map>
 #include "footfall/cito/transcription/quadruped_problem.h"
 #include "footfall/referee/quadruped_referee.h"
 
@@ -108,6 +111,52 @@ TEST(Terrain3d, DistanceAndNormalOfGroundFacesEdgesAndCorners) {
 /// The quadruped standing still for 0.5 s: every step the feet carry m g h, each a quarter (the
 /// force cost's choice among the statically indeterminate splits), no foot moves, and the
 /// check agrees.
+// TOWR's start for a given gait (59.9): a foot stands still through each stance phase at a
+// foothold clear of every edge (here a 0.15 m gap between two stones, no ground), and swings to
+// the next one lifted above the terrain.
+TEST(Quadruped, GivenGaitGuessStandsOnFootholdsClearOfTheGap) {
+  const ProblemDefinition p = ParseProblem(R"(model: quadruped
+horizon: {steps: 48, dt: 0.05}
+terrain:
+  ground: false
+  edge_radius: 0.02
+  boxes: [{x_min: -1.0, x_max: 0.45, y_min: -1, y_max: 1, height: 0.0},
+          {x_min: 0.6, x_max: 3.0, y_min: -1, y_max: 1, height: 0.0}]
+contact:
+  swing_clearance: 0.03
+  foothold_margin: 0.03
+  phases:
+    - [0.4, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.6]
+    - [0.6, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4]
+    - [0.6, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4]
+    - [0.4, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.6]
+initial: {base: [0.0, 0.0, 0.45]}
+final: {base: [1.0, 0.0, 0.45]}
+)");
+  ASSERT_TRUE(p.quadruped);
+  const QuadrupedSpec& spec = *p.quadruped;
+  const QuadrupedTranscription t(spec);
+  const std::vector<QuadrupedKnot> guess = t.ExtractTrajectory(t.mpcc().nlp().x_initial());
+  const double clear = 0.03 + 0.02;  // margin + rounding
+  for (int i = 0; i < 4; ++i) {
+    int crossings = 0;
+    double highest = 0.0;
+    for (int k = 0; k < spec.steps; ++k) {
+      const Vector3d& a = guess[k].feet[i];
+      const Vector3d& b = guess[k + 1].feet[i];
+      highest = std::max(highest, b.z());
+      crossings += (a.x() < 0.5) != (b.x() < 0.5);
+      if (!spec.contact_schedule[i][k]) continue;
+      EXPECT_LT((b - a).norm(), 1e-12) << "foot " << i << " slides in stance at step " << k;
+      EXPECT_NEAR(b.z(), 0.0, 1e-12) << "foot " << i << " at step " << k;
+      EXPECT_TRUE(b.x() <= 0.45 - clear + 1e-12 || b.x() >= 0.6 + clear - 1e-12)
+          << "foot " << i << " stands at x = " << b.x() << " at step " << k;
+    }
+    EXPECT_EQ(crossings, 1) << "foot " << i;
+    EXPECT_GT(highest, 0.03) << "foot " << i << " swings at the terrain's height";
+  }
+}
+
 TEST(Quadruped, StandsStill) {
   QuadrupedSpec spec;
   spec.steps = 10;

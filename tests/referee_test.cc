@@ -661,7 +661,7 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleStrategy{"quadruped_trot", "relax"}, ExampleStrategy{"quadruped_trot", "fb"},
                       ExampleStrategy{"quadruped_trot", "alm"}, ExampleStrategy{"quadruped_trot_phases", "relax"},
                       ExampleStrategy{"quadruped_trot_phases", "fb"}, ExampleStrategy{"quadruped_trot_phases", "alm"},
-                      ExampleStrategy{"quadruped_box_phases", "alm"}),
+                      ExampleStrategy{"quadruped_box_phases", "alm"}, ExampleStrategy{"quadruped_gap_phases", "alm"}),
     [](const ::testing::TestParamInfo<ExampleStrategy>& info) {
       return std::string(info.param.example) + "_" + info.param.strategy;
     });

@@ -1,5 +1,6 @@
 #include "footfall/cito/transcription/quadruped_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -54,15 +55,7 @@ QuadrupedTranscription::QuadrupedTranscription(QuadrupedSpec spec) : spec_(std::
   friction_ = p.AddVariableSet("friction_direction", 2 * kFeet * N_, -u_bound, u_bound);
   gamma_ = p.AddVariableSet("slip_speed", kFeet * N_, 0.0, 10.0);
   if (spec_.max_touchdown_speed > 0) excess_ = p.AddVariableSet("touchdown_excess", kFeet * N_, 0.0, kInf);
-  if (spec_.foothold_margin >= 0) {
-    std::vector<TerrainBox3d> shrunk = spec_.terrain.boxes();
-    for (auto& b : shrunk) {
-      b.x_min += spec_.foothold_margin, b.x_max -= spec_.foothold_margin;
-      b.y_min += spec_.foothold_margin, b.y_max -= spec_.foothold_margin;
-    }
-    foothold_ = Terrain3d(shrunk, spec_.terrain.edge_radius(), spec_.terrain.has_ground());
-    flatness_ = p.AddVariableSet("foothold_flatness", kFeet * N_, 0.0, 2.0);
-  }
+  if (spec_.foothold_margin >= 0) foothold_distance_ = p.AddVariableSet("foothold_distance", kFeet * N_, 0.0, 10.0);
   AddDynamics();
   AddFeet();
   AddBoundary();
@@ -139,8 +132,21 @@ void QuadrupedTranscription::AddFeet() {
       if (spec_.friction == FrictionModel::kCone)
         p.AddConstraint(MakeAutoDiff("FrictionDisc" + tag, 1, {u, u + 1}, quadruped::FrictionDisc{mu}), 0.0, kInf);
       const int gamma = gamma_ + kFeet * k + i;
-      p.AddConstraint(MakeAutoDiff("SlipSpeed" + tag, 4, Concat({p0, p1, {gamma}}), quadruped::SlipSpeed{terrain, h}),
-                      0.0, kInf);
+      // A given stance (59.9) states each condition by itself: no gap, no slip (two equality rows),
+      // no touchdown excess, no foothold distance, each term fixed at 0. Bounding their sum by 0
+      // with every term >= 0 left the interior point method no interior (MFCQ fails: the terms'
+      // only feasible point is 0), and the two rows +-slip >= 0 the same; on rough terrain Ipopt
+      // stalled near the solution with growing multipliers (the box step-up from some starts).
+      const bool given_stance = !spec_.contact_schedule.empty() && spec_.contact_schedule[i][k];
+      auto fix_zero = [&](int j) { p.x_lower()[j] = p.x_upper()[j] = 0.0; };
+      if (given_stance) {
+        fix_zero(phi);
+        fix_zero(gamma);
+        p.AddConstraint(MakeAutoDiff("StanceSlip" + tag, 2, Concat({p0, p1}), quadruped::StanceSlip{terrain}), 0.0, 0.0);
+      } else {
+        p.AddConstraint(MakeAutoDiff("SlipSpeed" + tag, 4, Concat({p0, p1, {gamma}}), quadruped::SlipSpeed{terrain, h}),
+                        0.0, kInf);
+      }
       // What must vanish while the foot pushes, as non-negative terms of one pair: its gap, its
       // slip and its touchdown excess (cito_problem.cc ContactConditions, the planar rule).
       std::vector<int> in_contact{phi, gamma};
@@ -149,6 +155,7 @@ void QuadrupedTranscription::AddFeet() {
         p.AddConstraint(MakeAutoDiff("TouchdownSpeed" + tag, 1, Concat({p0, {e}}), quadruped::TouchdownGap3d{terrain}),
                         -h * spec_.max_touchdown_speed, kInf);
         in_contact.push_back(e);
+        if (given_stance) fix_zero(e);
       }
       if (spec_.swing_clearance > 0)
         p.AddConstraint(MakeAutoDiff("SwingClearance" + tag, 1, Concat({p0, p1}),
@@ -161,20 +168,21 @@ void QuadrupedTranscription::AddFeet() {
                                        quadruped::ChordGap3d{terrain, s}),
                           0.0, kInf);
         }
-      if (flatness_ >= 0 && !terrain->boxes().empty()) {
-        const int eta = flatness_ + kFeet * k + i;
-        p.AddConstraint(MakeAutoDiff("FootholdFlatness" + tag, 1, Concat({p1, {eta}}), quadruped::FootholdFlatness{&foothold_}),
+      if (foothold_distance_ >= 0 && !terrain->boxes().empty()) {
+        const int eta = foothold_distance_ + kFeet * k + i;
+        p.AddConstraint(MakeAutoDiff("FootholdDistance" + tag, 1, Concat({p1, {eta}}),
+                                     quadruped::FootholdDistance{terrain, FootholdMargin()}),
                         0.0, kInf);
         in_contact.push_back(eta);
+        if (given_stance) fix_zero(eta);
       }
+      if (given_stance) continue;
       const int conditions = mpcc_.AddLiftedSlack(
           "ContactConditions" + tag,
           MakeAutoDiff("ContactConditions" + tag, 1, in_contact,
                        LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
       if (spec_.contact_schedule.empty()) {
         mpcc_.AddComplementarity("NonPenetration" + tag, conditions, lambda_n);
-      } else if (spec_.contact_schedule[i][k]) {
-        p.x_upper()[conditions] = 0.0;  // stance: on the terrain, no slip, a slow touchdown
       } else {
         p.x_upper()[lambda_n] = 0.0;  // swing: n . F = 0, so F_t = lambda_n u = 0 too
       }
@@ -231,7 +239,7 @@ void QuadrupedTranscription::AddCosts() {
         const int u = friction_ + 2 * (kFeet * k + i);
         std::vector<int> vars{u, u + 1, gamma_ + kFeet * k + i};
         if (spec_.max_touchdown_speed > 0) vars.push_back(excess_ + kFeet * k + i);
-        if (flatness_ >= 0) vars.push_back(flatness_ + kFeet * k + i);
+        if (foothold_distance_ >= 0) vars.push_back(foothold_distance_ + kFeet * k + i);
         const auto n = static_cast<Eigen::Index>(vars.size());
         p.AddCost(MakeAutoDiff("ContactMultiplierRegularization" + Tag(k, i), 1, vars,
                                WeightedSquares{Eigen::VectorXd::Constant(n, w.contact_multipliers * h), Eigen::VectorXd::Zero(n)}));
@@ -285,23 +293,117 @@ Eigen::VectorXd QuadrupedTranscription::InitialGuess() const {
       if (x >= b.x_min && x <= b.x_max && y >= b.y_min && y <= b.y_max) return true;
     return false;
   };
-  for (int k = 0; k <= N_; ++k) {
+  auto base_at = [&](int k) {
     const double s = static_cast<double>(k) / N_;
-    const Eigen::Vector3d r = (1 - s) * spec_.base_initial + s * goal;
-    const Eigen::Vector3d theta = (1 - s) * spec_.theta_initial + s * spec_.theta_final;
+    return std::make_pair(Eigen::Vector3d((1 - s) * spec_.base_initial + s * goal),
+                          Eigen::Vector3d((1 - s) * spec_.theta_initial + s * spec_.theta_final));
+  };
+  std::vector<Eigen::Vector3d> base_r, base_theta;
+  for (int k = 0; k <= N_; ++k) {
+    base_r.push_back(base_at(k).first);
+    base_theta.push_back(base_at(k).second);
+  }
+  const std::vector<std::array<Eigen::Vector3d, kFeet>> scheduled =
+      spec_.contact_schedule.empty() ? std::vector<std::array<Eigen::Vector3d, kFeet>>{}
+                                     : ScheduledFeet(base_r, base_theta);
+  for (int k = 0; k <= N_; ++k) {
+    const auto [r, theta] = base_at(k);
     x.segment<3>(r_index(k)) = r;
     x.segment<3>(theta_index(k)) = theta;
     if (k > 0 && k < N_ - 1) x.segment<3>(v_index(k)) = (goal - spec_.base_initial) / T;
-    for (int i = 0; i < kFeet; ++i) {  // each foot carried along with the base, on the terrain
-      Eigen::Vector3d foot = start[i] + (r - spec_.base_initial);
-      if (over_support(foot.x(), foot.y())) last_z[i] = spec_.terrain.Height(foot.x(), foot.y());
-      foot.z() = last_z[i];
+    for (int i = 0; i < kFeet; ++i) {
+      Eigen::Vector3d foot;
+      if (!scheduled.empty()) {
+        foot = scheduled[k][i];
+      } else {  // each foot carried along with the base, on the terrain
+        foot = start[i] + (r - spec_.base_initial);
+        if (over_support(foot.x(), foot.y())) last_z[i] = spec_.terrain.Height(foot.x(), foot.y());
+        foot.z() = last_z[i];
+      }
       x.segment<3>(foot_index(k, i)) = foot;
       if (k < N_) x.segment<3>(impulse_index(k, i)) = Eigen::Vector3d(0.0, 0.0, m * kGravity * h * Share(k, i));
     }
   }
   CompleteGuess(x);
   return x;
+}
+
+Eigen::Vector3d QuadrupedTranscription::Foothold(double x, double y) const {
+  // Where a pushing foot may stand: a box's top shrunk by the margin and the rounding, or the
+  // ground an edge radius off every box (Terrain3d::FootholdDistance; FootholdDistance keeps
+  // pushing feet there). The guess keeps its ground footholds `m` off the boxes' sides.
+  const double m = FootholdMargin();
+  Eigen::Vector2d best(x, y);
+  double best_distance = kInf;
+  auto consider = [&](const Eigen::Vector2d& c) {
+    const double d = (c - Eigen::Vector2d(x, y)).norm();
+    if (d < best_distance) best_distance = d, best = c;
+  };
+  bool on_ground = spec_.terrain.has_ground();
+  for (const TerrainBox3d& b : spec_.terrain.boxes()) {
+    if (b.x_max - b.x_min > 2 * m && b.y_max - b.y_min > 2 * m)
+      consider(Eigen::Vector2d(std::clamp(x, b.x_min + m, b.x_max - m), std::clamp(y, b.y_min + m, b.y_max - m)));
+    if (x > b.x_min - m && x < b.x_max + m && y > b.y_min - m && y < b.y_max + m) {
+      on_ground = false;  // the ground here is under or beside this box: out to its grown sides
+      if (spec_.terrain.has_ground())
+        for (const Eigen::Vector2d& c : {Eigen::Vector2d(b.x_min - m, y), Eigen::Vector2d(b.x_max + m, y),
+                                         Eigen::Vector2d(x, b.y_min - m), Eigen::Vector2d(x, b.y_max + m)})
+          consider(c);
+    }
+  }
+  if (on_ground) best = Eigen::Vector2d(x, y);
+  return Eigen::Vector3d(best.x(), best.y(), spec_.terrain.Height(best.x(), best.y()));
+}
+
+std::vector<std::array<Eigen::Vector3d, QuadrupedTranscription::kFeet>> QuadrupedTranscription::ScheduledFeet(
+    const std::vector<Eigen::Vector3d>& base_r, const std::vector<Eigen::Vector3d>& base_theta) const {
+  // TOWR's heuristic for a given gait (59.9): a foot stands still through each stance phase, at
+  // its nominal position under the base at the phase's middle moved to the nearest foothold
+  // (Foothold), and swings to the next one along a chord lifted by the swing clearance. A guess
+  // that carries the feet along with the base slides every stance foot and, over a gap, puts
+  // it in the air: on a 0.15 m gap Ipopt then ended at its iteration limit, infeasible.
+  std::vector<std::array<Eigen::Vector3d, kFeet>> feet(N_ + 1);
+  const auto start = InitialFootholds();
+  auto nominal = [&](int k, int i) {
+    const Eigen::Vector3d p = base_r[k] + so3::Exp<double>(base_theta[k]) * spec_.robot.nominal_feet[i];
+    return Foothold(p.x(), p.y());
+  };
+  const double lift = std::max(spec_.swing_clearance, 0.03) + 0.02;
+  for (int i = 0; i < kFeet; ++i) {
+    const std::vector<bool>& stance = spec_.contact_schedule[i];
+    Eigen::Vector3d hold = start[i];
+    feet[0][i] = hold;
+    for (int a = 0; a < N_;) {
+      int b = a;
+      while (b < N_ && stance[b] == stance[a]) ++b;  // steps [a, b) of one phase
+      if (stance[a]) {
+        for (int k = a + 1; k <= b; ++k) feet[k][i] = hold;
+      } else {
+        int c = b;  // the next stance phase [b, c)
+        while (c < N_ && stance[c]) ++c;
+        // The last stance lasts to the goal, where the base ends: its foothold is the goal's
+        // (at the middle of a long last stance a hind foot fell short of a box it must end on).
+        const Eigen::Vector3d target = c < N_ ? nominal((b + c) / 2, i) : nominal(N_, i);
+        // The chord's lift clears the terrain under it (a step up or down on the way) by `lift`:
+        // a chord lifted by 5 cm only cut the corner of a 0.1 m box, and Ipopt, the foot inside
+        // the box, pushed it back out of the wall instead of up over the edge.
+        double a_lift = lift;
+        for (int j = 1; j < 10; ++j) {
+          const double s = j / 10.0;
+          const Eigen::Vector3d c = (1 - s) * hold + s * target;
+          a_lift = std::max(a_lift, (spec_.terrain.Height(c.x(), c.y()) + lift - c.z()) / std::sin(M_PI * s));
+        }
+        a_lift = std::min(a_lift, 0.3);
+        for (int k = a + 1; k <= b; ++k) {
+          const double s = static_cast<double>(k - a) / (b - a);
+          feet[k][i] = (1 - s) * hold + s * target + Eigen::Vector3d(0, 0, a_lift * std::sin(M_PI * s));
+        }
+        hold = target;
+      }
+      a = b;
+    }
+  }
+  return feet;
 }
 
 Eigen::VectorXd QuadrupedTranscription::GuessFromTrajectory(const std::vector<QuadrupedKnot>& t) const {
@@ -341,14 +443,23 @@ void QuadrupedTranscription::CompleteGuess(Eigen::VectorXd& x) const {
     for (int i = 0; i < kFeet; ++i)
       tau += (x.segment<3>(foot_index(k + 1, i)) - x.segment<3>(r_index(k + 1))).cross(x.segment<3>(impulse_index(k, i)));
     x.segment<3>(torque_index(k)) = tau;
-    for (int i = 0; i < kFeet; ++i)
-      x[gamma_ + kFeet * k + i] = (x.segment<3>(foot_index(k + 1, i)) - x.segment<3>(foot_index(k, i))).norm() / h;
-    if (flatness_ >= 0)
-      for (int i = 0; i < kFeet; ++i) {
-        double n[3];
-        foothold_.Distance(x.data() + foot_index(k + 1, i), n);
-        x[flatness_ + kFeet * k + i] = std::max(0.0, 1.0 - n[2]);
-      }
+    // The slip speed and touchdown excess at the least values their rows allow (SlipSpeed,
+    // TouchdownGap3d): a stance foot of the guess's own plan then has its conditions at 0. The
+    // whole displacement |p_{k+1} - p_k| / h counted a touchdown's vertical speed as slip: from
+    // a solved trot's own plan the start was 0.54 off in the stance conditions, and the warm
+    // solve took 28 iterations where the cold one takes 25.
+    for (int i = 0; i < kFeet; ++i) {
+      const Eigen::Vector3d p0 = x.segment<3>(foot_index(k, i)), p1 = x.segment<3>(foot_index(k + 1, i));
+      so3::Vec3<double> n, t1, t2;
+      quadruped::TerrainFrame(spec_.terrain, p1.data(), n, t1, t2);
+      x[gamma_ + kFeet * k + i] = std::max(std::abs(t1.dot(p1 - p0)), std::abs(t2.dot(p1 - p0))) / h;
+      if (spec_.max_touchdown_speed > 0)
+        x[excess_ + kFeet * k + i] = std::max(0.0, spec_.terrain.Distance(p0.data()) - h * spec_.max_touchdown_speed);
+    }
+    if (foothold_distance_ >= 0)
+      for (int i = 0; i < kFeet; ++i)
+        x[foothold_distance_ + kFeet * k + i] =
+            std::max(0.0, spec_.terrain.FootholdDistance(x.data() + foot_index(k + 1, i), FootholdMargin()));
   }
   x = x.cwiseMax(p.x_lower()).cwiseMin(p.x_upper());
   mpcc_.InitializeSlacks(x);

@@ -76,6 +76,35 @@ class Terrain3d {
     return best;
   }
 
+  /// Signed horizontal distance of p from where a pushing foot may stand (positive outside, a
+  /// distance, so its gradient does not vanish at the border): a box's top shrunk by `margin`,
+  /// or with ground the ground farther than the edge radius (a foot's) from every box (59.9: a
+  /// foot in contact must be on a patch; the margin keeps it off the rounded top edges, where
+  /// the normal tilts; at a wall's foot the ground is level and the corner concave, so the
+  /// ground needs only to keep the foot off the wall, whose points are at phi = 0 too).
+  template <class T>
+  T FootholdDistance(const T* p, double margin) const {
+    const T zero = T(0.0) * p[0];
+    bool have = false;
+    T best = zero;
+    auto take = [&](const T& d) {
+      if (!have || d < best) best = d;
+      have = true;
+    };
+    T ground = zero - 1.0;  // no boxes: the ground everywhere
+    bool ground_set = false;
+    for (const TerrainBox3d& b : boxes_) {
+      take(RectangleDistance(b, -margin, p));
+      if (ground_) {
+        const T d = zero - RectangleDistance(b, radius_, p);
+        if (!ground_set || d > ground) ground = d;
+        ground_set = true;
+      }
+    }
+    if (ground_) take(ground);
+    return best;
+  }
+
   /// Height of the top surface under (x, y) (ground 0, a box's top or rounded edge; in a gap
   /// 1 m below the lowest top): for pictures and initial guesses.
   double Height(double x, double y) const {
@@ -92,6 +121,18 @@ class Terrain3d {
   }
 
  private:
+  // Signed distance of (p_x, p_y) from b's footprint grown by `grow` (shrunk if negative).
+  template <class T>
+  static T RectangleDistance(const TerrainBox3d& b, double grow, const T* p) {
+    using std::sqrt;
+    const double cx = 0.5 * (b.x_min + b.x_max), cy = 0.5 * (b.y_min + b.y_max);
+    const double hx = 0.5 * (b.x_max - b.x_min) + grow, hy = 0.5 * (b.y_max - b.y_min) + grow;
+    const T qx = (p[0] > cx ? 1.0 : -1.0) * (p[0] - cx) - hx;
+    const T qy = (p[1] > cy ? 1.0 : -1.0) * (p[1] - cy) - hy;
+    if (qx > 0.0 && qy > 0.0) return sqrt(qx * qx + qy * qy);
+    return qx > qy ? qx : qy;
+  }
+
   // dist(p, inner box) - r, inner box = [x_min + r, x_max - r] x [y_min + r, y_max - r] x
   // (-inf, height - r]; n is the unit direction from the inner box's closest point (outside),
   // or the axis of the nearest face (inside).

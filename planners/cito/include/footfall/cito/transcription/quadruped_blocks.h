@@ -176,18 +176,20 @@ struct ChordGap3d {
   }
 };
 
-/// eta - (1 - n_z(p_{k+1})) >= 0 on the foothold terrain (boxes shrunk by a margin): eta, which
-/// must vanish while the foot pushes, bounds how far the surface under the foot is from level, so
-/// a pushing foot stands on a flat top (or the ground), not on a rounded edge. Local variables:
-/// p_{k+1}, eta (4).
-struct FootholdFlatness {
+/// eta - psi(p_{k+1}) >= 0, psi the foothold distance (Terrain3d::FootholdDistance): eta, which
+/// must vanish while the foot pushes, bounds how far the foot is from where it may push (a flat
+/// top or the ground, `margin` from every edge). The first form, eta >= 1 - n_z on boxes shrunk
+/// by the margin, was identically 0 on every flat top: a stance foot's row sat at its bound with
+/// a zero gradient, its multiplier undetermined, and Ipopt, near the solution, saw its dual
+/// infeasibility jump to 1e3 and ran to its iteration limit (a 0.15 m gap; the box step-up from
+/// other starts). Local variables: p_{k+1}, eta (4).
+struct FootholdDistance {
   static constexpr int kMaxVars = 4;
   const Terrain3d* terrain;
+  double margin;
   template <class T>
   void operator()(const T* x, T* y) const {
-    T n[3];
-    terrain->Distance(x, n);
-    y[0] = x[3] - (1.0 - n[2]);
+    y[0] = x[3] - terrain->FootholdDistance(x, margin);
   }
 };
 
@@ -256,6 +258,21 @@ struct SlipSpeed {
     y[1] = x[6] + a;
     y[2] = x[6] - b;
     y[3] = x[6] + b;
+  }
+};
+
+/// t_j . (p_{k+1} - p_k) = 0 in the terrain frame at p_{k+1}: a foot in a given stance does not
+/// slide (it may close its gap along the normal as it lands). Local variables: p_k, p_{k+1} (6).
+struct StanceSlip {
+  static constexpr int kMaxVars = 8;
+  const Terrain3d* terrain;
+  template <class T>
+  void operator()(const T* x, T* y) const {
+    so3::Vec3<T> n, t1, t2;
+    TerrainFrame(*terrain, x + 3, n, t1, t2);
+    const so3::Vec3<T> d = Vec(x + 3) - Vec(x);
+    y[0] = t1.dot(d);
+    y[1] = t2.dot(d);
   }
 };
 

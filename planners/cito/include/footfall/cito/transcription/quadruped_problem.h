@@ -23,6 +23,7 @@
 /// (the phase-based variant).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <string>
@@ -63,8 +64,8 @@ struct QuadrupedSpec {
   /// Points of each step's chord (evenly spaced, interior) held outside the terrain (0: none);
   /// CheckQuadrupedPlan samples 9 of them. Needed where a foot passes a box's edge (box, stairs).
   int chord_points = 0;
-  /// >= 0: a pushing foot stands where the terrain with every box shrunk by this (m) in x and y
-  /// is level (FootholdFlatness), away from edges by the margin; < 0: no such condition.
+  /// >= 0: a pushing foot stands on a box's top or the ground, this (m) plus the rounding from
+  /// every edge (FootholdDistance); < 0: no such condition.
   double foothold_margin = -1.0;
   struct Weights {
     /// w sum_k |F_k|^2 / (m g h)^2, per foot: the legs' effort, least when the weight is shared
@@ -175,14 +176,21 @@ class QuadrupedTranscription {
   /// The share of m g h that foot i carries over step k in the heuristic start: 1/4, or with a
   /// schedule 1 / (feet in stance) in stance and 0 in swing.
   double Share(int k, int i) const;
+  /// How far from an edge a pushing foot stands: the foothold margin plus the edges' rounding.
+  double FootholdMargin() const { return std::max(0.0, spec_.foothold_margin) + spec_.terrain.edge_radius(); }
+  /// The nearest point to (x, y) where a pushing foot may stand, on the terrain.
+  Eigen::Vector3d Foothold(double x, double y) const;
+  /// With a contact schedule, the heuristic feet per knot (TOWR's: still in stance at nominal
+  /// footholds, a lifted chord in swing), the base at knot k at (base_r[k], base_theta[k]).
+  std::vector<std::array<Eigen::Vector3d, kFeet>> ScheduledFeet(const std::vector<Eigen::Vector3d>& base_r,
+                                                                const std::vector<Eigen::Vector3d>& base_theta) const;
 
   QuadrupedSpec spec_;
   Mpcc mpcc_;
   int N_ = 0;
   int r_ = 0, theta_ = 0, v_ = 0, w_ = 0, feet_ = 0, impulse_ = 0, torque_ = 0, friction_ = 0, gamma_ = 0, excess_ = 0;
   std::vector<int> final_gap_;  ///< lifted phi(p_{i,N}) per foot
-  Terrain3d foothold_;  ///< spec_.terrain with boxes shrunk by spec_.foothold_margin
-  int flatness_ = -1;
+  int foothold_distance_ = -1;
 };
 
 /// The start footholds: spec.feet_initial, or each foot under its nominal position at the start
