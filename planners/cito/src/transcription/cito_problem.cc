@@ -195,6 +195,9 @@ void CitoTranscription::AddContacts() {
                                  LinearForm{Eigen::VectorXd::Ones(static_cast<Eigen::Index>(in_contact.size()))}));
       // A schedule decides the pair (59.9): in stance the conditions hold (each term 0), in
       // swing there is no impulse. Each side is a variable >= 0, so a bound of 0 states it.
+      // (The quadruped fixes each term at 0 instead, and the slip by an equality, which took its
+      // trot from 23 to 17 median iterations; here the same change took hopper_hop_phases from
+      // 47 to 165 iterations, biped_walk_phases 189 to 219, biped_run_phases 124 to 263.)
       const bool scheduled = !spec_.contact_schedule.empty();
       const bool stance = scheduled && spec_.contact_schedule[c][k];
       if (!scheduled) mpcc_.AddComplementarity("NonPenetration" + tag, conditions, ln);
