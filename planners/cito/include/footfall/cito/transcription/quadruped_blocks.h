@@ -177,8 +177,8 @@ struct ChordGap3d {
 };
 
 /// eta - psi(p_{k+1}) >= 0, psi the foothold distance (Terrain3d::FootholdDistance): eta, which
-/// must vanish while the foot pushes, bounds how far the foot is from where it may push (a flat
-/// top or the ground, `margin` from every edge). The first form, eta >= 1 - n_z on boxes shrunk
+/// must vanish while the foot pushes, bounds how far the foot is from where it may push (a box's
+/// top `margin` from its edges, or the ground an edge radius off every box). The first form, eta >= 1 - n_z on boxes shrunk
 /// by the margin, was identically 0 on every flat top: a stance foot's row sat at its bound with
 /// a zero gradient, its multiplier undetermined, and Ipopt, near the solution, saw its dual
 /// infeasibility jump to 1e3 and ran to its iteration limit (a 0.15 m gap; the box step-up from
