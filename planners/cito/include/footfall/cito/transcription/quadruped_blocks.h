@@ -20,6 +20,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "footfall/cito/models/single_rigid_body.h"
@@ -35,6 +37,61 @@ template <class T>
 so3::Vec3<T> Vec(const T* x) {
   return so3::Vec3<T>(x[0], x[1], x[2]);
 }
+
+/// Exp(u), u = sum_m c_m x[o_m .. o_m + 2] a linear combination of disjoint blocks of a
+/// functor's own local variables (a rotation vector, or -h (w_k + w_{k+1}) / 2). On a jet it runs
+/// on a jet over u's three directions and is lifted by the chain rule (u is linear: its second
+/// derivatives vanish): Exp on 16-direction second-order jets was 14 % of a given trot's solve.
+template <class T, size_t M>
+so3::Mat3<T> ExpOfLinearImpl(const T* x, const std::array<int, M>& o, const std::array<double, M>& c) {
+  so3::Vec3<T> u = Vec(x + o[0]) * T(c[0]);
+  for (size_t m = 1; m < M; ++m) u += Vec(x + o[m]) * T(c[m]);
+  return so3::Exp(u);
+}
+template <int N, int Order, size_t M>
+so3::Mat3<Jet<N, Order>> ExpOfLinearImpl(const Jet<N, Order>* x, const std::array<int, M>& o,
+                                         const std::array<double, M>& c) {
+  using J3 = Jet<3, Order>;
+  so3::Vec3<J3> u;
+  for (int a = 0; a < 3; ++a) {
+    double value = 0.0;
+    for (size_t m = 0; m < M; ++m) value += c[m] * x[o[m] + a].value;
+    u[a] = J3::Variable(value, a);
+  }
+  const so3::Mat3<J3> E = so3::Exp(u);
+  so3::Mat3<Jet<N, Order>> R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const J3& e = E(i, j);
+      Jet<N, Order>& r = R(i, j);
+      r = Jet<N, Order>(e.value);
+      for (size_t m = 0; m < M; ++m)
+        for (int a = 0; a < 3; ++a) r.grad[o[m] + a] += c[m] * e.grad[a];
+      if constexpr (Order == 2)
+        for (size_t m = 0; m < M; ++m)
+          for (int a = 0; a < 3; ++a)
+            for (size_t n = 0; n < M; ++n)
+              for (int b = 0; b < 3; ++b) {
+                const int p = o[m] + a, q = o[n] + b;
+                if (p <= q)
+                  r.hess[Jet<N, 2>::PackedIndex(p, q)] +=
+                      c[m] * c[n] * e.hess[J3::PackedIndex(std::min(a, b), std::max(a, b))];
+              }
+    }
+  return R;
+}
+
+/// Exp(theta), theta = x[o .. o + 2].
+template <class T>
+so3::Mat3<T> ExpOf(const T* x, int o) {
+  return ExpOfLinearImpl(x, std::array<int, 1>{o}, std::array<double, 1>{1.0});
+}
+/// Exp(c (x[o0 .. o0 + 2] + x[o1 .. o1 + 2])).
+template <class T>
+so3::Mat3<T> ExpOfSum(const T* x, int o0, int o1, double c) {
+  return ExpOfLinearImpl(x, std::array<int, 2>{o0, o1}, std::array<double, 2>{c, c});
+}
+
 
 /// The tangential part a - (n . a) n of a, for a unit normal n.
 template <class T>
@@ -101,7 +158,8 @@ struct AngularMomentum {
     const so3::Vec3<T> w0 = Vec(x), w1 = Vec(x + 3);
     const so3::Mat3<T> I = inertia.cast<T>();
     const so3::Vec3<T> Iw1 = I * w1;
-    const so3::Vec3<T> r = I * (w1 - w0) + w1.cross(Iw1) * T(dt) - so3::Exp(Vec(x + 6)).transpose() * Vec(x + 9);
+    const so3::Vec3<T> r =
+        I * (w1 - w0) + w1.cross(Iw1) * T(dt) - ExpOf(x, 6).transpose() * Vec(x + 9);
     for (int j = 0; j < 3; ++j) y[j] = r[j];
   }
 };
@@ -124,8 +182,11 @@ struct OrientationStep {
   double dt;
   template <class T>
   void operator()(const T* x, T* y) const {
-    const so3::Vec3<T> w = (Vec(x + 6) + Vec(x + 9)) * T(0.5);
-    const so3::Vec3<T> r = so3::ExpMapStepResidual(Vec(x), Vec(x + 3), w, dt);
+    // so3::ExpMapStepResidual(theta_k, theta_{k+1}, (w_k + w_{k+1}) / 2, h), its three
+    // exponentials on small jets (ExpOfLinearImpl).
+    const so3::Mat3<T> E = ExpOf(x, 0).transpose() * ExpOf(x, 3) *
+                           ExpOfSum(x, 6, 9, -0.5 * dt);
+    const so3::Vec3<T> r = so3::VeeSkew(E);
     for (int j = 0; j < 3; ++j) y[j] = r[j];
   }
 };
@@ -136,7 +197,7 @@ struct KinematicBox {
   static constexpr int kMaxVars = 16;
   template <class T>
   void operator()(const T* x, T* y) const {
-    const so3::Vec3<T> b = so3::Exp(Vec(x)).transpose() * (Vec(x + 6) - Vec(x + 3));
+    const so3::Vec3<T> b = ExpOf(x, 0).transpose() * (Vec(x + 6) - Vec(x + 3));
     for (int j = 0; j < 3; ++j) y[j] = b[j];
   }
 };
