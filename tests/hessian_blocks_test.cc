@@ -223,7 +223,7 @@ TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
   spec.base_final = Eigen::Vector3d(0.3, 0.05, 0.5);
   spec.theta_final = Eigen::Vector3d(0.05, -0.1, 0.2);
   spec.chord_points = 2;        // ChordGap3d
-  spec.foothold_margin = 0.05;  // FootholdFlatness, on the shrunk box whose edge the feet cross
+  spec.foothold_margin = 0.05;  // FootholdDistance, near the box's edge that the feet cross
   for (FrictionModel friction : {FrictionModel::kCone, FrictionModel::kPyramid}) {
     spec.friction = friction;
     const QuadrupedTranscription tr(spec);
@@ -235,6 +235,14 @@ TEST(HessianBlocks, QuadrupedBlocksMatchFiniteDifferences) {
       EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
     EXPECT_EQ(kinds.count("FrictionDisc"), friction == FrictionModel::kCone ? 1u : 0u);
   }
+  // A given gait (59.9): a stance's slip is an equality row (StanceSlip); each pair of feet
+  // swings once.
+  spec.friction = FrictionModel::kCone;
+  spec.contact_schedule = {{true, false, true}, {true, true, false}, {true, true, false}, {true, false, true}};
+  const QuadrupedTranscription given(spec);
+  const std::set<std::string> kinds = CheckProblem(given.mpcc().nlp(), given.InitialGuess(), 13);
+  for (const char* k : {"StanceSlip", "SlipSpeed", "FootholdDistance", "OrientationStep", "KinematicBox"})
+    EXPECT_TRUE(kinds.count(k)) << "no " << k << " block checked";
 }
 
 // The variational integrator's blocks (their Hessian takes L's third derivatives by a
